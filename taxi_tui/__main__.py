@@ -1,0 +1,17 @@
+"""The ``taxi-tui`` command: ``python -m taxi_tui`` or the console script."""
+
+from __future__ import annotations
+
+import sys
+
+from taxi_tui.cli.parser import build_parser, run
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Parse ``argv`` and run the chosen subcommand; returns the exit code."""
+    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    return run(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

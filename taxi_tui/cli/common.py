@@ -1,0 +1,83 @@
+"""Options shared by several subcommands, and helpers to turn them into engine objects."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from taxi_tui.engine.envs import DEFAULT_ENV_ID, EnvConfig, parse_env_args
+
+
+def non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    value = non_negative_int(text)
+    if value == 0:
+        raise argparse.ArgumentTypeError("expected a number >= 1, got 0")
+    return value
+
+
+def add_env_options(parser: argparse.ArgumentParser) -> None:
+    """``--env ID`` and repeatable ``--env-arg KEY=VALUE``."""
+    parser.add_argument("--env", default=DEFAULT_ENV_ID, metavar="ID",
+                        help=f"gymnasium id (default {DEFAULT_ENV_ID}; also FrozenLake-v1, CliffWalking-v1)")
+    parser.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
+                        help="env keyword argument, repeatable (e.g. is_rainy=true, map_name=8x8)")
+
+
+def add_seed_option(parser: argparse.ArgumentParser, default: int | None = None) -> None:
+    parser.add_argument("--seed", type=non_negative_int, default=default, metavar="S",
+                        help="seed for a reproducible run" + (f" (default {default})" if default is not None else ""))
+
+
+def add_saves_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--saves", metavar="DIR", default=None,
+                        help="saves folder (default $TAXI_TUI_SAVES or ./saves)")
+
+
+def env_config(args: argparse.Namespace) -> EnvConfig:
+    """The EnvConfig named by ``--env`` and ``--env-arg``."""
+    return EnvConfig(id=args.env, kwargs=parse_env_args(args.env_arg))
+
+
+def print_json(data: Any) -> None:
+    json.dump(data, sys.stdout, indent=2, sort_keys=True)
+    sys.stdout.write("\n")
+
+
+def progress_bar(fraction: float, width: int = 30) -> str:
+    filled = int(round(fraction * width))
+    return "[" + "#" * filled + "-" * (width - filled) + f"] {fraction * 100:5.1f}%"
+
+
+class ProgressLine:
+    """A progress line on stderr that rewrites itself (only when stderr is a terminal)."""
+
+    def __init__(self, label: str, quiet: bool = False) -> None:
+        self.label = label
+        self.enabled = not quiet and sys.stderr.isatty()
+
+    def update(self, fraction: float, extra: str = "") -> None:
+        if self.enabled:
+            sys.stderr.write(f"\r{self.label} {progress_bar(fraction)} {extra}\033[K")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def path_arg(text: str) -> Path:
+    return Path(text).expanduser()

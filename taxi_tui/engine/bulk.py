@@ -1,0 +1,116 @@
+"""The bulk trainer: the same learning as the step-wise learner, compiled, over the model.
+
+numba is imported (through :mod:`taxi_tui.engine.kernel`) only when a bulk run starts.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from taxi_tui.engine.agents import agent_rng
+from taxi_tui.engine.envs import is_exact_table, make_env, penalty_reward
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.model import Model, compile_model
+from taxi_tui.engine.qlearning import PROGRESS_INTERVAL, Progress, ProgressFn, StopFn, TrainConfig, TrainResult
+
+#: Uniforms drawn per refill of each buffer.
+BUFFER = 1 << 20
+
+
+class _Stream:
+    """A buffer of uniforms from one generator, refilled without losing its order."""
+
+    def __init__(self, rng: np.random.Generator, need: int) -> None:
+        self.rng = rng
+        self.size = max(BUFFER, 4 * need)
+        self.buf = rng.random(self.size)
+        self.pos = 0
+
+    def refill(self) -> None:
+        self.buf = np.concatenate([self.buf[self.pos:], self.rng.random(self.size)])
+        self.pos = 0
+
+
+def train_bulk(
+    config: TrainConfig,
+    on_progress: ProgressFn | None = None,
+    should_stop: StopFn | None = None,
+    model: Model | None = None,
+) -> TrainResult:
+    """Train with the compiled kernel; same contract and result as ``StepLearner.train``.
+
+    Raises:
+        TaxiTuiError: for envs whose dynamics ``P`` does not hold (use the step trainer there).
+    """
+    from taxi_tui.engine.kernel import run_episodes
+
+    config = config.with_seed()
+    if not is_exact_table(config.env):
+        raise TaxiTuiError(
+            f"{config.env.id} with {config.env.kwargs} has behaviour outside its table P; use the step trainer"
+        )
+    if model is None:
+        env = make_env(config.env)
+        model = compile_model(env)
+        env.close()
+    max_steps = config.env.time_limit()
+    n = config.episodes
+    q = np.full((model.n_states, model.n_actions), config.q_init, dtype=np.float64)
+    alphas, gammas, epsilons = config.schedule_arrays()
+    penalty = penalty_reward(config.env.id)
+    penalty = math.nan if penalty is None else float(penalty)
+    steps = np.zeros(n, dtype=np.int64)
+    returns = np.zeros(n, dtype=np.float64)
+    penalties = np.zeros(n, dtype=np.int64)
+    env_stream = _Stream(np.random.default_rng(config.seed), max_steps + 1)
+    agent_stream = _Stream(agent_rng(config.seed), max_steps)
+
+    start = time.perf_counter()
+    ep, env_steps, chunk, cancelled = 0, 0, 64, False
+    while ep < n:
+        if should_stop is not None and should_stop():
+            cancelled = True
+            break
+        t0 = time.perf_counter()
+        end = min(n, ep + chunk)
+        while ep < end:
+            ep, env_stream.pos, agent_stream.pos, taken = run_episodes(
+                model.next_states, model.cumprobs, model.n_outcomes, model.rewards, model.terminated,
+                model.initial_cum, q, alphas, gammas, epsilons, ep, end, max_steps, penalty,
+                env_stream.buf, env_stream.pos, agent_stream.buf, agent_stream.pos,
+                steps, returns, penalties,
+            )
+            env_steps += taken
+            if ep < end:
+                env_stream.refill()
+                agent_stream.refill()
+        elapsed = time.perf_counter() - t0
+        # Size the next chunk so progress arrives about ten times a second.
+        chunk = int(min(max(chunk * PROGRESS_INTERVAL / max(elapsed, 1e-6), 64), 4 * chunk + 64))
+        if on_progress is not None:
+            on_progress(Progress(ep, n, env_steps, time.perf_counter() - start))
+    seconds = time.perf_counter() - start
+    return TrainResult(
+        q=q,
+        config=config,
+        trainer="bulk",
+        episodes_done=ep,
+        env_steps=env_steps,
+        seconds=seconds,
+        steps=steps[:ep],
+        returns=returns[:ep],
+        penalties=penalties[:ep],
+        cancelled=cancelled,
+    )
+
+
+def warm_up() -> float:
+    """Compile (or load from cache) the kernel on a tiny run; return the seconds it took."""
+    from taxi_tui.engine.envs import EnvConfig
+
+    t0 = time.perf_counter()
+    train_bulk(TrainConfig(env=EnvConfig(), episodes=2, seed=0))
+    return time.perf_counter() - t0

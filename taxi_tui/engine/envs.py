@@ -1,0 +1,263 @@
+"""Environments by gymnasium id and keyword arguments, and what the UI needs to know of them.
+
+We wrap gymnasium rather than re-implement it: the map, walls, transition table and start
+distribution all come from ``env.unwrapped``.
+"""
+
+from __future__ import annotations
+
+import inspect
+import warnings
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import gymnasium as gym
+import numpy as np
+
+from taxi_tui.engine.errors import EnvError
+
+DEFAULT_ENV_ID = "Taxi-v4"
+
+#: Action names per environment family, in the env's own numbering.
+ACTION_NAMES: dict[str, tuple[str, ...]] = {
+    "taxi": ("south", "north", "east", "west", "pickup", "dropoff"),
+    "frozenlake": ("left", "down", "right", "up"),
+    "cliffwalking": ("up", "right", "down", "left"),
+}
+
+#: The reward counted as a "penalty" by the tutorial's metric (None: the env has none).
+PENALTY_REWARD: dict[str, float | None] = {
+    "taxi": -10.0,
+    "frozenlake": None,
+    "cliffwalking": -100.0,
+}
+
+#: Taxi's passenger/destination indices, as the tutorial names them.
+TAXI_LOCATIONS = ("R", "G", "Y", "B")
+TAXI_IN_TAXI = 4
+
+#: Taxi's start time limit when an env has none of its own (CliffWalking).
+FALLBACK_MAX_STEPS = 500
+
+
+class TaxiState(NamedTuple):
+    """A decoded Taxi state: taxi position, passenger index (0-3 a pad, 4 aboard), destination."""
+
+    row: int
+    col: int
+    passenger: int
+    destination: int
+
+
+class GridState(NamedTuple):
+    """A decoded grid-world state (FrozenLake, CliffWalking)."""
+
+    row: int
+    col: int
+
+
+def family_of(env_id: str) -> str:
+    """Return the env family ("taxi", "frozenlake", "cliffwalking") for a gymnasium id."""
+    name = env_id.split("/")[-1].split("-")[0].lower()
+    for family in ACTION_NAMES:
+        if name.startswith(family):
+            return family
+    return "generic"
+
+
+def _coerce(text: str) -> Any:
+    low = text.strip().lower()
+    if low in ("true", "yes", "on"):
+        return True
+    if low in ("false", "no", "off"):
+        return False
+    if low in ("none", "null"):
+        return None
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def parse_env_args(pairs: list[str] | None) -> dict[str, Any]:
+    """Parse ``KEY=VALUE`` strings into typed keyword arguments (bools, numbers, strings).
+
+    Raises:
+        EnvError: if a pair has no ``=`` or an empty key.
+    """
+    kwargs: dict[str, Any] = {}
+    for pair in pairs or []:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise EnvError(f"--env-arg expects KEY=VALUE, got {pair!r}")
+        kwargs[key.strip()] = _coerce(value)
+    return kwargs
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Which environment to make: a gymnasium id, its keyword arguments and a time limit.
+
+    ``max_steps`` None means the env's registered limit (or ``FALLBACK_MAX_STEPS``).
+    """
+
+    id: str = DEFAULT_ENV_ID
+    kwargs: dict[str, Any] = field(default_factory=dict)
+    max_steps: int | None = None
+
+    @property
+    def family(self) -> str:
+        return family_of(self.id)
+
+    def time_limit(self) -> int:
+        """The number of steps after which an episode is truncated."""
+        if self.max_steps is not None:
+            return self.max_steps
+        try:
+            registered = gym.spec(self.id).max_episode_steps
+        except gym.error.Error as exc:
+            raise EnvError(f"unknown environment {self.id!r}: {exc}") from None
+        return registered or FALLBACK_MAX_STEPS
+
+    def to_json(self) -> dict[str, Any]:
+        return {"id": self.id, "kwargs": dict(self.kwargs), "max_steps": self.time_limit()}
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> EnvConfig:
+        return cls(id=data["id"], kwargs=dict(data.get("kwargs") or {}), max_steps=data.get("max_steps"))
+
+
+def _check_kwargs(env_id: str, kwargs: dict[str, Any]) -> None:
+    try:
+        entry = gym.spec(env_id).entry_point
+    except gym.error.Error as exc:
+        raise EnvError(f"unknown environment {env_id!r}: {exc}") from None
+    if not callable(entry):
+        entry = gym.envs.registration.load_env_creator(entry)
+    params = inspect.signature(entry).parameters
+    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+        return
+    allowed = sorted(k for k in params if k not in ("self", "render_mode"))
+    for key in kwargs:
+        if key not in allowed:
+            raise EnvError(
+                f"{env_id} takes no argument {key!r} (it takes: {', '.join(allowed) or 'none'})"
+            )
+
+
+def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | None = None) -> gym.Env:
+    """Make the gymnasium env described by ``config``.
+
+    Args:
+        config: id, kwargs and time limit.
+        unbounded: return ``env.unwrapped`` (no time limit), as the tutorial's ``.env`` did.
+        render_mode: passed to gymnasium (e.g. "ansi").
+
+    Raises:
+        EnvError: for an unknown id, an unknown argument, or an env that is not tabular.
+    """
+    _check_kwargs(config.id, config.kwargs)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            env = gym.make(
+                config.id,
+                max_episode_steps=config.time_limit(),
+                render_mode=render_mode,
+                **config.kwargs,
+            )
+    except gym.error.Error as exc:
+        raise EnvError(f"cannot make {config.id!r}: {exc}") from None
+    except (TypeError, ValueError) as exc:
+        raise EnvError(f"cannot make {config.id!r} with {config.kwargs}: {exc}") from None
+    base = env.unwrapped
+    if not (
+        isinstance(env.observation_space, gym.spaces.Discrete)
+        and isinstance(env.action_space, gym.spaces.Discrete)
+        and hasattr(base, "P")
+    ):
+        env.close()
+        raise EnvError(f"{config.id} is not a tabular env (needs discrete spaces and a table P)")
+    return base if unbounded else env
+
+
+def action_names(env: gym.Env) -> tuple[str, ...]:
+    """Names of the env's actions, by index."""
+    n = int(env.action_space.n)
+    names = ACTION_NAMES.get(family_of(env.spec.id if env.spec else ""), ())
+    return names if len(names) == n else tuple(f"action {i}" for i in range(n))
+
+
+def penalty_reward(env_id: str) -> float | None:
+    """The reward that counts as a penalty in the tutorial's metric, if the env has one."""
+    return PENALTY_REWARD.get(family_of(env_id))
+
+
+def start_states(env: gym.Env) -> np.ndarray:
+    """The states an episode can start in (non-zero mass in ``initial_state_distrib``)."""
+    return np.flatnonzero(np.asarray(env.unwrapped.initial_state_distrib) > 0)
+
+
+def grid_shape(env: gym.Env) -> tuple[int, int]:
+    """Rows and columns of the env's grid."""
+    base = env.unwrapped
+    if family_of(env.spec.id if env.spec else "") == "taxi":
+        return 5, 5
+    if hasattr(base, "shape"):
+        return tuple(int(x) for x in base.shape)  # CliffWalking
+    return int(base.nrow), int(base.ncol)
+
+
+def decode_state(env: gym.Env, state: int) -> TaxiState | GridState:
+    """Decode a state number: Taxi to (row, col, passenger, destination), grids to (row, col)."""
+    base = env.unwrapped
+    if not 0 <= state < int(env.observation_space.n):
+        raise EnvError(f"state {state} is out of range 0..{int(env.observation_space.n) - 1}")
+    if hasattr(base, "decode") and family_of(env.spec.id if env.spec else "") == "taxi":
+        return TaxiState(*(int(x) for x in base.decode(state)))
+    _, cols = grid_shape(env)
+    return GridState(state // cols, state % cols)
+
+
+def encode_state(env: gym.Env, parts: TaxiState | GridState | tuple[int, ...]) -> int:
+    """Inverse of :func:`decode_state`."""
+    base = env.unwrapped
+    if len(parts) == 4:
+        return int(base.encode(*parts))
+    _, cols = grid_shape(env)
+    row, col = parts
+    return int(row * cols + col)
+
+
+def describe_state(env: gym.Env, state: int) -> str:
+    """A one-line reading of a state, e.g. ``taxi at row 3, col 1; passenger at Y; destination R``."""
+    parts = decode_state(env, state)
+    if isinstance(parts, TaxiState):
+        where = "in the taxi" if parts.passenger == TAXI_IN_TAXI else f"at {TAXI_LOCATIONS[parts.passenger]}"
+        return (
+            f"taxi at row {parts.row}, col {parts.col}; passenger {where}; "
+            f"destination {TAXI_LOCATIONS[parts.destination]}"
+        )
+    return f"row {parts.row}, col {parts.col}"
+
+
+def action_mask(env: gym.Env, state: int) -> np.ndarray:
+    """Which actions change the state (1) and which do not (0), from the env's table ``P``."""
+    transitions = env.unwrapped.P[state]
+    return np.array(
+        [int(any(int(s2) != state or done for _, s2, _, done in transitions[a])) for a in sorted(transitions)],
+        dtype=np.int8,
+    )
+
+
+def set_state(env: gym.Env, state: int) -> None:
+    """Put a reset env into ``state`` (the tutorial's ``env.s = 328``)."""
+    decode_state(env, state)  # validates the range
+    env.unwrapped.s = int(state)
+
+
+def is_exact_table(config: EnvConfig) -> bool:
+    """Whether ``P`` holds all of the env's dynamics (Taxi's fickle passenger lives in ``step``)."""
+    return not (config.family == "taxi" and bool(config.kwargs.get("fickle_passenger", False)))

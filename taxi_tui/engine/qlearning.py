@@ -1,0 +1,275 @@
+"""Q-learning as the tutorial writes it, with its two fixes, and the step-wise learner.
+
+``Q(s,a) <- (1 - alpha) Q(s,a) + alpha (r + gamma max_a' Q(s',a'))``, except that a *terminated*
+step does not bootstrap (a truncated one still does), and ties among equal values are broken at
+random while training.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable
+
+import numpy as np
+
+from taxi_tui.engine.agents import agent_rng, choose_action
+from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.schedules import Schedule
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that determines a training run (with a seed, the result is reproducible)."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    episodes: int = 100_000
+    alpha: Schedule = Schedule(0.1)
+    gamma: Schedule = Schedule(0.6)
+    epsilon: Schedule = Schedule(0.1)
+    q_init: float = 0.0
+    seed: int | None = None
+    preset: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.episodes < 1:
+            raise TaxiTuiError(f"episodes must be >= 1, got {self.episodes}")
+        for name in ("alpha", "gamma", "epsilon"):
+            sched: Schedule = getattr(self, name)
+            for value in (sched.start, sched.end):
+                if not 0.0 <= value <= 1.0:
+                    raise TaxiTuiError(f"{name} must be within [0, 1], got {value}")
+        if not math.isfinite(self.q_init):
+            raise TaxiTuiError(f"q-init must be a finite number, got {self.q_init}")
+
+    def with_seed(self) -> TrainConfig:
+        """This config with a concrete seed (a fresh random one when it has none)."""
+        if self.seed is not None:
+            return self
+        return replace(self, seed=int(np.random.SeedSequence().entropy % 2**31))
+
+    def schedule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(alphas, gammas, epsilons), one value per episode, shared by both trainers."""
+        n = self.episodes
+        return self.alpha.values(n), self.gamma.values(n), self.epsilon.values(n)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "env": self.env.to_json(),
+            "episodes": self.episodes,
+            "alpha": self.alpha.to_json(),
+            "gamma": self.gamma.to_json(),
+            "epsilon": self.epsilon.to_json(),
+            "q_init": self.q_init,
+            "seed": self.seed,
+            "preset": self.preset,
+        }
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any]) -> TrainConfig:
+        return cls(
+            env=EnvConfig.from_json(data["env"]),
+            episodes=int(data["episodes"]),
+            alpha=Schedule.from_json(data["alpha"]),
+            gamma=Schedule.from_json(data["gamma"]),
+            epsilon=Schedule.from_json(data["epsilon"]),
+            q_init=float(data.get("q_init", 0.0)),
+            seed=data.get("seed"),
+            preset=data.get("preset"),
+        )
+
+
+#: Named starting points. ``fast`` was chosen with ``taxi-tui search`` (see the README): on
+#: Taxi-v4 its greedy policy is optimal from all 300 start states within 3,000 episodes.
+PRESETS: dict[str, TrainConfig] = {
+    "tutorial": TrainConfig(
+        episodes=100_000, alpha=Schedule(0.1), gamma=Schedule(0.6), epsilon=Schedule(0.1), preset="tutorial"
+    ),
+    "fast": TrainConfig(
+        episodes=3_000,
+        alpha=Schedule(1.0),
+        gamma=Schedule(0.95),
+        epsilon=Schedule(0.1),
+        q_init=0.0,
+        preset="fast",
+    ),
+}
+DEFAULT_PRESET = "fast"
+
+
+def preset(name: str, **changes: Any) -> TrainConfig:
+    """A preset by name, with fields replaced by ``changes``."""
+    try:
+        base = PRESETS[name]
+    except KeyError:
+        raise TaxiTuiError(f"unknown preset {name!r} (known: {', '.join(PRESETS)})") from None
+    return replace(base, **changes)
+
+
+def q_update(
+    q: np.ndarray, s: int, a: int, r: float, s2: int, terminated: bool, alpha: float, gamma: float
+) -> tuple[float, float, float]:
+    """Apply one update in place; return (old Q(s,a), max Q(s') used, new Q(s,a))."""
+    old = q[s, a]
+    next_max = 0.0 if terminated else q[s2].max()
+    new = (1.0 - alpha) * old + alpha * (r + gamma * next_max)
+    q[s, a] = new
+    return float(old), float(next_max), float(new)
+
+
+@dataclass(frozen=True)
+class Update:
+    """One learning step, as the teaching screens show it."""
+
+    episode: int
+    t: int
+    state: int
+    action: int
+    reward: float
+    next_state: int
+    terminated: bool
+    truncated: bool
+    explored: bool
+    alpha: float
+    gamma: float
+    epsilon: float
+    old_q: float
+    next_max: float
+    new_q: float
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What a progress callback receives."""
+
+    episodes_done: int
+    episodes_total: int
+    env_steps: int
+    seconds: float
+
+    @property
+    def fraction(self) -> float:
+        return self.episodes_done / max(self.episodes_total, 1)
+
+
+@dataclass(frozen=True, eq=False)
+class TrainResult:
+    """A finished (or cancelled) run: the Q-table and per-episode learning curves."""
+
+    q: np.ndarray
+    config: TrainConfig
+    trainer: str
+    episodes_done: int
+    env_steps: int
+    seconds: float
+    steps: np.ndarray
+    returns: np.ndarray
+    penalties: np.ndarray
+    cancelled: bool = False
+
+    @property
+    def steps_per_second(self) -> float:
+        return self.env_steps / self.seconds if self.seconds > 0 else float("inf")
+
+
+ProgressFn = Callable[[Progress], None]
+StopFn = Callable[[], bool]
+
+#: Seconds between progress reports (about ten a second).
+PROGRESS_INTERVAL = 0.1
+
+
+class StepLearner:
+    """Learns one ``env.step`` at a time and reports each update; works on any discrete env."""
+
+    def __init__(self, config: TrainConfig, q: np.ndarray | None = None) -> None:
+        self.config = config.with_seed()
+        self.env = make_env(self.config.env)
+        n_s, n_a = int(self.env.observation_space.n), int(self.env.action_space.n)
+        self.q = np.full((n_s, n_a), self.config.q_init, dtype=np.float64) if q is None else q
+        self.alphas, self.gammas, self.epsilons = self.config.schedule_arrays()
+        self.rng = agent_rng(self.config.seed)
+        self.penalty = penalty_reward(self.config.env.id)
+        self.episode = 0
+        self.t = 0
+        self.env_steps = 0
+        self.state: int | None = None
+        self.episode_return = 0.0
+        self.episode_penalties = 0
+        self.steps: list[int] = []
+        self.returns: list[float] = []
+        self.penalties: list[int] = []
+
+    @property
+    def done(self) -> bool:
+        return self.episode >= self.config.episodes
+
+    def _reset(self) -> int:
+        seed = self.config.seed if self.episode == 0 else None
+        state, _ = self.env.reset(seed=seed)
+        self.t, self.episode_return, self.episode_penalties = 0, 0.0, 0
+        return int(state)
+
+    def step(self) -> Update:
+        """Take one action and learn from it; starts the next episode after one ends."""
+        if self.done:
+            raise TaxiTuiError("training is finished: all episodes have been run")
+        if self.state is None:
+            self.state = self._reset()
+        ep, s = self.episode, self.state
+        alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
+        a, explored = choose_action(self.q[s], eps, float(self.rng.random()))
+        s2, r, terminated, truncated, _ = self.env.step(a)
+        s2, r = int(s2), float(r)
+        old, next_max, new = q_update(self.q, s, a, r, s2, terminated, alpha, gamma)
+        self.t += 1
+        self.env_steps += 1
+        self.episode_return += r
+        self.episode_penalties += int(r == self.penalty)
+        update = Update(ep, self.t, s, a, r, s2, bool(terminated), bool(truncated), explored,
+                        alpha, gamma, eps, old, next_max, new)
+        if terminated or truncated:
+            self.steps.append(self.t)
+            self.returns.append(self.episode_return)
+            self.penalties.append(self.episode_penalties)
+            self.episode += 1
+            self.state = None
+        else:
+            self.state = s2
+        return update
+
+    def train(self, on_progress: ProgressFn | None = None, should_stop: StopFn | None = None) -> TrainResult:
+        """Run the remaining episodes, reporting progress at most ten times a second."""
+        start = last = time.perf_counter()
+        cancelled = False
+        while not self.done:
+            self.step()
+            if self.state is None:
+                now = time.perf_counter()
+                if now - last >= PROGRESS_INTERVAL:
+                    last = now
+                    if should_stop is not None and should_stop():
+                        cancelled = True
+                        break
+                    if on_progress is not None:
+                        on_progress(Progress(self.episode, self.config.episodes, self.env_steps, now - start))
+        seconds = time.perf_counter() - start
+        if on_progress is not None and not cancelled:
+            on_progress(Progress(self.episode, self.config.episodes, self.env_steps, seconds))
+        return self.result(seconds, cancelled)
+
+    def result(self, seconds: float, cancelled: bool = False) -> TrainResult:
+        return TrainResult(
+            q=self.q.copy(),
+            config=self.config,
+            trainer="step",
+            episodes_done=self.episode,
+            env_steps=self.env_steps,
+            seconds=seconds,
+            steps=np.array(self.steps, dtype=np.int64),
+            returns=np.array(self.returns, dtype=np.float64),
+            penalties=np.array(self.penalties, dtype=np.int64),
+            cancelled=cancelled,
+        )

@@ -1,0 +1,97 @@
+"""Per-episode schedules for alpha, epsilon and gamma, as the tutorial's closing section asks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from taxi_tui.engine.errors import TaxiTuiError
+
+KINDS = ("constant", "linear", "exp")
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A value per episode.
+
+    * ``constant``: ``start`` every episode.
+    * ``linear``: from ``start`` to ``end`` over ``over`` episodes (all of them when None), then ``end``.
+    * ``exp``: ``start * rate**episode``, never past ``end`` (the floor).
+    """
+
+    start: float
+    kind: str = "constant"
+    end: float = 0.0
+    rate: float = 1.0
+    over: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise TaxiTuiError(f"unknown schedule {self.kind!r} (use one of {', '.join(KINDS)})")
+        if self.kind == "exp" and not 0 < self.rate <= 1:
+            raise TaxiTuiError(f"exp schedule rate must be in (0, 1], got {self.rate}")
+        if self.over is not None and self.over < 1:
+            raise TaxiTuiError(f"linear schedule length must be >= 1, got {self.over}")
+
+    def values(self, episodes: int) -> np.ndarray:
+        """The value for each of ``episodes`` episodes, as float64."""
+        ep = np.arange(episodes, dtype=np.float64)
+        if self.kind == "constant":
+            return np.full(episodes, float(self.start))
+        if self.kind == "linear":
+            span = float(self.over or max(episodes - 1, 1))
+            frac = np.minimum(ep / span, 1.0)
+            return self.start + (self.end - self.start) * frac
+        values = self.start * self.rate**ep
+        return np.maximum(values, self.end) if self.start >= self.end else np.minimum(values, self.end)
+
+    def at(self, episode: int) -> float:
+        """The value at one episode (same numbers as :meth:`values`)."""
+        return float(self.values(episode + 1)[episode])
+
+    def describe(self) -> str:
+        if self.kind == "constant":
+            return f"{self.start:g}"
+        if self.kind == "linear":
+            over = f" over {self.over} episodes" if self.over else ""
+            return f"{self.start:g} -> {self.end:g} linear{over}"
+        return f"{self.start:g} x {self.rate:g}/episode, floor {self.end:g}"
+
+    def to_json(self) -> dict[str, Any]:
+        return {"start": self.start, "kind": self.kind, "end": self.end, "rate": self.rate, "over": self.over}
+
+    @classmethod
+    def from_json(cls, data: dict[str, Any] | float) -> Schedule:
+        if isinstance(data, (int, float)):
+            return cls(float(data))
+        return cls(
+            start=float(data["start"]),
+            kind=str(data.get("kind", "constant")),
+            end=float(data.get("end", 0.0)),
+            rate=float(data.get("rate", 1.0)),
+            over=None if data.get("over") is None else int(data["over"]),
+        )
+
+    @classmethod
+    def parse(cls, start: float, spec: str | None) -> Schedule:
+        """Build from a start value and a CLI spec.
+
+        ``constant``, ``linear:END[:EPISODES]`` or ``exp:RATE[:FLOOR]``.
+
+        Raises:
+            TaxiTuiError: for a spec that does not parse.
+        """
+        if not spec or spec == "constant":
+            return cls(float(start))
+        kind, *args = spec.split(":")
+        try:
+            nums = [float(x) for x in args]
+        except ValueError:
+            raise TaxiTuiError(f"bad schedule {spec!r}: numbers expected after the kind") from None
+        if kind == "linear" and 1 <= len(nums) <= 2:
+            return cls(float(start), "linear", end=nums[0], over=int(nums[1]) if len(nums) == 2 else None)
+        if kind == "exp" and 1 <= len(nums) <= 2:
+            return cls(float(start), "exp", rate=nums[0], end=nums[1] if len(nums) == 2 else 0.0)
+        raise TaxiTuiError(f"bad schedule {spec!r} (use constant, linear:END[:EPISODES] or exp:RATE[:FLOOR])")
