@@ -11,27 +11,10 @@ import time
 import numpy as np
 
 from taxi_tui.engine.agents import agent_rng
-from taxi_tui.engine.envs import is_exact_table, make_env, penalty_reward
+from taxi_tui.engine.envs import EnvConfig, is_exact_table, make_env, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.model import Model, compile_model
 from taxi_tui.engine.qlearning import PROGRESS_INTERVAL, Progress, ProgressFn, StopFn, TrainConfig, TrainResult
-
-#: Uniforms drawn per refill of each buffer.
-BUFFER = 1 << 20
-
-
-class _Stream:
-    """A buffer of uniforms from one generator, refilled without losing its order."""
-
-    def __init__(self, rng: np.random.Generator, need: int) -> None:
-        self.rng = rng
-        self.size = max(BUFFER, 4 * need)
-        self.buf = rng.random(self.size)
-        self.pos = 0
-
-    def refill(self) -> None:
-        self.buf = np.concatenate([self.buf[self.pos:], self.rng.random(self.size)])
-        self.pos = 0
 
 
 def train_bulk(
@@ -50,7 +33,7 @@ def train_bulk(
     config = config.with_seed()
     if not is_exact_table(config.env):
         raise TaxiTuiError(
-            f"{config.env.id} with {config.env.kwargs} has behaviour outside its table P; use the step trainer"
+            f"{config.env.id} with {config.env.kwargs} has behaviour outside its table P; use --trainer step"
         )
     if model is None:
         env = make_env(config.env)
@@ -65,9 +48,21 @@ def train_bulk(
     steps = np.zeros(n, dtype=np.int64)
     returns = np.zeros(n, dtype=np.float64)
     penalties = np.zeros(n, dtype=np.int64)
-    env_stream = _Stream(np.random.default_rng(config.seed), max_steps + 1)
-    agent_stream = _Stream(agent_rng(config.seed), max_steps)
+    # The env's stream is what ``env.reset(seed=seed)`` would seed; the agent's is its own.
+    env_rng = np.random.default_rng(config.seed)
+    agent = agent_rng(config.seed)
 
+    def call(ep: int, end: int) -> int:
+        return run_episodes(
+            model.next_states, model.cumprobs, model.n_outcomes, model.rewards, model.terminated,
+            model.initial_cum, q, alphas, gammas, epsilons, ep, end, max_steps, penalty,
+            env_rng, agent, steps, returns, penalties,
+        )
+
+    # An empty call compiles the kernel (or loads it from the cache) outside the timed run.
+    t0 = time.perf_counter()
+    call(0, 0)
+    compile_seconds = time.perf_counter() - t0
     start = time.perf_counter()
     ep, env_steps, chunk, cancelled = 0, 0, 64, False
     while ep < n:
@@ -76,17 +71,8 @@ def train_bulk(
             break
         t0 = time.perf_counter()
         end = min(n, ep + chunk)
-        while ep < end:
-            ep, env_stream.pos, agent_stream.pos, taken = run_episodes(
-                model.next_states, model.cumprobs, model.n_outcomes, model.rewards, model.terminated,
-                model.initial_cum, q, alphas, gammas, epsilons, ep, end, max_steps, penalty,
-                env_stream.buf, env_stream.pos, agent_stream.buf, agent_stream.pos,
-                steps, returns, penalties,
-            )
-            env_steps += taken
-            if ep < end:
-                env_stream.refill()
-                agent_stream.refill()
+        env_steps += call(ep, end)
+        ep = end
         elapsed = time.perf_counter() - t0
         # Size the next chunk so progress arrives about ten times a second.
         chunk = int(min(max(chunk * PROGRESS_INTERVAL / max(elapsed, 1e-6), 64), 4 * chunk + 64))
@@ -104,13 +90,12 @@ def train_bulk(
         returns=returns[:ep],
         penalties=penalties[:ep],
         cancelled=cancelled,
+        compile_seconds=compile_seconds,
     )
 
 
 def warm_up() -> float:
     """Compile (or load from cache) the kernel on a tiny run; return the seconds it took."""
-    from taxi_tui.engine.envs import EnvConfig
-
     t0 = time.perf_counter()
     train_bulk(TrainConfig(env=EnvConfig(), episodes=2, seed=0))
     return time.perf_counter() - t0

@@ -1,8 +1,10 @@
 """The compiled inner loop of the bulk trainer; the only module that imports numba.
 
 It replays exactly what :class:`~taxi_tui.engine.qlearning.StepLearner` does through
-``env.step``, on the compiled model, drawing its uniforms from two pre-filled buffers (one for the
-env's generator, one for the agent's), so both trainers give the same Q-table for the same seed.
+``env.step``, on the compiled model. numba draws from the very ``np.random.Generator`` objects it
+is given (the env's and the agent's), one uniform per reset and per step from the env's, one per
+step from the agent's, just as ``reset``/``step`` and ``choose_action`` do: both trainers give the
+same Q-table for the same seed.
 """
 
 from __future__ import annotations
@@ -29,25 +31,23 @@ import numba  # noqa: E402
 def run_episodes(
     next_states, cumprobs, n_outcomes, rewards, terminated, initial_cum,
     q, alphas, gammas, epsilons, ep_start, ep_end, max_steps, penalty,
-    env_u, env_pos, agent_u, agent_pos, out_steps, out_returns, out_penalties,
+    env_rng, agent_rng, out_steps, out_returns, out_penalties,
 ):  # pragma: no cover - compiled
-    """Train episodes ``ep_start..ep_end`` in place; stop early when a buffer could run dry.
-
-    Returns (next episode, env buffer position, agent buffer position, env steps taken).
-    """
+    """Train episodes ``ep_start..ep_end`` in place; returns the env steps taken."""
     n_states, n_actions = q.shape
     total = 0
-    ep = ep_start
-    while ep < ep_end:
-        if env_pos + max_steps + 1 > env_u.shape[0] or agent_pos + max_steps > agent_u.shape[0]:
-            break
-        u = env_u[env_pos]
-        env_pos += 1
-        s = 0
-        for k in range(n_states):
-            if initial_cum[k] > u:
-                s = k
-                break
+    for ep in range(ep_start, ep_end):
+        u = env_rng.random()
+        # First state whose running probability exceeds u (binary search; 0 if none, as argmax).
+        lo = 0
+        hi = n_states
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if initial_cum[mid] > u:
+                hi = mid
+            else:
+                lo = mid + 1
+        s = lo if lo < n_states else 0
         alpha = alphas[ep]
         gamma = gammas[ep]
         eps = epsilons[ep]
@@ -55,8 +55,7 @@ def run_episodes(
         pen = 0
         t = 0
         while True:
-            u = agent_u[agent_pos]
-            agent_pos += 1
+            u = agent_rng.random()
             if u < eps:
                 a = int(u / eps * n_actions)
                 if a >= n_actions:
@@ -64,30 +63,33 @@ def run_episodes(
             else:
                 best = q[s, 0]
                 count = 1
+                a = 0
                 for b in range(1, n_actions):
                     v = q[s, b]
                     if v > best:
                         best = v
                         count = 1
+                        a = b
                     elif v == best:
                         count += 1
-                pick = int((u - eps) / (1.0 - eps) * count)
-                if pick >= count:
-                    pick = count - 1
-                a = 0
-                for b in range(n_actions):
-                    if q[s, b] == best:
-                        if pick == 0:
-                            a = b
-                            break
-                        pick -= 1
-            u = env_u[env_pos]
-            env_pos += 1
+                if count > 1:
+                    pick = int((u - eps) / (1.0 - eps) * count)
+                    if pick >= count:
+                        pick = count - 1
+                    for b in range(n_actions):
+                        if q[s, b] == best:
+                            if pick == 0:
+                                a = b
+                                break
+                            pick -= 1
+            u = env_rng.random()
             k = 0
-            for j in range(n_outcomes[s, a]):
-                if cumprobs[s, a, j] > u:
-                    k = j
-                    break
+            n_out = n_outcomes[s, a]
+            if n_out > 1:
+                for j in range(n_out):
+                    if cumprobs[s, a, j] > u:
+                        k = j
+                        break
             s2 = next_states[s, a, k]
             r = rewards[s, a, k]
             term = terminated[s, a, k]
@@ -110,5 +112,4 @@ def run_episodes(
         out_returns[ep] = ret
         out_penalties[ep] = pen
         total += t
-        ep += 1
-    return ep, env_pos, agent_pos, total
+    return total

@@ -81,8 +81,10 @@ class TrainConfig:
         )
 
 
-#: Named starting points. ``fast`` was chosen with ``taxi-tui search`` (see the README): on
-#: Taxi-v4 its greedy policy is optimal from all 300 start states within 3,000 episodes.
+#: Named starting points. ``fast`` came out of ``taxi-tui search`` (see the README): full
+#: exploration fading linearly to none, alpha 1 (Taxi is deterministic) and a mildly optimistic
+#: start. On Taxi-v4 its greedy policy is optimal from all 300 start states after 3,000 episodes
+#: for each of the seeds 0-99; the tutorial's settings need about 50,000 episodes.
 PRESETS: dict[str, TrainConfig] = {
     "tutorial": TrainConfig(
         episodes=100_000, alpha=Schedule(0.1), gamma=Schedule(0.6), epsilon=Schedule(0.1), preset="tutorial"
@@ -90,9 +92,9 @@ PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(
         episodes=3_000,
         alpha=Schedule(1.0),
-        gamma=Schedule(0.95),
-        epsilon=Schedule(0.1),
-        q_init=0.0,
+        gamma=Schedule(0.8),
+        epsilon=Schedule(1.0, "linear", end=0.0),
+        q_init=3.0,
         preset="fast",
     ),
 }
@@ -168,6 +170,8 @@ class TrainResult:
     returns: np.ndarray
     penalties: np.ndarray
     cancelled: bool = False
+    #: Seconds spent compiling or loading the compiled kernel, outside ``seconds``.
+    compile_seconds: float = 0.0
 
     @property
     def steps_per_second(self) -> float:

@@ -1,0 +1,127 @@
+"""``taxi-tui bench``: the tutorial's own training loop against the compiled trainer, in one run."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+from taxi_tui.cli.common import print_json, positive_int
+
+_COMPILE_PROBE = """
+import json, time
+t0 = time.perf_counter()
+import numba
+t1 = time.perf_counter()
+from taxi_tui.engine.bulk import warm_up
+print(json.dumps({"import_numba": t1 - t0, "compile": warm_up()}))
+"""
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    parser.add_argument("--seconds", type=float, default=3.0, metavar="S",
+                        help="time budget for the tutorial's loop (default 3; whole episodes are run)")
+    parser.add_argument("--episodes", type=positive_int, default=100_000, metavar="N",
+                        help="episodes for the compiled trainer (default 100000, as the tutorial)")
+    parser.add_argument("--ui", action="store_true", help="also measure the app: start-up, key latency, playback")
+    parser.add_argument("--json", action="store_true", help="print the figures as JSON")
+    parser.epilog = "example: taxi-tui bench --ui"
+
+
+def tutorial_loop(seconds: float, alpha: float = 0.1, gamma: float = 0.6, epsilon: float = 0.1) -> dict:
+    """The tutorial's training loop as it writes it, ported to gymnasium's five-value ``step``.
+
+    It runs on ``gym.make("Taxi-v4")`` with its 200-step limit, the same env the compiled trainer
+    simulates, so both count the same kind of steps.
+    """
+    import random
+
+    import gymnasium as gym
+    import numpy as np
+
+    env = gym.make("Taxi-v4")
+    q_table = np.zeros([env.observation_space.n, env.action_space.n])
+    random.seed(0)
+    env.reset(seed=0)
+    episodes = steps = 0
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        state, _ = env.reset()
+        done = False
+        while not done:
+            if random.uniform(0, 1) < epsilon:
+                action = env.action_space.sample()
+            else:
+                action = np.argmax(q_table[state])
+            next_state, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            old_value = q_table[state, action]
+            next_max = np.max(q_table[next_state])
+            new_value = (1 - alpha) * old_value + alpha * (reward + gamma * next_max)
+            q_table[state, action] = new_value
+            state = next_state
+            steps += 1
+        episodes += 1
+    elapsed = time.perf_counter() - start
+    return {"episodes": episodes, "env_steps": steps, "seconds": elapsed, "steps_per_second": steps / elapsed}
+
+
+def bulk_run(episodes: int) -> dict:
+    from taxi_tui.engine.bulk import train_bulk, warm_up
+    from taxi_tui.engine.qlearning import preset
+
+    warm_up()
+    result = train_bulk(preset("tutorial", episodes=episodes, seed=0))
+    return {"episodes": result.episodes_done, "env_steps": result.env_steps, "seconds": result.seconds,
+            "steps_per_second": result.steps_per_second}
+
+
+def compile_times() -> dict:
+    """First compile and cached load of the kernel, each in a fresh process with an empty cache."""
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-numba-") as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        runs = []
+        for _ in range(2):
+            out = subprocess.run([sys.executable, "-c", _COMPILE_PROBE], env=env, capture_output=True,
+                                 text=True, check=True)
+            runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
+    return {"first": runs[0], "cached": runs[1]}
+
+
+def run(args: argparse.Namespace) -> int:
+    say = (lambda *a: None) if args.json else (lambda *a: print(*a, flush=True))
+    say("taxi-tui bench: Taxi-v4, tutorial hyperparameters (alpha 0.1, gamma 0.6, epsilon 0.1)")
+    say(f"  tutorial's env.step loop for {args.seconds:g} s ...")
+    tutorial = tutorial_loop(args.seconds)
+    say(f"  compiled trainer for {args.episodes:,} episodes ...")
+    bulk = bulk_run(args.episodes)
+    say("  kernel compile: a fresh cache, then the cached load ...")
+    compiled = compile_times()
+    ratio = bulk["steps_per_second"] / tutorial["steps_per_second"]
+    data = {"tutorial_loop": tutorial, "bulk": bulk, "ratio": ratio, "compile": compiled}
+    if args.ui:
+        from taxi_tui.cli.bench_ui import measure_ui
+
+        say("  the app: start-up, key-to-frame latency, playback at 60 steps/s ...")
+        data["ui"] = measure_ui()
+    if args.json:
+        print_json(data)
+        return 0
+    print()
+    print(f"{'':<26}{'env steps':>12}{'seconds':>10}{'steps/s':>14}")
+    for label, row in (("tutorial loop (env.step)", tutorial), ("compiled bulk trainer", bulk)):
+        print(f"{label:<26}{row['env_steps']:>12,}{row['seconds']:>10.3f}{row['steps_per_second']:>14,.0f}")
+    print(f"ratio: the compiled trainer is {ratio:,.0f} times the tutorial's loop")
+    print(f"the tutorial's loop would need {bulk['env_steps'] / tutorial['steps_per_second']:.1f} s "
+          f"for the compiled trainer's {bulk['env_steps']:,} steps")
+    first, cached = compiled["first"], compiled["cached"]
+    print(f"kernel: first compile {first['compile']:.2f} s (+ numba import {first['import_numba']:.2f} s), "
+          f"cached load {cached['compile']:.2f} s (+ import {cached['import_numba']:.2f} s)")
+    if "ui" in data:
+        for key, value in data["ui"].items():
+            print(f"app: {key}: {value}")
+    return 0

@@ -1,0 +1,83 @@
+"""``taxi-tui search``: grid search over hyperparameters, ranked by reward per timestep."""
+
+from __future__ import annotations
+
+import argparse
+
+from taxi_tui.cli.common import ProgressLine, add_env_options, env_config, positive_int, print_json
+
+
+def float_list(text: str) -> tuple[float, ...]:
+    try:
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
+    if not values:
+        raise argparse.ArgumentTypeError("expected at least one number")
+    return values
+
+
+def spec_list(text: str) -> tuple[str, ...]:
+    values = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not values:
+        raise argparse.ArgumentTypeError("expected at least one schedule")
+    return values
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    add_env_options(parser)
+    parser.add_argument("--episodes", type=positive_int, default=3_000, metavar="N",
+                        help="training episodes per run (default 3000)")
+    parser.add_argument("--alpha", type=float_list, default=(0.1, 0.5, 1.0), metavar="LIST",
+                        help="learning rates, comma-separated (default 0.1,0.5,1)")
+    parser.add_argument("--gamma", type=float_list, default=(0.6, 0.9, 0.99), metavar="LIST",
+                        help="discount factors (default 0.6,0.9,0.99)")
+    parser.add_argument("--epsilon", type=float_list, default=(0.1,), metavar="LIST",
+                        help="exploration rates (default 0.1)")
+    parser.add_argument("--alpha-decay", type=spec_list, default=("constant",), metavar="LIST",
+                        help="alpha schedules, e.g. constant,exp:0.999:0.1")
+    parser.add_argument("--epsilon-decay", type=spec_list, default=("constant",), metavar="LIST",
+                        help="epsilon schedules, e.g. constant,linear:0")
+    parser.add_argument("--q-init", type=float_list, default=(0.0,), metavar="LIST", help="initial Q values")
+    parser.add_argument("--seeds", type=positive_int, default=3, metavar="K", help="seeds per configuration (default 3)")
+    parser.add_argument("--workers", type=positive_int, default=None, metavar="N", help="processes (default: all cores)")
+    parser.add_argument("--top", type=positive_int, default=20, metavar="N", help="rows to print (default 20)")
+    parser.add_argument("--json", action="store_true", help="print the ranked rows as JSON")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.epilog = "example: taxi-tui search --alpha 0.1,1 --gamma 0.6,0.9 --epsilon 0.1,1 --epsilon-decay constant,linear:0"
+
+
+def table_lines(rows, top: int) -> list[str]:
+    head = (f"{'rank':>4}  {'alpha':<22}{'gamma':<8}{'epsilon':<26}{'q0':>5}  {'reward/step':>12}"
+            f"{'penalties':>10}{'steps':>8}{'optimal':>9}{'all-opt':>8}")
+    lines = [head, "-" * len(head)]
+    for i, row in enumerate(rows[:top], 1):
+        lab = row.label()
+        share = "-" if row.optimal_share is None else f"{row.optimal_share:.1%}"
+        allopt = "-" if row.all_optimal_seeds is None else f"{row.all_optimal_seeds}/{row.seeds}"
+        lines.append(
+            f"{i:>4}  {lab['alpha']:<22}{lab['gamma']:<8}{lab['epsilon']:<26}{lab['q_init']:>5g}  "
+            f"{row.reward_per_move:>12.4f}{row.mean_penalties:>10.2f}{row.mean_timesteps:>8.2f}{share:>9}{allopt:>8}"
+        )
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    from taxi_tui.engine.search import SearchSpace, run_search
+
+    space = SearchSpace(
+        env=env_config(args), episodes=args.episodes, alphas=args.alpha, gammas=args.gamma,
+        epsilons=args.epsilon, alpha_decays=args.alpha_decay, epsilon_decays=args.epsilon_decay,
+        q_inits=args.q_init, seeds=args.seeds,
+    )
+    configs = space.configs()  # validates every grid point before any process starts
+    bar = ProgressLine(f"searching {len(configs)} configurations x {args.seeds} seeds", args.quiet or args.json)
+    rows = run_search(space, args.workers, on_progress=lambda done, total: bar.update(done / total, f"{done}/{total} runs"))
+    bar.close()
+    if args.json:
+        print_json([row.to_json() for row in rows])
+        return 0
+    print(f"{space.env.id}: {len(configs)} configurations x {args.seeds} seeds, {args.episodes:,} episodes each; "
+          "ranked by reward per timestep (the tutorial's criterion)")
+    print("\n".join(table_lines(rows, args.top)))
+    return 0

@@ -1,0 +1,130 @@
+"""``taxi-tui train``: train a Q-table, print a summary and save it."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+from taxi_tui.cli.common import (
+    ProgressLine, add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int,
+    path_arg, positive_int,
+)
+from taxi_tui.engine.qlearning import DEFAULT_PRESET, PRESETS, TrainConfig, TrainResult, preset
+from taxi_tui.engine.schedules import Schedule
+
+SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
+
+
+def unit_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number within [0, 1], got {value}")
+    return value
+
+
+def finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def add_hyperparameter_options(parser: argparse.ArgumentParser) -> None:
+    """Options that build a TrainConfig from a preset (shared with the app's commands)."""
+    parser.add_argument("--preset", default=DEFAULT_PRESET, metavar="NAME",
+                        help=f"starting point: {', '.join(PRESETS)} (default {DEFAULT_PRESET})")
+    parser.add_argument("--episodes", type=positive_int, metavar="N", help="training episodes")
+    for name in ("alpha", "gamma", "epsilon"):
+        parser.add_argument(f"--{name}", type=unit_float, metavar=name[0].upper(), help=f"start value of {name}")
+        parser.add_argument(f"--{name}-decay", metavar="SPEC", help=f"{name} schedule per episode: {SCHEDULE_HELP}")
+    parser.add_argument("--q-init", type=finite_float, metavar="V", help="initial Q value (optimistic start > 0)")
+
+
+def config_from_args(args: argparse.Namespace) -> TrainConfig:
+    """The preset named by ``--preset`` with the given options replacing its values."""
+    base = preset(args.preset, env=env_config(args))
+    changes: dict = {}
+    if args.episodes is not None:
+        changes["episodes"] = args.episodes
+    for name in ("alpha", "gamma", "epsilon"):
+        sched: Schedule = getattr(base, name)
+        start = getattr(args, name)
+        spec = getattr(args, f"{name}_decay")
+        if spec is not None:
+            changes[name] = Schedule.parse(sched.start if start is None else start, spec)
+        elif start is not None:
+            changes[name] = replace(sched, start=start)
+    if args.q_init is not None:
+        changes["q_init"] = args.q_init
+    if args.seed is not None:
+        changes["seed"] = args.seed
+    if changes:
+        changes.setdefault("preset", None if set(changes) - {"seed"} else base.preset)
+    return replace(base, **changes)
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    add_env_options(parser)
+    add_hyperparameter_options(parser)
+    add_seed_option(parser)
+    parser.add_argument("--trainer", choices=("auto", "bulk", "step"), default="auto",
+                        help="bulk: compiled (numba); step: one env.step at a time; auto picks bulk when it can")
+    parser.add_argument("--out", type=path_arg, metavar="PATH", help="where to save the .npz (default: saves folder)")
+    parser.add_argument("--eval-episodes", type=non_negative_int, default=100, metavar="N",
+                        help="greedy evaluation episodes after training (default 100)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_saves_option(parser)
+    parser.epilog = "example: taxi-tui train --preset tutorial --seed 0"
+
+
+def summary_lines(result: TrainResult, summary: dict) -> list[str]:
+    cfg = result.config
+    lines = [
+        f"trained {cfg.env.id}{' ' + str(cfg.env.kwargs) if cfg.env.kwargs else ''} "
+        f"({'preset ' + cfg.preset if cfg.preset else 'custom'}, {result.trainer} trainer, seed {cfg.seed})",
+        f"  hyperparameters  alpha {cfg.alpha.describe()}; gamma {cfg.gamma.describe()}; "
+        f"epsilon {cfg.epsilon.describe()}; Q starts at {cfg.q_init:g}",
+        f"  episodes         {result.episodes_done:,}" + (" (cancelled)" if result.cancelled else ""),
+        f"  env steps        {result.env_steps:,}",
+        f"  seconds          {result.seconds:.3f} ({result.steps_per_second / 1e6:.2f} million steps/s)",
+    ]
+    greedy = summary.get("greedy")
+    if greedy:
+        lines.append(
+            f"  greedy eval      {greedy['episodes']} episodes: {greedy['mean_timesteps']:.2f} steps, "
+            f"{greedy['mean_penalties']:.2f} penalties, return {greedy['mean_return']:.2f} "
+            f"+- {greedy['std_return']:.2f}, success {greedy['success_rate']:.0%}"
+        )
+    opt, best = summary.get("optimality"), summary.get("optimum")
+    if opt:
+        lines.append(
+            f"  optimality       {opt['optimal_starts']}/{opt['total_starts']} start states optimal "
+            f"(mean return {opt['mean_return']:.2f}, optimum {opt['optimum_return']:.2f})"
+        )
+    elif best:
+        lines.append(f"  optimum          mean return {best['mean_return']:.3f} (stochastic env: sampled eval above)")
+    return lines
+
+
+def run(args: argparse.Namespace) -> int:
+    from taxi_tui.engine.storage import saves_dir
+    from taxi_tui.engine.summary import save_training, summarise
+    from taxi_tui.engine.training import pick_trainer, train
+
+    config = config_from_args(args).with_seed()
+    trainer = pick_trainer(config, args.trainer)
+    bar = ProgressLine(f"training {config.episodes:,} episodes ({trainer})", args.quiet)
+    result = train(config, trainer, on_progress=lambda p: bar.update(p.fraction, f"{p.env_steps:,} steps"))
+    bar.close()
+    summary = summarise(result, args.eval_episodes) if args.eval_episodes else {}
+    path = save_training(result, saves_dir(args.saves), summary, path=args.out)
+    for line in summary_lines(result, summary):
+        print(line)
+    print(f"saved {path}")
+    return 0

@@ -1,0 +1,235 @@
+"""The tutorial's metrics for any agent, and the exact optimum by value iteration.
+
+Sampled evaluation goes through gymnasium's own ``env.step``; the optimum and the optimality
+sweep use the compiled model, which equals ``P``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+
+from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
+from taxi_tui.engine.model import Model
+
+#: A safety net for unbounded runs: an agent that never ends its episode stops here.
+UNBOUNDED_CAP = 1_000_000
+
+AgentFactory = Callable[[int], Any]
+
+
+@dataclass(frozen=True, eq=False)
+class EvalResult:
+    """Per-episode numbers of an agent, and the tutorial's three metrics over them."""
+
+    agent: str
+    episodes: int
+    seed: int
+    unbounded: bool
+    steps: np.ndarray
+    returns: np.ndarray
+    penalties: np.ndarray
+    successes: np.ndarray
+
+    @property
+    def reward_per_move(self) -> float:
+        """Average rewards per move: total reward over total timesteps (the tutorial's first row)."""
+        return float(self.returns.sum() / max(self.steps.sum(), 1))
+
+    @property
+    def mean_penalties(self) -> float:
+        return float(self.penalties.mean())
+
+    @property
+    def mean_steps(self) -> float:
+        return float(self.steps.mean())
+
+    @property
+    def mean_return(self) -> float:
+        return float(self.returns.mean())
+
+    @property
+    def std_return(self) -> float:
+        return float(self.returns.std())
+
+    @property
+    def success_rate(self) -> float:
+        return float(self.successes.mean())
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "agent": self.agent,
+            "episodes": self.episodes,
+            "seed": self.seed,
+            "time_limit": not self.unbounded,
+            "reward_per_move": self.reward_per_move,
+            "mean_penalties": self.mean_penalties,
+            "mean_timesteps": self.mean_steps,
+            "mean_return": self.mean_return,
+            "std_return": self.std_return,
+            "success_rate": self.success_rate,
+        }
+
+
+def evaluate(
+    config: EnvConfig,
+    make_agent: AgentFactory,
+    episodes: int = 100,
+    seed: int = 0,
+    unbounded: bool = False,
+    name: str = "agent",
+) -> EvalResult:
+    """Run ``episodes`` episodes of ``make_agent(seed)`` through ``env.step``.
+
+    Episode ``k`` resets with seed ``seed + k``. With ``unbounded`` the env has no time limit
+    (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps.
+    """
+    env = make_env(config, unbounded=unbounded)
+    limit = UNBOUNDED_CAP if unbounded else config.time_limit()
+    penalty = penalty_reward(config.id)
+    agent = make_agent(seed)
+    steps = np.zeros(episodes, dtype=np.int64)
+    returns = np.zeros(episodes, dtype=np.float64)
+    penalties = np.zeros(episodes, dtype=np.int64)
+    successes = np.zeros(episodes, dtype=bool)
+    for k in range(episodes):
+        state, _ = env.reset(seed=seed + k)
+        total, pen, t, terminated = 0.0, 0, 0, False
+        while t < limit:
+            state, reward, terminated, truncated, _ = env.step(agent.act(int(state)))
+            t += 1
+            total += reward
+            pen += reward == penalty
+            if terminated or truncated:
+                break
+        steps[k], returns[k], penalties[k], successes[k] = t, total, pen, bool(terminated)
+    env.close()
+    return EvalResult(name, episodes, seed, unbounded, steps, returns, penalties, successes)
+
+
+@dataclass(frozen=True, eq=False)
+class Optimum:
+    """The best achievable expected (undiscounted) return within the time limit.
+
+    Attributes:
+        values: optimal value of each state with the whole horizon left.
+        q: optimal action values with the whole horizon left.
+        mean_return: ``values`` averaged over the start distribution.
+        mean_steps: steps of the optimal policy averaged over start states (deterministic envs).
+        horizon: the time limit used.
+    """
+
+    values: np.ndarray
+    q: np.ndarray
+    mean_return: float
+    mean_steps: float | None
+    horizon: int
+
+    def to_json(self) -> dict[str, Any]:
+        return {"mean_return": self.mean_return, "mean_timesteps": self.mean_steps, "horizon": self.horizon}
+
+
+def _backup(model: Model, values: np.ndarray) -> np.ndarray:
+    cont = np.where(model.terminated, 0.0, values[model.next_states])
+    return np.sum(model.probs * (model.rewards + cont), axis=2)
+
+
+def value_iteration(model: Model, horizon: int) -> Optimum:
+    """Finite-horizon, undiscounted value iteration: exact for a time limit of ``horizon`` steps."""
+    values = np.zeros(model.n_states)
+    q = np.zeros((model.n_states, model.n_actions))
+    for _ in range(horizon):
+        q = _backup(model, values)
+        new = q.max(axis=1)
+        if np.array_equal(new, values):
+            break
+        values = new
+    mean_steps = None
+    if model.deterministic:
+        starts = np.flatnonzero(model.initial > 0)
+        sweep = greedy_sweep(model, q, horizon, starts=starts)
+        # Where steps are free (FrozenLake) the greedy policy of Q* may idle: no step count then.
+        if sweep.terminated.all():
+            mean_steps = float(np.average(sweep.steps, weights=model.initial[starts]))
+    return Optimum(values, q, float(model.initial @ values), mean_steps, horizon)
+
+
+@dataclass(frozen=True, eq=False)
+class Sweep:
+    """The greedy policy of a Q-table run once from each start state (deterministic envs)."""
+
+    starts: np.ndarray
+    steps: np.ndarray
+    returns: np.ndarray
+    penalties: np.ndarray
+    terminated: np.ndarray
+
+    @property
+    def reward_per_move(self) -> float:
+        return float(self.returns.sum() / max(self.steps.sum(), 1))
+
+
+def greedy_sweep(
+    model: Model, q: np.ndarray, horizon: int, starts: np.ndarray | None = None, penalty: float | None = None
+) -> Sweep:
+    """Follow ``argmax q`` (first best on ties) from every start state for at most ``horizon`` steps."""
+    if starts is None:
+        starts = np.flatnonzero(model.initial > 0)
+    policy = np.argmax(q, axis=1)
+    n = len(starts)
+    steps = np.zeros(n, dtype=np.int64)
+    returns = np.zeros(n)
+    penalties = np.zeros(n, dtype=np.int64)
+    terminated = np.zeros(n, dtype=bool)
+    for i, s in enumerate(starts):
+        s = int(s)
+        for t in range(1, horizon + 1):
+            a = policy[s]
+            r = model.rewards[s, a, 0]
+            returns[i] += r
+            penalties[i] += r == penalty
+            done = model.terminated[s, a, 0]
+            s = int(model.next_states[s, a, 0])
+            if done:
+                terminated[i] = True
+                break
+        steps[i] = t
+    return Sweep(np.asarray(starts), steps, returns, penalties, terminated)
+
+
+@dataclass(frozen=True, eq=False)
+class Optimality:
+    """How often a Q-table's greedy policy reaches the optimal return, from every start state."""
+
+    optimal_starts: int
+    total_starts: int
+    mean_return: float
+    optimum_return: float
+    sweep: Sweep
+
+    @property
+    def share(self) -> float:
+        return self.optimal_starts / max(self.total_starts, 1)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "optimal_starts": self.optimal_starts,
+            "total_starts": self.total_starts,
+            "share": self.share,
+            "mean_return": self.mean_return,
+            "optimum_return": self.optimum_return,
+        }
+
+
+def optimality(model: Model, q: np.ndarray, optimum: Optimum, penalty: float | None = None) -> Optimality | None:
+    """Share of start states where ``q``'s greedy policy is optimal; None for stochastic envs."""
+    if not model.deterministic:
+        return None
+    sweep = greedy_sweep(model, q, optimum.horizon, penalty=penalty)
+    best = optimum.values[sweep.starts]
+    hits = int(np.sum(sweep.returns >= best - 1e-9))
+    weights = model.initial[sweep.starts]
+    return Optimality(hits, len(sweep.starts), float(np.average(sweep.returns, weights=weights)),
+                      optimum.mean_return, sweep)

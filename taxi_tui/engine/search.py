@@ -1,0 +1,178 @@
+"""Grid search over hyperparameters x seeds, ranked by the tutorial's reward per timestep."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import multiprocessing
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from typing import Any, Callable
+
+import numpy as np
+
+from taxi_tui.engine.agents import GreedyAgent
+from taxi_tui.engine.envs import EnvConfig, penalty_reward
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.evaluate import evaluate, greedy_sweep, optimality, value_iteration
+from taxi_tui.engine.qlearning import StopFn, TrainConfig
+from taxi_tui.engine.schedules import Schedule
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """The grid: every combination of the lists, each trained with ``seeds`` seeds (0..seeds-1)."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    episodes: int = 3_000
+    alphas: tuple[float, ...] = (0.1, 0.5, 1.0)
+    gammas: tuple[float, ...] = (0.6, 0.9, 0.99)
+    epsilons: tuple[float, ...] = (0.1,)
+    alpha_decays: tuple[str, ...] = ("constant",)
+    epsilon_decays: tuple[str, ...] = ("constant",)
+    q_inits: tuple[float, ...] = (0.0,)
+    seeds: int = 3
+
+    def configs(self) -> list[TrainConfig]:
+        """One TrainConfig per grid point (seed left unset)."""
+        out = []
+        for a, g, e, ad, ed, qi in itertools.product(
+            self.alphas, self.gammas, self.epsilons, self.alpha_decays, self.epsilon_decays, self.q_inits
+        ):
+            out.append(TrainConfig(env=self.env, episodes=self.episodes, alpha=Schedule.parse(a, ad),
+                                   gamma=Schedule(g), epsilon=Schedule.parse(e, ed), q_init=qi))
+        if not out:
+            raise TaxiTuiError("the search grid is empty")
+        return out
+
+
+@dataclass(frozen=True)
+class SearchRow:
+    """One grid point's results over its seeds."""
+
+    config: TrainConfig
+    seeds: int
+    reward_per_move: float
+    reward_per_move_std: float
+    mean_penalties: float
+    mean_timesteps: float
+    optimal_share: float | None
+    all_optimal_seeds: int | None
+    env_steps: int
+    train_seconds: float
+
+    def label(self) -> dict[str, Any]:
+        c = self.config
+        return {"alpha": c.alpha.describe(), "gamma": c.gamma.describe(), "epsilon": c.epsilon.describe(),
+                "q_init": c.q_init}
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            **self.label(),
+            "config": self.config.to_json(),
+            "seeds": self.seeds,
+            "reward_per_move": self.reward_per_move,
+            "reward_per_move_std": self.reward_per_move_std,
+            "mean_penalties": self.mean_penalties,
+            "mean_timesteps": self.mean_timesteps,
+            "optimal_share": self.optimal_share,
+            "all_optimal_seeds": self.all_optimal_seeds,
+            "env_steps": self.env_steps,
+            "train_seconds": self.train_seconds,
+        }
+
+
+@lru_cache(maxsize=8)
+def _model_and_optimum(env_json: str):
+    from taxi_tui.engine.summary import env_model
+
+    config = EnvConfig.from_json(json.loads(env_json))
+    model = env_model(config)
+    return model, value_iteration(model, config.time_limit())
+
+
+def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
+    """Train one (config, seed) and score its greedy policy; runs in a worker process."""
+    from taxi_tui.engine.training import train
+
+    config = TrainConfig.from_json(config_json)
+    result = train(config)
+    env = config.env
+    model, optimum = _model_and_optimum(json.dumps(env.to_json(), sort_keys=True))
+    penalty = penalty_reward(env.id)
+    if model.deterministic:
+        # Every start state once: exact, and cheaper than sampling.
+        sweep = greedy_sweep(model, result.q, optimum.horizon, penalty=penalty)
+        opt = optimality(model, result.q, optimum, penalty)
+        rpm, pens, steps = sweep.reward_per_move, float(sweep.penalties.mean()), float(sweep.steps.mean())
+        share = opt.share
+    else:
+        ev = evaluate(env, lambda _s: GreedyAgent(result.q), 200, seed=10_000)
+        rpm, pens, steps, share = ev.reward_per_move, ev.mean_penalties, ev.mean_steps, None
+    return {"reward_per_move": rpm, "penalties": pens, "timesteps": steps, "share": share,
+            "env_steps": result.env_steps, "seconds": result.seconds}
+
+
+def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
+    rpm = np.array([r["reward_per_move"] for r in runs])
+    shares = [r["share"] for r in runs]
+    has_share = all(s is not None for s in shares)
+    return SearchRow(
+        config=config,
+        seeds=len(runs),
+        reward_per_move=float(rpm.mean()),
+        reward_per_move_std=float(rpm.std()),
+        mean_penalties=float(np.mean([r["penalties"] for r in runs])),
+        mean_timesteps=float(np.mean([r["timesteps"] for r in runs])),
+        optimal_share=float(np.mean(shares)) if has_share else None,
+        all_optimal_seeds=sum(s >= 1.0 for s in shares) if has_share else None,
+        env_steps=int(sum(r["env_steps"] for r in runs)),
+        train_seconds=float(sum(r["seconds"] for r in runs)),
+    )
+
+
+def rank(rows: list[SearchRow]) -> list[SearchRow]:
+    """Best first: reward per timestep, then fewer penalties, then more optimal start states."""
+    return sorted(rows, key=lambda r: (-r.reward_per_move, r.mean_penalties, -(r.optimal_share or 0.0)))
+
+
+def run_search(
+    space: SearchSpace,
+    workers: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+    should_stop: StopFn | None = None,
+) -> list[SearchRow]:
+    """Run the grid on ``workers`` processes (all cores by default; 1 runs in this process)."""
+    configs = space.configs()
+    jobs = [(i, replace(c, seed=seed).to_json()) for i, c in enumerate(configs) for seed in range(space.seeds)]
+    results: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(configs))}
+    workers = workers or os.cpu_count() or 1
+    done = 0
+    if workers == 1:
+        for i, job in jobs:
+            if should_stop is not None and should_stop():
+                break
+            results[i].append(run_job(job))
+            done += 1
+            if on_progress:
+                on_progress(done, len(jobs))
+    else:
+        # spawn, not fork: forking a process with threads (the TUI's) is unsafe.
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=ctx) as pool:
+            pending = {pool.submit(run_job, job): i for i, job in jobs}
+            while pending:
+                finished, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                for fut in finished:
+                    results[pending.pop(fut)].append(fut.result())
+                    done += 1
+                    if on_progress:
+                        on_progress(done, len(jobs))
+                if should_stop is not None and should_stop():
+                    for fut in pending:
+                        fut.cancel()
+                    break
+    rows = [_aggregate(configs[i], runs) for i, runs in results.items() if runs]
+    return rank(rows)
