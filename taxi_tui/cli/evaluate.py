@@ -64,7 +64,7 @@ def comparison(args: argparse.Namespace) -> dict:
 
 def table_lines(data: dict) -> list[str]:
     cols = [("random, no limit", data["random_unbounded"]),
-            (f"random, {data['env']['max_steps']} steps", data["random"]),
+            (f"random, {data['env']['time_limit']} steps", data["random"]),
             ("Q-agent", data["q"])]
     width = max(len(label) for label, _, _ in ROWS) + 2
     head = "measure".ljust(width) + "".join(f"{c[0]:>20}" for c in cols) + f"{'optimum':>12}"

@@ -122,7 +122,8 @@ class EnvConfig:
         return registered or FALLBACK_MAX_STEPS
 
     def to_json(self) -> dict[str, Any]:
-        return {"id": self.id, "kwargs": dict(self.kwargs), "max_steps": self.time_limit()}
+        return {"id": self.id, "kwargs": dict(self.kwargs), "max_steps": self.max_steps,
+                "time_limit": self.time_limit()}
 
     @classmethod
     def from_json(cls, data: dict[str, Any]) -> EnvConfig:
@@ -152,19 +153,22 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
 
     Args:
         config: id, kwargs and time limit.
-        unbounded: return ``env.unwrapped`` (no time limit), as the tutorial's ``.env`` did.
+        unbounded: return ``env.unwrapped`` (no time limit), as the tutorial's ``.env`` did; so
+            does a config whose ``max_steps`` is 0.
         render_mode: passed to gymnasium (e.g. "ansi").
 
     Raises:
         EnvError: for an unknown id, an unknown argument, or an env that is not tabular.
     """
     _check_kwargs(config.id, config.kwargs)
+    limit = config.time_limit()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", DeprecationWarning)
             env = gym.make(
                 config.id,
-                max_episode_steps=config.time_limit(),
+                # gymnasium refuses a limit of 0; this project's 0 means none (the core env is returned).
+                max_episode_steps=limit or None,
                 render_mode=render_mode,
                 **config.kwargs,
             )
@@ -180,7 +184,7 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
     ):
         env.close()
         raise EnvError(f"{config.id} is not a tabular env (needs discrete spaces and a table P)")
-    return base if unbounded else env
+    return base if unbounded or not limit else env
 
 
 def action_names(env: gym.Env) -> tuple[str, ...]:

@@ -50,6 +50,32 @@ class StepRecord:
     tally: Tally
 
 
+def next_record(
+    before: Tally,
+    state: int,
+    action: int,
+    reward: float,
+    next_state: int,
+    terminated: bool,
+    truncated: bool,
+    penalty_value: float | None,
+    moves: tuple[int, ...],
+) -> StepRecord:
+    """The record of one step taken after ``before``, counting its penalty and wall bump.
+
+    Shared by :class:`Episode` and the replay reader, so a replay's counters are the game's.
+    """
+    penalty = reward == penalty_value
+    bump = action in moves and next_state == state
+    tally = Tally(
+        timesteps=before.timesteps + 1,
+        penalties=before.penalties + int(penalty),
+        total_reward=before.total_reward + reward,
+        bumps=before.bumps + int(bump),
+    )
+    return StepRecord(tally.timesteps, state, action, reward, next_state, terminated, truncated, bump, penalty, tally)
+
+
 class Episode:
     """An episode of ``config``'s env, started from ``seed`` (and ``start_state`` when given).
 
@@ -138,18 +164,11 @@ class Episode:
         s = self.state
         s2, reward, terminated, _, _ = self.env.step(int(action))
         s2, reward = int(s2), float(reward)
-        before = self.tally
-        t = before.timesteps + 1
-        penalty = reward == self.penalty_value
-        bump = int(action) in self.moves and s2 == s
-        tally = Tally(
-            timesteps=t,
-            penalties=before.penalties + int(penalty),
-            total_reward=before.total_reward + reward,
-            bumps=before.bumps + int(bump),
-        )
+        t = self.tally.timesteps + 1
         truncated = bool(self.limit) and t >= self.limit and not terminated
-        record = StepRecord(t, s, int(action), reward, s2, bool(terminated), truncated, bump, penalty, tally)
+        record = next_record(
+            self.tally, s, int(action), reward, s2, bool(terminated), truncated, self.penalty_value, self.moves
+        )
         self.history.append(record)
         self.state = s2
         return record

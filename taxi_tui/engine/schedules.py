@@ -47,10 +47,6 @@ class Schedule:
         values = self.start * self.rate**ep
         return np.maximum(values, self.end) if self.start >= self.end else np.minimum(values, self.end)
 
-    def at(self, episode: int) -> float:
-        """The value at one episode (same numbers as :meth:`values`)."""
-        return float(self.values(episode + 1)[episode])
-
     def describe(self) -> str:
         if self.kind == "constant":
             return f"{self.start:g}"

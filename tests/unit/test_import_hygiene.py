@@ -1,0 +1,51 @@
+"""The engine never pulls in the UI, and numba only when the bulk trainer runs."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ENGINE = Path(__file__).resolve().parents[2] / "taxi_tui" / "engine"
+
+
+def imported_after(code: str) -> set[str]:
+    out = subprocess.run(
+        [sys.executable, "-c", f"{code}\nimport sys\nprint(' '.join(sorted(sys.modules)))"],
+        capture_output=True, text=True, check=True,
+    )
+    return set(out.stdout.split())
+
+
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import taxi_tui.engine",
+        "import taxi_tui.engine.envs, taxi_tui.engine.model, taxi_tui.engine.agents, taxi_tui.engine.qlearning",
+        "import taxi_tui.engine.training, taxi_tui.engine.evaluate, taxi_tui.engine.search",
+        "import taxi_tui.engine.storage, taxi_tui.engine.summary, taxi_tui.engine.episode",
+    ],
+)
+def test_engine_imports_neither_ui_nor_numba(code):
+    modules = imported_after(code)
+    assert "textual" not in modules
+    assert "rich" not in modules
+    assert "numba" not in modules
+
+
+def test_no_engine_source_imports_textual_or_rich():
+    for path in ENGINE.glob("*.py"):
+        for line in path.read_text().splitlines():
+            stripped = line.strip()
+            assert not stripped.startswith(("import textual", "from textual", "import rich", "from rich")), path
+
+
+def test_only_the_kernel_imports_numba():
+    users = [p.name for p in ENGINE.glob("*.py") if "import numba" in p.read_text()]
+    assert users == ["kernel.py"]
+
+
+def test_cli_help_does_not_import_numba_or_textual():
+    modules = imported_after("from taxi_tui.cli.parser import build_parser\nbuild_parser()")
+    assert "numba" not in modules
+    assert "textual" not in modules

@@ -1,0 +1,119 @@
+import json
+import os
+import zipfile
+
+import numpy as np
+import pytest
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.errors import SaveError
+from taxi_tui.engine.qlearning import preset
+from taxi_tui.engine.storage import (
+    QTABLE_FORMAT, QTABLE_VERSION, list_qtables, load_qtable, newest_qtable, save_qtable, saves_dir,
+)
+from taxi_tui.engine.summary import save_training, summarise
+from taxi_tui.engine.training import train
+
+META = {"env": {"id": "Taxi-v4", "kwargs": {}}}
+
+
+@pytest.fixture(scope="module")
+def result():
+    return train(preset("fast", seed=0))
+
+
+def test_saved_table_round_trips_with_full_header(tmp_path, result):
+    path = save_training(result, tmp_path, summarise(result, episodes=5))
+    assert path.parent == tmp_path and path.suffix == ".npz"
+    raw = np.load(path, allow_pickle=False)
+    assert raw["q"].dtype == np.float64 and raw["q"].shape == (500, 6)
+    assert np.array_equal(raw["q"], result.q)
+    meta = json.loads(str(raw["meta"]))
+    for key in ("format_version", "env", "hyperparameters", "episodes", "seed", "env_steps",
+                "training_seconds", "created", "taxi_tui_version", "evaluation", "train"):
+        assert key in meta, key
+    assert meta["env"]["id"] == "Taxi-v4"
+    loaded = load_qtable(path, expect_env=EnvConfig(), shape=(500, 6))
+    assert np.array_equal(loaded.q, result.q) and loaded.meta["seed"] == 0
+
+
+def test_saves_dir_precedence(monkeypatch, tmp_path):
+    monkeypatch.delenv("TAXI_TUI_SAVES", raising=False)
+    assert str(saves_dir()) == "saves"
+    monkeypatch.setenv("TAXI_TUI_SAVES", str(tmp_path))
+    assert saves_dir() == tmp_path
+    assert str(saves_dir("elsewhere")) == "elsewhere"
+
+
+def _npz(path, **arrays):
+    with open(path, "wb") as f:
+        np.savez(f, **arrays)
+    return path
+
+
+def _meta(**changes):
+    return np.array(json.dumps({"format": QTABLE_FORMAT, "format_version": QTABLE_VERSION, **META, **changes}))
+
+
+@pytest.mark.parametrize(
+    "make, problem",
+    [
+        (lambda p: p.write_text("hello"), "not an .npz"),
+        (lambda p: _npz(p, q=np.array([object()], dtype=object), meta=_meta()), "pickled object"),
+        (lambda p: _npz(p, q=np.zeros((500, 6))), "missing array(s) meta"),
+        (lambda p: _npz(p, q=np.zeros(6), meta=_meta()), "expected (states, actions)"),
+        (lambda p: _npz(p, q=np.zeros((500, 6), dtype=np.float32), meta=_meta()), "dtype float32"),
+        (lambda p: _npz(p, q=np.full((500, 6), np.nan), meta=_meta()), "NaN or infinite"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=np.array("{oops")), "not valid JSON"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(format_version=99)), "format version 99"),
+        (lambda p: _npz(p, q=np.zeros((500, 4)), meta=_meta()), "the env needs (500, 6)"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": "CliffWalking-v1", "kwargs": {}})),
+         "trained on CliffWalking-v1"),
+    ],
+)
+def test_bad_files_are_clear_errors(tmp_path, make, problem):
+    path = tmp_path / "bad.npz"
+    make(path)
+    with pytest.raises(SaveError) as info:
+        load_qtable(path, expect_env=EnvConfig(), shape=(500, 6))
+    message = str(info.value)
+    assert str(path) in message and problem in message and "\n" not in message
+
+
+def test_truncated_file_is_a_clear_error(tmp_path, result):
+    path = save_training(result, tmp_path)
+    data = path.read_bytes()
+    path.write_bytes(data[: len(data) // 2])
+    with pytest.raises(SaveError, match="bad.npz|not an .npz|unreadable"):
+        load_qtable(path)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(SaveError, match="no such file"):
+        load_qtable(tmp_path / "nope.npz")
+
+
+def test_write_is_atomic(tmp_path, monkeypatch):
+    path = tmp_path / "q.npz"
+    save_qtable(path, np.zeros((500, 6)), META)
+    before = path.read_bytes()
+
+    def boom(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", boom)
+    with pytest.raises(OSError):
+        save_qtable(path, np.ones((500, 6)), META)
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["q.npz"]  # no temporary file left behind
+    assert zipfile.is_zipfile(path)
+
+
+def test_newest_qtable_skips_other_envs_and_broken_files(tmp_path):
+    old = save_qtable(tmp_path / "a.npz", np.zeros((500, 6)), META)
+    os.utime(old, (1, 1))
+    save_qtable(tmp_path / "b.npz", np.zeros((48, 4)), {"env": {"id": "CliffWalking-v1", "kwargs": {}}})
+    (tmp_path / "c.npz").write_text("broken")
+    assert len(list_qtables(tmp_path)) == 3
+    assert newest_qtable(tmp_path, EnvConfig()).path == old
+    assert newest_qtable(tmp_path / "missing") is None
