@@ -51,6 +51,7 @@ def tutorial_loop(seconds: float, alpha: float = 0.1, gamma: float = 0.6, epsilo
     start = time.perf_counter()
     while time.perf_counter() - start < seconds:
         state, _ = env.reset()
+        epochs, penalties, reward = 0, 0, 0
         done = False
         while not done:
             if random.uniform(0, 1) < epsilon:
@@ -63,19 +64,25 @@ def tutorial_loop(seconds: float, alpha: float = 0.1, gamma: float = 0.6, epsilo
             next_max = np.max(q_table[next_state])
             new_value = (1 - alpha) * old_value + alpha * (reward + gamma * next_max)
             q_table[state, action] = new_value
+            if reward == -10:
+                penalties += 1
             state = next_state
-            steps += 1
+            epochs += 1
+        steps += epochs
         episodes += 1
     elapsed = time.perf_counter() - start
     return {"episodes": episodes, "env_steps": steps, "seconds": elapsed, "steps_per_second": steps / elapsed}
 
 
-def bulk_run(episodes: int) -> dict:
+def bulk_run(episodes: int, repeats: int = 3) -> dict:
+    """The compiled trainer on the tutorial preset; the median of ``repeats`` runs (each is short)."""
     from taxi_tui.engine.bulk import train_bulk, warm_up
     from taxi_tui.engine.qlearning import preset
 
     warm_up()
-    result = train_bulk(preset("tutorial", episodes=episodes, seed=0))
+    runs = sorted((train_bulk(preset("tutorial", episodes=episodes, seed=0)) for _ in range(repeats)),
+                  key=lambda r: r.seconds)
+    result = runs[len(runs) // 2]
     return {"episodes": result.episodes_done, "env_steps": result.env_steps, "seconds": result.seconds,
             "steps_per_second": result.steps_per_second}
 

@@ -65,6 +65,7 @@ def train_bulk(
     compile_seconds = time.perf_counter() - t0
     start = time.perf_counter()
     ep, env_steps, chunk, cancelled = 0, 0, 64, False
+    last = start
     while ep < n:
         if should_stop is not None and should_stop():
             cancelled = True
@@ -76,8 +77,10 @@ def train_bulk(
         elapsed = time.perf_counter() - t0
         # Size the next chunk so progress arrives about ten times a second.
         chunk = int(min(max(chunk * PROGRESS_INTERVAL / max(elapsed, 1e-6), 64), 4 * chunk + 64))
-        if on_progress is not None:
-            on_progress(Progress(ep, n, env_steps, time.perf_counter() - start))
+        now = time.perf_counter()
+        if on_progress is not None and (now - last >= PROGRESS_INTERVAL or ep == n):
+            last = now
+            on_progress(Progress(ep, n, env_steps, now - start))
     seconds = time.perf_counter() - start
     return TrainResult(
         q=q,

@@ -145,6 +145,11 @@ def test_progress_and_cancel():
     result = train(preset("tutorial", episodes=20_000, seed=0), on_progress=seen.append)
     assert seen and seen[-1].episodes_done == 20_000
     assert all(b.episodes_done >= a.episodes_done for a, b in zip(seen, seen[1:]))
+    # at most about ten reports a second (and the final one)
+    assert len(seen) <= seen[-1].seconds / 0.1 + 2
+    step_seen = []
+    train(preset("tutorial", episodes=300, seed=0), trainer="step", on_progress=step_seen.append)
+    assert step_seen[-1].episodes_done == 300 and len(step_seen) <= step_seen[-1].seconds / 0.1 + 2
     calls = iter(range(100))
     cancelled = train(preset("tutorial", seed=0), should_stop=lambda: next(calls) >= 2)
     assert cancelled.cancelled and 0 < cancelled.episodes_done < 100_000
