@@ -83,12 +83,15 @@ def evaluate(
 ) -> EvalResult:
     """Run ``episodes`` episodes of ``make_agent(seed)`` through ``env.step``.
 
+    An episode succeeds when it ends at the goal (see :func:`goal_reward`) within the limit.
+
     Episode ``k`` resets with seed ``seed + k``. With ``unbounded`` the env has no time limit
     (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps.
     """
     env = make_env(config, unbounded=unbounded)
     limit = UNBOUNDED_CAP if unbounded else config.time_limit()
     penalty = penalty_reward(config.id)
+    goal = goal_reward(env)
     agent = make_agent(seed)
     steps = np.zeros(episodes, dtype=np.int64)
     returns = np.zeros(episodes, dtype=np.float64)
@@ -96,7 +99,7 @@ def evaluate(
     successes = np.zeros(episodes, dtype=bool)
     for k in range(episodes):
         state, _ = env.reset(seed=seed + k)
-        total, pen, t, terminated = 0.0, 0, 0, False
+        total, pen, t, terminated, reward = 0.0, 0, 0, False, None
         while t < limit:
             state, reward, terminated, truncated, _ = env.step(agent.act(int(state)))
             t += 1
@@ -104,9 +107,20 @@ def evaluate(
             pen += reward == penalty
             if terminated or truncated:
                 break
-        steps[k], returns[k], penalties[k], successes[k] = t, total, pen, bool(terminated)
+        steps[k], returns[k], penalties[k] = t, total, pen
+        successes[k] = bool(terminated) and reward == goal
     env.close()
     return EvalResult(name, episodes, seed, unbounded, steps, returns, penalties, successes)
+
+
+def goal_reward(env) -> float:
+    """The reward of reaching the goal: the best reward of any step that ends the episode.
+
+    A FrozenLake hole also ends an episode, with 0 instead of the goal's 1; it is no success.
+    """
+    table = env.unwrapped.P
+    return max(float(r) for outs in table.values() for outcomes in outs.values()
+               for _, _, r, done in outcomes if done)
 
 
 @dataclass(frozen=True, eq=False)

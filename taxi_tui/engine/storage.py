@@ -139,11 +139,13 @@ def list_qtables(folder: Path) -> list[Path]:
     return sorted(folder.glob("*.npz"), key=lambda p: p.stat().st_mtime, reverse=True)
 
 
-def newest_qtable(folder: Path, env: EnvConfig | None = None) -> QTable | None:
-    """The newest loadable Q-table in ``folder`` (for ``env`` when given), or None."""
+def newest_qtable(
+    folder: Path, env: EnvConfig | None = None, shape: tuple[int, int] | None = None
+) -> QTable | None:
+    """The newest loadable Q-table in ``folder`` (for ``env`` and of ``shape`` when given), or None."""
     for path in list_qtables(folder):
         try:
-            return load_qtable(path, expect_env=env)
+            return load_qtable(path, expect_env=env, shape=shape)
         except SaveError:
             continue
     return None

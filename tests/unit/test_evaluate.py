@@ -84,3 +84,15 @@ def test_default_preset_is_optimal_within_3000_episodes(seed, taxi_model, taxi_o
     assert cfg.episodes <= 3000
     result = train(cfg)
     assert optimality(taxi_model, result.q, taxi_optimum).optimal_starts == 300
+
+
+def test_a_frozenlake_hole_is_no_success():
+    config = EnvConfig("FrozenLake-v1", {"map_name": "4x4", "is_slippery": False})
+    # Straight down from the start falls into the hole at (3, 0): the episode ends, unsuccessfully.
+    down = evaluate(config, lambda _s: GreedyAgent(np.tile([0.0, 1.0, 0.0, 0.0], (16, 1))), 2, seed=0)
+    assert not down.successes.any() and down.mean_steps == 3
+    path = np.zeros((16, 4))
+    for state, action in {0: 1, 4: 1, 8: 2, 9: 2, 10: 1, 14: 2}.items():
+        path[state, action] = 1.0
+    walk = evaluate(config, lambda _s: GreedyAgent(path), 2, seed=0)
+    assert walk.success_rate == 1.0 and walk.mean_return == 1.0
