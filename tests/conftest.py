@@ -1,4 +1,5 @@
-"""Shared test set-up: every test gets its own saves folder, so none touches ./saves."""
+"""Shared test set-up: every test gets its own saves folder, so none touches ./saves; and a
+deterministic Q-table for the app's tests."""
 
 import pytest
 
@@ -8,3 +9,18 @@ def isolated_saves(tmp_path, monkeypatch):
     folder = tmp_path / "saves"
     monkeypatch.setenv("TAXI_TUI_SAVES", str(folder))
     return folder
+
+
+@pytest.fixture(scope="session")
+def optimal_qtable(tmp_path_factory):
+    """Taxi-v4's exact optimal Q (value iteration): a Q-table without training, the same on every run."""
+    from taxi_tui.engine.envs import EnvConfig, make_env
+    from taxi_tui.engine.evaluate import value_iteration
+    from taxi_tui.engine.model import compile_model
+    from taxi_tui.engine.storage import load_qtable, save_qtable
+
+    config = EnvConfig()
+    q = value_iteration(compile_model(make_env(config)), config.time_limit()).q
+    path = tmp_path_factory.mktemp("qtables") / "qtable-optimal.npz"
+    save_qtable(path, q, {"env": config.to_json(), "train": None})
+    return load_qtable(path, expect_env=config)

@@ -1,0 +1,113 @@
+"""``taxi-tui play`` (you drive) and ``taxi-tui watch`` (an agent drives): open the app.
+
+Textual is imported only in :func:`run`, so ``taxi-tui --help`` stays fast; numba is imported only
+if a Q-table has to be trained on the spot.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from taxi_tui.cli.common import (
+    add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int, path_arg,
+)
+
+AGENTS = ("random", "q", "epsilon")
+
+
+def speed_arg(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected steps per second, got {text!r}") from None
+    if not 0.1 <= value <= 1000:
+        raise argparse.ArgumentTypeError(f"expected a speed within 0.1..1000 steps per second, got {value:g}")
+    return value
+
+
+def epsilon_arg(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"expected a number within [0, 1], got {value:g}")
+    return value
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    """Options of ``play`` and ``watch`` (``watch`` adds the agent and its speed)."""
+    if name == "watch":
+        parser.add_argument("--agent", choices=AGENTS, default="q",
+                            help="who drives: random, q (greedy Q-agent) or epsilon (epsilon-greedy); default q")
+        parser.add_argument("--speed", type=speed_arg, default=5.0, metavar="STEPS_PER_S",
+                            help="playback speed in steps per second (default 5; + and - change it)")
+        parser.add_argument("--epsilon", type=epsilon_arg, default=0.1, metavar="E",
+                            help="exploration rate of the epsilon agent (default 0.1)")
+    parser.add_argument("--qtable", type=path_arg, metavar="PATH",
+                        help="Q-table for the Q-agent and the Q-values panel "
+                             "(default: the newest in the saves folder; watch --agent q trains one if none)")
+    add_env_options(parser)
+    add_seed_option(parser)
+    parser.add_argument("--state", type=non_negative_int, metavar="N",
+                        help="start the first episode from this encoded state (328: the tutorial's illustration)")
+    parser.add_argument("--max-steps", type=non_negative_int, metavar="N",
+                        help="truncate after N steps (default: the env's limit; 0: none, as the tutorial's run)")
+    parser.add_argument("--record", action="store_true", help="save every episode as a replay file")
+    add_saves_option(parser)
+    parser.epilog = (
+        "example: taxi-tui watch --agent random --state 328 --max-steps 0 --speed 60"
+        if name == "watch" else "example: taxi-tui play --state 328 --seed 0"
+    )
+
+
+def settings_from_args(args: argparse.Namespace):
+    """Check the options and turn them into the app's settings.
+
+    Raises:
+        TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
+    """
+    from taxi_tui.app import PlaySettings
+    from taxi_tui.engine.envs import decode_state, make_env
+    from taxi_tui.engine.storage import load_qtable, newest_qtable, saves_dir
+
+    config = env_config(args)
+    env = make_env(config)
+    shape = (int(env.observation_space.n), int(env.action_space.n))
+    if args.state is not None:
+        decode_state(env, args.state)
+    env.close()
+    saves = saves_dir(args.saves)
+    if args.qtable is not None:
+        qtable = load_qtable(args.qtable, expect_env=config, shape=shape)
+    else:
+        qtable = newest_qtable(saves, env=config)
+        if qtable is not None and qtable.q.shape != shape:
+            qtable = None
+    watching = args.command == "watch"
+    seed = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
+    return PlaySettings(
+        env=config,
+        seed=seed,
+        start_state=args.state,
+        driver=args.agent if watching else "human",
+        qtable=qtable,
+        saves=saves,
+        speed=args.speed if watching else 5.0,
+        autoplay=watching,
+        record=args.record,
+        max_steps=args.max_steps,
+        epsilon=getattr(args, "epsilon", 0.1),
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the app; returns its exit code."""
+    settings = settings_from_args(args)
+    from taxi_tui.app import TaxiApp
+
+    app = TaxiApp(settings)
+    app.run()
+    return app.return_code or 0

@@ -1,0 +1,97 @@
+"""``taxi-tui record``: play episodes with an agent and write one replay file per episode."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from taxi_tui.cli.common import (
+    add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int, path_arg, positive_int,
+)
+from taxi_tui.cli.train import unit_float
+from taxi_tui.engine.envs import EnvConfig
+
+AGENTS = ("random", "q", "epsilon")
+
+#: With ``--max-steps 0`` a greedy agent may circle forever; stop there (a random Taxi run averages
+#: about 2,800 steps) so a file stays a few megabytes at most.
+UNLIMITED_CAP = 100_000
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    parser.add_argument("--agent", choices=AGENTS, default="q",
+                        help="who drives: random, q (greedy Q-agent) or epsilon (epsilon-greedy); default q")
+    parser.add_argument("--qtable", type=path_arg, metavar="PATH",
+                        help="Q-table for q/epsilon (default: the newest in the saves folder, else one is trained)")
+    parser.add_argument("--epsilon", type=unit_float, default=0.1, metavar="E",
+                        help="exploration rate of the epsilon agent (default 0.1)")
+    parser.add_argument("--episodes", type=positive_int, default=1, metavar="N", help="episodes to record (default 1)")
+    add_seed_option(parser)
+    parser.add_argument("--state", type=non_negative_int, metavar="N",
+                        help="start every episode from this encoded state (e.g. 328)")
+    parser.add_argument("--max-steps", type=non_negative_int, metavar="N",
+                        help="truncate after N steps (default: the env's limit; 0: none, as the tutorial's run)")
+    add_env_options(parser)
+    parser.add_argument("--out", type=path_arg, metavar="DIR", help="folder for the replays (default: saves folder)")
+    add_saves_option(parser)
+    parser.epilog = "example: taxi-tui record --agent random --episodes 3 --seed 0"
+
+
+def run(args: argparse.Namespace) -> int:
+    from taxi_tui.engine.agents import make_agent
+    from taxi_tui.engine.episode import Episode
+    from taxi_tui.engine.envs import make_env
+    from taxi_tui.engine.replay import replay_from_episode, save_replay
+    from taxi_tui.engine.storage import saves_dir
+
+    config = env_config(args)
+    saves = saves_dir(args.saves)
+    out = Path(args.out) if args.out else saves
+    env = make_env(config)
+    qtable = None if args.agent == "random" else find_or_train_qtable(args.qtable, config, env, saves, args.seed)
+    # Episode k of the run uses seed S + k, so every file re-simulates from its own seed.
+    base = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
+    for k in range(args.episodes):
+        seed = base + k
+        episode = Episode(config, seed, args.state, args.max_steps, env=env)
+        agent = make_agent(args.agent, episode.n_actions, None if qtable is None else qtable.q, seed, args.epsilon)
+        while not episode.done and len(episode.history) < UNLIMITED_CAP:
+            episode.step(agent.act(episode.state))
+        if not episode.done:
+            print(f"episode {k + 1} (seed {seed}) stopped after {UNLIMITED_CAP:,} steps without an end",
+                  file=sys.stderr)
+        replay = replay_from_episode(
+            episode, args.agent, qtable,
+            epsilon=args.epsilon if args.agent == "epsilon" else None, agent_seed=seed,
+        )
+        print(save_replay(replay, out))
+    env.close()
+    return 0
+
+
+def find_or_train_qtable(path: Path | None, config: EnvConfig, env, saves: Path, seed: int | None = None):
+    """The Q-table at ``path``; else the newest for ``config`` in ``saves``; else a freshly trained one.
+
+    Training uses the default preset (with ``seed`` when given) and saves the table, saying so on
+    stderr, so that ``record --agent q`` works on a fresh clone.
+    """
+    from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
+    from taxi_tui.engine.storage import load_qtable, newest_qtable
+    from taxi_tui.engine.summary import save_training, summarise
+    from taxi_tui.engine.training import train
+
+    shape = (int(env.observation_space.n), int(env.action_space.n))
+    if path is not None:
+        return load_qtable(path, expect_env=config, shape=shape)
+    found = newest_qtable(saves, env=config, shape=shape)
+    if found is not None:
+        return found
+    print(f"no Q-table for {config.id} in {saves}: training one with the {DEFAULT_PRESET!r} preset...",
+          file=sys.stderr)
+    result = train(preset(DEFAULT_PRESET, env=config, seed=seed).with_seed())
+    saved = save_training(result, saves, summarise(result))
+    print(f"trained {result.episodes_done:,} episodes in {result.seconds:.2f} s; saved {saved}", file=sys.stderr)
+    return load_qtable(saved, expect_env=config, shape=shape)

@@ -1,0 +1,32 @@
+"""``taxi-tui replay PATH``: open a replay file in the viewer (or only check it, with ``--check``)."""
+
+from __future__ import annotations
+
+import argparse
+
+from taxi_tui.cli.common import add_saves_option, path_arg
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    parser.add_argument("path", type=path_arg, metavar="PATH", help="a replay .json file")
+    parser.add_argument("--check", action="store_true",
+                        help="re-simulate without opening the viewer: exit 0 if the file matches, 1 if not")
+    add_saves_option(parser)
+    parser.epilog = "example: taxi-tui replay saves/replay-taxi-v4-q-20250101-120000-seed0.json"
+
+
+def run(args: argparse.Namespace) -> int:
+    from taxi_tui.engine.replay import load_replay, resimulate
+
+    # Load before any screen starts, so a bad file is one line on stderr and exit 2.
+    replay = load_replay(args.path, saves=args.saves)
+    check = resimulate(replay)
+    if args.check:
+        s = replay.summary
+        print(f"{args.path}: {replay.env.id} {replay.driver.kind}, seed {replay.seed}, {s.timesteps} steps, "
+              f"{s.penalties} penalties, reward {s.total_reward:g}, {'delivered' if s.delivered else 'not delivered'}")
+        print("matches: re-simulated step for step" if check.matches else f"differs at {check.reason}")
+        return 0 if check.matches else 1
+    from taxi_tui.screens.replay_viewer import run_viewer
+
+    return run_viewer(replay, check, saves=args.saves)

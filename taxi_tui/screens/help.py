@@ -1,0 +1,72 @@
+"""The help screen (``?``): every key, what it does, and what the grid's marks mean."""
+
+from __future__ import annotations
+
+from rich.table import Table
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import VerticalScroll
+from textual.screen import ModalScreen
+from textual.widgets import Static
+
+from taxi_tui.widgets.legend import GridLegend
+
+ABOUT = (
+    "Each key is exactly one env.step. A move into a wall costs -1 and the taxi stays where it is; "
+    "a pickup or dropoff that is not allowed costs -10 and counts as a penalty. Deliver the passenger "
+    "(●) to the destination (★) for +20. States are numbered as the tutorial does: "
+    "((row * 5 + col) * 5 + passenger) * 4 + destination, so state 328 is the taxi at row 3, column 1, "
+    "the passenger at Y and the destination R."
+)
+
+
+def key_table(app, bindings: list[tuple[Binding, str]]) -> Table:
+    """A table of key, action and description for (binding, where) pairs."""
+    table = Table(box=None, pad_edge=False, show_header=True, header_style="bold", expand=True)
+    table.add_column("Key", no_wrap=True, style="bold")
+    table.add_column("Action", no_wrap=True)
+    table.add_column("What it does", ratio=1)
+    for binding, where in bindings:
+        key = binding.key_display or app.get_key_display(binding)
+        table.add_row(key, binding.description, binding.tooltip + (f" ({where})" if where else ""))
+    return table
+
+
+class HelpScreen(ModalScreen[None]):
+    """Lists the bindings of the screen below it and of the app, then the legend of the grid."""
+
+    BINDINGS = [
+        Binding("escape,question_mark", "dismiss", "Close help", key_display="esc"),
+    ]
+
+    DEFAULT_CSS = """
+    HelpScreen {
+        align: center middle;
+        #help {
+            width: 90%;
+            max-width: 110;
+            height: 90%;
+            border: thick $accent;
+            background: $surface;
+            padding: 1 2;
+        }
+        #help > Static { margin-bottom: 1; }
+        #help-title { text-style: bold; color: $text-accent; }
+    }
+    """
+
+    def __init__(self, bindings: list[tuple[Binding, str]], family: str = "taxi") -> None:
+        super().__init__()
+        self.bindings = bindings
+        self.family = family
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="help"):
+            yield Static("taxi-tui: keys (esc or ? closes this help)", id="help-title")
+            yield Static(key_table(self.app, self.bindings), id="help-keys")
+            yield Static(Text("What the grid shows", style="bold"))
+            yield GridLegend(self.family)
+            if self.family == "taxi":
+                yield Static(ABOUT, id="help-about")
+            yield Static("Every action is also in the command palette (ctrl+p).", id="help-palette")

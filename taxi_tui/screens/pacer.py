@@ -1,0 +1,48 @@
+"""Paces playback by the clock: the steps due at a speed, with no backlog when the app falls behind."""
+
+from __future__ import annotations
+
+import math
+
+
+class Pacer:
+    """How many steps a playback timer tick should take.
+
+    Steps are due at ``speed`` per second from when playback (re)started, so a late timer tick
+    catches up; but never more than ``burst`` at once: if the app falls further behind, the missed
+    steps are dropped and the clock restarts, so no backlog builds up.
+    """
+
+    def __init__(self, speed: float, now: float, ticks_per_second: float) -> None:
+        self.ticks_per_second = ticks_per_second
+        #: Steps given up because the app fell more than ``burst`` behind.
+        self.dropped = 0
+        self.restart(speed, now)
+
+    def restart(self, speed: float, now: float) -> None:
+        self.speed = float(speed)
+        self.origin = now
+        self.taken = 0
+
+    @property
+    def nominal(self) -> int:
+        """Steps per tick when every tick is on time."""
+        return max(1, math.ceil(self.speed / self.ticks_per_second))
+
+    @property
+    def burst(self) -> int:
+        """The most steps one tick may take to catch up (four ticks' worth, about 67 ms)."""
+        return 4 * self.nominal
+
+    def due(self, now: float) -> int:
+        """Steps to take now (call :meth:`took` with the number taken)."""
+        due = int((now - self.origin) * self.speed) - self.taken
+        if due > self.burst:
+            self.dropped += due - self.burst
+            self.restart(self.speed, now)
+            self.taken = -self.burst  # the steps taken now belong to the old clock
+            return self.burst
+        return max(0, due)
+
+    def took(self, steps: int) -> None:
+        self.taken += steps

@@ -1,0 +1,163 @@
+"""What the drive screen owns: a seeded sequence of episodes, the Q-table and who is driving.
+
+No Textual here: the screen calls these methods from its actions and shows the result, so the
+rules can be tested without an app.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+from taxi_tui.engine.agents import make_agent
+from taxi_tui.engine.envs import EnvConfig, action_names, make_env
+from taxi_tui.engine.episode import Episode, StepRecord
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.storage import QTable
+
+#: The order ``m`` cycles through.
+DRIVER_CYCLE = ("human", "random", "q", "epsilon")
+DRIVER_LABELS = {"human": "you", "random": "random agent", "q": "Q-agent (greedy)", "epsilon": "Q-agent (epsilon-greedy)"}
+
+
+@dataclass
+class _AgentSnapshot:
+    """The agent and its generator's state before it chose a step, so ``back`` can undo the draw."""
+
+    agent: object
+    rng_state: dict | None
+
+
+class DriveSession:
+    """Episode ``k`` of the sequence resets with seed ``seed + k``; ``start_state`` applies to the first.
+
+    Args:
+        config: the environment.
+        seed: the base seed of the episode sequence.
+        start_state: the first episode's start state (the tutorial's 328), or None.
+        max_steps: the time limit; None for the env's, 0 for none (the tutorial's unbounded run).
+        driver: "human", "random", "q" or "epsilon".
+        qtable: the Q-table the Q-agents follow and the Q-values panel shows.
+        epsilon: the epsilon-greedy agent's exploration rate.
+    """
+
+    def __init__(
+        self,
+        config: EnvConfig,
+        seed: int,
+        *,
+        start_state: int | None = None,
+        max_steps: int | None = None,
+        driver: str = "human",
+        qtable: QTable | None = None,
+        epsilon: float = 0.1,
+    ) -> None:
+        if driver not in DRIVER_CYCLE:
+            raise TaxiTuiError(f"unknown driver {driver!r} (use {', '.join(DRIVER_CYCLE)})")
+        self.config = config
+        self.env = make_env(config)
+        self.names = action_names(self.env)
+        self.seed = int(seed)
+        self.start_state = start_state
+        self.max_steps = max_steps
+        self.driver = driver
+        self.qtable = qtable
+        self.epsilon = epsilon
+        self.index = 0
+        self.episode = self._make_episode(0)
+        self._agents: dict[str, object] = {}
+        self._snapshots: list[_AgentSnapshot | None] = []
+
+    @property
+    def n_actions(self) -> int:
+        return self.episode.n_actions
+
+    @property
+    def episode_number(self) -> int:
+        """The 1-based number of the current episode."""
+        return self.index + 1
+
+    @property
+    def q(self):
+        return None if self.qtable is None else self.qtable.q
+
+    @property
+    def agent_seed(self) -> int:
+        """The seed of the current episode's agents (their own stream, apart from the env's)."""
+        return self.seed + self.index
+
+    @property
+    def time_limit(self) -> int:
+        """The current episode's limit (0: none)."""
+        return self.episode.limit
+
+    def _make_episode(self, k: int) -> Episode:
+        start = self.start_state if k == 0 else None
+        return Episode(self.config, self.seed + k, start_state=start, max_steps=self.max_steps, env=self.env)
+
+    def next_episode(self) -> Episode:
+        """Start the next episode of the sequence."""
+        self.index += 1
+        self.episode = self._make_episode(self.index)
+        self._agents.clear()
+        self._snapshots.clear()
+        return self.episode
+
+    def needs_qtable(self, driver: str | None = None) -> bool:
+        """Whether ``driver`` (default: the current one) needs a Q-table that is not loaded."""
+        return (driver or self.driver) in ("q", "epsilon") and self.qtable is None
+
+    def set_driver(self, driver: str) -> None:
+        """Hand the wheel to ``driver`` in the middle of the episode; the episode goes on."""
+        if driver not in DRIVER_CYCLE:
+            raise TaxiTuiError(f"unknown driver {driver!r}")
+        self.driver = driver
+
+    def next_driver(self) -> str:
+        """The driver after the current one in the ``m`` cycle."""
+        return DRIVER_CYCLE[(DRIVER_CYCLE.index(self.driver) + 1) % len(DRIVER_CYCLE)]
+
+    def set_qtable(self, qtable: QTable) -> None:
+        self.qtable = qtable
+        self._agents = {k: v for k, v in self._agents.items() if k == "random"}
+
+    def set_time_limit(self, on: bool) -> None:
+        """Turn the time limit on (the env's) or off, for this episode and the next ones."""
+        self.max_steps = None if on else 0
+        self.episode.set_limit(self.config.time_limit() if on else 0)
+
+    def _agent(self):
+        if self.driver not in self._agents:
+            self._agents[self.driver] = make_agent(
+                self.driver, self.n_actions, self.q, self.agent_seed, epsilon=self.epsilon
+            )
+        return self._agents[self.driver]
+
+    def step(self, action: int) -> StepRecord:
+        """Take ``action`` for the human: exactly one ``env.step``."""
+        record = self.episode.step(action)
+        self._snapshots.append(None)
+        return record
+
+    def agent_step(self) -> StepRecord:
+        """Let the current agent choose and take one step."""
+        if self.driver == "human":
+            raise TaxiTuiError("you are driving: switch to an agent with m")
+        if self.needs_qtable():
+            raise TaxiTuiError("the Q-agent has no Q-table yet")
+        agent = self._agent()
+        rng = getattr(agent, "rng", None)
+        snap = _AgentSnapshot(agent, copy.deepcopy(rng.bit_generator.state) if rng is not None else None)
+        action = agent.act(self.episode.state)
+        record = self.episode.step(action)
+        self._snapshots.append(snap)
+        return record
+
+    def back(self) -> bool:
+        """Undo the last step exactly, the agent's random draw included."""
+        if not self.episode.back():
+            return False
+        snap = self._snapshots.pop() if self._snapshots else None
+        if snap is not None and snap.rng_state is not None:
+            snap.agent.rng.bit_generator.state = snap.rng_state
+        return True

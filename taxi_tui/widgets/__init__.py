@@ -1,0 +1,1 @@
+"""Views of the engine's state: the grid and the panels, fed through reactive attributes."""

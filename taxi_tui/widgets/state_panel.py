@@ -1,0 +1,44 @@
+"""The state panel: the state's number, what it decodes to, and its action mask."""
+
+from __future__ import annotations
+
+from textual.content import Content
+from textual.reactive import reactive
+
+from taxi_tui.engine.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, GridState, TaxiState
+from taxi_tui.widgets.panel import Panel
+
+
+class StatePanel(Panel):
+    """``State 328``, decoded (taxi row/col, passenger, destination), and the action mask.
+
+    Feed it ``state``, ``decoded`` and ``mask`` (1: the action changes the state).
+    """
+
+    TITLE = "State"
+
+    state: reactive[int] = reactive(0)
+    decoded: reactive[TaxiState | GridState | None] = reactive(None)
+    mask: reactive[tuple[int, ...]] = reactive(tuple)
+
+    def __init__(self, action_names: tuple[str, ...], **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.action_names = action_names
+
+    def rows(self) -> list[Content]:
+        d = self.decoded
+        rows = [self.line(f"State {self.state}", "strong")]
+        if isinstance(d, TaxiState):
+            passenger = "in the taxi" if d.passenger == TAXI_IN_TAXI else f"at {TAXI_LOCATIONS[d.passenger]}"
+            rows += [
+                self.pair("Taxi", f"row {d.row}, col {d.col}", 13),
+                self.pair("Passenger", passenger, 13),
+                self.pair("Destination", TAXI_LOCATIONS[d.destination], 13),
+            ]
+        elif d is not None:
+            rows.append(self.pair("Position", f"row {d.row}, col {d.col}", 13))
+        bits = " ".join(str(b) for b in self.mask)
+        rows.append(self.pair("Action mask", f"[{bits}]", 13))
+        useful = [name for i, name in enumerate(self.action_names) if i < len(self.mask) and self.mask[i]]
+        rows.append(self.pair("Has effect", " ".join(useful) or "none", 13))
+        return rows

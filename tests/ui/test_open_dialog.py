@@ -1,0 +1,106 @@
+"""The open dialog: the saves folder's replays and Q-tables with summaries; bad files never crash."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import SIZE
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.episode import Episode
+from taxi_tui.engine.replay import replay_from_episode, resimulate, save_replay
+from taxi_tui.engine.storage import save_qtable
+from taxi_tui.screens.open_dialog import OpenDialog, saved_files
+from taxi_tui.screens.replay_viewer import ReplayViewer, viewer_app
+from textual.widgets import DataTable
+
+ACTIONS_328 = [1, 3, 0, 0, 4, 1, 1, 1, 1, 5]
+
+
+@pytest.fixture
+def saves(isolated_saves):
+    """A saves folder with a good replay, a broken one and a Q-table."""
+    isolated_saves.mkdir(parents=True, exist_ok=True)
+    episode = Episode(EnvConfig(), seed=0, start_state=328)
+    for action in ACTIONS_328:
+        episode.step(action)
+    good = save_replay(replay_from_episode(episode, "human", created="2025-01-02T03:04:05+00:00"), isolated_saves)
+    (isolated_saves / "broken.json").write_text('{"format": "taxi-tui-replay", "format_version": 1, "env":')
+    meta = {"env": EnvConfig().to_json(), "episodes": 3000, "created": "2025-01-01T00:00:00+0000",
+            "train": {"preset": "fast"}, "evaluation": {"greedy": {"mean_penalties": 0.0, "mean_return": 7.9}}}
+    save_qtable(isolated_saves / "qtable-taxi.npz", np.zeros((500, 6)), meta)
+    return isolated_saves, good
+
+
+def test_saved_files_summarise_each_file(saves):
+    folder, good = saves
+    rows = {f.path.name: f for f in saved_files(folder)}
+    assert set(rows) == {good.name, "broken.json", "qtable-taxi.npz"}
+    replay = rows[good.name]
+    assert (replay.kind, replay.driver, replay.env, replay.steps, replay.penalties, replay.reward) == (
+        "replay", "human", "Taxi-v4", "10 ✔", "0", "11")
+    assert replay.date == "2025-01-02 03:04"
+    assert "truncated" in rows["broken.json"].error
+    table = rows["qtable-taxi.npz"]
+    assert (table.kind, table.driver, table.steps, table.penalties) == ("Q-table", "trained: fast", "3,000 ep.", "0.00/ep.")
+
+
+async def open_dialog(app, pilot) -> OpenDialog:
+    await pilot.press("o")
+    assert isinstance(app.screen, OpenDialog)
+    return app.screen
+
+
+def row_of(dialog: OpenDialog, name: str) -> int:
+    return next(i for i, f in enumerate(dialog.files) if f.path.name == name)
+
+
+async def test_the_dialog_lists_and_opens_a_replay(saves):
+    folder, good = saves
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), folder)
+    async with app.run_test(size=SIZE) as pilot:
+        dialog = await open_dialog(app, pilot)
+        table = dialog.query_one(DataTable)
+        assert table.row_count == 3
+        table.move_cursor(row=row_of(dialog, good.name))
+        await pilot.press("enter")
+        assert isinstance(app.screen, ReplayViewer)
+        assert app.screen.replay.path == good and app.screen.length == 10
+        await pilot.press("escape")  # back to the first viewer
+        assert app.screen.replay is first
+
+
+async def test_a_bad_file_is_a_notification_and_the_app_keeps_running(saves):
+    folder, _ = saves
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), folder)
+    async with app.run_test(size=SIZE, notifications=True) as pilot:
+        dialog = await open_dialog(app, pilot)
+        dialog.query_one(DataTable).move_cursor(row=row_of(dialog, "broken.json"))
+        await pilot.pause()
+        assert "truncated" in str(dialog.query_one("#detail").render())
+        await pilot.press("enter")
+        assert app.screen.replay is first and app.is_running
+        messages = [n.message for n in app._notifications]
+        assert any("broken.json" in m and "truncated" in m for m in messages)
+
+
+async def test_escape_cancels(saves):
+    folder, _ = saves
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), folder)
+    async with app.run_test(size=SIZE) as pilot:
+        await open_dialog(app, pilot)
+        await pilot.press("escape")
+        assert app.screen.replay is first
+
+
+async def test_an_empty_folder_says_how_to_fill_it(isolated_saves):
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), isolated_saves)
+    async with app.run_test(size=SIZE) as pilot:
+        dialog = await open_dialog(app, pilot)
+        assert "No replays or Q-tables" in str(dialog.query_one("#dialog-hint").render())
+        await pilot.press("enter")  # nothing to open: the dialog stays
+        assert app.screen is dialog

@@ -1,0 +1,42 @@
+"""Playback pacing and the UI benchmark's smoke test."""
+
+from __future__ import annotations
+
+from taxi_tui.screens.pacer import Pacer
+
+
+def test_pacer_keeps_the_rate_and_catches_up_a_late_tick():
+    pacer = Pacer(60, now=0.0, ticks_per_second=60)
+    taken = 0
+    for tick in range(1, 61):
+        due = pacer.due(tick / 60 + 1e-9)
+        pacer.took(due)
+        taken += due
+    assert taken == 60
+    late = pacer.due(1.0 + 3 / 60 + 1e-9)  # a tick three intervals late takes three steps
+    assert late == 3 and pacer.dropped == 0
+
+
+def test_pacer_drops_a_backlog_instead_of_queueing_it():
+    pacer = Pacer(60, now=0.0, ticks_per_second=60)
+    assert pacer.due(2.0) == pacer.burst == 4  # two seconds frozen: 120 due, 4 taken
+    assert pacer.dropped == 116
+    pacer.took(4)
+    assert pacer.due(2.0 + 1 / 60 + 1e-9) == 1  # then on time again
+
+
+def test_pacer_above_sixty_steps_takes_several_per_tick():
+    pacer = Pacer(600, now=0.0, ticks_per_second=60)
+    assert pacer.nominal == 10
+    assert pacer.due(1 / 60 + 1e-9) == 10
+
+
+def test_measure_ui_runs_headless_and_starts_without_numba():
+    from taxi_tui.cli.bench_ui import format_ui, measure_ui
+
+    result = measure_ui(keys=4, playback_seconds=0.5, pty=False)
+    assert result["startup_headless"]["numba_imported"] is False
+    assert result["startup_headless"]["seconds"] < 10
+    assert result["key_to_frame_ms"]["n"] == 4
+    assert result["playback"]["steps"] > 0
+    assert len(format_ui(result)) >= 3
