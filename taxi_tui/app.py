@@ -48,6 +48,7 @@ class TaxiApp(App[int]):
         Binding("q", "quit", "Quit", tooltip="Quit taxi-tui."),
         Binding("question_mark", "help", "Help", key_display="?", tooltip="Show every key and the grid's legend."),
         Binding("t", "toggle_theme", "Theme", tooltip="Switch between the dark and the light theme."),
+        Binding("o", "open", "Open", tooltip="Open a replay or a Q-table from the saves folder."),
     ]
 
     def __init__(self, settings: PlaySettings | None = None) -> None:
@@ -73,6 +74,13 @@ class TaxiApp(App[int]):
         bindings = [(b, context(b.action)) for b in _bindings(self.screen)] + [(b, "") for b in _bindings(self)]
         family = getattr(getattr(self.screen, "session", None), "config", EnvConfig()).family
         self.push_screen(HelpScreen(bindings, family))
+
+    def action_open(self) -> None:
+        """List the replays and Q-tables in the saves folder and open the chosen one."""
+        from taxi_tui.screens.open_dialog import OpenDialog, show_open_dialog
+
+        if not isinstance(self.screen, OpenDialog):
+            show_open_dialog(self, self.settings.saves)
 
     def action_toggle_theme(self) -> None:
         self.theme = LIGHT_THEME if self.current_theme.dark else DARK_THEME

@@ -9,7 +9,8 @@ from taxi_tui.cli.common import (
     ProgressLine, add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int,
     path_arg, positive_int,
 )
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, PRESETS, TrainConfig, TrainResult, preset
+from taxi_tui.engine.qlearning import DEFAULT_PRESET, PRESETS, TrainConfig, preset
+from taxi_tui.engine.report import summary_lines
 from taxi_tui.engine.schedules import Schedule
 
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
@@ -81,35 +82,6 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_saves_option(parser)
     parser.epilog = "example: taxi-tui train --preset tutorial --seed 0"
-
-
-def summary_lines(result: TrainResult, summary: dict) -> list[str]:
-    cfg = result.config
-    lines = [
-        f"trained {cfg.env.id}{' ' + str(cfg.env.kwargs) if cfg.env.kwargs else ''} "
-        f"({'preset ' + cfg.preset if cfg.preset else 'custom'}, {result.trainer} trainer, seed {cfg.seed})",
-        f"  hyperparameters  alpha {cfg.alpha.describe()}; gamma {cfg.gamma.describe()}; "
-        f"epsilon {cfg.epsilon.describe()}; Q starts at {cfg.q_init:g}",
-        f"  episodes         {result.episodes_done:,}" + (" (cancelled)" if result.cancelled else ""),
-        f"  env steps        {result.env_steps:,}",
-        f"  seconds          {result.seconds:.3f} ({result.steps_per_second / 1e6:.2f} million steps/s)",
-    ]
-    greedy = summary.get("greedy")
-    if greedy:
-        lines.append(
-            f"  greedy eval      {greedy['episodes']} episodes: {greedy['mean_timesteps']:.2f} steps, "
-            f"{greedy['mean_penalties']:.2f} penalties, return {greedy['mean_return']:.2f} "
-            f"+- {greedy['std_return']:.2f}, success {greedy['success_rate']:.0%}"
-        )
-    opt, best = summary.get("optimality"), summary.get("optimum")
-    if opt:
-        lines.append(
-            f"  optimality       {opt['optimal_starts']}/{opt['total_starts']} start states optimal "
-            f"(mean return {opt['mean_return']:.2f}, optimum {opt['optimum_return']:.2f})"
-        )
-    elif best:
-        lines.append(f"  optimum          mean return {best['mean_return']:.3f} (stochastic env: sampled eval above)")
-    return lines
 
 
 def run(args: argparse.Namespace) -> int:

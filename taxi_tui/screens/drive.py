@@ -20,6 +20,7 @@ from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.episode import StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.storage import QTable
 from taxi_tui.screens.pacer import Pacer
 from taxi_tui.screens.session import DRIVER_LABELS, DriveSession
 from taxi_tui.screens.training import TrainsQTable
@@ -362,6 +363,23 @@ class DriveScreen(TrainsQTable, Screen):
             return
         self._recorded.add(key)
         self.notify(f"Saved {path}", title="Replay", timeout=3)
+
+    def use_qtable(self, qtable: QTable) -> None:
+        """Drive with ``qtable`` from now on (the open dialog hands it over).
+
+        Raises:
+            TaxiTuiError: when the table was trained on another env or has the wrong shape.
+        """
+        s = self.session
+        expected = (int(s.env.observation_space.n), int(s.env.action_space.n))
+        got = qtable.env
+        if got.id != s.config.id or dict(got.kwargs) != dict(s.config.kwargs):
+            raise TaxiTuiError(f"{qtable.name} was trained on {got.id} {got.kwargs or ''}, not on {s.config.id}")
+        if qtable.q.shape != expected:
+            raise TaxiTuiError(f"{qtable.name} has shape {qtable.q.shape}, {s.config.id} needs {expected}")
+        s.set_qtable(qtable)
+        self.notify(f"Using {qtable.name}", title="Q-table", timeout=3)
+        self._show()
 
     @on(TaxiGrid.CellClicked)
     def cell_clicked(self, event: TaxiGrid.CellClicked) -> None:

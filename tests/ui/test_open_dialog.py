@@ -104,3 +104,34 @@ async def test_an_empty_folder_says_how_to_fill_it(isolated_saves):
         assert "No replays or Q-tables" in str(dialog.query_one("#dialog-hint").render())
         await pilot.press("enter")  # nothing to open: the dialog stays
         assert app.screen is dialog
+
+
+async def test_the_drive_screen_opens_a_qtable_and_a_replay(saves, make_app):
+    folder, good = saves
+    app = make_app(saves=folder, driver="human")
+    async with app.run_test(size=SIZE, notifications=True) as pilot:
+        drive = app.screen
+        assert drive.session.qtable is None
+        dialog = await open_dialog(app, pilot)
+        dialog.query_one(DataTable).move_cursor(row=row_of(dialog, "qtable-taxi.npz"))
+        await pilot.press("enter")
+        assert app.screen is drive and drive.session.qtable.path.name == "qtable-taxi.npz"
+        dialog = await open_dialog(app, pilot)
+        dialog.query_one(DataTable).move_cursor(row=row_of(dialog, good.name))
+        await pilot.press("enter")
+        assert isinstance(app.screen, ReplayViewer) and app.screen.replay.path == good
+        await pilot.press("escape")
+        assert app.screen is drive and app.is_running
+
+
+async def test_a_qtable_of_another_env_is_refused_with_a_notification(saves, make_app):
+    folder, _ = saves
+    save_qtable(folder / "qtable-cliff.npz", np.zeros((48, 4)), {"env": EnvConfig("CliffWalking-v1").to_json()})
+    app = make_app(saves=folder)
+    async with app.run_test(size=SIZE, notifications=True) as pilot:
+        drive = app.screen
+        dialog = await open_dialog(app, pilot)
+        dialog.query_one(DataTable).move_cursor(row=row_of(dialog, "qtable-cliff.npz"))
+        await pilot.press("enter")
+        assert app.screen is drive and drive.session.qtable is None
+        assert any("CliffWalking-v1" in n.message for n in app._notifications)
