@@ -129,6 +129,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"kernel: first compile {first['compile']:.2f} s (+ numba import {first['import_numba']:.2f} s), "
           f"cached load {cached['compile']:.2f} s (+ import {cached['import_numba']:.2f} s)")
     if "ui" in data:
-        for key, value in data["ui"].items():
-            print(f"app: {key}: {value}")
+        from taxi_tui.cli.bench_ui import format_ui
+
+        for line in format_ui(data["ui"]):
+            print(f"app: {line}")
     return 0
