@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from taxi_tui.engine.envs import DEFAULT_ENV_ID, EnvConfig, parse_env_args
 
@@ -25,6 +26,36 @@ def positive_int(text: str) -> int:
     value = non_negative_int(text)
     if value == 0:
         raise argparse.ArgumentTypeError("expected a number >= 1, got 0")
+    return value
+
+
+def float_in(low: float, high: float, unit: str = "") -> Callable[[str], float]:
+    """An argparse type: a number within [low, high] (``unit`` names it in the error)."""
+    suffix = f" {unit}" if unit else ""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number{suffix}, got {text!r}") from None
+        if not low <= value <= high:  # also refuses nan
+            raise argparse.ArgumentTypeError(f"expected a number within [{low:g}, {high:g}]{suffix}, got {value:g}")
+        return value
+
+    return parse
+
+
+unit_float = float_in(0.0, 1.0)
+
+
+def finite_float(text: str) -> float:
+    """An argparse type: any finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return value
 
 

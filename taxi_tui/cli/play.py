@@ -11,30 +11,11 @@ import argparse
 import numpy as np
 
 from taxi_tui.cli.common import (
-    add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int, path_arg,
+    add_env_options, add_saves_option, add_seed_option, env_config, float_in, non_negative_int, path_arg,
+    unit_float,
 )
 
 AGENTS = ("random", "q", "epsilon")
-
-
-def speed_arg(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected steps per second, got {text!r}") from None
-    if not 0.1 <= value <= 1000:
-        raise argparse.ArgumentTypeError(f"expected a speed within 0.1..1000 steps per second, got {value:g}")
-    return value
-
-
-def epsilon_arg(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number within [0, 1], got {value:g}")
-    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -42,9 +23,9 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     if name == "watch":
         parser.add_argument("--agent", choices=AGENTS, default="q",
                             help="who drives: random, q (greedy Q-agent) or epsilon (epsilon-greedy); default q")
-        parser.add_argument("--speed", type=speed_arg, default=5.0, metavar="STEPS_PER_S",
+        parser.add_argument("--speed", type=float_in(0.1, 1000, "steps per second"), default=5.0, metavar="STEPS_PER_S",
                             help="playback speed in steps per second (default 5; + and - change it)")
-        parser.add_argument("--epsilon", type=epsilon_arg, default=0.1, metavar="E",
+        parser.add_argument("--epsilon", type=unit_float, default=0.1, metavar="E",
                             help="exploration rate of the epsilon agent (default 0.1)")
     parser.add_argument("--qtable", type=path_arg, metavar="PATH",
                         help="Q-table for the Q-agent and the Q-values panel "

@@ -11,7 +11,7 @@ import numpy as np
 from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int, path_arg, positive_int,
 )
-from taxi_tui.cli.train import unit_float
+from taxi_tui.cli.common import unit_float
 from taxi_tui.engine.envs import EnvConfig
 
 AGENTS = ("random", "q", "epsilon")

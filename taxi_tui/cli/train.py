@@ -6,34 +6,14 @@ import argparse
 from dataclasses import replace
 
 from taxi_tui.cli.common import (
-    ProgressLine, add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int,
-    path_arg, positive_int,
+    ProgressLine, add_env_options, add_saves_option, add_seed_option, env_config, finite_float,
+    non_negative_int, path_arg, positive_int, unit_float,
 )
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, PRESETS, TrainConfig, preset
 from taxi_tui.engine.report import summary_lines
 from taxi_tui.engine.schedules import Schedule
 
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
-
-
-def unit_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"expected a number within [0, 1], got {value}")
-    return value
-
-
-def finite_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if value != value or value in (float("inf"), float("-inf")):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
 
 
 def add_hyperparameter_options(parser: argparse.ArgumentParser) -> None:
