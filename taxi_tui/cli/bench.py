@@ -10,7 +10,7 @@ import sys
 import tempfile
 import time
 
-from taxi_tui.cli.common import print_json, positive_int
+from taxi_tui.cli.common import float_in, print_json, positive_int
 
 _COMPILE_PROBE = """
 import json, time
@@ -23,7 +23,7 @@ print(json.dumps({"import_numba": t1 - t0, "compile": warm_up()}))
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
-    parser.add_argument("--seconds", type=float, default=3.0, metavar="S",
+    parser.add_argument("--seconds", type=float_in(0.05, 3600, "seconds"), default=3.0, metavar="S",
                         help="time budget for the tutorial's loop (default 3; whole episodes are run)")
     parser.add_argument("--episodes", type=positive_int, default=100_000, metavar="N",
                         help="episodes for the compiled trainer (default 100000, as the tutorial)")

@@ -30,14 +30,15 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def comparison(args: argparse.Namespace) -> dict:
     """Evaluate the random agent (unbounded and time-limited) and the greedy Q-agent."""
-    from taxi_tui.cli.qtables import resolve_qtable
+    from taxi_tui.cli.qtables import find_or_train_qtable
     from taxi_tui.engine.agents import GreedyAgent, RandomAgent, agent_rng
     from taxi_tui.engine.envs import penalty_reward
     from taxi_tui.engine.evaluate import evaluate, optimality, value_iteration
+    from taxi_tui.engine.storage import saves_dir
     from taxi_tui.engine.summary import env_model
 
     config = env_config(args)
-    table = resolve_qtable(args.qtable, config, args.saves, quiet=args.json)
+    table = find_or_train_qtable(args.qtable, config, saves_dir(args.saves), seed=0, quiet=args.json)
     model = env_model(config)
     n_actions = model.n_actions
 

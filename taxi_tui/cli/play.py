@@ -51,22 +51,17 @@ def settings_from_args(args: argparse.Namespace):
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
     from taxi_tui.app import PlaySettings
+    from taxi_tui.cli.qtables import find_qtable
     from taxi_tui.engine.envs import decode_state, make_env
-    from taxi_tui.engine.storage import load_qtable, newest_qtable, saves_dir
+    from taxi_tui.engine.storage import saves_dir
 
     config = env_config(args)
     env = make_env(config)
-    shape = (int(env.observation_space.n), int(env.action_space.n))
     if args.state is not None:
         decode_state(env, args.state)
     env.close()
     saves = saves_dir(args.saves)
-    if args.qtable is not None:
-        qtable = load_qtable(args.qtable, expect_env=config, shape=shape)
-    else:
-        qtable = newest_qtable(saves, env=config)
-        if qtable is not None and qtable.q.shape != shape:
-            qtable = None
+    qtable = find_qtable(args.qtable, config, saves)
     watching = args.command == "watch"
     seed = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
     return PlaySettings(

@@ -10,9 +10,8 @@ import numpy as np
 
 from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int, path_arg, positive_int,
+    unit_float,
 )
-from taxi_tui.cli.common import unit_float
-from taxi_tui.engine.envs import EnvConfig
 
 AGENTS = ("random", "q", "epsilon")
 
@@ -41,6 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from taxi_tui.cli.qtables import find_or_train_qtable
     from taxi_tui.engine.agents import make_agent
     from taxi_tui.engine.episode import Episode
     from taxi_tui.engine.envs import make_env
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     saves = saves_dir(args.saves)
     out = Path(args.out) if args.out else saves
     env = make_env(config)
-    qtable = None if args.agent == "random" else find_or_train_qtable(args.qtable, config, env, saves, args.seed)
+    qtable = None if args.agent == "random" else find_or_train_qtable(args.qtable, config, saves, args.seed)
     # Episode k of the run uses seed S + k, so every file re-simulates from its own seed.
     base = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
     for k in range(args.episodes):
@@ -70,28 +70,3 @@ def run(args: argparse.Namespace) -> int:
         print(save_replay(replay, out))
     env.close()
     return 0
-
-
-def find_or_train_qtable(path: Path | None, config: EnvConfig, env, saves: Path, seed: int | None = None):
-    """The Q-table at ``path``; else the newest for ``config`` in ``saves``; else a freshly trained one.
-
-    Training uses the default preset (with ``seed`` when given) and saves the table, saying so on
-    stderr, so that ``record --agent q`` works on a fresh clone.
-    """
-    from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
-    from taxi_tui.engine.storage import load_qtable, newest_qtable
-    from taxi_tui.engine.summary import save_training, summarise
-    from taxi_tui.engine.training import train
-
-    shape = (int(env.observation_space.n), int(env.action_space.n))
-    if path is not None:
-        return load_qtable(path, expect_env=config, shape=shape)
-    found = newest_qtable(saves, env=config, shape=shape)
-    if found is not None:
-        return found
-    print(f"no Q-table for {config.id} in {saves}: training one with the {DEFAULT_PRESET!r} preset...",
-          file=sys.stderr)
-    result = train(preset(DEFAULT_PRESET, env=config, seed=seed).with_seed())
-    saved = save_training(result, saves, summarise(result))
-    print(f"trained {result.episodes_done:,} episodes in {result.seconds:.2f} s; saved {saved}", file=sys.stderr)
-    return load_qtable(saved, expect_env=config, shape=shape)

@@ -39,7 +39,8 @@ def train_bulk(
         env = make_env(config.env)
         model = compile_model(env)
         env.close()
-    max_steps = config.env.time_limit()
+    # 0 means no time limit; the kernel counts steps, so give it a bound it never reaches.
+    max_steps = config.env.time_limit() or np.iinfo(np.int64).max
     n = config.episodes
     q = np.full((model.n_states, model.n_actions), config.q_init, dtype=np.float64)
     alphas, gammas, epsilons = config.schedule_arrays()

@@ -130,6 +130,19 @@ class EnvConfig:
         return cls(id=data["id"], kwargs=dict(data.get("kwargs") or {}), max_steps=data.get("max_steps"))
 
 
+def describe_env(config: EnvConfig) -> str:
+    """``Taxi-v4`` or ``Taxi-v4 (is_rainy=True)``: short enough for a one-line message."""
+    if not config.kwargs:
+        return config.id
+    args = ", ".join(f"{k}={_short(v)}" for k, v in config.kwargs.items())
+    return f"{config.id} ({args})"
+
+
+def _short(value: Any, limit: int = 30) -> str:
+    text = repr(value) if not isinstance(value, (bool, int, float)) else str(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _check_kwargs(env_id: str, kwargs: dict[str, Any]) -> None:
     try:
         entry = gym.spec(env_id).entry_point
@@ -141,11 +154,14 @@ def _check_kwargs(env_id: str, kwargs: dict[str, Any]) -> None:
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
         return
     allowed = sorted(k for k in params if k not in ("self", "render_mode"))
-    for key in kwargs:
+    for key, value in kwargs.items():
         if key not in allowed:
             raise EnvError(
                 f"{env_id} takes no argument {key!r} (it takes: {', '.join(allowed) or 'none'})"
             )
+        # A flag given as "maybe" would silently count as true.
+        if isinstance(params[key].default, bool) and not (isinstance(value, bool) or value in (0, 1)):
+            raise EnvError(f"{env_id}'s {key} must be true or false (or 1 or 0), got {_short(value)}")
 
 
 def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | None = None) -> gym.Env:
@@ -173,9 +189,9 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
                 **config.kwargs,
             )
     except gym.error.Error as exc:
-        raise EnvError(f"cannot make {config.id!r}: {exc}") from None
-    except (TypeError, ValueError) as exc:
-        raise EnvError(f"cannot make {config.id!r} with {config.kwargs}: {exc}") from None
+        raise EnvError(f"cannot make {describe_env(config)}: {_short(str(exc), 160)}") from None
+    except Exception as exc:  # noqa: BLE001 - an env's own constructor may raise anything on bad kwargs
+        raise EnvError(f"cannot make {describe_env(config)}: {type(exc).__name__} {_short(str(exc), 120)}") from None
     base = env.unwrapped
     if not (
         isinstance(env.observation_space, gym.spaces.Discrete)
@@ -184,7 +200,20 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
     ):
         env.close()
         raise EnvError(f"{config.id} is not a tabular env (needs discrete spaces and a table P)")
+    _check_table(config, base.P)
     return base if unbounded or not limit else env
+
+
+def _check_table(config: EnvConfig, table: dict) -> None:
+    """Refuse a table whose outcomes are no probability distribution (e.g. rainy_probability=5)."""
+    for s, actions in table.items():
+        for a, outcomes in actions.items():
+            probs = [p for p, *_ in outcomes]
+            if not outcomes or min(probs) < 0 or abs(sum(probs) - 1.0) > 1e-9:
+                raise EnvError(
+                    f"{describe_env(config)} gives P[{s}][{a}] probabilities {_short(probs, 60)}: "
+                    "not a distribution (check the env arguments)"
+                )
 
 
 def action_names(env: gym.Env) -> tuple[str, ...]:

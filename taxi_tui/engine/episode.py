@@ -102,6 +102,8 @@ class Episode:
         self.penalty_value = penalty_reward(config.id)
         self.moves = MOVE_ACTIONS.get(config.family, ())
         state, _ = self.env.reset(seed=self.seed)
+        #: Whether the start was put there by hand (``--state``) rather than drawn by ``reset``.
+        self.start_forced = start_state is not None and int(start_state) != int(state)
         if start_state is not None:
             set_state(self.env, start_state)
             state = start_state

@@ -6,7 +6,9 @@ sweep use the compiled model, which equals ``P``.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any, Callable
 
 import numpy as np
@@ -91,7 +93,7 @@ def evaluate(
     env = make_env(config, unbounded=unbounded)
     limit = UNBOUNDED_CAP if unbounded else config.time_limit()
     penalty = penalty_reward(config.id)
-    goal = goal_reward(env)
+    goal = goal_reward(config)
     agent = make_agent(seed)
     steps = np.zeros(episodes, dtype=np.int64)
     returns = np.zeros(episodes, dtype=np.float64)
@@ -113,14 +115,26 @@ def evaluate(
     return EvalResult(name, episodes, seed, unbounded, steps, returns, penalties, successes)
 
 
-def goal_reward(env) -> float:
+def goal_reward(config: EnvConfig) -> float:
     """The reward of reaching the goal: the best reward of any step that ends the episode.
 
     A FrozenLake hole also ends an episode, with 0 instead of the goal's 1; it is no success.
     """
+    return _goal_reward(json.dumps(config.to_json(), sort_keys=True))
+
+
+@lru_cache(maxsize=32)
+def _goal_reward(config_json: str) -> float:
+    env = make_env(EnvConfig.from_json(json.loads(config_json)))
     table = env.unwrapped.P
+    env.close()
     return max(float(r) for outs in table.values() for outcomes in outs.values()
                for _, _, r, done in outcomes if done)
+
+
+def reached_goal(config: EnvConfig, last: Any) -> bool:
+    """Whether an episode whose last step is ``last`` (a step record, or None) ended at the goal."""
+    return last is not None and bool(last.terminated) and last.reward == goal_reward(config)
 
 
 @dataclass(frozen=True, eq=False)

@@ -23,6 +23,7 @@ from taxi_tui.engine.atomic import write_text_atomic
 from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
 from taxi_tui.engine.episode import MOVE_ACTIONS, Episode, StepRecord, Tally, next_record
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError
+from taxi_tui.engine.evaluate import reached_goal
 from taxi_tui.engine.storage import QTable, saves_dir, slug
 
 REPLAY_FORMAT = "taxi-tui-replay"
@@ -84,6 +85,8 @@ class Replay:
     summary: ReplaySummary
     created: str
     taxi_tui_version: str = __version__
+    #: True when the start state was set by hand (``--state``); otherwise ``reset(seed)`` drew it.
+    start_forced: bool = False
     path: Path | None = field(default=None, compare=False)
     qtable_path: Path | None = field(default=None, compare=False)
 
@@ -135,17 +138,6 @@ def file_sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def reached_goal(config: EnvConfig, last: ReplayStep | StepRecord | None) -> bool:
-    """Whether an episode ending with ``last`` reached its goal.
-
-    Taxi and CliffWalking terminate only at the goal; FrozenLake also terminates in a hole, where
-    the reward is 0 instead of 1.
-    """
-    if last is None or not last.terminated:
-        return False
-    return config.family != "frozenlake" or last.reward > 0
-
-
 def now_iso() -> str:
     """The local time with its UTC offset, to the second (the replay's ``created``)."""
     return datetime.now().astimezone().isoformat(timespec="seconds")
@@ -193,6 +185,7 @@ def replay_from_episode(
         steps=steps,
         summary=ReplaySummary(tally.timesteps, tally.penalties, tally.total_reward, reached_goal(env, episode.last)),
         created=created or now_iso(),
+        start_forced=episode.start_forced,
     )
 
 
@@ -209,6 +202,7 @@ def replay_to_json(replay: Replay) -> dict[str, Any]:
         "env": {"id": replay.env.id, "kwargs": dict(replay.env.kwargs), "max_steps": replay.env.time_limit()},
         "seed": replay.seed,
         "start_state": replay.start_state,
+        "start_forced": replay.start_forced,
         "driver": {
             "kind": d.kind,
             "epsilon": d.epsilon,
@@ -486,6 +480,7 @@ def load_replay(path: Path | str, saves: Path | str | None = None) -> Replay:
     config, n_states, n_actions = _read_env(rd, data)
     seed = rd.as_int(rd.get(data, "seed"), "seed", 0, MAX_SEED)
     start = rd.as_int(rd.get(data, "start_state"), "start_state", 0, n_states - 1)
+    forced = rd.as_bool(rd.get(data, "start_forced"), "start_forced")
     driver = _read_driver(rd, data)
     steps = _read_steps(rd, data, n_states, n_actions)
     summary = _read_summary(rd, data, config, steps)
@@ -502,6 +497,7 @@ def load_replay(path: Path | str, saves: Path | str | None = None) -> Replay:
         taxi_tui_version=version_text if isinstance(version_text, str) else "unknown",
         path=rd.path,
         qtable_path=_find_qtable(rd, driver, saves),
+        start_forced=forced,
     )
 
 
@@ -514,6 +510,11 @@ def resimulate(replay: Replay) -> ReplayCheck:
     try:
         episode = Episode(replay.env, replay.seed, replay.start_state)
         first, reason = _replay_actions(replay, episode)
+        if not replay.start_forced and episode.start_forced:
+            # The file says reset(seed) drew its start state: the seed must give that state.
+            drawn = Episode(replay.env, replay.seed).start_state
+            first, reason = 0, (f"the start: reset(seed={replay.seed}) gives state {drawn}, "
+                                f"the file starts in {replay.start_state}")
     except TaxiTuiError as exc:
         raise ReplayError(f"cannot re-simulate: {exc}") from None
     except Exception as exc:  # noqa: BLE001 - env kwargs from a file can fail inside gymnasium's reset/step

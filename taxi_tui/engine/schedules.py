@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import math
+
 import numpy as np
 
 from taxi_tui.engine.errors import TaxiTuiError
@@ -18,7 +20,7 @@ class Schedule:
 
     * ``constant``: ``start`` every episode.
     * ``linear``: from ``start`` to ``end`` over ``over`` episodes (all of them when None), then ``end``.
-    * ``exp``: ``start * rate**episode``, never past ``end`` (the floor).
+    * ``exp``: ``start * rate**episode`` (``rate`` in (0, 1]), never below ``end`` (the floor).
     """
 
     start: float
@@ -44,8 +46,8 @@ class Schedule:
             span = float(self.over or max(episodes - 1, 1))
             frac = np.minimum(ep / span, 1.0)
             return self.start + (self.end - self.start) * frac
-        values = self.start * self.rate**ep
-        return np.maximum(values, self.end) if self.start >= self.end else np.minimum(values, self.end)
+        # rate <= 1, so the values fall: the floor holds from the first episode it is reached.
+        return np.maximum(self.start * self.rate**ep, self.end)
 
     def describe(self) -> str:
         if self.kind == "constant":
@@ -86,6 +88,10 @@ class Schedule:
             nums = [float(x) for x in args]
         except ValueError:
             raise TaxiTuiError(f"bad schedule {spec!r}: numbers expected after the kind") from None
+        if not all(math.isfinite(x) for x in nums):
+            raise TaxiTuiError(f"bad schedule {spec!r}: the numbers must be finite")
+        if kind == "linear" and len(nums) == 2 and (nums[1] != int(nums[1]) or nums[1] < 1):
+            raise TaxiTuiError(f"bad schedule {spec!r}: the length is a whole number of episodes >= 1")
         if kind == "linear" and 1 <= len(nums) <= 2:
             return cls(float(start), "linear", end=nums[0], over=int(nums[1]) if len(nums) == 2 else None)
         if kind == "exp" and 1 <= len(nums) <= 2:

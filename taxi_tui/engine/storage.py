@@ -6,6 +6,7 @@ import json
 import os
 import time
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -13,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from taxi_tui.engine.atomic import write_atomic
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError
 
 QTABLE_FORMAT = "taxi-tui-qtable"
@@ -57,7 +58,10 @@ def save_qtable(path: Path, q: np.ndarray, meta: dict[str, Any]) -> Path:
     q = np.ascontiguousarray(q, dtype=np.float64)
     full = {"format": QTABLE_FORMAT, "format_version": QTABLE_VERSION, **meta}
     text = json.dumps(full, sort_keys=True, default=_jsonable)
-    return write_atomic(Path(path), lambda f: np.savez(f, q=q, meta=np.array(text)))
+    try:
+        return write_atomic(Path(path), lambda f: np.savez(f, q=q, meta=np.array(text)))
+    except OSError as exc:
+        raise SaveError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def _jsonable(value: Any) -> Any:
@@ -97,8 +101,10 @@ def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[in
         if "pickle" in str(exc).lower():
             raise fail("holds a pickled object; refusing to load it") from None
         raise fail(f"unreadable array: {exc}") from None
-    except (OSError, zipfile.BadZipFile, EOFError) as exc:
+    except (OSError, zipfile.BadZipFile, EOFError, zlib.error) as exc:
         raise fail(f"unreadable: {exc}") from None
+    if not isinstance(q, np.ndarray) or not isinstance(meta_arr, np.ndarray):
+        raise fail("holds an array that is not numpy .npy data")
     if q.dtype != np.float64:
         raise fail(f"array q has dtype {q.dtype}, expected float64")
     if q.ndim != 2:
@@ -115,17 +121,18 @@ def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[in
         raise fail("meta is not a taxi-tui Q-table header")
     if meta.get("format_version") != QTABLE_VERSION:
         raise fail(f"format version {meta.get('format_version')!r} is not supported (expected {QTABLE_VERSION})")
-    if not isinstance(meta.get("env"), dict) or "id" not in meta["env"]:
+    env = meta.get("env")
+    if not isinstance(env, dict) or not isinstance(env.get("id"), str):
         raise fail("meta names no environment")
+    if not isinstance(env.get("kwargs") or {}, dict):
+        raise fail("meta's env kwargs are not an object")
+    if not (env.get("max_steps") is None or type(env.get("max_steps")) is int):
+        raise fail("meta's env max_steps is not a whole number")
     table = QTable(q=q, meta=meta, path=path)
     if expect_env is not None:
         got = table.env
         if got.id != expect_env.id or dict(got.kwargs) != dict(expect_env.kwargs):
-            raise fail(
-                f"trained on {got.id} {got.kwargs or ''}, not on {expect_env.id} {expect_env.kwargs or ''}".replace(
-                    "  ", " "
-                )
-            )
+            raise fail(f"trained on {describe_env(got)}, not on {describe_env(expect_env)}")
     if shape is not None and q.shape != tuple(shape):
         raise fail(f"array q has shape {q.shape}, the env needs {tuple(shape)}")
     return table

@@ -42,5 +42,6 @@ def test_viewer_at_the_first_difference(snap_compare, tmp_path):
     while not episode.done:
         episode.step(agent.act(episode.state))
     replay = replay_from_episode(episode, "random", created=CREATED)
-    changed = replace(replay, seed=replay.seed + 1)  # the rain falls differently
+    # The start pinned by hand, another seed: the rain falls differently from some step on.
+    changed = replace(replay, seed=replay.seed + 1, start_forced=True)
     assert snap_compare(viewer_app(changed, resimulate(changed), tmp_path), press=["x"], terminal_size=SIZE)

@@ -104,6 +104,12 @@ def test_search_table(capsys):
         (["eval", "--qtable", "/nonexistent.npz"], "no such file"),
         (["search", "--alpha", "a,b"], "comma-separated"),
         (["frobnicate"], "invalid choice"),
+        (["train", "--out", "/proc/nope/x.npz", "--episodes", "5"], "cannot write"),
+        (["train", "--env", "FrozenLake-v1", "--env-arg", "map_name=9x9"], "cannot make FrozenLake-v1"),
+        (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=5"], "not a distribution"),
+        (["train", "--env-arg", "is_rainy=maybe"], "must be true or false"),
+        (["train", "--alpha-decay", "linear:0:nan"], "finite"),
+        (["bench", "--seconds", "-1"], "--seconds"),
     ],
 )
 def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):

@@ -99,6 +99,12 @@ def test_bad_envs_are_one_line_errors(config, message):
     assert "\n" not in str(info.value)
 
 
+def test_tables_must_be_distributions():
+    with pytest.raises(EnvError, match="not a distribution"):
+        make_env(EnvConfig(kwargs={"is_rainy": True, "rainy_probability": 1.5}))
+    make_env(EnvConfig(kwargs={"is_rainy": 1}))  # 1 and 0 are fine for a flag
+
+
 def test_fickle_taxi_is_not_an_exact_table():
     assert is_exact_table(EnvConfig())
     assert is_exact_table(EnvConfig(kwargs={"is_rainy": True}))

@@ -58,6 +58,7 @@ def test_exploration_covers_all_actions():
         (Schedule(1.0, "linear", end=0.0), [1.0, 0.75, 0.5, 0.25, 0.0]),
         (Schedule(1.0, "linear", end=0.2, over=2), [1.0, 0.6, 0.2, 0.2, 0.2]),
         (Schedule(1.0, "exp", rate=0.5, end=0.2), [1.0, 0.5, 0.25, 0.2, 0.2]),
+        (Schedule(0.1, "exp", rate=0.5, end=0.5), [0.5, 0.5, 0.5, 0.5, 0.5]),  # the floor always holds
     ],
 )
 def test_schedules(schedule, expected):
@@ -69,7 +70,7 @@ def test_schedule_parse():
     assert Schedule.parse(0.9, "linear:0.1:500") == Schedule(0.9, "linear", end=0.1, over=500)
     assert Schedule.parse(0.9, "exp:0.99:0.05") == Schedule(0.9, "exp", rate=0.99, end=0.05)
     assert Schedule.parse(0.9, None) == Schedule(0.9)
-    for bad in ("cosine:1", "linear", "exp:x", "exp:2"):
+    for bad in ("cosine:1", "linear", "exp:x", "exp:2", "linear:0:nan", "linear:0:inf", "linear:0:1.9", "exp:0.9:nan"):
         with pytest.raises(TaxiTuiError):
             Schedule.parse(0.9, bad)
 
@@ -114,6 +115,18 @@ def test_both_trainers_give_the_same_q_table_exactly(env):
     assert np.array_equal(bulk.returns, step.returns)
     assert np.array_equal(bulk.penalties, step.penalties)
     assert bulk.env_steps == step.env_steps == int(step.steps.sum())
+
+
+@pytest.mark.parametrize("max_steps", [7, 0], ids=["7-step-limit", "no-limit"])
+def test_both_trainers_agree_under_any_time_limit(max_steps):
+    cfg = TrainConfig(env=EnvConfig(max_steps=max_steps), episodes=40, alpha=Schedule(0.5), gamma=Schedule(0.9),
+                      epsilon=Schedule(1.0, "linear", end=0.05), seed=3)
+    bulk, step = train_bulk(cfg), StepLearner(cfg).train()
+    assert np.array_equal(bulk.q, step.q) and np.array_equal(bulk.steps, step.steps)
+    if max_steps:
+        assert bulk.steps.max() <= max_steps
+    else:
+        assert bulk.steps.max() > 200  # nothing cut the random walks short
 
 
 def test_both_trainers_reach_the_same_greedy_policy_on_taxi():

@@ -107,7 +107,7 @@ def test_replay_check(tmp_path, capsys):
     data["seed"] += 1  # rainy Taxi slips elsewhere with another seed
     path.write_text(json.dumps(data))
     assert main(["replay", "--check", str(path)]) == 1
-    assert "differs at step" in capsys.readouterr().out
+    assert "differs at the start" in capsys.readouterr().out
 
 
 def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:

@@ -116,9 +116,30 @@ def test_rainy_taxi_depends_on_the_seed(tmp_path):
     episode = play(RAINY, "random", seed=3)
     _, _, loaded = round_trip(episode, "random", tmp_path)
     assert resimulate(loaded).matches
-    other = resimulate(replace(loaded, seed=loaded.seed + 1))
+    # With the start pinned by hand, only the rain (the env's generator) can make the steps differ.
+    pinned = replace(loaded, seed=loaded.seed + 1, start_forced=True)
+    other = resimulate(pinned)
     assert not other.matches and other.first_divergence is not None
     assert other.reason.startswith(f"step {other.first_divergence + 1}:")
+
+
+def test_an_edited_seed_is_caught_at_the_start(tmp_path):
+    """reset(seed) drew the start state, so another seed is found out before the first step."""
+    episode = play(EnvConfig(), "random", seed=3)
+    _, _, loaded = round_trip(episode, "random", tmp_path)
+    assert not loaded.start_forced
+    other = resimulate(replace(loaded, seed=4))
+    assert not other.matches and other.first_divergence == 0
+    assert other.reason.startswith("the start: reset(seed=4) gives state")
+
+
+def test_a_start_set_by_hand_is_recorded_and_re_simulates(tmp_path):
+    episode = Episode(EnvConfig(), seed=0, start_state=328)
+    for action in (1, 1, 3):
+        episode.step(action)
+    _, _, loaded = round_trip(episode, "human", tmp_path)
+    assert loaded.start_forced and loaded.start_state == 328
+    assert resimulate(loaded).matches
 
 
 def test_stepping_back_keeps_the_episode_re_simulable(tmp_path):

@@ -80,6 +80,57 @@ def test_bad_files_are_clear_errors(tmp_path, make, problem):
     assert str(path) in message and problem in message and "\n" not in message
 
 
+def _zip(path, members, compression=zipfile.ZIP_STORED):
+    with zipfile.ZipFile(path, "w", compression=compression) as zf:
+        for name, data in members.items():
+            zf.writestr(name, data)
+    return path
+
+
+@pytest.mark.parametrize(
+    "make, problem",
+    [
+        (lambda p: _zip(p, {"q.npy": b"not npy", "meta.npy": b"nor this"}), "not numpy .npy data"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": "Taxi-v4", "kwargs": "abc"})), "kwargs"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": 7})), "names no environment"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": "Taxi-v4", "max_steps": "x"})), "max_steps"),
+    ],
+)
+def test_odd_archives_are_clear_errors(tmp_path, make, problem):
+    path = tmp_path / "odd.npz"
+    make(path)
+    with pytest.raises(SaveError, match=problem):
+        load_qtable(path)
+
+
+def test_a_corrupt_compressed_member_is_a_clear_error(tmp_path, result):
+    good = tmp_path / "good.npz"
+    with open(good, "wb") as f:
+        np.savez_compressed(f, q=result.q, meta=_meta())
+    data = bytearray(good.read_bytes())
+    middle = len(data) // 3
+    data[middle:middle + 64] = bytes(64)
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(SaveError, match="bad.npz"):
+        load_qtable(bad)
+
+
+def test_an_unwritable_place_is_a_clear_error(tmp_path):
+    (tmp_path / "file").write_text("")
+    with pytest.raises(SaveError, match="cannot write"):
+        save_qtable(tmp_path / "file" / "q.npz", np.zeros((500, 6)), META)
+
+
+def test_saves_get_the_usual_file_mode(tmp_path):
+    old = os.umask(0o022)
+    try:
+        path = save_qtable(tmp_path / "q.npz", np.zeros((500, 6)), META)
+    finally:
+        os.umask(old)
+    assert path.stat().st_mode & 0o777 == 0o644
+
+
 def test_truncated_file_is_a_clear_error(tmp_path, result):
     path = save_training(result, tmp_path)
     data = path.read_bytes()
@@ -102,7 +153,7 @@ def test_write_is_atomic(tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(os, "replace", boom)
-    with pytest.raises(OSError):
+    with pytest.raises(SaveError, match="cannot write .*disk full"):
         save_qtable(path, np.ones((500, 6)), META)
     assert path.read_bytes() == before
     assert [p.name for p in tmp_path.iterdir()] == ["q.npz"]  # no temporary file left behind
