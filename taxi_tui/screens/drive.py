@@ -70,6 +70,7 @@ class DriveScreen(TrainsQTable, Screen):
         Binding("r", "next_episode", "Next", tooltip="Start the next episode of the seeded sequence."),
         Binding("l", "toggle_limit", "Limit", tooltip="Turn the time limit off (run to the end, as the tutorial) or on."),
         Binding("ctrl+s", "save_replay", "Save", tooltip="Save the current episode as a replay file."),
+        Binding("ctrl+t", "train", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
     ]
 
     playing: reactive[bool] = reactive(False, init=False)
@@ -380,6 +381,21 @@ class DriveScreen(TrainsQTable, Screen):
         s.set_qtable(qtable)
         self.notify(f"Using {qtable.name}", title="Q-table", timeout=3)
         self._show()
+
+    def action_train(self) -> None:
+        """Open the Train screen; drive with the table it hands back."""
+        from taxi_tui.screens.train_screen import TrainScreen
+
+        self.playing = False
+        self.app.push_screen(TrainScreen(self.session.config, self.saves), self._trained_elsewhere)
+
+    def _trained_elsewhere(self, qtable: QTable | None) -> None:
+        if qtable is None:
+            return
+        try:
+            self.use_qtable(qtable)
+        except TaxiTuiError as exc:
+            self.notify(str(exc), severity="error")
 
     @on(TaxiGrid.CellClicked)
     def cell_clicked(self, event: TaxiGrid.CellClicked) -> None:

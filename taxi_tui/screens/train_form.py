@@ -1,0 +1,204 @@
+"""The Train tab's form: a preset, the hyperparameters and their schedules, the seed and the trainer.
+
+:func:`schedule_spec` and :func:`build_config` are plain functions (no widgets), so the mapping from
+the fields onto a :class:`TrainConfig` is the same one ``taxi-tui train`` uses (a preset with the
+given values replacing its own).
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from textual import on
+from textual.app import ComposeResult
+from textual.containers import Grid, Vertical
+from textual.validation import Integer, Number, ValidationResult, Validator
+from textual.widgets import Input, Label, Select, Static
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.qlearning import PRESETS, TrainConfig, preset
+from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.training import TRAINERS
+
+SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
+CUSTOM = "custom"
+#: Field id -> label, in the order the form shows them (and reports problems).
+LABELS = {
+    "episodes": "Episodes", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
+    "gamma": "gamma", "gamma-decay": "schedule", "epsilon": "epsilon", "epsilon-decay": "schedule",
+    "q-init": "Initial Q",
+}
+
+
+class FormError(TaxiTuiError):
+    """The form cannot make a config: ``problems`` are (field id, message) pairs."""
+
+    def __init__(self, problems: list[tuple[str, str]]) -> None:
+        super().__init__("; ".join(message for _, message in problems))
+        self.problems = problems
+
+
+class ScheduleSpec(Validator):
+    """A schedule spec that :meth:`Schedule.parse` accepts, its end value within [0, 1]."""
+
+    def validate(self, value: str) -> ValidationResult:
+        try:
+            schedule = Schedule.parse(0.5, value.strip() or "constant")
+        except TaxiTuiError as exc:
+            return self.failure(str(exc))
+        if not 0.0 <= schedule.end <= 1.0:
+            return self.failure(f"the end value must be within [0, 1], got {schedule.end:g}")
+        return self.success()
+
+
+def schedule_spec(schedule: Schedule) -> str:
+    """The spec that :meth:`Schedule.parse` turns back into ``schedule`` (its start aside)."""
+    if schedule.kind == "linear":
+        return f"linear:{schedule.end:g}" + (f":{schedule.over}" if schedule.over else "")
+    if schedule.kind == "exp":
+        return f"exp:{schedule.rate:g}:{schedule.end:g}"
+    return "constant"
+
+
+def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> TrainConfig:
+    """The config the fields describe; it keeps the preset's name while only the seed differs.
+
+    Raises:
+        FormError: naming the field that does not parse, or the value the config refuses.
+    """
+    base = preset(preset_name if preset_name in PRESETS else "tutorial", env=env)
+    problems: list[tuple[str, str]] = []
+
+    def number(field: str, kind=float):
+        try:
+            return kind(values[field].strip())
+        except ValueError:
+            problems.append((field, f"{LABELS[field]}: expected a number, got {values[field]!r}"))
+            return None
+
+    episodes = number("episodes", int)
+    seed = None if not values["seed"].strip() else number("seed", int)
+    q_init = number("q-init")
+    schedules = {}
+    for name in ("alpha", "gamma", "epsilon"):
+        start = number(name)
+        if start is None:
+            continue
+        try:
+            schedules[name] = Schedule.parse(start, values[f"{name}-decay"].strip() or "constant")
+        except TaxiTuiError as exc:
+            problems.append((f"{name}-decay", f"{name} schedule: {exc}"))
+    if problems:
+        raise FormError(problems)
+    try:
+        config = replace(base, episodes=episodes, q_init=q_init, seed=seed, preset=None, **schedules)
+    except TaxiTuiError as exc:
+        raise FormError([("", str(exc))]) from None
+    if preset_name in PRESETS and replace(config, seed=None) == replace(base, preset=None):
+        config = replace(config, preset=base.preset)
+    return config
+
+
+class TrainForm(Vertical):
+    """The fields of a training run; :meth:`fill` sets them, :meth:`read` turns them into a config."""
+
+    def __init__(self, env: EnvConfig, config: TrainConfig, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.env = env
+        self._initial = config
+
+    def compose(self) -> ComposeResult:
+        unit = [Number(minimum=0.0, maximum=1.0)]
+        with Grid(id="form-grid"):
+            yield Label("Preset")
+            yield Select([(name, name) for name in (*PRESETS, CUSTOM)], allow_blank=False,
+                         value=self._initial.preset or CUSTOM, id="preset")
+            yield Label("Trainer")
+            yield Select([(name, name) for name in TRAINERS], allow_blank=False, value="auto", id="trainer")
+            yield Label("Episodes")
+            yield Input(type="integer", validators=[Integer(minimum=1)], id="episodes")
+            yield Label("Seed")
+            yield Input(type="integer", placeholder="random", valid_empty=True, validators=[Integer(minimum=0)],
+                        id="seed")
+            for name in ("alpha", "gamma", "epsilon"):
+                yield Label(name)
+                yield Input(validators=unit, id=name)
+                yield Label("schedule")
+                yield Input(validators=[ScheduleSpec()], valid_empty=True, placeholder="constant",
+                            id=f"{name}-decay")
+            yield Label("Initial Q")
+            yield Input(validators=[Number()], id="q-init")
+        yield Static("", id="form-problem")
+        yield Static(f"Schedules: {SCHEDULE_HELP}, per episode.", id="form-hint")
+
+    def on_mount(self) -> None:
+        self.fill(self._initial)
+
+    def fill(self, config: TrainConfig, preset_name: str | None = None) -> None:
+        """Show ``config``'s values (the seed only when it has one); the preset shows ``preset_name``."""
+        values = {"episodes": str(config.episodes), "q-init": f"{config.q_init:g}"}
+        for name in ("alpha", "gamma", "epsilon"):
+            sched: Schedule = getattr(config, name)
+            values[name] = f"{sched.start:g}"
+            values[f"{name}-decay"] = schedule_spec(sched)
+        if config.seed is not None:
+            values["seed"] = str(config.seed)
+        for field, value in values.items():
+            self.query_one(f"#{field}", Input).value = value
+        name = preset_name or config.preset or CUSTOM
+        with self.prevent(Select.Changed):
+            self.query_one("#preset", Select).value = name
+        self.show_problems()
+
+    @property
+    def trainer(self) -> str:
+        return str(self.query_one("#trainer", Select).value)
+
+    def values(self) -> dict[str, str]:
+        return {field: self.query_one(f"#{field}", Input).value for field in LABELS}
+
+    def problems(self) -> list[tuple[str, str]]:
+        """(field id, message) for each field its validators refuse (marking it invalid)."""
+        found = []
+        for field, label in LABELS.items():
+            field_input = self.query_one(f"#{field}", Input)
+            result = field_input.validate(field_input.value)
+            if result is not None and not result.is_valid:
+                found.append((field, f"{label if label != 'schedule' else field.split('-')[0] + ' schedule'}: "
+                                     f"{result.failure_descriptions[0]}"))
+        return found
+
+    def show_problems(self, problems: list[tuple[str, str]] | None = None) -> None:
+        problems = self.problems() if problems is None else problems
+        self.query_one("#form-problem", Static).update("\n".join(message for _, message in problems))
+
+    def read(self) -> TrainConfig:
+        """The config the fields describe.
+
+        Raises:
+            FormError: with every problem found (they are shown under the form too).
+        """
+        try:
+            problems = self.problems()
+            if problems:
+                raise FormError(problems)
+            preset_name = str(self.query_one("#preset", Select).value)
+            return build_config(self.env, preset_name, self.values())
+        except FormError as exc:
+            self.show_problems(exc.problems)
+            field = next((f for f, _ in exc.problems if f), None)
+            if field:
+                self.query_one(f"#{field}", Input).focus()
+            raise
+
+    @on(Input.Changed)
+    def _changed(self, event: Input.Changed) -> None:
+        self.show_problems()
+
+    @on(Select.Changed, "#preset")
+    def _preset_chosen(self, event: Select.Changed) -> None:
+        if event.value in PRESETS:
+            seed = self.query_one("#seed", Input).value
+            self.fill(preset(str(event.value), env=self.env))
+            self.query_one("#seed", Input).value = seed
