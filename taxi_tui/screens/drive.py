@@ -53,8 +53,8 @@ class DriveScreen(TrainsQTable, Screen):
         Binding("up", "move('north')", "North", group=MOVE, tooltip="Move north (action 1 in Taxi)."),
         Binding("right", "move('east')", "East", group=MOVE, tooltip="Move east (action 2 in Taxi)."),
         Binding("left", "move('west')", "West", group=MOVE, tooltip="Move west (action 3 in Taxi)."),
-        Binding("p", "pickup", "Pickup", tooltip="Pick the passenger up (action 4); -10 if not possible."),
-        Binding("d", "dropoff", "Dropoff", tooltip="Drop the passenger off (action 5); -10 if not possible."),
+        Binding("p", "pickup", "Pick", tooltip="Pick the passenger up (action 4); -10 if not possible."),
+        Binding("d", "dropoff", "Drop", tooltip="Drop the passenger off (action 5); -10 if not possible."),
         *(
             Binding(str(n), f"take({n})", f"Action {n}", group=ACTION,
                     tooltip=f"Take action {n} by the tutorial's numbering.")
@@ -106,7 +106,7 @@ class DriveScreen(TrainsQTable, Screen):
         yield StatusBar(id="status")
         yield Dashboard(self.session.env, self._frame(), id="dashboard")
         yield Static(id="too-small")
-        yield Footer(compact=True)
+        yield Footer(compact=True, show_command_palette=False)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui"
@@ -154,8 +154,8 @@ class DriveScreen(TrainsQTable, Screen):
             dashboard.describe_q("what the agent would do here" if s.driver == "human" else s.qtable.name)
         else:
             dashboard.describe_q("", missing="Training a Q-table…" if self._training else (
-                f"No Q-table for {s.config.id} yet. Press m until the Q-agent drives to train one "
-                "(a few seconds), or run taxi-tui train."
+                f"No Q-table for {s.config.id} yet: ctrl+t trains one, o opens a saved one, and "
+                "handing the wheel to the Q-agent (m) trains one on the spot."
             ))
 
     def on_resize(self) -> None:

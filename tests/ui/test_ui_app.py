@@ -35,7 +35,7 @@ async def test_command_palette_has_an_entry_per_available_action(make_app):
     app = make_app()
     async with app.run_test(size=SIZE) as pilot:
         titles = [c.title for c in app.get_system_commands(app.screen)]
-        for wanted in ("South (↓)", "Pickup (p)", "Action 4 (4)", "Driver (m)", "Next (r)",
+        for wanted in ("South (↓)", "Pick (p)", "Action 4 (4)", "Driver (m)", "Next (r)",
                        "Save (^s)", "Limit (l)", "Help (?)", "Quit (q)", "Theme (t)"):
             assert wanted in titles, wanted
         # You drive: agent-only actions are not offered; nothing to undo yet.
