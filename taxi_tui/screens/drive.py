@@ -21,7 +21,7 @@ from textual.widgets import Footer, Header, Static
 from taxi_tui.engine.episode import StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.storage import QTable
-from taxi_tui.screens.pacer import Pacer
+from taxi_tui.screens.pacer import MAX_TICKS_PER_SECOND, Pacer, PlaysBack
 from taxi_tui.screens.session import DRIVER_LABELS, DriveSession
 from taxi_tui.screens.training import TrainsQTable
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
@@ -29,10 +29,6 @@ from taxi_tui.widgets.grid_map import DIRECTIONS, GridMap
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import TaxiGrid, minimum_size
 
-#: Speeds that ``+`` and ``-`` step through, in steps per second.
-SPEEDS = (1, 2, 3, 5, 10, 20, 30, 60, 120, 250, 500, 1000)
-#: The timer never fires faster than the screen can show; above it, each tick takes several steps.
-MAX_TICKS_PER_SECOND = 60
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
 #: The columns the panels take beside the grid in the narrow layout.
@@ -45,7 +41,7 @@ HUMAN_ONLY = {"move", "pickup", "dropoff", "take"}
 AGENT_ONLY = {"toggle_play", "advance", "faster", "slower"}
 
 
-class DriveScreen(TrainsQTable, Screen):
+class DriveScreen(TrainsQTable, PlaysBack, Screen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
     BINDINGS = [
@@ -237,13 +233,7 @@ class DriveScreen(TrainsQTable, Screen):
 
 
     def watch_playing(self, playing: bool) -> None:
-        if self._timer is not None:
-            self._timer.stop()
-            self._timer = None
-        if playing:
-            ticks = min(self.speed, MAX_TICKS_PER_SECOND)
-            self._pacer = Pacer(self.speed, time.monotonic(), ticks)
-            self._timer = self.set_interval(1 / ticks, self._tick)
+        self.restart_timer(playing)
         self._show_status()
         self._refresh_keys()
 
@@ -298,12 +288,6 @@ class DriveScreen(TrainsQTable, Screen):
             self.notify(str(exc), severity="error")
             return
         self._after_steps(record)
-
-    def action_faster(self) -> None:
-        self.speed = next((s for s in SPEEDS if s > self.speed), SPEEDS[-1])
-
-    def action_slower(self) -> None:
-        self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), SPEEDS[0])
 
 
     def action_back(self) -> None:

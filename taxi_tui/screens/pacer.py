@@ -3,6 +3,12 @@
 from __future__ import annotations
 
 import math
+import time
+
+#: Speeds that ``+`` and ``-`` step through, in steps per second.
+SPEEDS = (1, 2, 3, 5, 10, 20, 30, 60, 120, 250, 500, 1000)
+#: The timer never fires faster than the screen can show; above it, each tick takes several steps.
+MAX_TICKS_PER_SECOND = 60
 
 
 class Pacer:
@@ -46,3 +52,32 @@ class Pacer:
 
     def took(self, steps: int) -> None:
         self.taken += steps
+
+
+class PlaysBack:
+    """A screen mixin for playback: a ``set_interval`` timer paced by :class:`Pacer`.
+
+    The screen has ``speed`` and ``playing`` reactives, calls :meth:`restart_timer` from
+    ``watch_playing``, and implements ``_tick``.
+    """
+
+    _timer = None
+    _pacer: Pacer | None = None
+
+    def restart_timer(self, playing: bool) -> None:
+        """Stop the timer, and start a fresh one at the current speed when ``playing``."""
+        if self._timer is not None:
+            self._timer.stop()
+            self._timer = None
+        if playing:
+            ticks = min(self.speed, MAX_TICKS_PER_SECOND)
+            self._pacer = Pacer(self.speed, time.monotonic(), ticks)
+            self._timer = self.set_interval(1 / ticks, self._tick)
+
+    def action_faster(self) -> None:
+        """Play faster (the next of ``SPEEDS``)."""
+        self.speed = next((s for s in SPEEDS if s > self.speed), SPEEDS[-1])
+
+    def action_slower(self) -> None:
+        """Play slower (the previous of ``SPEEDS``)."""
+        self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), SPEEDS[0])

@@ -25,9 +25,8 @@ from taxi_tui.engine.episode import Tally
 from taxi_tui.engine.errors import SaveError
 from taxi_tui.engine.replay import Replay, ReplayCheck
 from taxi_tui.engine.storage import QTable, load_qtable, saves_dir
-from taxi_tui.screens.drive import MAX_TICKS_PER_SECOND, SPEEDS
 from taxi_tui.screens.open_dialog import show_open_dialog
-from taxi_tui.screens.pacer import Pacer
+from taxi_tui.screens.pacer import Pacer, PlaysBack
 from taxi_tui.screens.session import DRIVER_LABELS
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
@@ -38,7 +37,7 @@ from taxi_tui.widgets.timeline import Timeline
 SPEED = Binding.Group("Speed", compact=True)
 
 
-class ReplayViewer(Screen):
+class ReplayViewer(PlaysBack, Screen):
     """Plays a replay forward and back; says on open whether it re-simulates.
 
     Args:
@@ -237,13 +236,7 @@ class ReplayViewer(Screen):
         self.playing = not self.playing and self.length > 0
 
     def watch_playing(self, playing: bool) -> None:
-        if self._timer is not None:
-            self._timer.stop()
-            self._timer = None
-        if playing:
-            ticks = min(self.speed, MAX_TICKS_PER_SECOND)
-            self._pacer = Pacer(self.speed, time.monotonic(), ticks)
-            self._timer = self.set_interval(1 / ticks, self._tick)
+        self.restart_timer(playing)
         self._show()
 
     def _tick(self) -> None:
@@ -262,12 +255,6 @@ class ReplayViewer(Screen):
             self.watch_playing(True)
         else:
             self._show()
-
-    def action_faster(self) -> None:
-        self.speed = next((s for s in SPEEDS if s > self.speed), SPEEDS[-1])
-
-    def action_slower(self) -> None:
-        self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), SPEEDS[0])
 
     def action_open(self) -> None:
         """Choose another replay or a Q-table in the saves folder."""

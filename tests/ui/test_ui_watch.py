@@ -7,7 +7,7 @@ from dataclasses import replace
 
 from conftest import SIZE
 
-from taxi_tui.screens.drive import SPEEDS
+from taxi_tui.screens.pacer import SPEEDS
 from taxi_tui.widgets.q_values import BEST, QValues
 from taxi_tui.widgets.status_bar import StatusBar
 
