@@ -16,7 +16,7 @@ from rich.table import Table
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.containers import Horizontal, VerticalScroll
 from textual.screen import Screen
 from textual.widgets import Button, Footer, Header, ProgressBar, Static, TabbedContent, TabPane
 from textual.worker import Worker, get_current_worker
@@ -25,7 +25,8 @@ from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, Progress, TrainConfig, TrainResult, preset
 from taxi_tui.engine.storage import QTable
-from taxi_tui.screens.search_panel import SearchPanel, build_space
+from taxi_tui.screens.search_panel import SearchPanel
+from taxi_tui.screens.search_runner import RunsGridSearch
 from taxi_tui.screens.train_form import FormError, TrainForm
 from taxi_tui.widgets.learning_curve import Curves, LearningCurve
 
@@ -51,7 +52,7 @@ def per_second(rate: float) -> str:
     return f"{rate / 1e6:.1f} million" if rate >= 1e6 else f"{rate:,.0f}"
 
 
-class TrainScreen(Screen[QTable | None]):
+class TrainScreen(RunsGridSearch, Screen[QTable | None]):
     """Train a Q-table for the drive screen's env, or grid-search its hyperparameters.
 
     Dismissed with the trained :class:`QTable` ("Drive with it") or with None (escape).
@@ -279,53 +280,6 @@ class TrainScreen(Screen[QTable | None]):
             self.notify(problem, title="Not saved", severity="error")
         else:
             saved.update(f"Saved to {qtable.path}. Drive with it: ctrl+d.")
-
-    def action_search(self) -> None:
-        """Read the search fields and run the grid in a thread (it starts its own processes)."""
-        if self.searching:
-            return
-        panel = self.query_one(SearchPanel)
-        try:
-            space, workers = build_space(self.env, panel.values())
-        except TaxiTuiError as exc:
-            panel.query_one("#search-status", Static).update(str(exc))
-            self.notify(str(exc), title="Cannot search", severity="error")
-            return
-        total = len(space.configs()) * space.seeds
-        panel.query_one("#search-progress", ProgressBar).update(total=total, progress=0)
-        panel.query_one("#search-status", Static).update(f"Searching: 0/{total} runs…")
-        self._runs["search"] += 1
-        self._search_worker = self._search(space, workers, self._runs["search"])
-        self._sync()
-
-    @work(thread=True, exclusive=True, group="search-screen", exit_on_error=False)
-    def _search(self, space, workers: int | None, run: int) -> None:
-        from taxi_tui.engine.search import run_search
-
-        worker = get_current_worker()
-        try:
-            rows = run_search(space, workers, on_progress=lambda d, t: self._from_thread(self._searched, "search", run, d, t),
-                              should_stop=lambda: worker.is_cancelled)
-        except (TaxiTuiError, OSError, RuntimeError) as exc:
-            self._from_thread(self._search_failed, "search", run, str(exc))
-            return
-        self._from_thread(self._search_done, "search", run, rows, worker.is_cancelled)
-
-    def _searched(self, done: int, total: int) -> None:
-        self.query_one("#search-progress", ProgressBar).update(progress=done)
-        self.query_one("#search-status", Static).update(f"Searching: {done}/{total} runs…")
-
-    def _search_failed(self, message: str) -> None:
-        self.query_one("#search-status", Static).update(f"Search failed: {message}")
-        self.notify(message, title="Search failed", severity="error")
-
-    def _search_done(self, rows: list, cancelled: bool) -> None:
-        panel = self.query_one(SearchPanel)
-        panel.show_rows(rows)
-        panel.query_one("#search-status", Static).update(
-            f"{'Cancelled: ' if cancelled else ''}{len(rows)} configurations ranked by reward per step. "
-            "Select a row (enter) to copy it into the Train tab."
-        )
 
     @on(SearchPanel.ConfigChosen)
     def _config_chosen(self, event: SearchPanel.ConfigChosen) -> None:

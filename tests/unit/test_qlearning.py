@@ -155,7 +155,7 @@ def test_fickle_passenger_trains_step_by_step():
 
 def test_progress_and_cancel():
     seen = []
-    result = train(preset("tutorial", episodes=20_000, seed=0), on_progress=seen.append)
+    train(preset("tutorial", episodes=20_000, seed=0), on_progress=seen.append)
     assert seen and seen[-1].episodes_done == 20_000
     assert all(b.episodes_done >= a.episodes_done for a, b in zip(seen, seen[1:]))
     # at most about ten reports a second (and the final one)
