@@ -8,8 +8,12 @@ from pathlib import Path
 from typing import BinaryIO, Callable
 
 
-def write_atomic(path: Path, write: Callable[[BinaryIO], None]) -> Path:
-    """Write ``path`` through ``write(file)`` so that readers see the old file or the whole new one."""
+def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bool = True) -> Path:
+    """Write ``path`` through ``write(file)`` so that readers see the old file or the whole new one.
+
+    With ``overwrite=False`` an existing ``path`` is left alone and ``FileExistsError`` raised; the
+    check and the rename are one step (a hard link), so two writers cannot both win.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -20,7 +24,11 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None]) -> Path:
             write(handle)
             handle.flush()
             os.fsync(handle.fileno())
-        os.replace(tmp, path)
+        if overwrite:
+            os.replace(tmp, path)
+        else:
+            os.link(tmp, path)
+            os.unlink(tmp)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -48,6 +56,6 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
-def write_text_atomic(path: Path, text: str) -> Path:
-    """Write UTF-8 text atomically."""
-    return write_atomic(path, lambda f: f.write(text.encode("utf-8")))
+def write_text_atomic(path: Path, text: str, *, overwrite: bool = True) -> Path:
+    """Write UTF-8 text atomically (see :func:`write_atomic`)."""
+    return write_atomic(path, lambda f: f.write(text.encode("utf-8")), overwrite=overwrite)

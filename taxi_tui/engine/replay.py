@@ -247,15 +247,18 @@ def save_replay(replay: Replay, folder: Path | str) -> Path:
     """Write ``replay`` atomically into ``folder`` under a new, unique name; returns the path."""
     folder = Path(folder)
     base = replay_filename(replay)
+    text = dumps_replay(replay)
     path, n = folder / base, 2
-    while path.exists():
-        # Two saves of one seed within a second (``r`` then ``ctrl+s``) must not overwrite each other.
-        path = folder / f"{base.removesuffix(REPLAY_SUFFIX)}-{n}{REPLAY_SUFFIX}"
-        n += 1
-    try:
-        return write_text_atomic(path, dumps_replay(replay))
-    except OSError as exc:
-        raise ReplayError(f"cannot write {path}: {exc.strerror or exc}") from None
+    while True:
+        try:
+            # Two saves of one seed within a second (``r`` then ``ctrl+s``, or two recorders) must
+            # not overwrite each other: the name is taken only if it is still free.
+            return write_text_atomic(path, text, overwrite=False)
+        except FileExistsError:
+            path = folder / f"{base.removesuffix(REPLAY_SUFFIX)}-{n}{REPLAY_SUFFIX}"
+            n += 1
+        except OSError as exc:
+            raise ReplayError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 class _Reader:

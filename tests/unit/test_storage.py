@@ -168,3 +168,13 @@ def test_newest_qtable_skips_other_envs_and_broken_files(tmp_path):
     assert len(list_qtables(tmp_path)) == 3
     assert newest_qtable(tmp_path, EnvConfig()).path == old
     assert newest_qtable(tmp_path / "missing") is None
+
+
+def test_a_write_that_must_not_overwrite_leaves_the_old_file(tmp_path):
+    from taxi_tui.engine.atomic import write_text_atomic
+
+    path = write_text_atomic(tmp_path / "a.txt", "first")
+    with pytest.raises(FileExistsError):
+        write_text_atomic(path, "second", overwrite=False)
+    assert path.read_text() == "first"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]
