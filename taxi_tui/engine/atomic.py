@@ -8,11 +8,16 @@ from pathlib import Path
 from typing import BinaryIO, Callable
 
 
+class NameTaken(FileExistsError):
+    """The target exists and was not to be overwritten (distinct from other "exists" errors)."""
+
+
 def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bool = True) -> Path:
     """Write ``path`` through ``write(file)`` so that readers see the old file or the whole new one.
 
     With ``overwrite=False`` an existing ``path`` is left alone and ``FileExistsError`` raised; the
-    check and the rename are one step (a hard link), so two writers cannot both win.
+    check and the rename are one step (a hard link), so two writers cannot both win: the loser
+    gets :class:`NameTaken`.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -27,7 +32,10 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
         if overwrite:
             os.replace(tmp, path)
         else:
-            os.link(tmp, path)
+            try:
+                os.link(tmp, path)
+            except FileExistsError:
+                raise NameTaken(str(path)) from None
             os.unlink(tmp)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

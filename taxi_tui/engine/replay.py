@@ -19,7 +19,7 @@ from typing import Any
 
 from taxi_tui import __version__
 from taxi_tui.engine.agents import DRIVERS
-from taxi_tui.engine.atomic import write_text_atomic
+from taxi_tui.engine.atomic import NameTaken, write_text_atomic
 from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
 from taxi_tui.engine.episode import MOVE_ACTIONS, Episode, StepRecord, Tally, next_record
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError
@@ -254,7 +254,7 @@ def save_replay(replay: Replay, folder: Path | str) -> Path:
             # Two saves of one seed within a second (``r`` then ``ctrl+s``, or two recorders) must
             # not overwrite each other: the name is taken only if it is still free.
             return write_text_atomic(path, text, overwrite=False)
-        except FileExistsError:
+        except NameTaken:
             path = folder / f"{base.removesuffix(REPLAY_SUFFIX)}-{n}{REPLAY_SUFFIX}"
             n += 1
         except OSError as exc:

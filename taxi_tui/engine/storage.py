@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from taxi_tui.engine.atomic import write_atomic
+from taxi_tui.engine.atomic import NameTaken, write_atomic
 from taxi_tui.engine.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError
 
@@ -53,15 +53,23 @@ class QTable:
         return self.path.name if self.path else "(unsaved)"
 
 
-def save_qtable(path: Path, q: np.ndarray, meta: dict[str, Any]) -> Path:
-    """Write ``q`` and ``meta`` atomically to ``path`` (``.npz``)."""
+def save_qtable(path: Path, q: np.ndarray, meta: dict[str, Any], *, overwrite: bool = True) -> Path:
+    """Write ``q`` and ``meta`` atomically to ``path`` (``.npz``).
+
+    With ``overwrite=False`` a taken name gets ``-2``, ``-3`` ... instead (two runs in one second).
+    """
     q = np.ascontiguousarray(q, dtype=np.float64)
     full = {"format": QTABLE_FORMAT, "format_version": QTABLE_VERSION, **meta}
     text = json.dumps(full, sort_keys=True, default=_jsonable)
-    try:
-        return write_atomic(Path(path), lambda f: np.savez(f, q=q, meta=np.array(text)))
-    except OSError as exc:
-        raise SaveError(f"cannot write {path}: {exc.strerror or exc}") from None
+    path, base, n = Path(path), Path(path), 2
+    while True:
+        try:
+            return write_atomic(path, lambda f: np.savez(f, q=q, meta=np.array(text)), overwrite=overwrite)
+        except NameTaken:
+            path = base.with_name(f"{base.stem}-{n}{base.suffix}")
+            n += 1
+        except OSError as exc:
+            raise SaveError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
 def _jsonable(value: Any) -> Any:
@@ -159,5 +167,6 @@ def newest_qtable(
 
 
 def qtable_path(folder: Path, env: EnvConfig, label: str, seed: int | None) -> Path:
-    """A readable, unique-enough file name for a new Q-table."""
-    return Path(folder) / f"qtable-{slug(env.id)}-{slug(label)}-seed{seed}-{timestamp()}.npz"
+    """A readable file name for a new Q-table: env (with its arguments), label, seed and time."""
+    name = "-".join([env.id, *(f"{k}-{v}" for k, v in sorted(env.kwargs.items()))])
+    return Path(folder) / f"qtable-{slug(name)}-{slug(label)}-seed{seed}-{timestamp()}.npz"

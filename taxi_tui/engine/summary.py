@@ -65,6 +65,9 @@ def training_meta(result: TrainResult, summary: dict[str, Any] | None = None) ->
 def save_training(result: TrainResult, folder: Path, summary: dict[str, Any] | None = None,
                   path: Path | None = None) -> Path:
     """Save a run's Q-table with its header; returns the path written."""
+    meta = training_meta(result, summary)
+    if path:
+        return save_qtable(Path(path), result.q, meta)
     label = result.config.preset or "custom"
-    target = Path(path) if path else qtable_path(Path(folder), result.config.env, label, result.config.seed)
-    return save_qtable(target, result.q, training_meta(result, summary))
+    target = qtable_path(Path(folder), result.config.env, label, result.config.seed)
+    return save_qtable(target, result.q, meta, overwrite=False)

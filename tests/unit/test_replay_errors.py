@@ -259,3 +259,13 @@ def test_any_truncation(tmp_path, cut):
     """A file cut anywhere before its closing brace is refused (only the final newline may go)."""
     with pytest.raises(ReplayError):
         load_replay(write(tmp_path, GOOD_TEXT[:cut]), saves=tmp_path)
+
+
+def test_an_unwritable_folder_is_a_clear_error(tmp_path):
+    from taxi_tui.engine.replay import replay_from_episode, save_replay
+
+    (tmp_path / "file").write_text("")
+    episode = Episode(EnvConfig(), seed=0)
+    episode.step(0)
+    with pytest.raises(ReplayError, match="cannot write"):
+        save_replay(replay_from_episode(episode, "human"), tmp_path / "file")

@@ -171,10 +171,16 @@ def test_newest_qtable_skips_other_envs_and_broken_files(tmp_path):
 
 
 def test_a_write_that_must_not_overwrite_leaves_the_old_file(tmp_path):
-    from taxi_tui.engine.atomic import write_text_atomic
+    from taxi_tui.engine.atomic import NameTaken, write_text_atomic
 
     path = write_text_atomic(tmp_path / "a.txt", "first")
-    with pytest.raises(FileExistsError):
+    with pytest.raises(NameTaken):
         write_text_atomic(path, "second", overwrite=False)
     assert path.read_text() == "first"
     assert [p.name for p in tmp_path.iterdir()] == ["a.txt"]
+
+
+def test_two_runs_saved_in_one_second_keep_both_tables(tmp_path, result):
+    first = save_training(result, tmp_path)
+    second = save_training(result, tmp_path)
+    assert first != second and first.exists() and second.exists()
