@@ -262,7 +262,7 @@ def test_any_truncation(tmp_path, cut):
 
 
 def test_an_unwritable_folder_is_a_clear_error(tmp_path):
-    from taxi_tui.engine.replay import replay_from_episode, save_replay
+    from taxi_tui.engine.replay import save_replay
 
     (tmp_path / "file").write_text("")
     episode = Episode(EnvConfig(), seed=0)
