@@ -146,7 +146,10 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
         if note is not None:
             bar.note = note
         dashboard = self.query_one(Dashboard)
-        if s.qtable is not None:
+        if s.qtable is not None and s.episode.terminated:
+            # Learning never updates a state after the episode has ended: its values are the start values.
+            dashboard.describe_q("final state: never learned")
+        elif s.qtable is not None:
             dashboard.describe_q("what the agent would do here" if s.driver == "human" else s.qtable.name)
         else:
             dashboard.describe_q("", missing="Training a Q-table…" if self._training else (
