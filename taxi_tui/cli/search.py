@@ -48,18 +48,16 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def table_lines(rows, top: int) -> list[str]:
-    head = (f"{'rank':>4}  {'alpha':<22}{'gamma':<8}{'epsilon':<26}{'q0':>5}  {'reward/step':>12}"
-            f"{'penalties':>10}{'steps':>8}{'optimal':>9}{'all-opt':>8}")
-    lines = [head, "-" * len(head)]
-    for i, row in enumerate(rows[:top], 1):
-        lab = row.label()
-        share = "-" if row.optimal_share is None else f"{row.optimal_share:.1%}"
-        allopt = "-" if row.all_optimal_seeds is None else f"{row.all_optimal_seeds}/{row.seeds}"
-        lines.append(
-            f"{i:>4}  {lab['alpha']:<22}{lab['gamma']:<8}{lab['epsilon']:<26}{lab['q_init']:>5g}  "
-            f"{row.reward_per_move:>12.4f}{row.mean_penalties:>10.2f}{row.mean_timesteps:>8.2f}{share:>9}{allopt:>8}"
-        )
-    return lines
+    """The ranked table, ``top`` rows, with the columns the app's search tab shows too."""
+    from taxi_tui.engine.report import SEARCH_COLUMNS, search_row_cells
+
+    def line(cells) -> str:
+        parts = [f"{c:>{w}}" if right else f"{c:<{w}}" for c, (_, w, right) in zip(cells, SEARCH_COLUMNS)]
+        # two spaces after the rank and after q0, as the table has always been laid out
+        return "".join(p + ("  " if i in (0, 4) else "") for i, p in enumerate(parts))
+
+    head = line([title for title, _, _ in SEARCH_COLUMNS])
+    return [head, "-" * len(head), *(line(search_row_cells(i, row)) for i, row in enumerate(rows[:top], 1))]
 
 
 def run(args: argparse.Namespace) -> int:

@@ -2,7 +2,26 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from taxi_tui.engine.qlearning import TrainResult
+
+if TYPE_CHECKING:  # the search module (process pools) is not needed to format its rows
+    from taxi_tui.engine.search import SearchRow
+
+#: Columns of a ranked search row: (title, width, right-aligned).
+SEARCH_COLUMNS = (("rank", 4, True), ("alpha", 22, False), ("gamma", 8, False), ("epsilon", 26, False),
+                  ("q0", 5, True), ("reward/step", 12, True), ("penalties", 10, True), ("steps", 8, True),
+                  ("optimal", 9, True), ("all-opt", 8, True))
+
+
+def search_row_cells(rank: int, row: SearchRow) -> tuple[str, ...]:
+    """One ranked search row as text cells, in the order of ``SEARCH_COLUMNS``."""
+    lab = row.label()
+    share = "-" if row.optimal_share is None else f"{row.optimal_share:.1%}"
+    allopt = "-" if row.all_optimal_seeds is None else f"{row.all_optimal_seeds}/{row.seeds}"
+    return (str(rank), lab["alpha"], lab["gamma"], lab["epsilon"], f"{lab['q_init']:g}",
+            f"{row.reward_per_move:.4f}", f"{row.mean_penalties:.2f}", f"{row.mean_timesteps:.2f}", share, allopt)
 
 
 def summary_lines(result: TrainResult, summary: dict) -> list[str]:

@@ -137,13 +137,21 @@ def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[in
     if not (env.get("max_steps") is None or type(env.get("max_steps")) is int):
         raise fail("meta's env max_steps is not a whole number")
     table = QTable(q=q, meta=meta, path=path)
-    if expect_env is not None:
-        got = table.env
-        if got.id != expect_env.id or dict(got.kwargs) != dict(expect_env.kwargs):
-            raise fail(f"trained on {describe_env(got)}, not on {describe_env(expect_env)}")
-    if shape is not None and q.shape != tuple(shape):
-        raise fail(f"array q has shape {q.shape}, the env needs {tuple(shape)}")
+    problem = qtable_mismatch(table, expect_env, shape)
+    if problem:
+        raise fail(problem)
     return table
+
+
+def qtable_mismatch(table: QTable, env: EnvConfig | None, shape: tuple[int, int] | None) -> str | None:
+    """Why ``table`` does not fit ``env`` and ``shape`` (each checked when given), or None."""
+    if env is not None:
+        got = table.env
+        if got.id != env.id or dict(got.kwargs) != dict(env.kwargs):
+            return f"trained on {describe_env(got)}, not on {describe_env(env)}"
+    if shape is not None and table.q.shape != tuple(shape):
+        return f"array q has shape {table.q.shape}, the env needs {tuple(shape)}"
+    return None
 
 
 def list_qtables(folder: Path) -> list[Path]:

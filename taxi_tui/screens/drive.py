@@ -20,7 +20,7 @@ from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.episode import StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.storage import QTable, qtable_mismatch
 from taxi_tui.screens.pacer import MAX_TICKS_PER_SECOND, Pacer, PlaysBack
 from taxi_tui.screens.session import DRIVER_LABELS, DriveSession
 from taxi_tui.screens.training import TrainsQTable
@@ -359,12 +359,9 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
             TaxiTuiError: when the table was trained on another env or has the wrong shape.
         """
         s = self.session
-        expected = (int(s.env.observation_space.n), int(s.env.action_space.n))
-        got = qtable.env
-        if got.id != s.config.id or dict(got.kwargs) != dict(s.config.kwargs):
-            raise TaxiTuiError(f"{qtable.name} was trained on {got.id} {got.kwargs or ''}, not on {s.config.id}")
-        if qtable.q.shape != expected:
-            raise TaxiTuiError(f"{qtable.name} has shape {qtable.q.shape}, {s.config.id} needs {expected}")
+        problem = qtable_mismatch(qtable, s.config, (int(s.env.observation_space.n), int(s.env.action_space.n)))
+        if problem:
+            raise TaxiTuiError(f"{qtable.name}: {problem}")
         s.set_qtable(qtable)
         self.notify(f"Using {qtable.name}", title="Q-table", timeout=3)
         self._show()

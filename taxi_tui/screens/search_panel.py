@@ -1,7 +1,7 @@
 """The Grid search tab: the lists to search, a progress bar and the ranked table.
 
-:func:`build_space` (no widgets) turns the fields into a :class:`SearchSpace`; :func:`row_cells`
-gives a ranked row the columns ``taxi-tui search`` prints.
+:func:`build_space` (no widgets) turns the fields into a :class:`SearchSpace`; the ranked rows get
+the cells ``taxi-tui search`` prints (:func:`taxi_tui.engine.report.search_row_cells`).
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ from textual.widgets import Button, DataTable, Input, Label, ProgressBar, Static
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.qlearning import TrainConfig
+from taxi_tui.engine.report import SEARCH_COLUMNS, search_row_cells
 from taxi_tui.engine.search import SearchRow, SearchSpace
 
-COLUMNS = ("rank", "alpha", "gamma", "epsilon", "q0", "reward/step", "penalties", "steps", "optimal", "all-opt")
 #: Field id -> (label, default), as ``taxi-tui search`` defaults them.
 FIELDS = {
     "s-alpha": ("alpha", "0.1,0.5,1"),
@@ -71,15 +71,6 @@ def build_space(env: EnvConfig, values: dict[str, str]) -> tuple[SearchSpace, in
     return space, workers
 
 
-def row_cells(rank: int, row: SearchRow) -> tuple[str, ...]:
-    """One ranked row as ``taxi-tui search`` prints it."""
-    lab = row.label()
-    share = "-" if row.optimal_share is None else f"{row.optimal_share:.1%}"
-    allopt = "-" if row.all_optimal_seeds is None else f"{row.all_optimal_seeds}/{row.seeds}"
-    return (str(rank), lab["alpha"], lab["gamma"], lab["epsilon"], f"{lab['q_init']:g}",
-            f"{row.reward_per_move:.4f}", f"{row.mean_penalties:.2f}", f"{row.mean_timesteps:.2f}", share, allopt)
-
-
 class SearchPanel(Vertical):
     """The search's fields, progress and results; posts :class:`ConfigChosen` for a selected row."""
 
@@ -108,7 +99,7 @@ class SearchPanel(Vertical):
         yield Static("Lists are comma-separated; each grid point trains with seeds 0..seeds-1.",
                      id="search-status")
         table = DataTable(id="search-table", cursor_type="row", zebra_stripes=True)
-        table.add_columns(*COLUMNS)
+        table.add_columns(*(title for title, _, _ in SEARCH_COLUMNS))
         yield table
 
     def values(self) -> dict[str, str]:
@@ -124,7 +115,7 @@ class SearchPanel(Vertical):
         table = self.query_one(DataTable)
         table.clear()
         for rank, row in enumerate(rows, 1):
-            table.add_row(*row_cells(rank, row), key=str(rank - 1))
+            table.add_row(*search_row_cells(rank, row), key=str(rank - 1))
 
     @on(DataTable.RowSelected, "#search-table")
     def _row_selected(self, event: DataTable.RowSelected) -> None:
