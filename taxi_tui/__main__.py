@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import sys
 
-from taxi_tui.cli.parser import build_parser, run
+from taxi_tui.cli.parser import build_parser, run, with_default_command
 
 
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` and run the chosen subcommand; returns the exit code."""
-    args = build_parser().parse_args(sys.argv[1:] if argv is None else argv)
+    args = build_parser().parse_args(with_default_command(sys.argv[1:] if argv is None else list(argv)))
     return run(args)
 
 

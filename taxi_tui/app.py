@@ -1,45 +1,50 @@
-"""The terminal app: one drive screen, the help screen, bindings, command palette and themes."""
+"""The App: its settings (the saves folder), the first screen, opening files, pushing screens,
+the command palette, themes and notifications.
+
+Screens never import each other: they reach the app through actions (``open``, ``help``) and
+messages (:mod:`taxi_tui.messages`), and the app pushes the screen that answers.
+"""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable
-from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
 
+from textual.actions import parse
 from textual.app import App, SystemCommand
 from textual.binding import Binding
+from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.session import DriveSession
+from taxi_tui.messages import QTableOpened, TrainRequested
+from taxi_tui.screens.base import merged_bindings
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
-from taxi_tui.screens.session import DriveSession
+from taxi_tui.screens.open_dialog import OpenDialog
+from taxi_tui.screens.replay_viewer import ReplayViewer
+from taxi_tui.screens.train import TrainScreen
+from taxi_tui.settings import PlaySettings, ReplaySettings, Settings
+from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 
-LIGHT_THEME, DARK_THEME = "textual-light", "textual-dark"
+#: A toast shows for at least this long, however late it is mounted (never a negative timer).
+MIN_TOAST_SECONDS = 0.5
 
 
-@dataclass(frozen=True)
-class PlaySettings:
-    """How ``taxi-tui play`` / ``watch`` start the app (the CLI fills it from its options)."""
+class _Toast(Notification):
+    """A notification whose time left is never below :data:`MIN_TOAST_SECONDS`: Textual's toast
+    sets a timer for the time left when it is mounted, and a negative timer spins a core."""
 
-    env: EnvConfig = EnvConfig()
-    seed: int = 0
-    start_state: int | None = None
-    driver: str = "human"
-    qtable: QTable | None = None
-    saves: Path = Path("saves")
-    speed: float = 5.0
-    autoplay: bool = False
-    record: bool = False
-    max_steps: int | None = None
-    epsilon: float = 0.1
-    train_if_missing: bool = True
+    @property
+    def time_left(self) -> float:
+        return max(MIN_TOAST_SECONDS, (self.raised_at + self.timeout) - time.time())
 
 
 class TaxiApp(App[int]):
-    """taxi-tui: drive the taxi, or watch an agent drive it, one step at a time."""
+    """taxi-tui: drive the taxi, watch an agent drive it, replay episodes, train tables."""
 
     # Absolute, so subclasses defined elsewhere (tests, benchmarks) still find it; ships in the wheel.
     CSS_PATH = Path(__file__).with_name("app.tcss")
@@ -47,51 +52,117 @@ class TaxiApp(App[int]):
     BINDINGS = [
         Binding("q", "quit", "Quit", tooltip="Quit taxi-tui."),
         Binding("question_mark", "help", "Help", key_display="?", tooltip="Show every key and the grid's legend."),
-        Binding("t", "toggle_theme", "Theme", tooltip="Switch between the dark and the light theme."),
+        Binding("t", "toggle_theme", "Theme", tooltip="Switch theme: dark, light, high contrast."),
         Binding("o", "open", "Open", tooltip="Open a replay or a Q-table from the saves folder."),
     ]
 
-    def __init__(self, settings: PlaySettings | None = None) -> None:
+    def __init__(self, settings: Settings | None = None) -> None:
         super().__init__()
         self.settings = settings or PlaySettings()
+        self.register_theme(HIGH_CONTRAST)
+
+    @property
+    def saves(self) -> Path:
+        """The saves folder: every screen reads it from here."""
+        return Path(self.settings.saves)
+
+    def get_theme_variable_defaults(self) -> dict[str, str]:
+        return variables(self.current_theme.dark)
 
     def get_default_screen(self) -> Screen:
         s = self.settings
-        session = DriveSession(
-            s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
-            driver=s.driver, qtable=s.qtable, epsilon=s.epsilon,
-        )
-        return DriveScreen(
-            session, saves=s.saves, speed=s.speed, autoplay=s.autoplay, record=s.record,
-            train_if_missing=s.train_if_missing,
-        )
+        if isinstance(s, ReplaySettings) and s.replay is not None and s.check is not None:
+            return ReplayViewer(s.replay, s.check, speed=s.speed)
+        if not isinstance(s, PlaySettings):
+            s = PlaySettings(saves=s.saves)
+        session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
+                               driver=s.driver, qtable=s.qtable, epsilon=s.epsilon)
+        return DriveScreen(session, speed=s.speed, autoplay=s.autoplay, record=s.record,
+                           train_if_missing=s.train_if_missing)
+
+    def notify(self, message: str, *, title: str = "", severity: str = "information",
+               timeout: float | None = None, markup: bool = False) -> None:
+        """Notifications are plain text unless asked otherwise (messages quote file names and fields)."""
+        if timeout is None:
+            timeout = self.NOTIFICATION_TIMEOUT
+        self.post_message(Notify(_Toast(printable(message), printable(title), severity, timeout, markup=markup)))
+
+    def _on_notify(self, event: Notify) -> None:
+        # A storm of keys can raise one notification many times: show it once.
+        new = event.notification
+        for shown in self._notifications:
+            if (shown.message, shown.title, shown.severity) == (new.message, new.title, new.severity):
+                return
+        super()._on_notify(event)
 
     def action_help(self) -> None:
-        """Show the help screen (once)."""
-        if isinstance(self.screen, HelpScreen):
+        """Show the help screen for the current screen (once)."""
+        screen = self.screen
+        if isinstance(screen, HelpScreen):
             return
-        context = getattr(self.screen, "binding_context", lambda action: "")
-        bindings = [(b, context(b.action)) for b in _bindings(self.screen)] + [(b, "") for b in _bindings(self)]
-        family = getattr(getattr(self.screen, "session", None), "config", EnvConfig()).family
-        self.push_screen(HelpScreen(bindings, family))
+        context = getattr(screen, "binding_context", lambda action: "")
+        bindings = [(b, context(b.action)) for b in merged_bindings(screen)]
+        bindings += [(b, "") for b in merged_bindings(self)]
+        session = getattr(screen, "session", None)
+        family = session.config.family if session is not None else getattr(getattr(screen, "env", None), "family", "")
+        text = getattr(screen, "help_text", lambda: "")()
+        self.push_screen(HelpScreen(bindings, family or "taxi", text))
 
     def action_open(self) -> None:
         """List the replays and Q-tables in the saves folder and open the chosen one."""
-        from taxi_tui.screens.open_dialog import OpenDialog, show_open_dialog
+        if not isinstance(self.screen, (OpenDialog, HelpScreen)):
+            self.push_screen(OpenDialog(self.saves), self.open_path)
 
-        if not isinstance(self.screen, OpenDialog):
-            show_open_dialog(self, self.settings.saves)
+    def open_path(self, path: Path | None) -> None:
+        """Open ``path``: a replay in the viewer, a Q-table for the current screen.
+
+        A file that cannot be used becomes an error notification; the app keeps running.
+        """
+        if path is None:
+            return
+        from taxi_tui.engine.replay import load_replay, resimulate
+        from taxi_tui.engine.storage import load_qtable
+
+        try:
+            if path.suffix == ".npz":
+                self.screen.post_message(QTableOpened(load_qtable(path)))
+                return
+            replay = load_replay(path, saves=self.saves)
+            check = resimulate(replay)
+        except TaxiTuiError as exc:
+            self.notify(str(exc), title="Cannot open", severity="error", timeout=8)
+            return
+        self.push_screen(ReplayViewer(replay, check))
+
+    def on_qtable_opened(self, event: QTableOpened) -> None:
+        """A table reached the app: the screen it was opened on cannot drive with it."""
+        self.notify(f"{event.table.name} is a Q-table: open it from the drive screen to drive with it.")
+
+    def on_train_requested(self, event: TrainRequested) -> None:
+        """Push the Train screen; the table it trains goes back to the screen that asked."""
+        requester = self.screen
+
+        def trained(table) -> None:
+            if table is not None:
+                requester.post_message(QTableOpened(table, drive=True))
+
+        self.push_screen(TrainScreen(event.env), trained)
 
     def action_toggle_theme(self) -> None:
-        self.theme = LIGHT_THEME if self.current_theme.dark else DARK_THEME
+        """The next theme: dark, light, high contrast."""
+        index = THEMES.index(self.theme) if self.theme in THEMES else -1
+        self.theme = THEMES[(index + 1) % len(THEMES)]
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
-        """Textual's own commands, then one per key binding of the app and of the current screen."""
-        yield from super().get_system_commands(screen)
+        """Textual's own commands (without the ones the keys below repeat), then one per key
+        binding of the current screen and of the app."""
+        ours = {b.description for b in merged_bindings(self)}
+        for command in super().get_system_commands(screen):
+            if command.title not in ours:
+                yield command
         for node in (screen, self):
-            for binding in _bindings(node):
-                name = binding.action.split("(")[0]
-                params = _parameters(binding.action)
+            for binding in merged_bindings(node):
+                _, name, params = parse(binding.action)
                 if node.check_action(name, params) is not True:
                     continue
                 key = binding.key_display or self.get_key_display(binding)
@@ -99,21 +170,3 @@ class TaxiApp(App[int]):
                     f"{binding.description} ({key})", binding.tooltip or binding.description,
                     partial(node.run_action, binding.action),
                 )
-
-
-def _bindings(node) -> list[Binding]:
-    """The node's own bindings (its BINDINGS), one per action, in order."""
-    seen: set[str] = set()
-    found = []
-    for binding in Binding.make_bindings(getattr(type(node), "BINDINGS", [])):
-        if binding.action not in seen:
-            seen.add(binding.action)
-            found.append(binding)
-    return found
-
-
-def _parameters(action: str) -> tuple[object, ...]:
-    """The literal parameters of an action string such as ``take(4)`` or ``move('south')``."""
-    from textual.actions import parse
-
-    return parse(action)[2]

@@ -10,7 +10,8 @@ import sys
 import tempfile
 import time
 
-from taxi_tui.cli.common import float_in, print_json, positive_int
+from taxi_tui.cli.common import float_in, positive_int
+from taxi_tui.cli.output import print_json
 
 _COMPILE_PROBE = """
 import json, time

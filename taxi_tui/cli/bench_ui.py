@@ -23,7 +23,8 @@ from typing import Any
 #: Child script: start the app headless and print the wall-clock time of the first frame.
 _HEADLESS_CHILD = """
 import json, sys, time
-from taxi_tui.app import PlaySettings, TaxiApp
+from taxi_tui.app import TaxiApp
+from taxi_tui.settings import PlaySettings
 
 class Probe(TaxiApp):
     first = None
@@ -162,7 +163,8 @@ async def _press_and_time(app, clock: _FrameClock, key: str, done, timeout: floa
 
 
 async def _key_latency(saves: Path, keys: int) -> dict[str, Any]:
-    from taxi_tui.app import PlaySettings, TaxiApp
+    from taxi_tui.app import TaxiApp
+    from taxi_tui.settings import PlaySettings
 
     app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=saves, max_steps=0))
     samples: list[float] = []
@@ -180,63 +182,80 @@ async def _key_latency(saves: Path, keys: int) -> dict[str, Any]:
     return _stats_ms(samples)
 
 
-async def _playback(saves: Path, speed: float, seconds: float, key_seconds: float = 2.0) -> dict[str, Any]:
-    """A random agent with no time limit plays at ``speed``: first alone, then while keys are timed."""
-    from taxi_tui.app import PlaySettings, TaxiApp
-
-    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=saves, driver="random", max_steps=0,
-                               speed=speed, autoplay=False))
+async def _speed_key_latency(app, clock: _FrameClock, screen, speed: float, seconds: float) -> list[float]:
+    """Key-to-frame times of + and - pressed while playback runs (speed -> next speed -> speed)."""
     latencies: list[float] = []
+    until = time.perf_counter() + seconds
+    while time.perf_counter() < until and screen.can_play():
+        key, target = ("plus", None) if screen.speed == speed else ("minus", speed)
+        old = screen.speed
+        took = await _press_and_time(
+            app, clock, key, (lambda: screen.speed != old) if target is None else (lambda: screen.speed == target)
+        )
+        if took is not None:
+            latencies.append(took)
+        await asyncio.sleep(0.1)
+    return latencies
+
+
+async def _sample_playback(app, screen, speed: float, seconds: float, steps_done, next_episode) -> dict[str, Any]:
+    """Play for ``seconds``, sampling how far behind the clock playback is and the message queues."""
     queue_sizes: list[int] = []
     lag: list[float] = []
-    async with app.run_test(size=(120, 40)) as pilot:
-        clock = _FrameClock(app)
-        await pilot.pause(0.2)
-        screen = app.screen
-        finished = 0  # steps of the episodes that ended during the run
-
-        def steps_done() -> int:
-            return finished + screen.session.episode.tally.timesteps
-
-        frames_before = clock.frames
-        screen.playing = True
-        start = time.perf_counter()
-        while (now := time.perf_counter()) - start < seconds:
-            if screen.session.episode.done:  # a random run that ends: go on with the next episode
-                finished += screen.session.episode.tally.timesteps
-                screen.action_next_episode()
-                screen.playing = True
-            queue_sizes.append(screen._message_queue.qsize() + app._message_queue.qsize())
-            lag.append((now - start) * speed - steps_done())
-            await asyncio.sleep(0.01)
-        elapsed = time.perf_counter() - start
-        steps, frames = steps_done(), clock.frames - frames_before
-        dropped = screen._pacer.dropped if screen._pacer is not None else 0
-        # Keys are still answered at once while it plays: + then - (speed -> next speed -> speed).
-        until = time.perf_counter() + key_seconds
-        while time.perf_counter() < until and not screen.session.episode.done:
-            key, target = ("plus", None) if screen.speed == speed else ("minus", speed)
-            old = screen.speed
-            took = await _press_and_time(
-                app, clock, key, (lambda: screen.speed != old) if target is None else (lambda: screen.speed == target)
-            )
-            if took is not None:
-                latencies.append(took)
-            await asyncio.sleep(0.1)
-        screen.playing = False
+    screen.playing = True
+    start = time.perf_counter()
+    while (now := time.perf_counter()) - start < seconds:
+        if not screen.can_play():  # a run that ends: go on with the next episode
+            next_episode()
+            screen.playing = True
+        queue_sizes.append(screen._message_queue.qsize() + app._message_queue.qsize())
+        lag.append((now - start) * speed - steps_done())
+        await asyncio.sleep(0.01)
     third = max(1, len(lag) // 3)  # lag and queue_sizes are sampled together
     return {
-        "target_steps_per_s": speed,
-        "seconds": round(elapsed, 2),
-        "steps": steps,
-        "achieved_steps_per_s": round(steps / elapsed, 1),
-        "frames_per_s": round(frames / elapsed, 1),
+        "seconds": time.perf_counter() - start,
         # Steps behind the wall clock, early and late in the run: equal means no growing backlog.
         "steps_behind_first_third": round(statistics.fmean(lag[:third]), 1),
         "steps_behind_last_third": round(statistics.fmean(lag[-third:]), 1),
         "max_queued_messages": max(queue_sizes, default=0),
         "mean_queued_messages_first_third": round(statistics.fmean(queue_sizes[:third]), 1),
         "mean_queued_messages_last_third": round(statistics.fmean(queue_sizes[-third:]), 1),
+    }
+
+
+async def _playback(saves: Path, speed: float, seconds: float, key_seconds: float = 2.0) -> dict[str, Any]:
+    """A random agent with no time limit plays at ``speed``: first alone, then while keys are timed."""
+    from taxi_tui.app import TaxiApp
+    from taxi_tui.settings import PlaySettings
+
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=saves, driver="random", max_steps=0,
+                               speed=speed, autoplay=False))
+    async with app.run_test(size=(120, 40)) as pilot:
+        clock = _FrameClock(app)
+        await pilot.pause(0.2)
+        screen = app.screen
+        finished = [0]  # steps of the episodes that ended during the run
+
+        def steps_done() -> int:
+            return finished[0] + screen.session.episode.tally.timesteps
+
+        def next_episode() -> None:
+            finished[0] += screen.session.episode.tally.timesteps
+            screen.action_next_episode()
+
+        frames_before = clock.frames
+        sampled = await _sample_playback(app, screen, speed, seconds, steps_done, next_episode)
+        steps, frames, elapsed = steps_done(), clock.frames - frames_before, sampled.pop("seconds")
+        dropped = screen.dropped_steps
+        latencies = await _speed_key_latency(app, clock, screen, speed, key_seconds)
+        screen.playing = False
+    return {
+        "target_steps_per_s": speed,
+        "seconds": round(elapsed, 2),
+        "steps": steps,
+        "achieved_steps_per_s": round(steps / elapsed, 1),
+        "frames_per_s": round(frames / elapsed, 1),
+        **sampled,
         "dropped_steps": dropped,
         "key_to_frame_ms_while_playing": _stats_ms(latencies),
     }

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import sys
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
-from taxi_tui.engine.envs import DEFAULT_ENV_ID, EnvConfig, parse_env_args
+from taxi_tui.engine.envs import DEFAULT_ENV_ID, MAX_USER_SEED, EnvConfig, parse_env_args
 
 
 def non_negative_int(text: str) -> int:
@@ -67,8 +65,24 @@ def add_env_options(parser: argparse.ArgumentParser) -> None:
                         help="env keyword argument, repeatable (e.g. is_rainy=true, map_name=8x8)")
 
 
+def bounded_int(low: int, high: int, what: str = "") -> Callable[[str], int]:
+    """An argparse type: a whole number within [low, high], refused before anything is allocated."""
+
+    def parse(text: str) -> int:
+        value = non_negative_int(text) if low >= 0 else int(text)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"expected {what or 'a number'} within {low:,}..{high:,}, got {value:,}")
+        return value
+
+    return parse
+
+
+def seed_arg(text: str) -> int:
+    return bounded_int(0, MAX_USER_SEED, "a seed")(text)
+
+
 def add_seed_option(parser: argparse.ArgumentParser, default: int | None = None) -> None:
-    parser.add_argument("--seed", type=non_negative_int, default=default, metavar="S",
+    parser.add_argument("--seed", type=seed_arg, default=default, metavar="S",
                         help="seed for a reproducible run" + (f" (default {default})" if default is not None else ""))
 
 
@@ -80,34 +94,6 @@ def add_saves_option(parser: argparse.ArgumentParser) -> None:
 def env_config(args: argparse.Namespace) -> EnvConfig:
     """The EnvConfig named by ``--env`` and ``--env-arg``."""
     return EnvConfig(id=args.env, kwargs=parse_env_args(args.env_arg))
-
-
-def print_json(data: Any) -> None:
-    json.dump(data, sys.stdout, indent=2, sort_keys=True)
-    sys.stdout.write("\n")
-
-
-def progress_bar(fraction: float, width: int = 30) -> str:
-    filled = int(round(fraction * width))
-    return "[" + "#" * filled + "-" * (width - filled) + f"] {fraction * 100:5.1f}%"
-
-
-class ProgressLine:
-    """A progress line on stderr that rewrites itself (only when stderr is a terminal)."""
-
-    def __init__(self, label: str, quiet: bool = False) -> None:
-        self.label = label
-        self.enabled = not quiet and sys.stderr.isatty()
-
-    def update(self, fraction: float, extra: str = "") -> None:
-        if self.enabled:
-            sys.stderr.write(f"\r{self.label} {progress_bar(fraction)} {extra}\033[K")
-            sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def path_arg(text: str) -> Path:

@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
 from typing import NoReturn
 
 from taxi_tui import __version__
-from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.errors import TaxiTuiError, printable
 
 #: Subcommand name -> (module under taxi_tui.cli, one-line help). Modules import lazily, so
 #: ``taxi-tui --help`` and the app's start stay fast.
@@ -24,11 +26,22 @@ COMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
+#: Options of the top level itself; any other option before a command belongs to ``play``.
+TOP_LEVEL_OPTIONS = ("-h", "--help", "--version")
+
+
 class OneLineParser(argparse.ArgumentParser):
     """Reports bad arguments in one line on stderr, exit code 2, no usage dump."""
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+        self.exit(2, f"{self.prog}: error: {printable(message)} (see --help)\n")
+
+
+def with_default_command(argv: list[str]) -> list[str]:
+    """``taxi-tui --state 328`` means ``taxi-tui play --state 328``: play is the default command."""
+    if argv and argv[0].startswith("-") and argv[0].split("=")[0] not in TOP_LEVEL_OPTIONS:
+        return ["play", *argv]
+    return argv
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -50,15 +63,45 @@ def _module(name: str):
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the subcommand in ``args``; project errors become one line on stderr and exit 2."""
+    """Run the subcommand in ``args``; project errors become one line on stderr and exit 2.
+
+    Output piped into a program that stops reading (``| head``) ends the command quietly, and
+    SIGTERM cleans up as Ctrl-C does (worker processes stopped, the terminal restored).
+    """
     if args.command is None:
         args = build_parser().parse_args(["play"])
     module, _ = COMMANDS[args.command]
+    previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         return int(_module(module).run(args) or 0)
     except TaxiTuiError as exc:
-        print(f"taxi-tui {args.command}: error: {exc}", file=sys.stderr)
+        print(f"taxi-tui {args.command}: error: {printable(exc)}", file=sys.stderr)
         return 2
+    except Terminated:
+        print(f"taxi-tui {args.command}: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print(f"taxi-tui {args.command}: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 0
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, so every ``finally`` runs as for Ctrl-C."""
+
+
+def _terminate(signum, frame) -> NoReturn:
+    raise Terminated()
+
+
+def _quiet_stdout() -> None:
+    """The reader of stdout has gone: send what is left to /dev/null, so the exit flush cannot fail."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass

@@ -11,11 +11,11 @@ import argparse
 import numpy as np
 
 from taxi_tui.cli.common import (
-    add_env_options, add_saves_option, add_seed_option, env_config, float_in, non_negative_int, path_arg,
-    unit_float,
+    add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, float_in, non_negative_int,
+    path_arg, unit_float,
 )
-
-AGENTS = ("random", "q", "epsilon")
+from taxi_tui.engine.agents import AGENTS
+from taxi_tui.engine.envs import MAX_TIME_LIMIT
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -29,13 +29,14 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                             help="exploration rate of the epsilon agent (default 0.1)")
     parser.add_argument("--qtable", type=path_arg, metavar="PATH",
                         help="Q-table for the Q-agent and the Q-values panel "
-                             "(default: the newest in the saves folder; watch --agent q trains one if none)")
+                             "(default: the best-evaluated in the saves folder; watch --agent q trains one if none)")
     add_env_options(parser)
     add_seed_option(parser)
     parser.add_argument("--state", type=non_negative_int, metavar="N",
                         help="start the first episode from this encoded state (328: the tutorial's illustration)")
-    parser.add_argument("--max-steps", type=non_negative_int, metavar="N",
-                        help="truncate after N steps (default: the env's limit; 0: none, as the tutorial's run)")
+    parser.add_argument("--max-steps", type=bounded_int(0, MAX_TIME_LIMIT, "steps"), metavar="N",
+                        help="truncate after N steps (default: the env's limit, or the app's own 500 where "
+                             "gymnasium sets none, as for CliffWalking; 0: none, as the tutorial's run)")
     parser.add_argument("--record", action="store_true", help="save every episode as a replay file")
     add_saves_option(parser)
     parser.epilog = (
@@ -50,10 +51,10 @@ def settings_from_args(args: argparse.Namespace):
     Raises:
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
-    from taxi_tui.app import PlaySettings
     from taxi_tui.cli.qtables import find_qtable
     from taxi_tui.engine.envs import decode_state, make_env
-    from taxi_tui.engine.storage import saves_dir
+    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.settings import PlaySettings
 
     config = env_config(args)
     env = make_env(config)

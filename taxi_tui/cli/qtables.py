@@ -1,33 +1,45 @@
-"""Finding the Q-table a command should use: the one named, the newest saved, or a new one."""
+"""The Q-table a command should use: the one named, the best-evaluated saved one, or a new one.
+
+Whatever the command picks by itself, it says on stderr (which table and why, and which broken
+files it skipped), so the table a class watches is never a silent surprise.
+"""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-from taxi_tui.engine.envs import EnvConfig, make_env
-from taxi_tui.engine.storage import QTable, load_qtable, newest_qtable
+from taxi_tui.engine.envs import EnvConfig, space_sizes
+from taxi_tui.engine.errors import printable
+from taxi_tui.engine.saves import Pick, describe_table, pick_qtable
+from taxi_tui.engine.storage import QTable, load_qtable
 
 
-def env_shape(config: EnvConfig) -> tuple[int, int]:
-    """(states, actions) of ``config``'s env."""
-    env = make_env(config)
-    try:
-        return int(env.observation_space.n), int(env.action_space.n)
-    finally:
-        env.close()
+def say(message: str) -> None:
+    print(printable(message), file=sys.stderr)
 
 
-def find_qtable(path: Path | None, config: EnvConfig, saves: Path) -> QTable | None:
-    """Load ``path``; else the newest table for ``config`` in ``saves``; else None.
+def find_qtable(path: Path | None, config: EnvConfig, saves: Path, quiet: bool = False) -> QTable | None:
+    """Load ``path``; else the best-evaluated table for ``config`` in ``saves``; else None.
 
     Raises:
         SaveError: when ``path`` is given but is not a usable Q-table for ``config``.
     """
-    shape = env_shape(config)
+    shape = space_sizes(config)
     if path is not None:
         return load_qtable(path, expect_env=config, shape=shape)
-    return newest_qtable(saves, env=config, shape=shape)
+    pick = pick_qtable(saves, config, shape)
+    if not quiet:
+        report(pick, config)
+    return pick.table
+
+
+def report(pick: Pick, config: EnvConfig) -> None:
+    """Say on stderr which table was picked, and which files were skipped and why."""
+    for line in pick.skipped_lines():
+        say(line)
+    if pick.table is not None:
+        say(pick.describe(config))
 
 
 def find_or_train_qtable(path: Path | None, config: EnvConfig, saves: Path, seed: int | None = None,
@@ -36,18 +48,16 @@ def find_or_train_qtable(path: Path | None, config: EnvConfig, saves: Path, seed
 
     That makes ``eval`` and ``record --agent q`` work on a fresh clone; stderr says what happened.
     """
-    found = find_qtable(path, config, saves)
+    found = find_qtable(path, config, saves, quiet)
     if found is not None:
         return found
     from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
-    from taxi_tui.engine.summary import save_training, summarise
-    from taxi_tui.engine.training import train
+    from taxi_tui.engine.training import train_and_save
 
     if not quiet:
-        print(f"no Q-table for {config.id} in {saves}: training one with the {DEFAULT_PRESET!r} preset",
-              file=sys.stderr)
-    result = train(preset(DEFAULT_PRESET, env=config, seed=seed).with_seed())
-    saved = save_training(result, saves, summarise(result))
+        say(f"no Q-table for {config.id} in {saves}: training one with the {DEFAULT_PRESET!r} preset")
+    trained = train_and_save(preset(DEFAULT_PRESET, env=config, seed=seed), saves)
     if not quiet:
-        print(f"trained {result.episodes_done:,} episodes in {result.seconds:.2f} s; saved {saved}", file=sys.stderr)
-    return load_qtable(saved, expect_env=config)
+        say(f"trained {trained.result.episodes_done:,} episodes in {trained.result.seconds:.2f} s; "
+            f"saved {describe_table(trained.table)}")
+    return trained.table

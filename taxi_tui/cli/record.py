@@ -9,15 +9,16 @@ from pathlib import Path
 import numpy as np
 
 from taxi_tui.cli.common import (
-    add_env_options, add_saves_option, add_seed_option, env_config, non_negative_int, path_arg, positive_int,
+    add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, non_negative_int, path_arg,
     unit_float,
 )
+from taxi_tui.engine.agents import AGENTS
+from taxi_tui.engine.envs import MAX_TIME_LIMIT
+from taxi_tui.engine.replay import MAX_STEPS
 
-AGENTS = ("random", "q", "epsilon")
-
-#: With ``--max-steps 0`` a greedy agent may circle forever; stop there (a random Taxi run averages
-#: about 2,800 steps) so a file stays a few megabytes at most.
-UNLIMITED_CAP = 100_000
+#: With ``--max-steps 0`` a greedy agent may circle forever; stop where a replay ends (a random
+#: Taxi run averages about 2,800 steps), so a file stays a few megabytes at most.
+UNLIMITED_CAP = MAX_STEPS
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -27,12 +28,14 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="Q-table for q/epsilon (default: the newest in the saves folder, else one is trained)")
     parser.add_argument("--epsilon", type=unit_float, default=0.1, metavar="E",
                         help="exploration rate of the epsilon agent (default 0.1)")
-    parser.add_argument("--episodes", type=positive_int, default=1, metavar="N", help="episodes to record (default 1)")
+    parser.add_argument("--episodes", type=bounded_int(1, 100_000, "episodes"), default=1, metavar="N",
+                        help="episodes to record (default 1)")
     add_seed_option(parser)
     parser.add_argument("--state", type=non_negative_int, metavar="N",
                         help="start every episode from this encoded state (e.g. 328)")
-    parser.add_argument("--max-steps", type=non_negative_int, metavar="N",
-                        help="truncate after N steps (default: the env's limit; 0: none, as the tutorial's run)")
+    parser.add_argument("--max-steps", type=bounded_int(0, MAX_TIME_LIMIT, "steps"), metavar="N",
+                        help="truncate after N steps (default: the env's limit, or 500 where gymnasium sets none; "
+                             "0: none, as the tutorial's run)")
     add_env_options(parser)
     parser.add_argument("--out", type=path_arg, metavar="DIR", help="folder for the replays (default: saves folder)")
     add_saves_option(parser)
@@ -44,8 +47,9 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.agents import make_agent
     from taxi_tui.engine.episode import Episode
     from taxi_tui.engine.envs import make_env
+    from taxi_tui.engine.errors import printable
     from taxi_tui.engine.replay import replay_from_episode, save_replay
-    from taxi_tui.engine.storage import saves_dir
+    from taxi_tui.engine.saves import saves_dir
 
     config = env_config(args)
     saves = saves_dir(args.saves)
@@ -67,6 +71,6 @@ def run(args: argparse.Namespace) -> int:
             episode, args.agent, qtable,
             epsilon=args.epsilon if args.agent == "epsilon" else None, agent_seed=seed,
         )
-        print(save_replay(replay, out))
+        print(printable(save_replay(replay, out)))
     env.close()
     return 0

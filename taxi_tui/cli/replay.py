@@ -16,17 +16,24 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from taxi_tui.engine.errors import printable
     from taxi_tui.engine.replay import load_replay, resimulate
+    from taxi_tui.engine.saves import saves_dir
 
     # Load before any screen starts, so a bad file is one line on stderr and exit 2.
-    replay = load_replay(args.path, saves=args.saves)
+    saves = saves_dir(args.saves)
+    replay = load_replay(args.path, saves=saves)
     check = resimulate(replay)
     if args.check:
         s = replay.summary
-        print(f"{args.path}: {replay.env.id} {replay.driver.kind}, seed {replay.seed}, {s.timesteps} steps, "
-              f"{s.penalties} penalties, reward {s.total_reward:g}, {'delivered' if s.delivered else 'not delivered'}")
-        print("matches: re-simulated step for step" if check.matches else f"differs at {check.reason}")
+        drivers = "+".join(d.kind for d in replay.drivers)
+        print(printable(f"{args.path}: {replay.env.id} {drivers}, seed {replay.seed}, {s.timesteps} steps, "
+                        f"{s.penalties} {'penalty' if s.penalties == 1 else 'penalties'}, reward {s.total_reward:g}, "
+                        f"{'delivered' if s.delivered else 'not delivered'}"))
+        print("matches: re-simulated step for step" if check.matches else f"differs at {printable(check.reason)}")
         return 0 if check.matches else 1
-    from taxi_tui.screens.replay_viewer import run_viewer
+    from taxi_tui.app import TaxiApp
+    from taxi_tui.settings import ReplaySettings
 
-    return run_viewer(replay, check, saves=args.saves)
+    app = TaxiApp(ReplaySettings(saves=saves, replay=replay, check=check))
+    return int(app.run() or 0)

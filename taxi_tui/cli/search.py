@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import ProgressLine, add_env_options, env_config, positive_int, print_json
+from taxi_tui.cli.common import add_env_options, bounded_int, env_config, positive_int
+from taxi_tui.engine import fields
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.qlearning import MAX_EPISODES
 
 
 def float_list(text: str) -> tuple[float, ...]:
+    """Comma-separated numbers, as the app's search form reads them."""
     try:
-        values = tuple(float(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated numbers, got {text!r}") from None
-    if not values:
-        raise argparse.ArgumentTypeError("expected at least one number")
-    return values
+        return fields.float_list("list", text)
+    except TaxiTuiError as exc:
+        raise argparse.ArgumentTypeError(str(exc).removeprefix("list: ")) from None
 
 
 def spec_list(text: str) -> tuple[str, ...]:
@@ -26,7 +27,7 @@ def spec_list(text: str) -> tuple[str, ...]:
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     add_env_options(parser)
-    parser.add_argument("--episodes", type=positive_int, default=3_000, metavar="N",
+    parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), default=3_000, metavar="N",
                         help="training episodes per run (default 3000)")
     parser.add_argument("--alpha", type=float_list, default=(0.1, 0.5, 1.0), metavar="LIST",
                         help="learning rates, comma-separated (default 0.1,0.5,1)")
@@ -39,29 +40,20 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--epsilon-decay", type=spec_list, default=("constant",), metavar="LIST",
                         help="epsilon schedules, e.g. constant,linear:0")
     parser.add_argument("--q-init", type=float_list, default=(0.0,), metavar="LIST", help="initial Q values")
-    parser.add_argument("--seeds", type=positive_int, default=3, metavar="K", help="seeds per configuration (default 3)")
-    parser.add_argument("--workers", type=positive_int, default=None, metavar="N", help="processes (default: all cores)")
+    parser.add_argument("--seeds", type=bounded_int(1, 100_000, "seeds"), default=3, metavar="K",
+                        help="seeds per configuration (default 3)")
+    parser.add_argument("--workers", type=bounded_int(1, 256, "workers"), default=None, metavar="N",
+                        help="processes (default: all cores)")
     parser.add_argument("--top", type=positive_int, default=20, metavar="N", help="rows to print (default 20)")
     parser.add_argument("--json", action="store_true", help="print the ranked rows as JSON")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.epilog = "example: taxi-tui search --alpha 0.1,1 --gamma 0.6,0.9 --epsilon 0.1,1 --epsilon-decay constant,linear:0"
 
 
-def table_lines(rows, top: int) -> list[str]:
-    """The ranked table, ``top`` rows, with the columns the app's search tab shows too."""
-    from taxi_tui.engine.report import SEARCH_COLUMNS, search_row_cells
-
-    def line(cells) -> str:
-        parts = [f"{c:>{w}}" if right else f"{c:<{w}}" for c, (_, w, right) in zip(cells, SEARCH_COLUMNS)]
-        # two spaces after the rank and after q0, as the table has always been laid out
-        return "".join(p + ("  " if i in (0, 4) else "") for i, p in enumerate(parts))
-
-    head = line([title for title, _, _ in SEARCH_COLUMNS])
-    return [head, "-" * len(head), *(line(search_row_cells(i, row)) for i, row in enumerate(rows[:top], 1))]
-
-
 def run(args: argparse.Namespace) -> int:
+    from taxi_tui.cli.output import print_json, print_table, progress
     from taxi_tui.engine.search import SearchSpace, run_search
+    from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
 
     space = SearchSpace(
         env=env_config(args), episodes=args.episodes, alphas=args.alpha, gammas=args.gamma,
@@ -69,13 +61,17 @@ def run(args: argparse.Namespace) -> int:
         q_inits=args.q_init, seeds=args.seeds,
     )
     configs = space.configs()  # validates every grid point before any process starts
-    bar = ProgressLine(f"searching {len(configs)} configurations x {args.seeds} seeds", args.quiet or args.json)
-    rows = run_search(space, args.workers, on_progress=lambda done, total: bar.update(done / total, f"{done}/{total} runs"))
-    bar.close()
+    total = len(configs) * args.seeds
+    with progress(f"searching {len(configs)} configurations x {args.seeds} seeds", total,
+                  args.quiet or args.json) as update:
+        rows = run_search(space, args.workers, on_progress=lambda done, _total: update(done, "runs"))
     if args.json:
         print_json([row.to_json() for row in rows])
         return 0
-    print(f"{space.env.id}: {len(configs)} configurations x {args.seeds} seeds, {args.episodes:,} episodes each; "
-          "ranked by reward per timestep (the tutorial's criterion)")
-    print("\n".join(table_lines(rows, args.top)))
+    title = (f"{space.env.id}: {len(configs)} configurations x {args.seeds} seeds, {args.episodes:,} episodes "
+             "each; ranked by reward per timestep (the tutorial's criterion)")
+    print_table(title, [t for t, _, _ in SEARCH_COLUMNS],
+                [search_row_cells(i, row) for i, row in enumerate(rows[:args.top], 1)],
+                right=[i for i, (_, _, r) in enumerate(SEARCH_COLUMNS) if r],
+                widths=[w for _, w, _ in SEARCH_COLUMNS])
     return 0

@@ -6,11 +6,10 @@ import argparse
 from dataclasses import replace
 
 from taxi_tui.cli.common import (
-    ProgressLine, add_env_options, add_saves_option, add_seed_option, env_config, finite_float,
-    non_negative_int, path_arg, positive_int, unit_float,
+    add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, finite_float, non_negative_int,
+    path_arg, unit_float,
 )
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, PRESETS, TrainConfig, preset
-from taxi_tui.engine.report import summary_lines
+from taxi_tui.engine.qlearning import DEFAULT_PRESET, MAX_EPISODES, PRESETS, TrainConfig, preset
 from taxi_tui.engine.schedules import Schedule
 
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
@@ -20,7 +19,8 @@ def add_hyperparameter_options(parser: argparse.ArgumentParser) -> None:
     """Options that build a TrainConfig from a preset (shared with the app's commands)."""
     parser.add_argument("--preset", default=DEFAULT_PRESET, metavar="NAME",
                         help=f"starting point: {', '.join(PRESETS)} (default {DEFAULT_PRESET})")
-    parser.add_argument("--episodes", type=positive_int, metavar="N", help="training episodes")
+    parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), metavar="N",
+                        help=f"training episodes (1 to {MAX_EPISODES:,})")
     for name in ("alpha", "gamma", "epsilon"):
         parser.add_argument(f"--{name}", type=unit_float, metavar=name[0].upper(), help=f"start value of {name}")
         parser.add_argument(f"--{name}-decay", metavar="SPEC", help=f"{name} schedule per episode: {SCHEDULE_HELP}")
@@ -65,18 +65,19 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from taxi_tui.engine.storage import saves_dir
-    from taxi_tui.engine.summary import save_training, summarise
-    from taxi_tui.engine.training import pick_trainer, train
+    from taxi_tui.cli.output import print_pairs, progress
+    from taxi_tui.engine.errors import printable
+    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.tables import summary_rows, summary_title
+    from taxi_tui.engine.training import pick_trainer, train_and_save
 
     config = config_from_args(args).with_seed()
     trainer = pick_trainer(config, args.trainer)
-    bar = ProgressLine(f"training {config.episodes:,} episodes ({trainer})", args.quiet)
-    result = train(config, trainer, on_progress=lambda p: bar.update(p.fraction, f"{p.env_steps:,} steps"))
-    bar.close()
-    summary = summarise(result, args.eval_episodes) if args.eval_episodes else {}
-    path = save_training(result, saves_dir(args.saves), summary, path=args.out)
-    for line in summary_lines(result, summary):
-        print(line)
-    print(f"saved {path}")
+    with progress(f"training ({trainer})", config.episodes, args.quiet) as update:
+        trained = train_and_save(
+            config, saves_dir(args.saves), trainer=trainer, eval_episodes=args.eval_episodes, path=args.out,
+            on_progress=lambda p: update(p.episodes_done, f"{p.env_steps:,} steps"),
+        )
+    print_pairs(summary_title(trained), summary_rows(trained))
+    print(f"saved {printable(trained.path)}")
     return 0

@@ -1,8 +1,5 @@
 """The pure engine: environments, models, agents, learning, evaluation and storage.
 
-Nothing in this package imports textual, rich or numba at import time.
+Nothing in this package imports textual or rich; numba is imported by ``kernel`` only, when a
+bulk run starts.
 """
-
-from taxi_tui.engine.errors import TaxiTuiError
-
-__all__ = ["TaxiTuiError"]

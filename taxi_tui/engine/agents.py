@@ -7,13 +7,35 @@ seed alone.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import numpy as np
+
+from taxi_tui.engine.errors import TaxiTuiError
 
 #: Which stream of a seed the agent draws from (the env takes the seed itself).
 AGENT_STREAM = 1
 
+#: Everyone who can drive, in the order the app's ``m`` key cycles through them.
 DRIVERS = ("human", "random", "q", "epsilon")
+#: The drivers that are agents (``watch --agent``, ``record --agent``).
+AGENTS = DRIVERS[1:]
+#: The drivers that follow a Q-table.
+QTABLE_DRIVERS = ("q", "epsilon")
+#: How the app and the replay viewer name each driver.
+DRIVER_LABELS = {"human": "you", "random": "random agent", "q": "Q-agent (greedy)",
+                 "epsilon": "Q-agent (epsilon-greedy)"}
+
+
+@runtime_checkable
+class Agent(Protocol):
+    """Anything that picks an action for a state. Agents with randomness draw from ``rng``."""
+
+    name: str
+
+    def act(self, state: int) -> int:
+        """The action to take in ``state``."""
+        ...
 
 
 def agent_rng(seed: int | None) -> np.random.Generator:
@@ -84,14 +106,18 @@ class EpsilonGreedyAgent:
         return choose_action(self.q[state], self.epsilon, float(self.rng.random()))[0]
 
 
-def make_agent(driver: str, n_actions: int, q: np.ndarray | None, seed: int | None, epsilon: float = 0.1):
-    """Build the agent for a driver name ("random", "q" or "epsilon")."""
+def make_agent(driver: str, n_actions: int, q: np.ndarray | None, seed: int | None, epsilon: float = 0.1) -> Agent:
+    """Build the agent for a driver name (one of ``AGENTS``).
+
+    Raises:
+        TaxiTuiError: for an unknown name, or a Q-agent without a table.
+    """
     if driver == "random":
         return RandomAgent(n_actions, agent_rng(seed))
+    if driver not in AGENTS:
+        raise TaxiTuiError(f"unknown agent {driver!r} (use {', '.join(AGENTS)})")
     if q is None:
-        raise ValueError(f"the {driver!r} agent needs a Q-table")
+        raise TaxiTuiError(f"the {driver!r} agent needs a Q-table")
     if driver == "q":
         return GreedyAgent(q)
-    if driver == "epsilon":
-        return EpsilonGreedyAgent(q, epsilon, agent_rng(seed))
-    raise ValueError(f"unknown agent {driver!r}")
+    return EpsilonGreedyAgent(q, epsilon, agent_rng(seed))

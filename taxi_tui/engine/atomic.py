@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
@@ -20,6 +21,7 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
     gets :class:`NameTaken`.
     """
     path = Path(path)
+    _check_target(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -42,6 +44,27 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
         raise
     _fsync_dir(path.parent)
     return path
+
+
+class NotAFileTarget(OSError):
+    """The target exists and is no regular file (a device, a FIFO, a folder): never replace it."""
+
+
+def _check_target(path: Path) -> None:
+    # Renaming over /dev/null (as root) or a FIFO would replace it with a regular file.
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    except OSError:
+        return  # the write itself will say what is wrong
+    if stat.S_ISLNK(mode):
+        try:
+            mode = os.stat(path).st_mode
+        except OSError:
+            return  # a dangling link: the rename replaces the link, not what it named
+    if not stat.S_ISREG(mode):
+        raise NotAFileTarget(0, "it exists and is not a regular file", str(path))
 
 
 def _umask() -> int:

@@ -7,14 +7,17 @@ distribution all come from ``env.unwrapped``.
 from __future__ import annotations
 
 import inspect
+import json
 import warnings
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any, NamedTuple
 
 import gymnasium as gym
 import numpy as np
 
 from taxi_tui.engine.errors import EnvError
+from taxi_tui.engine.schema import Fields, Free, Int, Maybe, Mapping, Str
 
 DEFAULT_ENV_ID = "Taxi-v4"
 
@@ -36,8 +39,14 @@ PENALTY_REWARD: dict[str, float | None] = {
 TAXI_LOCATIONS = ("R", "G", "Y", "B")
 TAXI_IN_TAXI = 4
 
-#: Taxi's start time limit when an env has none of its own (CliffWalking).
+#: The app's own time limit for an env that has none (CliffWalking): gymnasium sets none there.
 FALLBACK_MAX_STEPS = 500
+#: The longest time limit a file or an option may ask for.
+MAX_TIME_LIMIT = 1_000_000
+#: Seeds that files and options may hold: what numpy and gymnasium take, with room for ``seed + k``.
+MAX_SEED = 2**63 - 1
+#: Seeds a person may type (an option, a form): episode k of a run then uses seed + k, far within range.
+MAX_USER_SEED = 2**32 - 1
 
 
 class TaxiState(NamedTuple):
@@ -126,8 +135,20 @@ class EnvConfig:
                 "time_limit": self.time_limit()}
 
     @classmethod
-    def from_json(cls, data: dict[str, Any]) -> EnvConfig:
-        return cls(id=data["id"], kwargs=dict(data.get("kwargs") or {}), max_steps=data.get("max_steps"))
+    def from_json(cls, data: Any, where: str = "env") -> EnvConfig:
+        """Read an env object from a file (id, kwargs, max_steps).
+
+        Raises:
+            SchemaError: naming the field that does not fit.
+        """
+        return ENV_SPEC.read(data, where)
+
+
+ENV_SPEC = Fields(
+    required={"id": Str(200)},
+    optional={"kwargs": (Maybe(Mapping(Free())), None), "max_steps": (Maybe(Int(0, MAX_TIME_LIMIT)), None)},
+    build=lambda f: EnvConfig(f["id"], dict(f["kwargs"] or {}), f["max_steps"]),
+)
 
 
 def describe_env(config: EnvConfig) -> str:
@@ -214,6 +235,29 @@ def _check_table(config: EnvConfig, table: dict) -> None:
                     f"{describe_env(config)} gives P[{s}][{a}] probabilities {_short(probs, 60)}: "
                     "not a distribution (check the env arguments)"
                 )
+
+
+def shape_of(env: gym.Env) -> tuple[int, int]:
+    """(states, actions) of a made env: the shape of its Q-table."""
+    return int(env.observation_space.n), int(env.action_space.n)
+
+
+def space_sizes(config: EnvConfig) -> tuple[int, int]:
+    """(states, actions) of ``config``'s env; cached, so listing many files makes each env once.
+
+    Raises:
+        EnvError: for an env that cannot be made.
+    """
+    return _space_sizes(json.dumps(config.to_json(), sort_keys=True))
+
+
+@lru_cache(maxsize=64)
+def _space_sizes(config_json: str) -> tuple[int, int]:
+    env = make_env(EnvConfig.from_json(json.loads(config_json)))
+    try:
+        return shape_of(env)
+    finally:
+        env.close()
 
 
 def action_names(env: gym.Env) -> tuple[str, ...]:

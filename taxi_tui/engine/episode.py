@@ -13,7 +13,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from taxi_tui.engine.envs import EnvConfig, action_mask, make_env, penalty_reward, set_state
+from taxi_tui.engine.envs import EnvConfig, action_mask, make_env, penalty_reward, set_state, shape_of
 from taxi_tui.engine.errors import TaxiTuiError
 
 #: Actions that move (a move that leaves the state unchanged is a bump into a wall), per family.
@@ -114,7 +114,7 @@ class Episode:
 
     @property
     def n_actions(self) -> int:
-        return int(self.env.action_space.n)
+        return shape_of(self.env)[1]
 
     @property
     def tally(self) -> Tally:

@@ -15,3 +15,13 @@ class SaveError(TaxiTuiError):
 
 class ReplayError(TaxiTuiError):
     """A replay file that cannot be read or does not fit."""
+
+
+def printable(text: object) -> str:
+    """``text`` on one line with control characters escaped (``\\x1b``, ``\\n``), so a file name or a
+    field from a file can never move the cursor, retitle the terminal or start a new line."""
+    return "".join(c if c.isprintable() or c == " " else _escape(c) for c in str(text))
+
+
+def _escape(char: str) -> str:
+    return repr(char)[1:-1] if char not in "'\"" else char

@@ -13,8 +13,13 @@ from typing import Any, Callable
 
 import numpy as np
 
+from taxi_tui.engine.agents import GreedyAgent
 from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
-from taxi_tui.engine.model import Model
+from taxi_tui.engine.model import Model, env_model
+from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError
+
+#: The seed of the greedy evaluation every trained table gets (apart from the training seeds).
+SUMMARY_SEED = 10_000
 
 #: A safety net for unbounded runs: an agent that never ends its episode stops here.
 UNBOUNDED_CAP = 1_000_000
@@ -261,3 +266,118 @@ def optimality(model: Model, q: np.ndarray, optimum: Optimum, penalty: float | N
     weights = model.initial[sweep.starts]
     return Optimality(hits, len(sweep.starts), float(np.average(sweep.returns, weights=weights)),
                       optimum.mean_return, sweep)
+
+
+#: The largest magnitude a figure read from a file may have: far beyond any return of these envs.
+MAX_FIGURE = 1e12
+
+
+@dataclass(frozen=True)
+class Summary:
+    """What a Q-table is worth: its greedy evaluation, the exact optimum, and optimality where defined.
+
+    ``optimal_starts`` is None on stochastic envs (no sweep: the sampled evaluation stands alone).
+    """
+
+    eval_episodes: int
+    reward_per_move: float
+    mean_timesteps: float
+    mean_penalties: float
+    mean_return: float
+    std_return: float
+    success_rate: float
+    optimum_return: float
+    optimum_timesteps: float | None
+    horizon: int
+    optimal_starts: int | None = None
+    total_starts: int | None = None
+    sweep_return: float | None = None
+
+    @property
+    def optimal(self) -> bool | None:
+        """Whether the greedy policy is optimal from every start state (None: not defined)."""
+        if self.optimal_starts is None or self.total_starts is None:
+            return None
+        return self.optimal_starts == self.total_starts
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``evaluation`` object of a saved table (the layout of format version 1)."""
+        optimality_json = None
+        if self.optimal_starts is not None:
+            optimality_json = {
+                "optimal_starts": self.optimal_starts, "total_starts": self.total_starts,
+                "share": self.optimal_starts / max(self.total_starts or 1, 1),
+                "mean_return": self.sweep_return, "optimum_return": self.optimum_return,
+            }
+        return {
+            "greedy": {
+                "agent": "q", "episodes": self.eval_episodes, "seed": SUMMARY_SEED, "time_limit": True,
+                "reward_per_move": self.reward_per_move, "mean_penalties": self.mean_penalties,
+                "mean_timesteps": self.mean_timesteps, "mean_return": self.mean_return,
+                "std_return": self.std_return, "success_rate": self.success_rate,
+            },
+            "optimum": {"mean_return": self.optimum_return, "mean_timesteps": self.optimum_timesteps,
+                        "horizon": self.horizon},
+            "optimality": optimality_json,
+        }
+
+    @classmethod
+    def from_json(cls, data: Any, where: str = "evaluation") -> Summary:
+        """Read a saved ``evaluation`` object.
+
+        Raises:
+            SchemaError: naming the field that does not fit.
+        """
+        return SUMMARY_SPEC.read(data, where)
+
+
+def _figure() -> Num:
+    return Num(-MAX_FIGURE, MAX_FIGURE)
+
+
+def _build_summary(f: dict[str, Any]) -> Summary:
+    greedy, best, opt = f["greedy"], f["optimum"], f["optimality"]
+    if opt is not None and opt["optimal_starts"] > opt["total_starts"]:
+        raise SchemaError("evaluation.optimality: more optimal start states than start states")
+    return Summary(
+        eval_episodes=greedy["episodes"], reward_per_move=greedy["reward_per_move"],
+        mean_timesteps=greedy["mean_timesteps"], mean_penalties=greedy["mean_penalties"],
+        mean_return=greedy["mean_return"], std_return=greedy["std_return"], success_rate=greedy["success_rate"],
+        optimum_return=best["mean_return"], optimum_timesteps=best["mean_timesteps"], horizon=best["horizon"],
+        optimal_starts=None if opt is None else opt["optimal_starts"],
+        total_starts=None if opt is None else opt["total_starts"],
+        sweep_return=None if opt is None else opt["mean_return"],
+    )
+
+
+SUMMARY_SPEC = Fields(
+    required={
+        "greedy": Fields(required={
+            "episodes": Int(1), "reward_per_move": _figure(), "mean_timesteps": Num(0, MAX_FIGURE),
+            "mean_penalties": Num(0, MAX_FIGURE), "mean_return": _figure(), "std_return": Num(0, MAX_FIGURE),
+            "success_rate": Num(0, 1),
+        }),
+        "optimum": Fields(required={"mean_return": _figure(), "horizon": Int(0)},
+                          optional={"mean_timesteps": (Maybe(Num(0, MAX_FIGURE)), None)}),
+    },
+    optional={"optimality": (Maybe(Fields(required={
+        "optimal_starts": Int(0), "total_starts": Int(0), "mean_return": _figure()})), None)},
+    build=_build_summary,
+)
+
+
+def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Model | None = None) -> Summary:
+    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality."""
+    model = model or env_model(config)
+    greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q")
+    optimum = value_iteration(model, config.time_limit())
+    opt = optimality(model, q, optimum, penalty_reward(config.id))
+    return Summary(
+        eval_episodes=episodes, reward_per_move=greedy.reward_per_move, mean_timesteps=greedy.mean_steps,
+        mean_penalties=greedy.mean_penalties, mean_return=greedy.mean_return, std_return=greedy.std_return,
+        success_rate=greedy.success_rate, optimum_return=optimum.mean_return,
+        optimum_timesteps=optimum.mean_steps, horizon=optimum.horizon,
+        optimal_starts=None if opt is None else opt.optimal_starts,
+        total_starts=None if opt is None else opt.total_starts,
+        sweep_return=None if opt is None else opt.mean_return,
+    )

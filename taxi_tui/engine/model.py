@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
+from taxi_tui.engine.envs import EnvConfig, make_env, shape_of
+
 
 @dataclass(frozen=True, eq=False)
 class Model:
@@ -76,8 +78,7 @@ def compile_model(env: gym.Env) -> Model:
     """Compile ``env.unwrapped.P`` into a :class:`Model`."""
     base = env.unwrapped
     table = base.P
-    n_states = int(env.observation_space.n)
-    n_actions = int(env.action_space.n)
+    n_states, n_actions = shape_of(env)
     width = max(len(table[s][a]) for s in range(n_states) for a in range(n_actions))
     shape = (n_states, n_actions, width)
     next_states = np.zeros(shape, dtype=np.int64)
@@ -108,3 +109,12 @@ def compile_model(env: gym.Env) -> Model:
         initial=initial,
         initial_cum=np.cumsum(initial),
     )
+
+
+def env_model(config: EnvConfig) -> Model:
+    """The compiled model of ``config``'s env."""
+    env = make_env(config)
+    try:
+        return compile_model(env)
+    finally:
+        env.close()

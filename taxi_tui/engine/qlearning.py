@@ -15,9 +15,16 @@ from typing import Any, Callable
 import numpy as np
 
 from taxi_tui.engine.agents import agent_rng, choose_action
-from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
+from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, make_env, penalty_reward, shape_of
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.schedules import SCHEDULE_SPEC, Schedule
+from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError, Str
+
+#: The longest run a config may ask for (20 times the tutorial's): its curves and schedules stay
+#: within about 100 MB.
+MAX_EPISODES = 2_000_000
+#: Initial Q-values beyond this are no start values these envs can use, and cannot be shown sanely.
+MAX_Q_INIT = 1e6
 
 
 @dataclass(frozen=True)
@@ -34,15 +41,17 @@ class TrainConfig:
     preset: str | None = None
 
     def __post_init__(self) -> None:
-        if self.episodes < 1:
-            raise TaxiTuiError(f"episodes must be >= 1, got {self.episodes}")
+        if not 1 <= self.episodes <= MAX_EPISODES:
+            raise TaxiTuiError(f"episodes must be within 1..{MAX_EPISODES:,}, got {self.episodes:,}")
         for name in ("alpha", "gamma", "epsilon"):
             sched: Schedule = getattr(self, name)
             for value in (sched.start, sched.end):
                 if not 0.0 <= value <= 1.0:
                     raise TaxiTuiError(f"{name} must be within [0, 1], got {value}")
-        if not math.isfinite(self.q_init):
-            raise TaxiTuiError(f"q-init must be a finite number, got {self.q_init}")
+        if not (math.isfinite(self.q_init) and abs(self.q_init) <= MAX_Q_INIT):
+            raise TaxiTuiError(f"q-init must be a number within +-{MAX_Q_INIT:g}, got {self.q_init:g}")
+        if self.seed is not None and not 0 <= self.seed <= MAX_SEED:
+            raise TaxiTuiError(f"seed must be within 0..{MAX_SEED}, got {self.seed}")
 
     def with_seed(self) -> TrainConfig:
         """This config with a concrete seed (a fresh random one when it has none)."""
@@ -68,17 +77,29 @@ class TrainConfig:
         }
 
     @classmethod
-    def from_json(cls, data: dict[str, Any]) -> TrainConfig:
-        return cls(
-            env=EnvConfig.from_json(data["env"]),
-            episodes=int(data["episodes"]),
-            alpha=Schedule.from_json(data["alpha"]),
-            gamma=Schedule.from_json(data["gamma"]),
-            epsilon=Schedule.from_json(data["epsilon"]),
-            q_init=float(data.get("q_init", 0.0)),
-            seed=data.get("seed"),
-            preset=data.get("preset"),
-        )
+    def from_json(cls, data: Any, where: str = "train") -> TrainConfig:
+        """Read a run's config from a file (or a worker's job).
+
+        Raises:
+            SchemaError: naming the field that does not fit.
+        """
+        return TRAIN_SPEC.read(data, where)
+
+
+def _build_config(f: dict[str, Any]) -> TrainConfig:
+    try:
+        return TrainConfig(**f)
+    except TaxiTuiError as exc:
+        raise SchemaError(str(exc)) from None
+
+
+TRAIN_SPEC = Fields(
+    required={"env": ENV_SPEC, "episodes": Int(1, MAX_EPISODES), "alpha": SCHEDULE_SPEC, "gamma": SCHEDULE_SPEC,
+              "epsilon": SCHEDULE_SPEC},
+    optional={"q_init": (Num(-MAX_Q_INIT, MAX_Q_INIT), 0.0), "seed": (Maybe(Int(0, MAX_SEED)), None),
+              "preset": (Maybe(Str(64)), None)},
+    build=_build_config,
+)
 
 
 #: Named starting points. ``fast`` came out of ``taxi-tui search`` (see the README): full
@@ -157,6 +178,39 @@ class Progress:
 
 
 @dataclass(frozen=True, eq=False)
+class Curves:
+    """Per-episode learning curves: return, steps and penalties of each training episode.
+
+    Long runs are kept as means over ``per_point`` consecutive episodes (see :meth:`binned`).
+    """
+
+    returns: np.ndarray
+    steps: np.ndarray
+    penalties: np.ndarray
+    per_point: int = 1
+
+    @property
+    def episodes(self) -> int:
+        """How many training episodes the curves cover (about, once binned)."""
+        return len(self.returns) * self.per_point
+
+    def binned(self, max_points: int) -> Curves:
+        """At most ``max_points`` points: means of ``per_point`` consecutive episodes each."""
+        n = len(self.returns)
+        if n <= max_points:
+            return self
+        k = -(-n // max_points)
+        cut = n - n % k
+
+        def means(a: np.ndarray) -> np.ndarray:
+            head = np.asarray(a[:cut], dtype=np.float64).reshape(-1, k).mean(axis=1)
+            tail = np.asarray(a[cut:], dtype=np.float64)
+            return np.concatenate([head, [tail.mean()]]) if tail.size else head
+
+        return Curves(means(self.returns), means(self.steps), means(self.penalties), self.per_point * k)
+
+
+@dataclass(frozen=True, eq=False)
 class TrainResult:
     """A finished (or cancelled) run: the Q-table and per-episode learning curves."""
 
@@ -177,6 +231,10 @@ class TrainResult:
     def steps_per_second(self) -> float:
         return self.env_steps / self.seconds if self.seconds > 0 else float("inf")
 
+    @property
+    def curves(self) -> Curves:
+        return Curves(self.returns, self.steps, self.penalties)
+
 
 ProgressFn = Callable[[Progress], None]
 StopFn = Callable[[], bool]
@@ -191,7 +249,7 @@ class StepLearner:
     def __init__(self, config: TrainConfig, q: np.ndarray | None = None) -> None:
         self.config = config.with_seed()
         self.env = make_env(self.config.env)
-        n_s, n_a = int(self.env.observation_space.n), int(self.env.action_space.n)
+        n_s, n_a = shape_of(self.env)
         self.q = np.full((n_s, n_a), self.config.q_init, dtype=np.float64) if q is None else q
         self.alphas, self.gammas, self.epsilons = self.config.schedule_arrays()
         self.rng = agent_rng(self.config.seed)

@@ -2,55 +2,67 @@
 
 A replay holds what is needed to play the episode again (env id and kwargs, seed, start state,
 the actions) and what the episode gave (rewards, next states, flags), so :func:`resimulate` can
-check the second against the first. The driver's own randomness never came from the env's
+check the second against the first. The drivers' own randomness never came from the env's
 generator (see :mod:`taxi_tui.engine.agents`), so the env's seed alone reproduces every step.
+
+Version 2 records who drove each step (you, the random agent, a Q-agent ...); version 1 files,
+which name one driver for the whole episode, still load.
 """
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import math
 from dataclasses import dataclass, field
 from datetime import datetime
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from taxi_tui import __version__
-from taxi_tui.engine.agents import DRIVERS
+from taxi_tui.engine.agents import DRIVERS, QTABLE_DRIVERS
 from taxi_tui.engine.atomic import NameTaken, write_text_atomic
-from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
+from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, penalty_reward, space_sizes
 from taxi_tui.engine.episode import MOVE_ACTIONS, Episode, StepRecord, Tally, next_record
-from taxi_tui.engine.errors import ReplayError, TaxiTuiError
-from taxi_tui.engine.evaluate import reached_goal
-from taxi_tui.engine.storage import QTable, saves_dir, slug
+from taxi_tui.engine.errors import ReplayError, TaxiTuiError, printable
+from taxi_tui.engine.evaluate import MAX_FIGURE, reached_goal
+from taxi_tui.engine.files import FileProblem, is_regular_file, read_bounded
+from taxi_tui.engine.saves import list_files, saves_dir, slug
+from taxi_tui.engine.schema import Bool, Fields, Int, ListOf, Maybe, Num, SchemaError, Str, kind
+from taxi_tui.engine.storage import QTable
 
 REPLAY_FORMAT = "taxi-tui-replay"
-REPLAY_VERSION = 1
+REPLAY_VERSION = 2
+READABLE_VERSIONS = (1, 2)
 REPLAY_SUFFIX = ".json"
+
+#: The longest episode a replay may hold: far beyond real ones (a random Taxi trip averages about
+#: 2,800 steps), and what ``record`` stops an endless agent at.
+MAX_STEPS = 100_000
+#: The file size that fits ``MAX_STEPS`` steps with room to spare; larger files are refused unread.
+MAX_REPLAY_BYTES = 16 * 2**20
+#: Q-table files are hashed in chunks of this size, never read whole.
+HASH_CHUNK = 1 << 20
 
 #: Stands for the steps while the header is indented, so each step can take one line.
 STEPS_PLACEHOLDER = "\u0000steps\u0000"
 
-#: Seeds gymnasium accepts (a non-negative integer); the cap keeps a file from naming a 10**400 seed.
-MAX_SEED = 2**64 - 1
-
 
 @dataclass(frozen=True)
 class ReplayStep:
-    """One recorded step: the action taken and what the env answered."""
+    """One recorded step: the action taken, what the env answered, and who drove it."""
 
     action: int
     reward: float
     next_state: int
     terminated: bool
     truncated: bool
+    driver: str = "human"
 
 
 @dataclass(frozen=True)
 class Driver:
-    """Who drove: ``kind`` is one of ``DRIVERS``; Q-agents name their table and its sha256."""
+    """One driver of the episode: ``kind`` is one of ``DRIVERS``; Q-agents name their table and its sha256."""
 
     kind: str
     epsilon: float | None = None
@@ -73,14 +85,14 @@ class ReplaySummary:
 class Replay:
     """A recorded episode.
 
-    ``path`` is where it was loaded from or saved to; ``qtable_path`` is the driver's Q-table when
+    ``path`` is where it was loaded from or saved to; ``qtable_path`` is the Q-agents' table when
     it was found beside the replay (or in the saves folder) and its hash matched.
     """
 
     env: EnvConfig
     seed: int
     start_state: int
-    driver: Driver
+    drivers: tuple[Driver, ...]
     steps: tuple[ReplayStep, ...]
     summary: ReplaySummary
     created: str
@@ -89,6 +101,20 @@ class Replay:
     start_forced: bool = False
     path: Path | None = field(default=None, compare=False)
     qtable_path: Path | None = field(default=None, compare=False)
+
+    @property
+    def driver(self) -> Driver:
+        """The driver of most steps (the first one listed on a tie or an empty episode)."""
+        counts = {d.kind: 0 for d in self.drivers}
+        for step in self.steps:
+            counts[step.driver] = counts.get(step.driver, 0) + 1
+        kind = max(counts, key=lambda k: counts[k])
+        return next(d for d in self.drivers if d.kind == kind)
+
+    @property
+    def qtable_driver(self) -> Driver | None:
+        """The driver that followed a Q-table, if any did."""
+        return next((d for d in self.drivers if d.qtable is not None), None)
 
     @property
     def states(self) -> tuple[int, ...]:
@@ -134,8 +160,18 @@ class ReplayListing:
 
 
 def file_sha256(path: Path) -> str:
-    """The sha256 of a file's bytes, in hex."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """The sha256 of a regular file's bytes, in hex, read in chunks (never the whole file at once).
+
+    Raises:
+        OSError: when the file cannot be read (FileProblem for one that is not a regular file).
+    """
+    if not is_regular_file(path):
+        raise FileProblem("not a regular file")
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        while chunk := handle.read(HASH_CHUNK):
+            digest.update(chunk)
+    return digest.hexdigest()
 
 
 def now_iso() -> str:
@@ -148,6 +184,7 @@ def replay_from_episode(
     driver: str,
     qtable: QTable | None = None,
     *,
+    drivers: Sequence[str] | None = None,
     epsilon: float | None = None,
     agent_seed: int | None = None,
     created: str | None = None,
@@ -156,32 +193,47 @@ def replay_from_episode(
 
     Args:
         episode: the episode, with its history.
-        driver: "human", "random", "q" or "epsilon".
-        qtable: the Q-agent's table; its file name and sha256 are recorded when it has a path.
+        driver: who drove (one of ``DRIVERS``), when one driver took every step.
+        qtable: the Q-agents' table; its file name and sha256 are recorded when it has a path.
+        drivers: who took each step, in order (default: ``driver`` for all of them).
         epsilon: the epsilon-greedy agent's epsilon.
-        agent_seed: the seed of the agent's own generator, for the record.
+        agent_seed: the seed of the agents' own generators, for the record.
         created: the creation time (ISO 8601); now when None.
 
     Raises:
-        ReplayError: for an unknown driver or a Q-table file that cannot be read.
+        ReplayError: for an unknown driver, a seed out of range or a Q-table file that cannot be read.
     """
-    if driver not in DRIVERS:
-        raise ReplayError(f"unknown driver {driver!r} (use {', '.join(DRIVERS)})")
+    per_step = tuple(drivers) if drivers is not None else (driver,) * len(episode.history)
+    if len(per_step) != len(episode.history):
+        raise ReplayError(f"{len(per_step)} drivers for {len(episode.history)} steps")
+    kinds = tuple(dict.fromkeys(per_step or (driver,)))
+    for who in kinds:
+        if who not in DRIVERS:
+            raise ReplayError(f"unknown driver {printable(who)!r} (use {', '.join(DRIVERS)})")
+    if not 0 <= episode.seed <= MAX_SEED or (agent_seed is not None and not 0 <= agent_seed <= MAX_SEED):
+        raise ReplayError(f"seeds must be within 0..{MAX_SEED}")
+    if len(episode.history) > MAX_STEPS:
+        raise ReplayError(f"the episode has {len(episode.history):,} steps, more than a replay holds ({MAX_STEPS:,})")
     name = digest = None
-    if qtable is not None and qtable.path is not None:
+    if qtable is not None and qtable.path is not None and any(k in QTABLE_DRIVERS for k in kinds):
         try:
             name, digest = qtable.path.name, file_sha256(qtable.path)
         except OSError as exc:
-            raise ReplayError(f"cannot read the Q-table {qtable.path}: {exc.strerror or exc}") from None
+            raise ReplayError(f"cannot read the Q-table {printable(qtable.path)}: {exc.strerror or exc}") from None
     # The episode's own limit is the one it ran under (the tutorial's unbounded run has none).
     env = EnvConfig(episode.config.id, dict(episode.config.kwargs), episode.limit)
-    steps = tuple(ReplayStep(r.action, r.reward, r.next_state, r.terminated, r.truncated) for r in episode.history)
+    steps = tuple(ReplayStep(r.action, r.reward, r.next_state, r.terminated, r.truncated, who)
+                  for r, who in zip(episode.history, per_step))
     tally = episode.tally
     return Replay(
         env=env,
         seed=episode.seed,
         start_state=episode.start_state,
-        driver=Driver(driver, epsilon, agent_seed, name, digest),
+        drivers=tuple(
+            Driver(who, epsilon if who == "epsilon" else None, None if who == "human" else agent_seed,
+                   *((name, digest) if who in QTABLE_DRIVERS else (None, None)))
+            for who in kinds
+        ),
         steps=steps,
         summary=ReplaySummary(tally.timesteps, tally.penalties, tally.total_reward, reached_goal(env, episode.last)),
         created=created or now_iso(),
@@ -190,8 +242,8 @@ def replay_from_episode(
 
 
 def replay_to_json(replay: Replay) -> dict[str, Any]:
-    """The replay as the JSON object written to its file."""
-    d, s = replay.driver, replay.summary
+    """The replay as the JSON object written to its file (the current version)."""
+    s = replay.summary
     return {
         "format": REPLAY_FORMAT,
         "format_version": REPLAY_VERSION,
@@ -203,16 +255,14 @@ def replay_to_json(replay: Replay) -> dict[str, Any]:
         "seed": replay.seed,
         "start_state": replay.start_state,
         "start_forced": replay.start_forced,
-        "driver": {
-            "kind": d.kind,
-            "epsilon": d.epsilon,
-            "agent_seed": d.agent_seed,
-            "qtable": d.qtable,
-            "qtable_sha256": d.qtable_sha256,
-        },
+        "drivers": [
+            {"kind": d.kind, "epsilon": d.epsilon, "agent_seed": d.agent_seed, "qtable": d.qtable,
+             "qtable_sha256": d.qtable_sha256}
+            for d in replay.drivers
+        ],
         "steps": [
             {"action": x.action, "reward": x.reward, "next_state": x.next_state,
-             "terminated": x.terminated, "truncated": x.truncated}
+             "terminated": x.terminated, "truncated": x.truncated, "driver": x.driver}
             for x in replay.steps
         ],
         "summary": {
@@ -238,9 +288,10 @@ def replay_filename(replay: Replay) -> str:
     try:
         stamp = datetime.fromisoformat(replay.created).strftime("%Y%m%d-%H%M%S")
     except ValueError:
-        stamp = slug(replay.created) or "undated"
+        stamp = slug(replay.created)[:40] or "undated"
     env = "-".join([replay.env.id, *(f"{k}-{v}" for k, v in sorted(replay.env.kwargs.items()))])
-    return f"replay-{slug(env)}-{replay.driver.kind}-{stamp}-seed{replay.seed}{REPLAY_SUFFIX}"
+    kinds = "+".join(d.kind for d in replay.drivers) if len(replay.drivers) > 1 else replay.driver.kind
+    return f"replay-{slug(env)[:80]}-{kinds}-{stamp}-seed{replay.seed}{REPLAY_SUFFIX}"
 
 
 def save_replay(replay: Replay, folder: Path | str) -> Path:
@@ -258,250 +309,212 @@ def save_replay(replay: Replay, folder: Path | str) -> Path:
             path = folder / f"{base.removesuffix(REPLAY_SUFFIX)}-{n}{REPLAY_SUFFIX}"
             n += 1
         except OSError as exc:
-            raise ReplayError(f"cannot write {path}: {exc.strerror or exc}") from None
-
-
-class _Reader:
-    """Typed access to a parsed replay object; every problem becomes a ReplayError naming the field."""
-
-    def __init__(self, path: Path) -> None:
-        self.path = path
-
-    def fail(self, problem: str) -> ReplayError:
-        # One line, whatever a third-party message holds.
-        return ReplayError(f"{self.path}: {' '.join(problem.split())}")
-
-    def get(self, obj: dict[str, Any], key: str, where: str = "") -> Any:
-        if key not in obj:
-            raise self.fail(f"missing field '{where}{key}'")
-        return obj[key]
-
-    def as_obj(self, value: Any, name: str) -> dict[str, Any]:
-        if not isinstance(value, dict):
-            raise self.fail(f"{name} must be an object, got {_kind(value)}")
-        return value
-
-    def as_int(self, value: Any, name: str, lo: int = 0, hi: int | None = None) -> int:
-        # bool is an int subclass in Python, but true is not a state number.
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise self.fail(f"{name} must be a whole number, got {_kind(value)}")
-        if value < lo or (hi is not None and value > hi):
-            raise self.fail(f"{name} = {_short(value)} is out of range {lo}..{hi if hi is not None else ''}")
-        return value
-
-    def as_num(self, value: Any, name: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.fail(f"{name} must be a number, got {_kind(value)}")
-        if not math.isfinite(value):
-            raise self.fail(f"{name} must be finite, got {value}")
-        return float(value)
-
-    def as_bool(self, value: Any, name: str) -> bool:
-        if not isinstance(value, bool):
-            raise self.fail(f"{name} must be true or false, got {_kind(value)}")
-        return value
-
-    def as_str(self, value: Any, name: str) -> str:
-        if not isinstance(value, str):
-            raise self.fail(f"{name} must be a string, got {_kind(value)}")
-        return value
-
-
-def _kind(value: Any) -> str:
-    if value is None:
-        return "null"
-    names = {bool: "a boolean", int: "a whole number", float: "a number", str: "a string",
-             list: "a list", dict: "an object"}
-    return names.get(type(value), type(value).__name__)
-
-
-def _short(value: Any, limit: int = 40) -> str:
-    """``repr(value)`` cut to ``limit`` characters, so a message stays one readable line."""
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+            raise ReplayError(f"cannot write {printable(path)}: {exc.strerror or exc}") from None
 
 
 def _parse(path: Path) -> Any:
     try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise ReplayError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        raw = read_bounded(path, MAX_REPLAY_BYTES)
+    except FileProblem as exc:
+        raise ReplayError(f"{printable(path)}: cannot read: {exc}") from None
     if not raw.strip():
-        raise ReplayError(f"{path}: empty file")
+        raise ReplayError(f"{printable(path)}: empty file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
-        raise ReplayError(f"{path}: not a text file (not UTF-8), so not a replay") from None
+        raise ReplayError(f"{printable(path)}: not a text file (not UTF-8), so not a replay") from None
     try:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         # JSON strings cannot span lines, so an unterminated one ran into the end of the file.
         if exc.pos >= len(text.rstrip()) or exc.msg.startswith("Unterminated string"):
-            raise ReplayError(f"{path}: truncated file (the JSON stops before its end)") from None
-        raise ReplayError(f"{path}: not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
+            raise ReplayError(f"{printable(path)}: truncated file (the JSON stops before its end)") from None
+        raise ReplayError(
+            f"{printable(path)}: not JSON ({exc.msg} at line {exc.lineno}, column {exc.colno})") from None
     except (ValueError, RecursionError) as exc:
         # Python refuses integers of more than 4,300 digits and nesting deeper than its stack.
-        raise ReplayError(f"{path}: not a usable JSON file ({type(exc).__name__})") from None
+        raise ReplayError(f"{printable(path)}: not a usable JSON file ({type(exc).__name__})") from None
 
 
-@functools.lru_cache(maxsize=64)
-def _space_sizes(env_id: str, kwargs_json: str) -> tuple[int, int]:
-    """(states, actions) of an env; cached, so listing a folder of replays makes each env once."""
-    env = make_env(EnvConfig(env_id, json.loads(kwargs_json)))
-    try:
-        return int(env.observation_space.n), int(env.action_space.n)
-    finally:
-        env.close()
+def _build_driver(f: dict[str, Any]) -> Driver:
+    name = f["qtable"]
+    # A bare file name only: a replay must not point the loader at other folders.
+    if name is not None and (not name or Path(name).name != name or name in (".", "..") or "\\" in name):
+        raise SchemaError(f"driver.qtable {printable(repr(name))[:40]} must be a plain file name")
+    digest = f["qtable_sha256"]
+    if digest is not None and (len(digest) != 64 or any(c not in "0123456789abcdef" for c in digest)):
+        raise SchemaError("driver.qtable_sha256 is not a sha256 in hex")
+    return Driver(f["kind"], f["epsilon"], f["agent_seed"], name, digest)
 
 
-def _read_env(rd: _Reader, data: dict[str, Any]) -> tuple[EnvConfig, int, int]:
-    """The env config of the file and its numbers of states and actions."""
-    env_obj = rd.as_obj(rd.get(data, "env"), "env")
-    env_id = rd.as_str(rd.get(env_obj, "id", "env."), "env.id")
-    kwargs = env_obj.get("kwargs")
-    kwargs = {} if kwargs is None else rd.as_obj(kwargs, "env.kwargs")
-    max_steps = env_obj.get("max_steps")
-    if max_steps is not None:
-        max_steps = rd.as_int(max_steps, "env.max_steps")
-    try:
-        n_states, n_actions = _space_sizes(env_id, json.dumps(kwargs, sort_keys=True))
-    except TaxiTuiError as exc:
-        raise rd.fail(str(exc)) from None
-    except Exception as exc:  # noqa: BLE001 - kwargs from a file reach gymnasium's constructors as they are
-        problem = f"{type(exc).__name__}: {_short(str(exc), 120)}"
-        raise rd.fail(f"cannot make {_short(env_id)} with {_short(kwargs)}: {problem}") from None
-    return EnvConfig(env_id, dict(kwargs), max_steps), n_states, n_actions
+DRIVER_SPEC = Fields(
+    required={"kind": Str(16, DRIVERS)},
+    optional={"epsilon": (Maybe(Num(0, 1)), None), "agent_seed": (Maybe(Int(0, MAX_SEED)), None),
+              "qtable": (Maybe(Str(255)), None), "qtable_sha256": (Maybe(Str(64)), None)},
+    build=_build_driver,
+)
+SUMMARY_SPEC = Fields(
+    required={"timesteps": Int(0, MAX_STEPS), "penalties": Int(0, MAX_STEPS),
+              "total_reward": Num(-MAX_FIGURE, MAX_FIGURE), "delivered": Bool()},
+    build=lambda f: ReplaySummary(**f),
+)
+HEADER_SPEC = Fields(
+    required={"env": ENV_SPEC, "seed": Int(0, MAX_SEED), "start_state": Int(0), "start_forced": Bool(),
+              "summary": SUMMARY_SPEC, "created": Str(64)},
+    optional={"taxi_tui_version": (Str(64), "unknown"), "driver": (Maybe(DRIVER_SPEC), None),
+              "drivers": (Maybe(ListOf(DRIVER_SPEC, len(DRIVERS))), None)},
+)
 
 
-def _read_driver(rd: _Reader, data: dict[str, Any]) -> Driver:
-    obj = rd.as_obj(rd.get(data, "driver"), "driver")
-    kind = rd.as_str(rd.get(obj, "kind", "driver."), "driver.kind")
-    if kind not in DRIVERS:
-        raise rd.fail(f"driver.kind {_short(kind)} is not one of {', '.join(DRIVERS)}")
-    eps = obj.get("epsilon")
-    eps = None if eps is None else rd.as_num(eps, "driver.epsilon")
-    seed = obj.get("agent_seed")
-    seed = None if seed is None else rd.as_int(seed, "driver.agent_seed", 0, MAX_SEED)
-    name, digest = obj.get("qtable"), obj.get("qtable_sha256")
-    if name is not None:
-        name = rd.as_str(name, "driver.qtable")
-        # A bare file name only: a replay must not point the loader at other folders.
-        if not name or Path(name).name != name or name in (".", ".."):
-            raise rd.fail(f"driver.qtable {_short(name)} must be a plain file name")
-    if digest is not None:
-        digest = rd.as_str(digest, "driver.qtable_sha256")
-        if len(digest) != 64 or any(c not in "0123456789abcdef" for c in digest):
-            raise rd.fail("driver.qtable_sha256 is not a sha256 in hex")
-    return Driver(kind, eps, seed, name, digest)
+class _Steps:
+    """Reads the steps list: a tight loop with the same messages as the specs, since a long episode
+    holds 100,000 of them."""
+
+    def __init__(self, n_states: int, n_actions: int, kinds: tuple[str, ...], default: str | None) -> None:
+        self.action, self.state = Int(0, n_actions - 1), Int(0, n_states - 1)
+        self.reward, self.flag = Num(-MAX_FIGURE, MAX_FIGURE), Bool()
+        self.kinds, self.default = kinds, default
+
+    def read(self, raw: Any) -> tuple[ReplayStep, ...]:
+        if not isinstance(raw, list):
+            raise SchemaError(f"steps must be a list, got {kind(raw)}")
+        if len(raw) > MAX_STEPS:
+            raise SchemaError(f"steps holds {len(raw):,} steps, more than a replay may ({MAX_STEPS:,})")
+        out = []
+        last = len(raw) - 1
+        for i, item in enumerate(raw):
+            w = f"steps[{i}]"
+            if not isinstance(item, dict):
+                raise SchemaError(f"{w} must be an object, got {kind(item)}")
+            for key in ("action", "reward", "next_state", "terminated", "truncated"):
+                if key not in item:
+                    raise SchemaError(f"missing field '{w}.{key}'")
+            step = ReplayStep(
+                self.action.read(item["action"], f"{w}.action"), self.reward.read(item["reward"], f"{w}.reward"),
+                self.state.read(item["next_state"], f"{w}.next_state"),
+                self.flag.read(item["terminated"], f"{w}.terminated"),
+                self.flag.read(item["truncated"], f"{w}.truncated"), self._driver(item, w),
+            )
+            if (step.terminated or step.truncated) and i != last:
+                raise SchemaError(f"{w} ends the episode but more steps follow it")
+            out.append(step)
+        return tuple(out)
+
+    def _driver(self, item: dict[str, Any], where: str) -> str:
+        if self.default is not None:
+            return self.default  # version 1: one driver for every step
+        if "driver" not in item:
+            raise SchemaError(f"missing field '{where}.driver'")
+        who = item["driver"]
+        if who not in self.kinds:
+            raise SchemaError(f"{where}.driver {printable(repr(who))[:40]} is not one of the file's drivers "
+                              f"({', '.join(self.kinds)})")
+        return who
 
 
-def _read_steps(rd: _Reader, data: dict[str, Any], n_states: int, n_actions: int) -> tuple[ReplayStep, ...]:
-    raw = rd.get(data, "steps")
-    if not isinstance(raw, list):
-        raise rd.fail(f"steps must be a list, got {_kind(raw)}")
-    steps = []
-    for i, item in enumerate(raw):
-        w = f"steps[{i}]"
-        item = rd.as_obj(item, w)
-        action = rd.get(item, "action", f"{w}.")
-        step = ReplayStep(
-            action=rd.as_int(action, f"{w}.action", 0, n_actions - 1),
-            reward=rd.as_num(rd.get(item, "reward", f"{w}."), f"{w}.reward"),
-            next_state=rd.as_int(rd.get(item, "next_state", f"{w}."), f"{w}.next_state", 0, n_states - 1),
-            terminated=rd.as_bool(rd.get(item, "terminated", f"{w}."), f"{w}.terminated"),
-            truncated=rd.as_bool(rd.get(item, "truncated", f"{w}."), f"{w}.truncated"),
-        )
-        if (step.terminated or step.truncated) and i != len(raw) - 1:
-            raise rd.fail(f"{w} ends the episode but more steps follow it")
-        steps.append(step)
-    return tuple(steps)
-
-
-def _read_summary(rd: _Reader, data: dict[str, Any], config: EnvConfig, steps: tuple[ReplayStep, ...]) -> ReplaySummary:
-    obj = rd.as_obj(rd.get(data, "summary"), "summary")
-    summary = ReplaySummary(
-        timesteps=rd.as_int(rd.get(obj, "timesteps", "summary."), "summary.timesteps"),
-        penalties=rd.as_int(rd.get(obj, "penalties", "summary."), "summary.penalties"),
-        total_reward=rd.as_num(rd.get(obj, "total_reward", "summary."), "summary.total_reward"),
-        delivered=rd.as_bool(rd.get(obj, "delivered", "summary."), "summary.delivered"),
-    )
-    penalty = penalty_reward(config.id)
-    # The summary is derived from the steps; a disagreement means the file was edited or damaged.
+def _check_summary(config: EnvConfig, summary: ReplaySummary, steps: tuple[ReplayStep, ...]) -> None:
+    """The summary is derived from the steps; a disagreement means the file was edited or damaged."""
     if summary.timesteps != len(steps):
-        raise rd.fail(f"summary says {summary.timesteps} timesteps but the file holds {len(steps)} steps")
-    penalties = sum(s.reward == penalty for s in steps)
+        raise SchemaError(f"summary says {summary.timesteps} timesteps but the file holds {len(steps)} steps")
+    penalties = sum(s.reward == penalty_reward(config.id) for s in steps)
     if summary.penalties != penalties:
-        raise rd.fail(f"summary says {summary.penalties} penalties but the steps hold {penalties}")
+        raise SchemaError(f"summary says {summary.penalties} penalties but the steps hold {penalties}")
     total = math.fsum(s.reward for s in steps)
     if not math.isclose(summary.total_reward, total, rel_tol=1e-9, abs_tol=1e-9):
-        raise rd.fail(f"summary says total reward {summary.total_reward:g} but the steps add up to {total:g}")
+        raise SchemaError(f"summary says total reward {summary.total_reward:g} but the steps add up to {total:g}")
     if summary.delivered != reached_goal(config, steps[-1] if steps else None):
         said = "delivered" if summary.delivered else "not delivered"
-        raise rd.fail(f"summary says {said} but the last step says otherwise")
-    return summary
+        raise SchemaError(f"summary says {said} but the last step says otherwise")
 
 
-def _find_qtable(rd: _Reader, driver: Driver, saves: Path | str | None) -> Path | None:
-    """The driver's Q-table beside the replay or in the saves folder; its hash must match."""
-    if driver.qtable is None:
+def _find_qtable(path: Path, driver: Driver | None, saves: Path | str | None) -> Path | None:
+    """The Q-agents' table beside the replay or in the saves folder; its hash must match."""
+    if driver is None or driver.qtable is None:
         return None
-    for folder in (rd.path.parent, saves_dir(saves)):
+    for folder in (path.parent, saves_dir(saves)):
         candidate = Path(folder) / driver.qtable
-        if candidate.is_file():
-            if driver.qtable_sha256 is None:
-                return candidate
-            try:
-                digest = file_sha256(candidate)
-            except OSError:
-                continue
-            if digest != driver.qtable_sha256:
-                raise rd.fail(
-                    f"the Q-table {candidate} does not match the one recorded (sha256 differs): "
-                    "it was changed or replaced after recording"
-                )
+        if not is_regular_file(candidate):
+            continue
+        if driver.qtable_sha256 is None:
             return candidate
+        try:
+            digest = file_sha256(candidate)
+        except OSError:
+            continue
+        if digest != driver.qtable_sha256:
+            raise SchemaError(f"the Q-table {printable(candidate)} does not match the one recorded "
+                              "(sha256 differs): it was changed or replaced after recording")
+        return candidate
     return None
 
 
-def load_replay(path: Path | str, saves: Path | str | None = None) -> Replay:
-    """Load and validate a replay file.
+def _read(path: Path, data: Any, saves: Path | str | None) -> Replay:
+    if not isinstance(data, dict):
+        raise SchemaError(f"the file's top level must be an object, got {kind(data)}")
+    if data.get("format") != REPLAY_FORMAT:
+        got = printable(repr(data.get("format")))[:40]
+        raise SchemaError(f"not a taxi-tui replay (format {got}, expected {REPLAY_FORMAT!r})")
+    version = data.get("format_version")
+    if isinstance(version, bool) or version not in READABLE_VERSIONS:
+        raise SchemaError(f"replay format version {printable(repr(version))[:20]} is not supported "
+                          f"(this taxi-tui reads {', '.join(map(str, READABLE_VERSIONS))})")
+    head = HEADER_SPEC.read(data, "the file's top level")
+    drivers = _drivers(version, head)
+    config = head["env"]
+    try:
+        n_states, n_actions = space_sizes(config)
+    except TaxiTuiError as exc:
+        raise SchemaError(str(exc)) from None
+    Int(0, n_states - 1).read(head["start_state"], "start_state")
+    kinds = tuple(d.kind for d in drivers)
+    if "steps" not in data:
+        _missing("steps")
+    steps = _Steps(n_states, n_actions, kinds, kinds[0] if version == 1 else None).read(data["steps"])
+    _check_summary(config, head["summary"], steps)
+    qdriver = next((d for d in drivers if d.qtable is not None), None)
+    return Replay(
+        env=config, seed=head["seed"], start_state=head["start_state"], drivers=drivers, steps=steps,
+        summary=head["summary"], created=head["created"], taxi_tui_version=head["taxi_tui_version"],
+        path=path, qtable_path=_find_qtable(path, qdriver, saves), start_forced=head["start_forced"],
+    )
 
-    The driver's Q-table, when it is found beside the file or in the saves folder (``saves``, else
+
+def _missing(name: str) -> None:
+    raise SchemaError(f"missing field '{name}'")
+
+
+def _drivers(version: int, head: dict[str, Any]) -> tuple[Driver, ...]:
+    if version == 1:
+        if head["driver"] is None:
+            _missing("driver")
+        return (head["driver"],)
+    drivers = head["drivers"]
+    if not drivers:
+        _missing("drivers")
+    kinds = [d.kind for d in drivers]
+    if len(set(kinds)) != len(kinds):
+        raise SchemaError("drivers names a driver twice")
+    return tuple(drivers)
+
+
+def load_replay(path: Path | str, saves: Path | str | None = None) -> Replay:
+    """Load and validate a replay file (version 1 or 2).
+
+    The Q-agents' table, when it is found beside the file or in the saves folder (``saves``, else
     ``$TAXI_TUI_SAVES`` or ``./saves``), must have the recorded sha256.
 
     Raises:
-        ReplayError: naming the file and the problem (not JSON, empty or truncated, wrong format or
-            version, unknown env, bad types, actions or states out of range, a Q-table that changed).
+        ReplayError: naming the file and the problem (not a regular file or too large, not JSON,
+            empty or truncated, wrong format or version, unknown env, bad types, actions or states
+            out of range, a Q-table that changed).
     """
-    rd = _Reader(Path(path))
-    data = rd.as_obj(_parse(rd.path), "the file's top level")
-    if data.get("format") != REPLAY_FORMAT:
-        raise rd.fail(f"not a taxi-tui replay (format {_short(data.get('format'))}, expected {REPLAY_FORMAT!r})")
-    version = data.get("format_version")
-    if version != REPLAY_VERSION or isinstance(version, bool):
-        raise rd.fail(f"replay format version {_short(version)} is not supported (expected {REPLAY_VERSION})")
-    config, n_states, n_actions = _read_env(rd, data)
-    seed = rd.as_int(rd.get(data, "seed"), "seed", 0, MAX_SEED)
-    start = rd.as_int(rd.get(data, "start_state"), "start_state", 0, n_states - 1)
-    forced = rd.as_bool(rd.get(data, "start_forced"), "start_forced")
-    driver = _read_driver(rd, data)
-    steps = _read_steps(rd, data, n_states, n_actions)
-    summary = _read_summary(rd, data, config, steps)
-    created = rd.as_str(rd.get(data, "created"), "created")
-    version_text = data.get("taxi_tui_version")
-    return Replay(
-        env=config,
-        seed=seed,
-        start_state=start,
-        driver=driver,
-        steps=steps,
-        summary=summary,
-        created=created,
-        taxi_tui_version=version_text if isinstance(version_text, str) else "unknown",
-        path=rd.path,
-        qtable_path=_find_qtable(rd, driver, saves),
-        start_forced=forced,
-    )
+    path = Path(path)
+    data = _parse(path)
+    try:
+        return _read(path, data, saves)
+    except SchemaError as exc:
+        # One line, whatever a third-party message holds.
+        raise ReplayError(f"{printable(path)}: {printable(' '.join(str(exc).split()))}") from None
 
 
 def resimulate(replay: Replay) -> ReplayCheck:
@@ -521,7 +534,7 @@ def resimulate(replay: Replay) -> ReplayCheck:
     except TaxiTuiError as exc:
         raise ReplayError(f"cannot re-simulate: {exc}") from None
     except Exception as exc:  # noqa: BLE001 - env kwargs from a file can fail inside gymnasium's reset/step
-        raise ReplayError(f"cannot re-simulate: {type(exc).__name__}: {_short(str(exc), 120)}") from None
+        raise ReplayError(f"cannot re-simulate: {type(exc).__name__}: {printable(exc)[:120]}") from None
     states = (episode.start_state, *(r.next_state for r in episode.history))
     rewards = tuple(r.reward for r in episode.history)
     return ReplayCheck(first is None, first, reason, states, rewards, tuple(episode.history))
@@ -550,14 +563,10 @@ def _difference(step: ReplayStep, rec: StepRecord) -> str:
 
 def list_replays(folder: Path | str) -> list[ReplayListing]:
     """The replay files in ``folder``, newest first, each loaded or with the reason it cannot be."""
-    folder = Path(folder)
-    if not folder.is_dir():
-        return []
-    paths = sorted(folder.glob(f"*{REPLAY_SUFFIX}"), key=lambda p: p.stat().st_mtime, reverse=True)
     out = []
-    for path in paths:
+    for path in list_files(Path(folder), REPLAY_SUFFIX):
         try:
             out.append(ReplayListing(path, load_replay(path, saves=folder)))
         except ReplayError as exc:
-            out.append(ReplayListing(path, None, str(exc).removeprefix(f"{path}: ")))
+            out.append(ReplayListing(path, None, str(exc).removeprefix(f"{printable(path)}: ")))
     return out

@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
-
-import math
 
 import numpy as np
 
 from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError, Spec, Str
 
 KINDS = ("constant", "linear", "exp")
 
@@ -43,7 +43,9 @@ class Schedule:
         if self.kind == "constant":
             return np.full(episodes, float(self.start))
         if self.kind == "linear":
-            span = float(self.over or max(episodes - 1, 1))
+            # Over N episodes: the first is ``start``, the N-th is ``end`` (so ``over`` equal to the
+            # run's length is the same schedule as no ``over`` at all).
+            span = float(max((self.over or episodes) - 1, 1))
             frac = np.minimum(ep / span, 1.0)
             return self.start + (self.end - self.start) * frac
         # rate <= 1, so the values fall: the floor holds from the first episode it is reached.
@@ -61,16 +63,13 @@ class Schedule:
         return {"start": self.start, "kind": self.kind, "end": self.end, "rate": self.rate, "over": self.over}
 
     @classmethod
-    def from_json(cls, data: dict[str, Any] | float) -> Schedule:
-        if isinstance(data, (int, float)):
-            return cls(float(data))
-        return cls(
-            start=float(data["start"]),
-            kind=str(data.get("kind", "constant")),
-            end=float(data.get("end", 0.0)),
-            rate=float(data.get("rate", 1.0)),
-            over=None if data.get("over") is None else int(data["over"]),
-        )
+    def from_json(cls, data: Any, where: str = "schedule") -> Schedule:
+        """Read a schedule from a file: an object as :meth:`to_json` writes it, or a bare number.
+
+        Raises:
+            SchemaError: naming the field that does not fit.
+        """
+        return SCHEDULE_SPEC.read(data, where)
 
     @classmethod
     def parse(cls, start: float, spec: str | None) -> Schedule:
@@ -97,3 +96,30 @@ class Schedule:
         if kind == "exp" and 1 <= len(nums) <= 2:
             return cls(float(start), "exp", rate=nums[0], end=nums[1] if len(nums) == 2 else 0.0)
         raise TaxiTuiError(f"bad schedule {spec!r} (use constant, linear:END[:EPISODES] or exp:RATE[:FLOOR])")
+
+
+def _build(f: dict[str, Any]) -> Schedule:
+    try:
+        return Schedule(f["start"], f["kind"], f["end"], f["rate"], f["over"])
+    except TaxiTuiError as exc:
+        raise SchemaError(str(exc)) from None
+
+
+class _ScheduleSpec(Spec):
+    """A schedule object, or a bare number for a constant."""
+
+    fields = Fields(
+        required={"start": Num(0, 1)},
+        optional={"kind": (Str(20, KINDS), "constant"), "end": (Num(0, 1), 0.0), "rate": (Num(0, 1), 1.0),
+                  "over": (Maybe(Int(1, 10**9)), None)},
+        build=_build,
+    )
+
+    def read(self, value: Any, where: str = "schedule") -> Schedule:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return _build({"start": Num(0, 1).read(value, where), "kind": "constant", "end": 0.0, "rate": 1.0,
+                           "over": None})
+        return self.fields.read(value, where)
+
+
+SCHEDULE_SPEC = _ScheduleSpec()

@@ -2,23 +2,33 @@
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import multiprocessing
 import os
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+import sys
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
 from taxi_tui.engine.agents import GreedyAgent
 from taxi_tui.engine.envs import EnvConfig, penalty_reward
-from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.evaluate import evaluate, greedy_sweep, optimality, value_iteration
+from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, value_iteration
+from taxi_tui.engine.model import env_model
 from taxi_tui.engine.qlearning import StopFn, TrainConfig
 from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.training import train
+
+#: The most runs (grid points x seeds) one search may ask for: a few hours of work at most.
+MAX_RUNS = 100_000
+#: The most worker processes one search starts, whatever it is asked for.
+MAX_WORKERS = 64
+#: How often a running search looks at ``should_stop`` (seconds): cancelling takes no longer.
+POLL_SECONDS = 0.1
 
 
 @dataclass(frozen=True)
@@ -36,7 +46,16 @@ class SearchSpace:
     seeds: int = 3
 
     def configs(self) -> list[TrainConfig]:
-        """One TrainConfig per grid point (seed left unset)."""
+        """One TrainConfig per grid point (seed left unset).
+
+        Raises:
+            TaxiTuiError: for an empty grid, one too large, or a grid point the config refuses.
+        """
+        points = (len(self.alphas) * len(self.gammas) * len(self.epsilons) * len(self.alpha_decays)
+                  * len(self.epsilon_decays) * len(self.q_inits))
+        if points * self.seeds > MAX_RUNS:
+            raise TaxiTuiError(f"the search asks for {points:,} configurations x {self.seeds:,} seeds = "
+                               f"{points * self.seeds:,} runs; at most {MAX_RUNS:,} fit in one search")
         out = []
         for a, g, e, ad, ed, qi in itertools.product(
             self.alphas, self.gammas, self.epsilons, self.alpha_decays, self.epsilon_decays, self.q_inits
@@ -86,8 +105,6 @@ class SearchRow:
 
 @lru_cache(maxsize=8)
 def _model_and_optimum(env_json: str):
-    from taxi_tui.engine.summary import env_model
-
     config = EnvConfig.from_json(json.loads(env_json))
     model = env_model(config)
     return model, value_iteration(model, config.time_limit())
@@ -95,8 +112,6 @@ def _model_and_optimum(env_json: str):
 
 def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     """Train one (config, seed) and score its greedy policy; runs in a worker process."""
-    from taxi_tui.engine.training import train
-
     config = TrainConfig.from_json(config_json)
     result = train(config)
     env = config.env
@@ -109,7 +124,7 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
         rpm, pens, steps = sweep.reward_per_move, float(sweep.penalties.mean()), float(sweep.steps.mean())
         share = opt.share
     else:
-        ev = evaluate(env, lambda _s: GreedyAgent(result.q), 200, seed=10_000)
+        ev = evaluate(env, lambda _s: GreedyAgent(result.q), 200, seed=SUMMARY_SEED)
         rpm, pens, steps, share = ev.reward_per_move, ev.mean_penalties, ev.mean_steps, None
     return {"reward_per_move": rpm, "penalties": pens, "timesteps": steps, "share": share,
             "env_steps": result.env_steps, "seconds": result.seconds}
@@ -144,35 +159,91 @@ def run_search(
     on_progress: Callable[[int, int], None] | None = None,
     should_stop: StopFn | None = None,
 ) -> list[SearchRow]:
-    """Run the grid on ``workers`` processes (all cores by default; 1 runs in this process)."""
+    """Run the grid on ``workers`` processes (all cores by default; 1 runs in this process).
+
+    ``should_stop`` is polled about ten times a second; when it answers True the worker processes
+    are terminated (none is left behind) and the rows of the runs finished so far are returned.
+
+    Raises:
+        TaxiTuiError: for a grid that cannot run, or any failure of a run (one line).
+    """
     configs = space.configs()
     jobs = [(i, replace(c, seed=seed).to_json()) for i, c in enumerate(configs) for seed in range(space.seeds)]
     results: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(configs))}
-    workers = workers or os.cpu_count() or 1
-    done = 0
-    if workers == 1:
-        for i, job in jobs:
-            if should_stop is not None and should_stop():
-                break
-            results[i].append(run_job(job))
-            done += 1
+    workers = max(1, min(workers or os.cpu_count() or 1, len(jobs), MAX_WORKERS))
+    runs = _in_process(jobs, should_stop) if workers == 1 else _in_pool(jobs, workers, should_stop)
+    try:
+        for done, (i, result) in enumerate(runs, 1):
+            results[i].append(result)
             if on_progress:
                 on_progress(done, len(jobs))
-    else:
-        # spawn, not fork: forking a process with threads (the TUI's) is unsafe.
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=ctx) as pool:
-            pending = {pool.submit(run_job, job): i for i, job in jobs}
-            while pending:
-                finished, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                for fut in finished:
-                    results[pending.pop(fut)].append(fut.result())
-                    done += 1
-                    if on_progress:
-                        on_progress(done, len(jobs))
-                if should_stop is not None and should_stop():
-                    for fut in pending:
-                        fut.cancel()
-                    break
-    rows = [_aggregate(configs[i], runs) for i, runs in results.items() if runs]
+    except TaxiTuiError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - whatever a worker raised, the caller gets one line
+        raise TaxiTuiError(f"the search failed: {type(exc).__name__}: {printable(exc)[:160]}") from None
+    rows = [_aggregate(configs[i], got) for i, got in results.items() if got]
     return rank(rows)
+
+
+def _indexed_job(job: tuple[int, dict[str, Any]]) -> tuple[int, dict[str, Any]]:
+    return job[0], run_job(job[1])
+
+
+def _in_process(jobs: list, should_stop: StopFn | None) -> Iterator[tuple[int, dict[str, Any]]]:
+    for job in jobs:
+        if should_stop is not None and should_stop():
+            return
+        yield _indexed_job(job)
+
+
+def _in_pool(jobs: list, workers: int, should_stop: StopFn | None) -> Iterator[tuple[int, dict[str, Any]]]:
+    """The jobs' results from a pool of spawned processes, as they finish; the pool is terminated
+    when the caller stops early, a run fails, or ``should_stop`` says so."""
+    # spawn, not fork: forking a process with threads (the TUI's) is unsafe.
+    ctx = multiprocessing.get_context("spawn")
+    with _usable_stderr():
+        pool = ctx.Pool(workers, initializer=_quiet_worker)
+    try:
+        pending = pool.imap_unordered(_indexed_job, jobs)
+        for _ in range(len(jobs)):
+            while True:
+                if should_stop is not None and should_stop():
+                    return
+                try:
+                    item = pending.next(timeout=POLL_SECONDS)
+                    break
+                except multiprocessing.TimeoutError:
+                    continue
+            yield item
+    finally:
+        pool.terminate()
+        pool.join()
+
+
+@contextlib.contextmanager
+def _usable_stderr() -> Iterator[None]:
+    """Starting processes hands the resource tracker ``sys.stderr.fileno()``; under the app that
+    stream is Textual's capture, whose fileno is -1 (``bad value(s) in fds_to_keep``). Give it
+    /dev/null while the pool starts: the tracker then writes nowhere near the app's screen."""
+    try:
+        usable = sys.stderr is not None and sys.stderr.fileno() >= 0
+    except (AttributeError, OSError, ValueError):
+        usable = False
+    if usable:
+        yield
+        return
+    saved = sys.stderr
+    with open(os.devnull, "w") as devnull:
+        sys.stderr = devnull
+        try:
+            yield
+        finally:
+            sys.stderr = saved
+
+
+def _quiet_worker() -> None:
+    """A worker's prints and warnings go nowhere: under the app they would write over its screen."""
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    os.close(devnull)

@@ -1,9 +1,11 @@
-"""Q-tables on disk: one ``.npz`` with arrays ``q`` and ``meta`` (a JSON string); never pickles."""
+"""Q-tables on disk: one ``.npz`` with arrays ``q``, ``meta`` (a JSON string) and the learning
+curves; never pickles, always written atomically, read only within fixed bounds.
+"""
 
 from __future__ import annotations
 
+import io
 import json
-import os
 import time
 import zipfile
 import zlib
@@ -13,63 +15,143 @@ from typing import Any
 
 import numpy as np
 
+from taxi_tui import __version__
 from taxi_tui.engine.atomic import NameTaken, write_atomic
-from taxi_tui.engine.envs import EnvConfig, describe_env
-from taxi_tui.engine.errors import SaveError
+from taxi_tui.engine.envs import ENV_SPEC, EnvConfig, describe_env
+from taxi_tui.engine.errors import SaveError, TaxiTuiError, printable
+from taxi_tui.engine.evaluate import MAX_FIGURE, SUMMARY_SPEC, Summary
+from taxi_tui.engine.files import FileProblem, read_bounded
+from taxi_tui.engine.qlearning import MAX_EPISODES, TRAIN_SPEC, Curves, TrainConfig
+from taxi_tui.engine.schema import Bool, Fields, Int, Maybe, Num, SchemaError, Str
 
 QTABLE_FORMAT = "taxi-tui-qtable"
 QTABLE_VERSION = 1
-SAVES_ENV_VAR = "TAXI_TUI_SAVES"
+QTABLE_SUFFIX = ".npz"
+
+#: Bounds checked before anything is unpacked: a Q-table of these envs is a few kilobytes.
+MAX_FILE_BYTES = 16 * 2**20
+MAX_UNPACKED_BYTES = 32 * 2**20
+MAX_CELLS = 1_000_000
+#: Saved learning curves keep at most this many points (longer runs: means of consecutive episodes).
+MAX_CURVE_POINTS = 100_000
+CURVE_ARRAYS = ("returns", "steps", "penalties")
+MEMBERS = {f"{name}.npy" for name in ("q", "meta", *CURVE_ARRAYS)}
 
 
-def saves_dir(override: str | os.PathLike | None = None) -> Path:
-    """The saves folder: ``override``, else ``$TAXI_TUI_SAVES``, else ``./saves``."""
-    return Path(override or os.environ.get(SAVES_ENV_VAR) or "saves")
+@dataclass(frozen=True)
+class TableMeta:
+    """The header of a saved Q-table: what it was trained on, how, and what it is worth."""
+
+    env: EnvConfig
+    train: TrainConfig | None = None
+    episodes: int | None = None
+    trainer: str | None = None
+    env_steps: int | None = None
+    training_seconds: float | None = None
+    cancelled: bool = False
+    created: str | None = None
+    taxi_tui_version: str | None = None
+    summary: Summary | None = None
+
+    @property
+    def preset(self) -> str | None:
+        return None if self.train is None else self.train.preset
+
+    @property
+    def seed(self) -> int | None:
+        return None if self.train is None else self.train.seed
+
+    def to_json(self) -> dict[str, Any]:
+        train = self.train
+        return {
+            "env": self.env.to_json(),
+            "train": None if train is None else train.to_json(),
+            # For people reading the file; taxi-tui reads ``train``.
+            "hyperparameters": None if train is None else {
+                "alpha": train.alpha.describe(), "gamma": train.gamma.describe(),
+                "epsilon": train.epsilon.describe(), "q_init": train.q_init,
+            },
+            "episodes": self.episodes,
+            "seed": self.seed,
+            "trainer": self.trainer,
+            "env_steps": self.env_steps,
+            "training_seconds": self.training_seconds,
+            "cancelled": self.cancelled,
+            "created": self.created or time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+            "taxi_tui_version": self.taxi_tui_version or __version__,
+            "evaluation": None if self.summary is None else self.summary.to_json(),
+        }
 
 
-def timestamp() -> str:
-    """Local time for file names, sortable."""
-    return time.strftime("%Y%m%d-%H%M%S")
-
-
-def slug(text: str) -> str:
-    return "".join(c if c.isalnum() or c in "-_." else "-" for c in text).strip("-").lower()
+META_SPEC = Fields(
+    required={"format": Str(64, (QTABLE_FORMAT,)), "format_version": Int(QTABLE_VERSION, QTABLE_VERSION),
+              "env": ENV_SPEC},
+    optional={
+        "train": (Maybe(TRAIN_SPEC), None),
+        "episodes": (Maybe(Int(0, MAX_EPISODES)), None),
+        "trainer": (Maybe(Str(16)), None),
+        "env_steps": (Maybe(Int(0)), None),
+        "training_seconds": (Maybe(Num(0, MAX_FIGURE)), None),
+        "cancelled": (Maybe(Bool()), False),
+        "created": (Maybe(Str(64)), None),
+        "taxi_tui_version": (Maybe(Str(64)), None),
+        "evaluation": (Maybe(SUMMARY_SPEC), None),
+    },
+    build=lambda f: TableMeta(
+        env=f["env"], train=f["train"], episodes=f["episodes"], trainer=f["trainer"], env_steps=f["env_steps"],
+        training_seconds=f["training_seconds"], cancelled=bool(f["cancelled"]), created=f["created"],
+        taxi_tui_version=f["taxi_tui_version"], summary=f["evaluation"],
+    ),
+)
 
 
 @dataclass(frozen=True, eq=False)
 class QTable:
-    """A loaded Q-table with its metadata."""
+    """A loaded (or just trained) Q-table with its header and, when saved with them, its curves."""
 
     q: np.ndarray
-    meta: dict[str, Any]
+    meta: TableMeta
     path: Path | None = None
+    curves: Curves | None = None
 
     @property
     def env(self) -> EnvConfig:
-        return EnvConfig.from_json(self.meta["env"])
+        return self.meta.env
 
     @property
     def name(self) -> str:
-        return self.path.name if self.path else "(unsaved)"
+        return printable(self.path.name) if self.path else "(unsaved)"
 
 
-def save_qtable(path: Path, q: np.ndarray, meta: dict[str, Any], *, overwrite: bool = True) -> Path:
-    """Write ``q`` and ``meta`` atomically to ``path`` (``.npz``).
+def save_qtable(path: Path, q: np.ndarray, meta: TableMeta | dict[str, Any], *, overwrite: bool = True,
+                curves: Curves | None = None) -> Path:
+    """Write ``q``, ``meta`` and ``curves`` atomically to ``path`` (``.npz``).
 
     With ``overwrite=False`` a taken name gets ``-2``, ``-3`` ... instead (two runs in one second).
+
+    Raises:
+        SaveError: when the file cannot be written (the message names it and why).
     """
-    q = np.ascontiguousarray(q, dtype=np.float64)
-    full = {"format": QTABLE_FORMAT, "format_version": QTABLE_VERSION, **meta}
-    text = json.dumps(full, sort_keys=True, default=_jsonable)
+    header = meta.to_json() if isinstance(meta, TableMeta) else dict(meta)
+    text = json.dumps({**header, "format": QTABLE_FORMAT, "format_version": QTABLE_VERSION}, sort_keys=True,
+                      default=_jsonable)
+    arrays: dict[str, np.ndarray] = {"q": np.ascontiguousarray(q, dtype=np.float64), "meta": np.array(text)}
+    if curves is not None:
+        small = curves.binned(MAX_CURVE_POINTS)
+        exact = small.per_point == 1
+        arrays.update(returns=np.asarray(small.returns, dtype=np.float64),
+                      steps=np.asarray(small.steps, dtype=np.int64 if exact else np.float64),
+                      penalties=np.asarray(small.penalties, dtype=np.int64 if exact else np.float64))
     path, base, n = Path(path), Path(path), 2
     while True:
         try:
-            return write_atomic(path, lambda f: np.savez(f, q=q, meta=np.array(text)), overwrite=overwrite)
+            return write_atomic(path, lambda f: np.savez_compressed(f, **arrays), overwrite=overwrite)
         except NameTaken:
             path = base.with_name(f"{base.stem}-{n}{base.suffix}")
             n += 1
-        except OSError as exc:
-            raise SaveError(f"cannot write {path}: {exc.strerror or exc}") from None
+        except (OSError, TaxiTuiError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+            raise SaveError(f"cannot write {printable(path)}: {reason}") from None
 
 
 def _jsonable(value: Any) -> Any:
@@ -81,7 +163,7 @@ def _jsonable(value: Any) -> Any:
 
 
 def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[int, int] | None = None) -> QTable:
-    """Load and validate a Q-table.
+    """Load and validate a Q-table: a regular file, bounded before it is unpacked, no pickles.
 
     Raises:
         SaveError: naming the file and what is wrong with it.
@@ -89,58 +171,107 @@ def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[in
     path = Path(path)
 
     def fail(problem: str) -> SaveError:
-        return SaveError(f"{path}: {problem}")
+        return SaveError(f"{printable(path)}: {problem}")
 
-    if not path.is_file():
-        raise fail("no such file")
-    if not zipfile.is_zipfile(path):
-        raise fail("not an .npz file (not a zip archive)")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            names = set(data.files)
-            missing = {"q", "meta"} - names
-            if missing:
-                raise fail(f"missing array(s) {', '.join(sorted(missing))}")
-            q = data["q"]
-            meta_arr = data["meta"]
+        data = read_bounded(path, MAX_FILE_BYTES)
+    except FileProblem as exc:
+        raise fail(str(exc)) from None
+    arrays = _unpack(data, fail)
+    missing = {"q", "meta"} - arrays.keys()
+    if missing:
+        raise fail(f"missing array(s) {', '.join(sorted(missing))}")
+    q = _check_q(arrays["q"], fail)
+    meta = _read_meta(arrays["meta"], fail)
+    curves = _read_curves(arrays, fail)
+    table = QTable(q=q, meta=meta, path=path, curves=curves)
+    problem = qtable_mismatch(table, expect_env, shape)
+    if problem:
+        raise fail(problem)
+    return table
+
+
+def _unpack(data: bytes, fail) -> dict[str, np.ndarray]:
+    """The archive's arrays, each checked against the declared sizes before it is inflated."""
+    buffer = io.BytesIO(data)
+    if not zipfile.is_zipfile(buffer):
+        raise fail("not an .npz file (not a zip archive)")
+    arrays: dict[str, np.ndarray] = {}
+    try:
+        with zipfile.ZipFile(buffer) as archive:
+            infos = archive.infolist()
+            odd = sorted({i.filename for i in infos} - MEMBERS)
+            if odd:
+                raise fail(f"holds unexpected member(s) {printable(', '.join(odd))[:80]}")
+            unpacked = sum(i.file_size for i in infos)
+            if unpacked > MAX_UNPACKED_BYTES:
+                raise fail(f"would unpack to {unpacked:,} bytes, over the limit of {MAX_UNPACKED_BYTES:,}")
+            for info in infos:
+                member = archive.read(info)  # stops at the declared size and checks the CRC
+                if not member.startswith(b"\x93NUMPY"):
+                    raise fail("holds an array that is not numpy .npy data")
+                arrays[info.filename.removesuffix(".npy")] = np.load(io.BytesIO(member), allow_pickle=False)
     except SaveError:
         raise
     except ValueError as exc:
         if "pickle" in str(exc).lower():
             raise fail("holds a pickled object; refusing to load it") from None
-        raise fail(f"unreadable array: {exc}") from None
-    except (OSError, zipfile.BadZipFile, EOFError, zlib.error) as exc:
-        raise fail(f"unreadable: {exc}") from None
-    if not isinstance(q, np.ndarray) or not isinstance(meta_arr, np.ndarray):
+        raise fail("holds an array that is not numpy .npy data") from None
+    except (OSError, zipfile.BadZipFile, EOFError, zlib.error, NotImplementedError) as exc:
+        raise fail(f"unreadable: {printable(exc)[:120]}") from None
+    return arrays
+
+
+def _check_q(q: Any, fail) -> np.ndarray:
+    if not isinstance(q, np.ndarray):
         raise fail("holds an array that is not numpy .npy data")
     if q.dtype != np.float64:
         raise fail(f"array q has dtype {q.dtype}, expected float64")
-    if q.ndim != 2:
+    if q.ndim != 2 or q.size == 0:
         raise fail(f"array q has shape {q.shape}, expected (states, actions)")
+    if q.size > MAX_CELLS:
+        raise fail(f"array q has {q.size:,} values, more than any env here needs ({MAX_CELLS:,})")
     if not np.all(np.isfinite(q)):
         raise fail("array q holds NaN or infinite values")
-    if meta_arr.dtype.kind != "U" or meta_arr.ndim != 0:
+    if np.abs(q).max() > MAX_FIGURE:
+        raise fail(f"array q holds values beyond +-{MAX_FIGURE:g}, which no reward of these envs gives")
+    return q
+
+
+def _read_meta(meta_arr: Any, fail) -> TableMeta:
+    if not isinstance(meta_arr, np.ndarray) or meta_arr.dtype.kind != "U" or meta_arr.ndim != 0:
         raise fail("array meta is not a JSON string")
     try:
-        meta = json.loads(str(meta_arr))
+        data = json.loads(str(meta_arr))
     except json.JSONDecodeError as exc:
         raise fail(f"meta is not valid JSON: {exc.msg}") from None
-    if not isinstance(meta, dict) or meta.get("format") != QTABLE_FORMAT:
+    except (ValueError, RecursionError) as exc:
+        raise fail(f"meta is not usable JSON ({type(exc).__name__})") from None
+    if not isinstance(data, dict) or data.get("format") != QTABLE_FORMAT:
         raise fail("meta is not a taxi-tui Q-table header")
-    if meta.get("format_version") != QTABLE_VERSION:
-        raise fail(f"format version {meta.get('format_version')!r} is not supported (expected {QTABLE_VERSION})")
-    env = meta.get("env")
-    if not isinstance(env, dict) or not isinstance(env.get("id"), str):
-        raise fail("meta names no environment")
-    if not isinstance(env.get("kwargs") or {}, dict):
-        raise fail("meta's env kwargs are not an object")
-    if not (env.get("max_steps") is None or type(env.get("max_steps")) is int):
-        raise fail("meta's env max_steps is not a whole number")
-    table = QTable(q=q, meta=meta, path=path)
-    problem = qtable_mismatch(table, expect_env, shape)
-    if problem:
-        raise fail(problem)
-    return table
+    version = data.get("format_version")
+    if version != QTABLE_VERSION or isinstance(version, bool):
+        raise fail(f"format version {printable(repr(version))[:20]} is not supported (expected {QTABLE_VERSION})")
+    try:
+        return META_SPEC.read(data, "meta")
+    except (SchemaError, TaxiTuiError) as exc:
+        raise fail(str(exc)) from None
+
+
+def _read_curves(arrays: dict[str, np.ndarray], fail) -> Curves | None:
+    present = [name for name in CURVE_ARRAYS if name in arrays]
+    if not present:
+        return None
+    if len(present) != len(CURVE_ARRAYS):
+        raise fail(f"holds only some learning curves ({', '.join(present)})")
+    curves = [arrays[name] for name in CURVE_ARRAYS]
+    n = len(curves[0])
+    for name, a in zip(CURVE_ARRAYS, curves):
+        if a.ndim != 1 or len(a) != n or a.dtype.kind not in "iuf":
+            raise fail(f"curve {name} is not a list of {n} numbers")
+        if a.size and (not np.all(np.isfinite(a)) or np.abs(a).max() > MAX_FIGURE):
+            raise fail(f"curve {name} holds values that are not sane figures")
+    return Curves(*curves)
 
 
 def qtable_mismatch(table: QTable, env: EnvConfig | None, shape: tuple[int, int] | None) -> str | None:
@@ -152,29 +283,3 @@ def qtable_mismatch(table: QTable, env: EnvConfig | None, shape: tuple[int, int]
     if shape is not None and table.q.shape != tuple(shape):
         return f"array q has shape {table.q.shape}, the env needs {tuple(shape)}"
     return None
-
-
-def list_qtables(folder: Path) -> list[Path]:
-    """Q-table files in ``folder``, newest first."""
-    folder = Path(folder)
-    if not folder.is_dir():
-        return []
-    return sorted(folder.glob("*.npz"), key=lambda p: p.stat().st_mtime, reverse=True)
-
-
-def newest_qtable(
-    folder: Path, env: EnvConfig | None = None, shape: tuple[int, int] | None = None
-) -> QTable | None:
-    """The newest loadable Q-table in ``folder`` (for ``env`` and of ``shape`` when given), or None."""
-    for path in list_qtables(folder):
-        try:
-            return load_qtable(path, expect_env=env, shape=shape)
-        except SaveError:
-            continue
-    return None
-
-
-def qtable_path(folder: Path, env: EnvConfig, label: str, seed: int | None) -> Path:
-    """A readable file name for a new Q-table: env (with its arguments), label, seed and time."""
-    name = "-".join([env.id, *(f"{k}-{v}" for k, v in sorted(env.kwargs.items()))])
-    return Path(folder) / f"qtable-{slug(name)}-{slug(label)}-seed{seed}-{timestamp()}.npz"

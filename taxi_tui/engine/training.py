@@ -1,12 +1,26 @@
-"""One entry point for both trainers."""
+"""Training: pick a trainer, then the one pipeline every caller uses, train -> evaluate -> save.
+
+``taxi-tui train``, the Train screen and the drive screen's training on the spot all call
+:func:`train_and_save`, so they agree on what a run saves and on what each failure means.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from taxi_tui import __version__
 from taxi_tui.engine.envs import is_exact_table
-from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.qlearning import ProgressFn, StepLearner, StopFn, TrainConfig, TrainResult
+from taxi_tui.engine.errors import SaveError, TaxiTuiError
+from taxi_tui.engine.evaluate import Summary, summarise
+from taxi_tui.engine.model import Model
+from taxi_tui.engine.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, TrainResult
+from taxi_tui.engine.saves import qtable_path
+from taxi_tui.engine.storage import QTable, TableMeta, save_qtable
 
 TRAINERS = ("auto", "bulk", "step")
+#: Greedy evaluation episodes after training (the summary every saved table carries).
+EVAL_EPISODES = 100
 
 
 def pick_trainer(config: TrainConfig, trainer: str = "auto") -> str:
@@ -26,7 +40,85 @@ def train(
 ) -> TrainResult:
     """Train a Q-table with the chosen trainer (see :func:`pick_trainer`)."""
     if pick_trainer(config, trainer) == "bulk":
-        from taxi_tui.engine.bulk import train_bulk
+        from taxi_tui.engine.bulk import train_bulk  # imports numba: only when a bulk run starts
 
         return train_bulk(config, on_progress, should_stop)
     return StepLearner(config).train(on_progress, should_stop)
+
+
+@dataclass(frozen=True, eq=False)
+class TrainedTable:
+    """A finished (or cancelled) run: the table with its header and curves, and the run itself.
+
+    ``table.path`` is where it was saved (None when it could not be, see :class:`NotSaved`).
+    """
+
+    table: QTable
+    result: TrainResult
+
+    @property
+    def path(self) -> Path | None:
+        return self.table.path
+
+    @property
+    def summary(self) -> Summary | None:
+        return self.table.meta.summary
+
+    @property
+    def curves(self) -> Curves:
+        return self.result.curves
+
+
+class NotSaved(SaveError):
+    """The run trained and was evaluated, but its file could not be written.
+
+    ``trained`` holds the unsaved table, for callers that can still use it (the app drives with it).
+    """
+
+    def __init__(self, message: str, trained: TrainedTable) -> None:
+        super().__init__(message)
+        self.trained = trained
+
+
+def training_meta(result: TrainResult, summary: Summary | None) -> TableMeta:
+    """The header of a run's saved table."""
+    return TableMeta(
+        env=result.config.env, train=result.config, episodes=result.episodes_done, trainer=result.trainer,
+        env_steps=result.env_steps, training_seconds=result.seconds, cancelled=result.cancelled,
+        taxi_tui_version=__version__, summary=summary,
+    )
+
+
+def train_and_save(
+    config: TrainConfig,
+    folder: Path,
+    *,
+    trainer: str = "auto",
+    on_progress: ProgressFn | None = None,
+    should_stop: StopFn | None = None,
+    eval_episodes: int = EVAL_EPISODES,
+    path: Path | None = None,
+    model: Model | None = None,
+) -> TrainedTable:
+    """Train ``config``, evaluate the greedy policy, and save the table with its curves.
+
+    The file goes to ``path`` when given (replacing it), else to a new name in ``folder``. A
+    cancelled run (``should_stop``) is evaluated and saved too, marked as cancelled in its header
+    and its name. With ``eval_episodes`` 0 the table is saved without a summary.
+
+    Raises:
+        TaxiTuiError: when the config cannot train or the table cannot be evaluated (nothing saved).
+        NotSaved: when only the writing failed; it carries the trained table.
+    """
+    config = config.with_seed()
+    result = train(config, trainer=trainer, on_progress=on_progress, should_stop=should_stop)
+    summary = summarise(config.env, result.q, eval_episodes, model) if eval_episodes else None
+    meta = training_meta(result, summary)
+    table = QTable(result.q, meta, None, result.curves)
+    label = (config.preset or "custom") + ("-cancelled" if result.cancelled else "")
+    target = Path(path) if path is not None else qtable_path(folder, config.env, label, config.seed)
+    try:
+        saved = save_qtable(target, result.q, meta, overwrite=path is not None, curves=result.curves)
+    except SaveError as exc:
+        raise NotSaved(str(exc), TrainedTable(table, result)) from None
+    return TrainedTable(replace(table, path=saved), result)

@@ -1,31 +1,30 @@
 """The drive screen: a human or an agent at the wheel, every number live.
 
-The screen owns the engine objects (through :class:`DriveSession`); the widgets only show the
-frames it builds. Playback is a ``set_interval`` timer started and stopped by the ``playing``
-reactive, like Textual's own demo game.
+The screen owns the engine objects (through :class:`~taxi_tui.engine.session.DriveSession`); the
+widgets only show the frames it builds. Playback comes from :class:`PlaybackScreen`.
 """
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
-from textual import on
+from textual import on, work
 from textual.app import ComposeResult
-from textual.binding import Binding
-from textual.reactive import reactive
-from textual.screen import Screen
-from textual.timer import Timer
+from textual.binding import Binding, BindingsMap
 from textual.widgets import Footer, Header, Static
+from textual.worker import Worker, WorkerState, get_current_worker
 
+from taxi_tui.engine.agents import DRIVER_LABELS, QTABLE_DRIVERS
+from taxi_tui.engine.envs import shape_of
 from taxi_tui.engine.episode import StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.storage import QTable, qtable_mismatch
-from taxi_tui.screens.pacer import MAX_TICKS_PER_SECOND, Pacer, PlaysBack
-from taxi_tui.screens.session import DRIVER_LABELS, DriveSession
-from taxi_tui.screens.training import TrainsQTable
+from taxi_tui.messages import QTableOpened, TrainRequested
+from taxi_tui.screens.action_keys import action_bindings, direction_action
+from taxi_tui.screens.playback import PlaybackScreen
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
-from taxi_tui.widgets.grid_map import DIRECTIONS, GridMap
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import TaxiGrid, minimum_size
 
@@ -34,33 +33,15 @@ MIN_WIDTH, MIN_HEIGHT = 80, 24
 #: The columns the panels take beside the grid in the narrow layout.
 PANELS_WIDTH = 38
 
-MOVE = Binding.Group("Move")
-ACTION = Binding.Group("Action", compact=True)
-SPEED = Binding.Group("Speed", compact=True)
 HUMAN_ONLY = {"move", "pickup", "dropoff", "take"}
 AGENT_ONLY = {"toggle_play", "advance", "faster", "slower"}
 
 
-class DriveScreen(TrainsQTable, PlaysBack, Screen):
+class DriveScreen(PlaybackScreen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
     BINDINGS = [
-        Binding("down", "move('south')", "South", group=MOVE, tooltip="Move south (action 0 in Taxi)."),
-        Binding("up", "move('north')", "North", group=MOVE, tooltip="Move north (action 1 in Taxi)."),
-        Binding("right", "move('east')", "East", group=MOVE, tooltip="Move east (action 2 in Taxi)."),
-        Binding("left", "move('west')", "West", group=MOVE, tooltip="Move west (action 3 in Taxi)."),
-        Binding("p", "pickup", "Pick", tooltip="Pick the passenger up (action 4); -10 if not possible."),
-        Binding("d", "dropoff", "Drop", tooltip="Drop the passenger off (action 5); -10 if not possible."),
-        *(
-            Binding(str(n), f"take({n})", f"Action {n}", group=ACTION,
-                    tooltip=f"Take action {n} by the tutorial's numbering.")
-            for n in range(6)
-        ),
-        Binding("space", "toggle_play", "Play", tooltip="Start or pause the agent's playback."),
         Binding("n", "advance", "Step", tooltip="Let the agent take one step."),
-        Binding("plus,equals_sign", "faster", "Faster", group=SPEED, key_display="+",
-                tooltip="Play faster (up to 1000 steps per second)."),
-        Binding("minus", "slower", "Slower", group=SPEED, key_display="-", tooltip="Play slower (down to 1 step per second)."),
         Binding("b", "back", "Back", tooltip="Step back through the episode's history, counters and all."),
         Binding("m", "switch_driver", "Driver", tooltip="Switch who drives: you, random, Q-agent, epsilon-greedy."),
         Binding("r", "next_episode", "Next", tooltip="Start the next episode of the seeded sequence."),
@@ -69,33 +50,34 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
         Binding("ctrl+t", "train", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
     ]
 
-    playing: reactive[bool] = reactive(False, init=False)
-    speed: reactive[float] = reactive(5.0, init=False)
-
     def __init__(
         self,
         session: DriveSession,
         *,
-        saves: Path,
         speed: float = 5.0,
         autoplay: bool = False,
         record: bool = False,
         train_if_missing: bool = True,
+        clock=None,
     ) -> None:
-        super().__init__()
+        super().__init__(speed=speed, clock=clock)
         self.session = session
-        self.saves = Path(saves)
         self.record = record
         self.autoplay = autoplay
         self.train_if_missing = train_if_missing
-        self.set_reactive(DriveScreen.speed, float(speed))
-        self._timer: Timer | None = None
-        self._pacer: Pacer | None = None
         self._recorded: set[int] = set()
         self._training = False
         self._keys_shown: tuple | None = None
+        # The env's own actions come first, so the footer starts with the moves.
+        self._bindings = BindingsMap.merge(
+            [BindingsMap(action_bindings(session.names, session.config.family)), self._bindings])
         grid = minimum_size(GridMap.from_env(session.env))
         self.min_size = (max(MIN_WIDTH, grid.width + PANELS_WIDTH + 2), max(MIN_HEIGHT, grid.height + 9))
+
+    @property
+    def saves(self) -> Path:
+        """The app's saves folder (where replays and tables trained on the spot go)."""
+        return self.app.saves
 
     def compose(self) -> ComposeResult:
         yield Header()
@@ -134,10 +116,15 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
             self._keys_shown = key
             self.refresh_bindings()
 
+    def playback_changed(self) -> None:
+        if self.is_mounted:
+            self._show_status()
+            self._refresh_keys()
+
     def _show_status(self, note: str | None = None) -> None:
         s = self.session
         bar = self.query_one(StatusBar)
-        bar.driver = DRIVER_LABELS[s.driver]
+        bar.driver = DRIVER_LABELS[s.driver] + (f", epsilon {s.epsilon:g}" if s.driver == "epsilon" else "")
         bar.agent = s.driver != "human"
         bar.playing = self.playing
         bar.speed = self.speed
@@ -169,9 +156,7 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
                 "enlarge the window or make the font smaller.\n\nq quits."
             )
 
-
     def binding_context(self, action: str) -> str:
-        """When a binding applies, for the help screen."""
         name = action.split("(")[0]
         if name in HUMAN_ONLY:
             return "when you drive"
@@ -184,34 +169,35 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
         human = s.driver == "human"
         if action in HUMAN_ONLY and not human or action in AGENT_ONLY and human:
             return False
-        if action in ("pickup", "dropoff") and s.config.family != "taxi":
-            return False
-        if action == "take" and parameters and int(parameters[0]) >= s.n_actions:
-            return False
         if action in HUMAN_ONLY | {"toggle_play", "advance"} and s.episode.done:
             return None
         if action == "back" and not s.episode.history:
             return None
         return True
 
-
-    def _direction_action(self, direction: str) -> int | None:
-        for index, name in enumerate(self.session.names):
-            if DIRECTIONS.get(name) == direction:
-                return index
+    def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
+        s = self.session
+        if action in AGENT_ONLY and s.driver == "human":
+            return "You are driving: m hands the wheel to an agent, then space plays it."
+        if action in HUMAN_ONLY and s.driver != "human":
+            return f"The {DRIVER_LABELS[s.driver]} is driving: m until it is you, or space to play it."
+        if s.episode.done and action in HUMAN_ONLY | {"toggle_play", "advance"}:
+            return "The episode is over: r starts the next one, b steps back."
+        if action == "back":
+            return "Nothing to undo: this is the episode's first state."
         return None
 
     def action_move(self, direction: str) -> None:
         """Move one cell (a bump into a wall still costs the step)."""
-        action = self._direction_action(direction)
+        action = direction_action(self.session.names, direction)
         if action is not None:
             self._human_step(action)
 
     def action_pickup(self) -> None:
-        self._human_step(4)
+        self._human_step(self.session.names.index("pickup"))
 
     def action_dropoff(self) -> None:
-        self._human_step(5)
+        self._human_step(self.session.names.index("dropoff"))
 
     def action_take(self, action: int) -> None:
         """Take the action with this number."""
@@ -234,64 +220,40 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
                 self._save_replay(auto=True)
         self._show()
 
+    def can_play(self) -> bool:
+        s = self.session
+        return s.driver != "human" and not s.needs_qtable() and not s.episode.done
 
-    def watch_playing(self, playing: bool) -> None:
-        self.restart_timer(playing)
-        self._show_status()
-        self._refresh_keys()
-
-    def watch_speed(self, speed: float) -> None:
-        if self.playing:
-            self.watch_playing(True)
-        else:
-            self._show_status()
-
-    def steps_per_tick(self) -> int:
-        """Steps each timer tick takes at the current speed (above 60 steps/s, more than one)."""
-        return Pacer(self.speed, 0.0, min(self.speed, MAX_TICKS_PER_SECOND)).nominal
-
-    def _tick(self) -> None:
-        """One timer tick: the steps due by the clock (see :class:`Pacer`), then one frame."""
-        if not self.playing or self._pacer is None:
-            return
-        record = None
+    def play_steps(self, steps: int) -> int:
+        record, taken = None, 0
         try:
-            for _ in range(self._pacer.due(time.monotonic())):
+            for _ in range(steps):
                 if self.session.episode.done:
                     break
                 record = self.session.agent_step()
-                self._pacer.took(1)
+                taken += 1
                 if record.terminated or record.truncated:
                     break
         except TaxiTuiError as exc:
             self.playing = False
             self.notify(str(exc), severity="error")
-        if self.session.episode.done and record is None:
-            self.playing = False
-        if record is not None or not self.playing:
+        if taken:
             self._after_steps(record)
+        return taken
 
     def action_toggle_play(self) -> None:
         """Play or pause the agent."""
-        if self.session.driver == "human":
-            return
         if self.session.needs_qtable():
             self.notify("The Q-table is still being trained.")
             return
-        self.playing = not self.playing and not self.session.episode.done
+        super().action_toggle_play()
 
     def action_advance(self) -> None:
         """The agent takes one step (pausing playback)."""
-        if self.session.driver == "human" or self.session.episode.done:
+        if not self.can_play():
             return
         self.playing = False
-        try:
-            record = self.session.agent_step()
-        except TaxiTuiError as exc:
-            self.notify(str(exc), severity="error")
-            return
-        self._after_steps(record)
-
+        self.play_steps(1)
 
     def action_back(self) -> None:
         """Undo the last step, whoever took it."""
@@ -301,8 +263,10 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
 
     def action_switch_driver(self) -> None:
         """Hand the wheel to the next driver; the episode goes on."""
+        self._set_driver(self.session.next_driver())
+
+    def _set_driver(self, driver: str) -> None:
         s = self.session
-        driver = s.next_driver()
         self.playing = False
         s.set_driver(driver)
         self.notify(f"Now driving: {DRIVER_LABELS[driver]}", timeout=2)
@@ -330,36 +294,43 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
         self._save_replay(auto=False)
 
     def _save_replay(self, auto: bool) -> None:
+        from taxi_tui.engine.replay import replay_from_episode, save_replay
+
         s = self.session
-        key = s.index
-        if auto and key in self._recorded:
+        if auto and s.index in self._recorded:
             return
         try:
-            from taxi_tui.engine.replay import replay_from_episode, save_replay
-        except ImportError:
-            self.notify("Replays are not available in this version.", severity="warning")
-            return
-        try:
-            epsilon = s.epsilon if s.driver == "epsilon" else None
             replay = replay_from_episode(
-                s.episode, s.driver, s.qtable if s.driver in ("q", "epsilon") else None,
-                epsilon=epsilon, agent_seed=s.agent_seed,
+                s.episode, s.driver, s.qtable, drivers=s.drivers,
+                epsilon=s.epsilon if "epsilon" in s.drivers else None, agent_seed=s.agent_seed,
             )
             path = save_replay(replay, self.saves)
         except TaxiTuiError as exc:
             self.notify(str(exc), severity="error")
             return
-        self._recorded.add(key)
+        self._recorded.add(s.index)
         self.notify(f"Saved {path}", title="Replay", timeout=3)
 
+    @on(QTableOpened)
+    def use_opened_table(self, event: QTableOpened) -> None:
+        """Drive with the table the app opened (or the Train screen trained)."""
+        event.stop()
+        try:
+            self.use_qtable(event.table)
+        except TaxiTuiError as exc:
+            self.notify(str(exc), title="Cannot use this Q-table", severity="error")
+            return
+        if event.drive and self.session.driver not in QTABLE_DRIVERS:
+            self._set_driver("q")
+
     def use_qtable(self, qtable: QTable) -> None:
-        """Drive with ``qtable`` from now on (the open dialog hands it over).
+        """Drive with ``qtable`` from now on.
 
         Raises:
             TaxiTuiError: when the table was trained on another env or has the wrong shape.
         """
         s = self.session
-        problem = qtable_mismatch(qtable, s.config, (int(s.env.observation_space.n), int(s.env.action_space.n)))
+        problem = qtable_mismatch(qtable, s.config, shape_of(s.env))
         if problem:
             raise TaxiTuiError(f"{qtable.name}: {problem}")
         s.set_qtable(qtable)
@@ -367,21 +338,68 @@ class DriveScreen(TrainsQTable, PlaysBack, Screen):
         self._show()
 
     def action_train(self) -> None:
-        """Open the Train screen; drive with the table it hands back."""
-        from taxi_tui.screens.train_screen import TrainScreen
-
+        """Open the Train screen for this env; its table comes back as :class:`QTableOpened`."""
         self.playing = False
-        self.app.push_screen(TrainScreen(self.session.config, self.saves), self._trained_elsewhere)
+        self.post_message(TrainRequested(self.session.config))
 
-    def _trained_elsewhere(self, qtable: QTable | None) -> None:
-        if qtable is None:
+    def start_training(self) -> None:
+        """Train a table with the default preset on the spot, for a Q-agent asked to drive."""
+        if self._training:
             return
+        if not self.train_if_missing:
+            self.notify("No Q-table for this env: run taxi-tui train first.", severity="warning")
+            return
+        self._training = True
+        self.notify(f"No Q-table for {self.session.config.id} in {self.saves}: training one now (default preset).",
+                    title="Q-agent", timeout=4)
+        self._show_status(note="training 0%")
+        self._train_on_the_spot()
+
+    @work(thread=True, exclusive=True, group="train", exit_on_error=False)
+    def _train_on_the_spot(self) -> None:
+        from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
+        from taxi_tui.engine.training import NotSaved, train_and_save
+
+        worker = get_current_worker()
+        s = self.session
+        note = ""
         try:
-            self.use_qtable(qtable)
+            trained = train_and_save(
+                preset(DEFAULT_PRESET, env=s.config, seed=s.seed), self.saves,
+                on_progress=lambda p: self.app.call_from_thread(self._show_status, f"training {p.fraction:.0%}"),
+                should_stop=lambda: worker.is_cancelled,
+            )
+        except NotSaved as exc:
+            trained, note = exc.trained, f" (not saved: {exc})"
         except TaxiTuiError as exc:
-            self.notify(str(exc), severity="error")
+            self.app.call_from_thread(self._training_failed, str(exc))
+            return
+        if not worker.is_cancelled:
+            self.app.call_from_thread(self._trained, trained.table, note)
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        # A worker that died of something unexpected must say so, not leave "training 0%" forever.
+        if event.state == WorkerState.ERROR and event.worker.group == "train":
+            error = event.worker.error
+            self._training_failed(f"{type(error).__name__}: {error}")
+
+    def _training_failed(self, message: str) -> None:
+        self._training = False
+        self._show_status(note="")
+        self.notify(f"Training failed: {message}", severity="error")
+
+    def _trained(self, qtable: QTable, note: str) -> None:
+        from taxi_tui.engine.saves import describe_table
+
+        self._training = False
+        self.session.set_qtable(qtable)
+        self.notify(f"Trained {describe_table(qtable)}{note}", title="Q-agent", timeout=6,
+                    severity="warning" if note else "information")
+        self._show_status(note="")
+        self._show()
+        if self.autoplay and self.session.driver != "human":
+            self.playing = True
 
     @on(TaxiGrid.CellClicked)
     def cell_clicked(self, event: TaxiGrid.CellClicked) -> None:
-        # Reserved for the teaching issue's state editor.
         event.stop()

@@ -1,4 +1,5 @@
-"""The help screen (``?``): every key, what it does, and what the grid's marks mean."""
+"""The help screen (``?``): every key of the screen below (inherited ones included) and of the app,
+what each does there, what the screen is about, and what the grid's marks mean."""
 
 from __future__ import annotations
 
@@ -11,14 +12,6 @@ from textual.screen import ModalScreen
 from textual.widgets import Static
 
 from taxi_tui.widgets.legend import GridLegend
-
-ABOUT = (
-    "Each key is exactly one env.step. A move into a wall costs -1 and the taxi stays where it is; "
-    "a pickup or dropoff that is not allowed costs -10 and counts as a penalty. Deliver the passenger "
-    "(●) to the destination (★) for +20. States are numbered as the tutorial does: "
-    "((row * 5 + col) * 5 + passenger) * 4 + destination, so state 328 is the taxi at row 3, column 1, "
-    "the passenger at Y and the destination R."
-)
 
 
 def key_table(app, bindings: list[tuple[Binding, str]]) -> Table:
@@ -34,7 +27,7 @@ def key_table(app, bindings: list[tuple[Binding, str]]) -> Table:
 
 
 class HelpScreen(ModalScreen[None]):
-    """Lists the bindings of the screen below it and of the app, then the legend of the grid."""
+    """Lists the bindings it is given, then the screen's own text and the grid's legend."""
 
     BINDINGS = [
         Binding("escape,question_mark", "dismiss", "Close help", key_display="esc"),
@@ -56,17 +49,18 @@ class HelpScreen(ModalScreen[None]):
     }
     """
 
-    def __init__(self, bindings: list[tuple[Binding, str]], family: str = "taxi") -> None:
+    def __init__(self, bindings: list[tuple[Binding, str]], family: str = "taxi", text: str = "") -> None:
         super().__init__()
         self.bindings = bindings
         self.family = family
+        self.text = text
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="help"):
             yield Static("taxi-tui: keys (esc or ? closes this help)", id="help-title")
             yield Static(key_table(self.app, self.bindings), id="help-keys")
+            if self.text:
+                yield Static(Text(self.text), id="help-about")
             yield Static(Text("What the grid shows", style="bold"))
             yield GridLegend(self.family)
-            if self.family == "taxi":
-                yield Static(ABOUT, id="help-about")
             yield Static("Every action is also in the command palette (ctrl+p).", id="help-palette")

@@ -1,28 +1,31 @@
 """The open dialog: the replays and Q-tables in the saves folder, with their summaries.
 
 :func:`saved_files` reads the folder without Textual; :class:`OpenDialog` shows it and returns the
-chosen path; :func:`open_chosen` opens that path in the running app, turning a bad file into a
-notification (the app keeps running).
+chosen path (the app opens it). Broken files are listed too, with the reason they cannot be opened.
+Every cell is plain text: names and fields come from files, never markup.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
-from typing import Any
 
+from rich.text import Text
 from textual import on
-from textual.app import App, ComposeResult
+from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import DataTable, Static
 
-from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.replay import list_replays, load_replay, resimulate
-from taxi_tui.engine.storage import list_qtables, load_qtable
+from taxi_tui.engine.envs import describe_env
+from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.replay import list_replays
+from taxi_tui.engine.saves import list_qtables, modified
+from taxi_tui.engine.storage import QTable, load_qtable
 
-COLUMNS = ("Kind", "Driver", "Env", "Steps", "Penalties", "Reward", "Date", "File")
+COLUMNS = ("Kind", "Env", "Driver / training", "Steps", "Penalties", "Reward", "Saved", "File")
 
 
 @dataclass(frozen=True)
@@ -39,21 +42,39 @@ class SavedFile:
     date: str = ""
     error: str | None = None
 
-    def cells(self) -> tuple[str, ...]:
+    def cells(self) -> tuple[Text, ...]:
+        name = printable(self.path.name)
         if self.error:
-            return (self.kind, "", "", "", "", "", "", f"{self.path.name}: {self.error}")
-        return (self.kind, self.driver, self.env, self.steps, self.penalties, self.reward, self.date, self.path.name)
+            cells = (self.kind, "", "cannot be opened", "", "", "", self.date, f"{name}: {printable(self.error)}")
+        else:
+            cells = (self.kind, self.env, self.driver, self.steps, self.penalties, self.reward, self.date, name)
+        return tuple(Text(printable(c)) for c in cells)
 
 
-def _env_label(env: dict[str, Any] | Any) -> str:
-    if not isinstance(env, dict):
-        return "?"
-    kwargs = env.get("kwargs") or {}
-    return " ".join([str(env.get("id", "?")), *(f"{k}={v}" for k, v in kwargs.items())])
+def file_time(path: Path, recorded: str | None = None) -> str:
+    """When the file was made, to the second (two runs a minute apart look different): the time it
+    records, else when it was last written."""
+    if recorded:
+        try:
+            return datetime.fromisoformat(recorded.replace("+0000", "+00:00")).strftime("%Y-%m-%d %H:%M:%S")
+        except ValueError:
+            pass
+    stamp = modified(path)
+    return datetime.fromtimestamp(stamp).strftime("%Y-%m-%d %H:%M:%S") if stamp else ""
 
 
-def _date(text: Any) -> str:
-    return str(text).replace("T", " ")[:16] if text else ""
+def _qtable_row(path: Path, table: QTable) -> SavedFile:
+    meta, summary = table.meta, table.meta.summary
+    how = f"trained: {meta.preset or 'custom'}" + (" (cancelled)" if meta.cancelled else "")
+    if summary is not None and summary.optimal_starts is not None:
+        how += f", optimal {summary.optimal_starts}/{summary.total_starts}"
+    return SavedFile(
+        path, "Q-table", how, describe_env(meta.env),
+        "" if meta.episodes is None else f"{meta.episodes:,} ep.",
+        "" if summary is None else f"{summary.mean_penalties:.2f}/ep.",
+        "" if summary is None else f"{summary.mean_return:.2f}/ep.",
+        file_time(path, meta.created),
+    )
 
 
 def saved_files(folder: Path | str) -> list[SavedFile]:
@@ -62,30 +83,20 @@ def saved_files(folder: Path | str) -> list[SavedFile]:
     for item in list_replays(folder):
         r = item.replay
         if r is None:
-            rows.append(SavedFile(item.path, "replay", error=item.error))
+            rows.append(SavedFile(item.path, "replay", error=item.error, date=file_time(item.path)))
             continue
         s = r.summary
         rows.append(SavedFile(
-            item.path, "replay", r.driver.kind, _env_label({"id": r.env.id, "kwargs": r.env.kwargs}),
+            item.path, "replay", "+".join(d.kind for d in r.drivers), describe_env(r.env),
             str(s.timesteps) + (" ✔" if s.delivered else ""), str(s.penalties), f"{s.total_reward:g}",
-            _date(r.created),
+            file_time(item.path, r.created),
         ))
     for path in list_qtables(folder):
         try:
-            meta = load_qtable(path).meta
+            rows.append(_qtable_row(path, load_qtable(path)))
         except TaxiTuiError as exc:
-            rows.append(SavedFile(path, "Q-table", error=str(exc).removeprefix(f"{path}: ")))
-            continue
-        greedy = ((meta.get("evaluation") or {}).get("greedy")) or {}
-        preset = (meta.get("train") or {}).get("preset") or "custom"
-        penalties, reward = greedy.get("mean_penalties"), greedy.get("mean_return")
-        rows.append(SavedFile(
-            path, "Q-table", f"trained: {preset}", _env_label(meta.get("env")),
-            f"{meta.get('episodes', '?'):,} ep." if isinstance(meta.get("episodes"), int) else "",
-            "" if penalties is None else f"{penalties:.2f}/ep.",
-            "" if reward is None else f"{reward:.2f}/ep.",
-            _date(meta.get("created")),
-        ))
+            rows.append(SavedFile(path, "Q-table", error=str(exc).removeprefix(f"{printable(path)}: "),
+                                  date=file_time(path)))
     return rows
 
 
@@ -96,9 +107,9 @@ class OpenDialog(ModalScreen[Path | None]):
     OpenDialog {
         align: center middle;
         #dialog {
-            width: 96%;
-            max-width: 160;
-            height: 80%;
+            width: 98%;
+            max-width: 180;
+            height: 85%;
             border: thick $primary;
             background: $surface;
             padding: 0 1;
@@ -123,76 +134,55 @@ class OpenDialog(ModalScreen[Path | None]):
 
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
-            yield Static(f"Open from {self.folder}", id="dialog-title")
+            yield Static(Text(f"Open from {printable(self.folder)}"), id="dialog-title")
             yield DataTable(cursor_type="row", zebra_stripes=True, id="files")
-            yield Static(id="detail")
-            yield Static(id="dialog-hint")
+            yield Static(id="detail", markup=False)
+            yield Static(id="dialog-hint", markup=False)
 
     def on_mount(self) -> None:
         table = self.query_one(DataTable)
         table.add_columns(*COLUMNS)
-        for item in self.files:
-            table.add_row(*item.cells(), key=str(item.path))
+        for index, item in enumerate(self.files):
+            table.add_row(*item.cells(), key=str(index))
         hint = self.query_one("#dialog-hint", Static)
         if self.files:
-            hint.update("enter or click: open  ·  esc: cancel  ·  ✔ delivered  ·  Q-tables: greedy evaluation per episode")
+            hint.update("enter or click: open  ·  esc: cancel  ·  ✔ delivered  ·  Q-tables: greedy evaluation per "
+                        "episode, optimal start states")
         else:
             hint.update(
-                f"No replays or Q-tables in {self.folder} yet: ctrl+s saves the current episode, "
+                f"No replays or Q-tables in {printable(self.folder)} yet: ctrl+s saves the current episode, "
                 "taxi-tui record and taxi-tui train make more.  esc: close"
             )
         table.focus()
 
+    def _item(self, key: str | None) -> SavedFile | None:
+        try:
+            return self.files[int(key or "")]
+        except (ValueError, IndexError):
+            return None
+
     @on(DataTable.RowHighlighted)
     def row_highlighted(self, event: DataTable.RowHighlighted) -> None:
         # The table cuts long names and errors; the line below shows the highlighted one in full.
-        item = next((f for f in self.files if str(f.path) == event.row_key.value), None)
+        item = self._item(event.row_key.value)
         detail = self.query_one("#detail", Static)
         if item is not None:
-            detail.update(f"{item.path}" + (f": {item.error}" if item.error else ""))
+            detail.update(printable(item.path) + (f": {printable(item.error)}" if item.error else ""))
             detail.set_class(item.error is not None, "-error")
 
     @on(DataTable.RowSelected)
     def row_selected(self, event: DataTable.RowSelected) -> None:
         event.stop()
-        self.dismiss(Path(str(event.row_key.value)))
+        item = self._item(event.row_key.value)
+        if item is not None:
+            self.dismiss(item.path)
 
     def action_open(self) -> None:
         table = self.query_one(DataTable)
         if table.row_count:
-            self.dismiss(Path(str(table.coordinate_to_cell_key(table.cursor_coordinate).row_key.value)))
+            item = self._item(table.coordinate_to_cell_key(table.cursor_coordinate).row_key.value)
+            if item is not None:
+                self.dismiss(item.path)
 
     def action_dismiss_none(self) -> None:
         self.dismiss(None)
-
-
-def open_chosen(app: App, path: Path | None, saves: Path | str | None = None) -> None:
-    """Open ``path`` in ``app``: a replay in the viewer, a Q-table for the screen's agents.
-
-    A file that cannot be used becomes an error notification; the app keeps running. A Q-table is
-    handed to the current screen's ``use_qtable`` when it has one.
-    """
-    if path is None:
-        return
-    from taxi_tui.screens.replay_viewer import ReplayViewer
-
-    try:
-        if path.suffix == ".npz":
-            qtable = load_qtable(path)
-            use = getattr(app.screen, "use_qtable", None)
-            if use is None:
-                app.notify(f"{path.name} is a Q-table: open it from the drive screen to drive with it.")
-                return
-            use(qtable)
-            return
-        replay = load_replay(path, saves=saves)
-        check = resimulate(replay)
-    except TaxiTuiError as exc:
-        app.notify(str(exc), title="Cannot open", severity="error", timeout=8)
-        return
-    app.push_screen(ReplayViewer(replay, check, saves=saves))
-
-
-def show_open_dialog(app: App, saves: Path | str) -> None:
-    """Push the open dialog over the current screen and open what it returns."""
-    app.push_screen(OpenDialog(saves), lambda path: open_chosen(app, path, saves))

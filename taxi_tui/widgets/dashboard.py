@@ -18,7 +18,7 @@ from textual.widget import Widget
 from taxi_tui.engine.envs import GridState, TaxiState, action_mask, action_names, decode_state, family_of
 from taxi_tui.engine.episode import StepRecord, Tally
 from taxi_tui.widgets.banner import EpisodeBanner
-from taxi_tui.widgets.grid_map import DIRECTIONS, GridMap
+from taxi_tui.engine.grid_map import DIRECTIONS, GridMap
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.reward_table import Outcome, RewardTable, outcomes_of

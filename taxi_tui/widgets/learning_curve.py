@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.reactive import reactive
 from textual.widgets import Sparkline, Static
+
+from taxi_tui.engine.qlearning import Curves
 
 
 def bin_means(values: np.ndarray, bins: int) -> list[float]:
@@ -17,15 +17,6 @@ def bin_means(values: np.ndarray, bins: int) -> list[float]:
     if values.size == 0 or bins < 1:
         return []
     return [float(chunk.mean()) for chunk in np.array_split(values, min(bins, values.size))]
-
-
-@dataclass(frozen=True, eq=False)
-class Curves:
-    """Per-episode arrays of one run (what the widget shows)."""
-
-    returns: np.ndarray
-    steps: np.ndarray
-    penalties: np.ndarray
 
 
 #: (key, title, id) of each sparkline, top to bottom.

@@ -20,7 +20,7 @@ from textual.strip import Strip
 from textual.widget import Widget
 
 from taxi_tui.engine.envs import TAXI_IN_TAXI, GridState, TaxiState
-from taxi_tui.widgets.grid_map import GridMap
+from taxi_tui.engine.grid_map import GridMap
 
 #: Cell sizes (width, height) tried from the largest down; terminal cells are about twice as tall as wide.
 CELL_SIZES = ((13, 6), (11, 5), (9, 4), (7, 3), (5, 2), (3, 1))
@@ -75,7 +75,8 @@ def fit(grid: GridMap, room: Size) -> Layout | None:
 
 
 class TaxiGrid(Widget):
-    """A view of one state of a grid env.
+    """A view of one state of a grid env (its colours are the ``$taxi-...`` theme variables of
+    :mod:`taxi_tui.theme`, which the app defines).
 
     Feed it with the reactives: ``position`` (the decoded state), ``bump`` (the direction of a wall
     just bumped into, or None), ``penalty`` (the last step was penalised) and ``done``.
@@ -101,33 +102,21 @@ class TaxiGrid(Widget):
         & > .taxi-grid--floor { background: $panel; }
         & > .taxi-grid--note { color: $text-warning; text-style: bold; }
         & > .taxi-grid--bump { color: $text-error; text-style: bold; }
-        & > .taxi-grid--pad-r { background: #e5484d 30%; color: #ff6369; text-style: bold; }
-        & > .taxi-grid--pad-g { background: #30a46c 30%; color: #4cc38a; text-style: bold; }
-        & > .taxi-grid--pad-y { background: #f5d90a 25%; color: #f5d90a; text-style: bold; }
-        & > .taxi-grid--pad-b { background: #3e63dd 35%; color: #849dff; text-style: bold; }
-        & > .taxi-grid--taxi-empty { background: #f5c400; color: #000000; text-style: bold; }
-        & > .taxi-grid--taxi-loaded { background: #2fbf5b; color: #000000; text-style: bold; }
+        & > .taxi-grid--pad-r { background: $taxi-pad-r-tile; color: $taxi-pad-r; text-style: bold; }
+        & > .taxi-grid--pad-g { background: $taxi-pad-g-tile; color: $taxi-pad-g; text-style: bold; }
+        & > .taxi-grid--pad-y { background: $taxi-pad-y-tile; color: $taxi-pad-y; text-style: bold; }
+        & > .taxi-grid--pad-b { background: $taxi-pad-b-tile; color: $taxi-pad-b; text-style: bold; }
+        & > .taxi-grid--taxi-empty { background: $taxi-empty; color: $taxi-ink; text-style: bold; }
+        & > .taxi-grid--taxi-loaded { background: $taxi-loaded; color: $taxi-ink; text-style: bold; }
         & > .taxi-grid--penalty { background: $error; color: $text; text-style: bold; }
-        & > .taxi-grid--passenger { color: #5eb1ff; text-style: bold; }
-        & > .taxi-grid--destination { color: #f07cf0; text-style: bold; }
+        & > .taxi-grid--passenger { color: $taxi-passenger; text-style: bold; }
+        & > .taxi-grid--destination { color: $taxi-destination; text-style: bold; }
         & > .taxi-grid--start { background: $panel; color: $text-muted; text-style: bold; }
-        & > .taxi-grid--ice { background: #8fd3ff 18%; color: #8fd3ff; }
-        & > .taxi-grid--hole { background: #07172b; color: #6b8fb3; text-style: bold; }
-        & > .taxi-grid--goal { background: #30a46c 40%; color: #4cc38a; text-style: bold; }
-        & > .taxi-grid--cliff { background: #e5484d 30%; color: #ff6369; text-style: bold; }
-        & > .taxi-grid--agent { background: $accent; color: #000000; text-style: bold; }
-    }
-    TaxiGrid:light {
-        & > .taxi-grid--pad-r { background: #e5484d 28%; color: #b4232a; }
-        & > .taxi-grid--pad-g { background: #30a46c 28%; color: #17663f; }
-        & > .taxi-grid--pad-y { background: #f5d90a 45%; color: #7a6400; }
-        & > .taxi-grid--pad-b { background: #3e63dd 28%; color: #2140a8; }
-        & > .taxi-grid--passenger { color: #0b5cc2; }
-        & > .taxi-grid--destination { color: #a21ca2; }
-        & > .taxi-grid--ice { background: #8fd3ff 35%; color: #1d6fa5; }
-        & > .taxi-grid--hole { background: #1f3b5c; color: #c9dcf0; }
-        & > .taxi-grid--goal { color: #17663f; }
-        & > .taxi-grid--cliff { color: #b4232a; }
+        & > .taxi-grid--ice { background: $taxi-ice-tile; color: $taxi-ice; }
+        & > .taxi-grid--hole { background: $taxi-hole-tile; color: $taxi-hole; text-style: bold; }
+        & > .taxi-grid--goal { background: $taxi-goal-tile; color: $taxi-goal; text-style: bold; }
+        & > .taxi-grid--cliff { background: $taxi-cliff-tile; color: $taxi-cliff; text-style: bold; }
+        & > .taxi-grid--agent { background: $accent; color: $taxi-ink; text-style: bold; }
     }
     """
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
+from helpers import viewer_app
+
 from taxi_tui.engine.agents import GreedyAgent, make_agent
 from taxi_tui.engine.envs import EnvConfig, make_env
 from taxi_tui.engine.episode import Episode
@@ -12,7 +14,7 @@ from taxi_tui.engine.evaluate import value_iteration
 from taxi_tui.engine.model import compile_model
 from taxi_tui.engine.replay import load_replay, replay_from_episode, resimulate, save_replay
 from taxi_tui.engine.storage import load_qtable, save_qtable
-from taxi_tui.screens.replay_viewer import viewer_app
+
 
 SIZE = (130, 42)
 CREATED = "2025-01-02T03:04:05+00:00"

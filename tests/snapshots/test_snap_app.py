@@ -1,16 +1,22 @@
-"""SVG snapshots of the app at a fixed size: seeded, paused, no clock, no notifications.
+"""SVG snapshots of the drive screen at a fixed size: seeded, paused, no clock, no notifications.
 
-Update with ``pytest tests/snapshots --snapshot-update`` and look at the SVGs before keeping them.
+One state per snapshot that a test of the numbers cannot show: how the grid, the panels, the
+footer and the themes look. Update with ``pytest tests/snapshots --snapshot-update`` and look at
+the SVGs before keeping them.
 """
 
 from __future__ import annotations
 
 import pytest
+from helpers import SIZE
 
-from taxi_tui.app import PlaySettings, TaxiApp
+from taxi_tui.app import TaxiApp
 from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.settings import PlaySettings
 
-SIZE = (120, 40)
+#: From the tutorial's state 328 (taxi row 3, col 1; passenger at Y): to Y, pick up, one step north.
+CARRYING = ["up", "left", "down", "down", "p", "up"]
+DELIVERED = ["up", "left", "down", "down", "p", "up", "up", "up", "up", "d"]
 
 
 @pytest.fixture
@@ -21,39 +27,33 @@ def app(isolated_saves):
     return build
 
 
+def themed(name: str):
+    async def before(pilot) -> None:
+        pilot.app.theme = name
+        await pilot.pause()
+        await pilot.pause()
+
+    return before
+
+
 async def settle(pilot) -> None:
     await pilot.pause()
     await pilot.pause()
 
 
-def test_play_from_328_after_a_bump(snap_compare, app):
-    assert snap_compare(app(), press=["down", "left"], terminal_size=SIZE, run_before=settle)
+def test_dark_carrying_the_passenger_with_q_values(snap_compare, app, optimal_qtable):
+    assert snap_compare(app(qtable=optimal_qtable), press=CARRYING, terminal_size=SIZE, run_before=settle)
 
 
-def test_play_light_theme_after_an_illegal_pickup(snap_compare, app):
-    async def light(pilot):
-        pilot.app.theme = "textual-light"
-        await settle(pilot)
-
-    assert snap_compare(app(), press=["down", "p"], terminal_size=SIZE, run_before=light)
+def test_light_a_wall_bump_then_an_illegal_pickup(snap_compare, app):
+    assert snap_compare(app(), press=["left", "p"], terminal_size=SIZE, run_before=themed("textual-light"))
 
 
-def test_play_carrying_the_passenger(snap_compare, app, optimal_qtable):
-    keys = ["up", "left", "down", "down", "p", "up"]
-    assert snap_compare(app(qtable=optimal_qtable), press=keys, terminal_size=SIZE, run_before=settle)
+def test_high_contrast_delivered(snap_compare, app):
+    assert snap_compare(app(), press=DELIVERED, terminal_size=SIZE, run_before=themed("taxi-high-contrast"))
 
 
-def test_play_delivered_banner(snap_compare, app):
-    keys = ["up", "left", "down", "down", "p", "up", "up", "up", "up", "d"]
-    assert snap_compare(app(), press=keys, terminal_size=SIZE, run_before=settle)
-
-
-def test_watch_q_agent_paused(snap_compare, app, optimal_qtable):
-    settings = {"driver": "q", "qtable": optimal_qtable, "speed": 10}
-    assert snap_compare(app(**settings), press=["n"] * 3, terminal_size=SIZE, run_before=settle)
-
-
-def test_watch_random_agent_narrow_terminal(snap_compare, app):
+def test_watch_random_agent_at_80x24(snap_compare, app):
     assert snap_compare(app(driver="random"), press=["n"] * 4, terminal_size=(80, 24), run_before=settle)
 
 
@@ -63,8 +63,8 @@ def test_frozen_lake_8x8(snap_compare, app):
                         run_before=settle)
 
 
-def test_cliff_walking(snap_compare, app):
-    assert snap_compare(app(env=EnvConfig("CliffWalking-v1"), start_state=None), press=["up", "right"],
+def test_cliff_walking_a_fall(snap_compare, app):
+    assert snap_compare(app(env=EnvConfig("CliffWalking-v1"), start_state=None), press=["up", "down", "right"],
                         terminal_size=SIZE, run_before=settle)
 
 

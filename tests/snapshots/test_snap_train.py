@@ -1,18 +1,36 @@
 """SVG snapshot of the Train tab after a finished seeded run.
 
-The run's timings (seconds, steps per second) and the saved file's path (a temporary folder and a
-clock in the name) vary, so the two lines that show them get fixed texts before the snapshot.
+What would vary is injected instead: the trainer's clock (a fake ``perf_counter`` that ticks a
+millisecond per call), the file name's clock, and the saves folder (``saves`` under a temporary
+working folder), so the live line and the saved path are the same on every run.
 """
 
 from __future__ import annotations
 
-import time
+import time as real_time
+from pathlib import Path
 
-from textual.widgets import Input, Static
+from helpers import SIZE, wait_for
+from textual.widgets import Input
 
-from taxi_tui.app import PlaySettings, TaxiApp
+from taxi_tui.app import TaxiApp
+from taxi_tui.engine import bulk, saves
+from taxi_tui.settings import PlaySettings
+from taxi_tui.widgets.train_panel import TrainPanel
 
-SIZE = (120, 40)
+
+class TickingClock:
+    """``time`` for the trainer: ``perf_counter`` advances one millisecond per call."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def perf_counter(self) -> float:
+        self.now += 0.001
+        return self.now
+
+    def __getattr__(self, name):
+        return getattr(real_time, name)
 
 
 async def train_a_seeded_run(pilot) -> None:
@@ -23,18 +41,18 @@ async def train_a_seeded_run(pilot) -> None:
     screen.query_one("#episodes", Input).value = "300"
     screen.query_one("#seed", Input).value = "0"
     await pilot.press("ctrl+r")
-    deadline = time.monotonic() + 30
-    while screen.result is None:
-        assert time.monotonic() < deadline, "the run did not finish"
-        await pilot.pause(0.05)
+    panel = screen.query_one(TrainPanel)
+    start = screen.query_one("#train-start")
+    await wait_for(pilot, lambda: panel.trained is not None and not start.disabled, "the run to end", timeout=30)
     app.clear_notifications()
-    screen.query_one("#train-live", Static).update("Done: 300 episodes · 29,935 env steps in (timing hidden)")
-    screen.query_one("#train-saved", Static).update("Saved to saves/qtable-taxi-v4-custom-seed0-(time).npz.")
-    screen.query_one("#train-start").focus()
+    start.focus()
     await pilot.pause()
     await pilot.pause()
 
 
-def test_train_tab_after_a_seeded_run(snap_compare, isolated_saves):
-    app = TaxiApp(PlaySettings(seed=0, saves=isolated_saves))
+def test_train_tab_after_a_seeded_run(snap_compare, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(bulk, "time", TickingClock())
+    monkeypatch.setattr(saves, "timestamp", lambda: "20250102-030405")
+    app = TaxiApp(PlaySettings(seed=0, saves=Path("saves")))
     assert snap_compare(app, terminal_size=SIZE, run_before=train_a_seeded_run)

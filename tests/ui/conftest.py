@@ -1,13 +1,11 @@
-"""Fixtures for the Pilot tests: the terminal size and an app factory (``optimal_qtable`` is in
-the tests' root conftest)."""
+"""Fixtures for the Pilot tests (``optimal_qtable`` is in the tests' root conftest)."""
 
 from __future__ import annotations
 
 import pytest
 
-from taxi_tui.app import PlaySettings, TaxiApp
-
-SIZE = (120, 40)
+from taxi_tui.app import TaxiApp
+from taxi_tui.settings import PlaySettings
 
 
 @pytest.fixture

@@ -4,14 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import SIZE
+from helpers import SIZE, viewer_app
 
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.episode import Episode
 from taxi_tui.engine.replay import replay_from_episode, resimulate, save_replay
-from taxi_tui.engine.storage import save_qtable
+from taxi_tui.engine.evaluate import Summary
+from taxi_tui.engine.qlearning import preset
+from taxi_tui.engine.storage import TableMeta, save_qtable
 from taxi_tui.screens.open_dialog import OpenDialog, saved_files
-from taxi_tui.screens.replay_viewer import ReplayViewer, viewer_app
+from taxi_tui.screens.replay_viewer import ReplayViewer
 from textual.widgets import DataTable
 
 ACTIONS_328 = [1, 3, 0, 0, 4, 1, 1, 1, 1, 5]
@@ -26,8 +28,11 @@ def saves(isolated_saves):
         episode.step(action)
     good = save_replay(replay_from_episode(episode, "human", created="2025-01-02T03:04:05+00:00"), isolated_saves)
     (isolated_saves / "broken.json").write_text('{"format": "taxi-tui-replay", "format_version": 1, "env":')
-    meta = {"env": EnvConfig().to_json(), "episodes": 3000, "created": "2025-01-01T00:00:00+0000",
-            "train": {"preset": "fast"}, "evaluation": {"greedy": {"mean_penalties": 0.0, "mean_return": 7.9}}}
+    summary = Summary(eval_episodes=100, reward_per_move=0.6, mean_timesteps=13.1, mean_penalties=0.0,
+                      mean_return=7.9, std_return=2.5, success_rate=1.0, optimum_return=7.93,
+                      optimum_timesteps=13.07, horizon=200, optimal_starts=300, total_starts=300, sweep_return=7.93)
+    meta = TableMeta(env=EnvConfig(), train=preset("fast", episodes=3000), episodes=3000,
+                     created="2025-01-01T00:00:00+0000", summary=summary)
     save_qtable(isolated_saves / "qtable-taxi.npz", np.zeros((500, 6)), meta)
     return isolated_saves, good
 
@@ -39,10 +44,12 @@ def test_saved_files_summarise_each_file(saves):
     replay = rows[good.name]
     assert (replay.kind, replay.driver, replay.env, replay.steps, replay.penalties, replay.reward) == (
         "replay", "human", "Taxi-v4", "10 ✔", "0", "11")
-    assert replay.date == "2025-01-02 03:04"
+    assert replay.date == "2025-01-02 03:04:05"
     assert "truncated" in rows["broken.json"].error
     table = rows["qtable-taxi.npz"]
-    assert (table.kind, table.driver, table.steps, table.penalties) == ("Q-table", "trained: fast", "3,000 ep.", "0.00/ep.")
+    assert (table.kind, table.driver, table.steps, table.penalties) == (
+        "Q-table", "trained: fast, optimal 300/300", "3,000 ep.", "0.00/ep.")
+    assert table.date == "2025-01-01 00:00:00"
 
 
 async def open_dialog(app, pilot) -> OpenDialog:

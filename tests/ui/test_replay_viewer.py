@@ -6,13 +6,13 @@ import shutil
 from dataclasses import replace
 
 import pytest
-from conftest import SIZE
+from helpers import SIZE, FakeClock, viewer_app
 
 from taxi_tui.engine.agents import GreedyAgent, make_agent
 from taxi_tui.engine.envs import EnvConfig, decode_state
 from taxi_tui.engine.episode import Episode
 from taxi_tui.engine.replay import load_replay, replay_from_episode, resimulate, save_replay
-from taxi_tui.screens.replay_viewer import ReplayViewer, viewer_app
+from taxi_tui.screens.replay_viewer import ReplayViewer
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.stats import StatsPanel
@@ -131,20 +131,28 @@ async def test_play_runs_to_the_end(random_replay, isolated_saves):
     app = viewer_app(random_replay, resimulate(random_replay), isolated_saves, speed=30)
     async with app.run_test(size=SIZE) as pilot:
         screen = viewer(app)
+        clock = FakeClock()
+        screen.clock = clock  # the timer still ticks, but only the fake clock says steps are due
         await pilot.press("space")
-        assert screen.playing and 0 < screen.position < screen.length
+        assert screen.playing and screen.position == 0
+        clock.advance(0.1)
+        screen.tick()
+        assert screen.position == 3  # 30 steps per second for a tenth of a second
         await pilot.press("b")  # a step pauses playback
-        assert not screen.playing
+        assert not screen.playing and screen.position == 2
         # Up to 1000 steps per second (several steps per tick), then play on to the end.
         await pilot.press(*["plus"] * 5, "space")
-        for _ in range(300):  # bounded wait
+        assert screen.speed == 1000 and screen.steps_per_tick() > 1
+        for _ in range(100):  # bounded: 200 steps at about 17 a tick
             if not screen.playing:
                 break
-            await pilot.pause(0.02)
+            clock.advance(1 / 60)
+            screen.tick()
         assert screen.position == screen.length and not screen.playing
+        await pilot.pause()
         assert shown_tally(app) == random_replay.records()[-1].tally
         await pilot.press(*["minus"] * 5, "space")  # at the end, play starts again from the start
-        assert screen.playing and screen.position < screen.length
+        assert screen.playing and screen.position == 0
         await pilot.press("space")
         assert not screen.playing
 

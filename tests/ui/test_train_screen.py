@@ -5,29 +5,18 @@ from __future__ import annotations
 import io
 import subprocess
 import sys
-import time
 
 import numpy as np
-from conftest import SIZE
+from helpers import SIZE, wait_for
 from rich.console import Console
 from textual.widgets import DataTable, Input, Select, Static, TabbedContent
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.qlearning import preset
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
-from taxi_tui.screens.search_panel import SearchPanel
-from taxi_tui.screens.train_form import build_config, schedule_spec
-from taxi_tui.screens.train_screen import TrainScreen
-from taxi_tui.widgets.learning_curve import LearningCurve, bin_means
-
-
-async def wait_for(pilot, condition, timeout: float = 30.0) -> None:
-    """Bounded polling: return once ``condition()`` holds, fail after ``timeout`` seconds."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, "timed out waiting for the Train screen"
-        await pilot.pause(0.05)
+from taxi_tui.screens.train import TrainScreen
+from taxi_tui.widgets.learning_curve import LearningCurve
+from taxi_tui.widgets.search_panel import SearchPanel
+from taxi_tui.widgets.train_panel import TrainPanel
 
 
 def text(screen, selector: str) -> str:
@@ -40,6 +29,10 @@ def text(screen, selector: str) -> str:
     return console.file.getvalue()
 
 
+def trained(screen):
+    return screen.query_one(TrainPanel).trained
+
+
 def fill(screen, **values: str) -> None:
     for field, value in values.items():
         screen.query_one(f"#{field.replace('_', '-')}", Input).value = value
@@ -47,30 +40,13 @@ def fill(screen, **values: str) -> None:
 
 async def open_train(app, pilot) -> TrainScreen:
     await pilot.press("ctrl+t")
-    await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen))
+    await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen), "the Train screen")
     await pilot.pause()
     return app.screen
 
 
-def test_fields_map_onto_a_preset_like_the_cli():
-    env = EnvConfig()
-    fast = preset("fast", env=env)
-    values = {"episodes": "3000", "seed": "7", "alpha": "1", "alpha-decay": "constant", "gamma": "0.8",
-              "gamma-decay": "", "epsilon": "1", "epsilon-decay": schedule_spec(fast.epsilon), "q-init": "3"}
-    config = build_config(env, "fast", values)
-    assert config.preset == "fast" and config.seed == 7 and config.epsilon == fast.epsilon
-    assert build_config(env, "fast", {**values, "alpha": "0.5"}).preset is None
-    assert schedule_spec(build_config(env, "fast", {**values, "alpha-decay": "exp:0.99:0.1"}).alpha) == "exp:0.99:0.1"
-
-
-def test_bins_are_means_of_consecutive_episodes():
-    assert bin_means(np.arange(6), 3) == [0.5, 2.5, 4.5]
-    assert bin_means(np.arange(2), 10) == [0.0, 1.0]
-    assert bin_means(np.array([]), 5) == []
-
-
 def test_opening_the_screen_does_not_import_numba():
-    code = ("import sys; import taxi_tui.app, taxi_tui.screens.train_screen; "
+    code = ("import sys; import taxi_tui.app, taxi_tui.screens.train; "
             "assert 'numba' not in sys.modules, 'numba imported'")
     subprocess.run([sys.executable, "-c", code], check=True)
 
@@ -84,7 +60,7 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         assert screen.query_one("#epsilon-decay", Input).value == "linear:0"
         fill(screen, episodes="300", seed="0")
         await pilot.press("ctrl+r")
-        await wait_for(pilot, lambda: screen.result is not None)
+        await wait_for(pilot, lambda: trained(screen) is not None, "the run to end", timeout=30)
         await pilot.pause()
         summary = text(screen, "#train-summary")
         # 300 episodes is not the preset any more, so the run is "custom" (as with taxi-tui train).
@@ -95,11 +71,16 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         assert len(saved) == 1 and saved[0].name.startswith("qtable-taxi-v4-custom-seed0-")
         assert str(saved[0]) in text(screen, "#train-saved")
         assert screen.query_one(LearningCurve).curves is not None
+        run = trained(screen)
         await pilot.press("ctrl+d")
-        await wait_for(pilot, lambda: isinstance(app.screen, DriveScreen))
-        assert app.screen is drive and drive.session.qtable is not None
-        assert drive.session.qtable.path == saved[0]
-        np.testing.assert_array_equal(drive.session.qtable.q, screen.result.q)
+        await wait_for(pilot, lambda: isinstance(app.screen, DriveScreen), "the drive screen")
+        await wait_for(pilot, lambda: drive.session.qtable is not None, "the table handed over")
+        assert app.screen is drive and drive.session.qtable.path == saved[0]
+        np.testing.assert_array_equal(drive.session.qtable.q, run.result.q)
+        # "Drive with it": the Q-agent has the wheel, paused, ready to play.
+        assert drive.session.driver == "q" and not drive.playing
+        await pilot.press("space")
+        assert drive.playing
 
 
 async def test_choosing_a_preset_refills_the_form(make_app):
@@ -122,11 +103,11 @@ async def test_cancel_a_long_run_shows_the_cancelled_result(make_app):
         await pilot.pause()
         fill(screen, seed="0")
         await pilot.press("ctrl+r")
-        await wait_for(pilot, lambda: "env steps" in text(screen, "#train-live") and screen.training)
+        await wait_for(pilot, lambda: "env steps" in text(screen, "#train-live") and screen.training, "progress")
         await pilot.press("ctrl+x")
-        await wait_for(pilot, lambda: screen.result is not None)
+        await wait_for(pilot, lambda: trained(screen) is not None, "the run to end", timeout=30)
         await pilot.pause()
-        assert screen.result.cancelled and screen.result.episodes_done < 100_000
+        assert trained(screen).result.cancelled and trained(screen).result.episodes_done < 100_000
         assert "(cancelled)" in text(screen, "#train-summary")
         assert text(screen, "#train-live").startswith("Cancelled")
         assert screen.qtable is not None and not screen.training
@@ -139,14 +120,14 @@ async def test_bad_input_gives_a_message_and_no_crash(make_app):
         good = {"alpha": "1", "epsilon-decay": "linear:0", "episodes": "300"}
         for field, value, words in (("alpha", "2", "alpha: Must be between 0.0 and 1.0"),
                                     ("epsilon-decay", "cosine", "epsilon schedule: bad schedule 'cosine'"),
-                                    ("episodes", "0", "Episodes: Must be greater than or equal to 1")):
+                                    ("episodes", "0", "Episodes: Must be between 1 and 2000000")):
             fill(screen, **{field: value})
             await pilot.pause()
             assert words in text(screen, "#form-problem")
             assert screen.query_one(f"#{field}", Input).has_class("-invalid")
             await pilot.press("ctrl+r")
             await pilot.pause()
-            assert not screen.training and screen.result is None
+            assert not screen.training and trained(screen) is None
             assert isinstance(app.screen, TrainScreen) and app.focused is screen.query_one(f"#{field}")
             fill(screen, **{field: good[field]})
             await pilot.pause()
@@ -180,7 +161,7 @@ async def test_grid_search_ranks_rows_and_a_row_fills_the_train_tab(make_app):
                                                   q_init="0", episodes="400", seeds="1", workers="1")
         await pilot.press("ctrl+g")
         table = screen.query_one("#search-table", DataTable)
-        await wait_for(pilot, lambda: table.row_count == 2 and not screen.searching)
+        await wait_for(pilot, lambda: table.row_count == 2 and not screen.searching, "the ranked rows", timeout=60)
         first = table.get_row_at(0)
         assert first[0] == "1" and {first[1], table.get_row_at(1)[1]} == {"0.5", "1"}
         assert float(first[5]) >= float(table.get_row_at(1)[5])

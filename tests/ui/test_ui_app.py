@@ -7,7 +7,7 @@ import json
 
 from rich.console import Console
 
-from conftest import SIZE
+from helpers import SIZE
 
 from taxi_tui.engine.envs import EnvConfig, GridState
 from taxi_tui.screens.drive import DriveScreen
@@ -94,8 +94,8 @@ async def test_frozen_lake_8x8_drives_with_arrows(make_app):
     app = make_app(env=EnvConfig("FrozenLake-v1", {"map_name": "8x8", "is_slippery": False}))
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
-        assert screen.check_action("pickup", ()) is False
-        assert screen.check_action("take", (4,)) is False
+        # FrozenLake has four actions and no pickup: no p, d, 4 or 5 key.
+        assert not any(k in screen._bindings.key_to_bindings for k in ("p", "d", "4", "5"))
         await pilot.press("right", "down")
         grid = screen.query_one(TaxiGrid)
         assert grid.position == GridState(1, 1)
@@ -122,7 +122,7 @@ async def test_ctrl_s_saves_the_episode_as_a_replay(make_app, isolated_saves):
         assert len(files) == 1
         data = json.loads(files[0].read_text())
         assert data["start_state"] == 328 and [s["action"] for s in data["steps"]] == [1, 3]
-        assert data["driver"]["kind"] == "human"
+        assert [d["kind"] for d in data["drivers"]] == ["human"]
 
 
 async def test_record_saves_every_episode(make_app, isolated_saves):

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-from conftest import SIZE
+from helpers import SIZE
 
 from taxi_tui.engine.envs import TaxiState
 from taxi_tui.widgets.banner import EpisodeBanner

@@ -2,37 +2,36 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import replace
 
-from conftest import SIZE
+from helpers import SIZE, FakeClock, wait_for
 
-from taxi_tui.screens.pacer import SPEEDS
+from taxi_tui.engine.pacer import SPEEDS
 from taxi_tui.widgets.q_values import BEST, QValues
 from taxi_tui.widgets.status_bar import StatusBar
-
-
-async def wait_for(pilot, condition, timeout: float = 10.0) -> None:
-    """Bounded polling: return once ``condition()`` holds, fail after ``timeout`` seconds."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, "timed out waiting for the app"
-        await pilot.pause(0.02)
 
 
 async def test_random_agent_steps_plays_and_pauses(make_app):
     app = make_app(driver="random", start_state=328, max_steps=0, speed=60)
     async with app.run_test(size=SIZE) as pilot:
         screen, episode = app.screen, app.screen.session.episode
+        clock = FakeClock()
+        screen.clock = clock
         await pilot.press("n")
         assert episode.tally.timesteps == 1 and not screen.playing
         await pilot.press("space")
         assert screen.playing
-        await wait_for(pilot, lambda: episode.tally.timesteps >= 15 or episode.done)
+        clock.advance(0.25)
+        screen.tick()
+        assert episode.tally.timesteps == 1 + 4  # one tick takes at most a burst: 4 steps at 60/s
+        clock.advance(0.02)
+        screen.tick()
+        assert episode.tally.timesteps == 6  # then one step per tick again, no backlog
         await pilot.press("space")
         assert not screen.playing
         frozen = episode.tally.timesteps
-        await pilot.pause(0.1)
+        clock.advance(1.0)
+        screen.tick()
         assert episode.tally.timesteps == frozen
 
 
@@ -111,17 +110,18 @@ async def test_watch_q_without_a_table_trains_one_on_the_spot(make_app, isolated
     real_train = training.train
     # A short step-wise run keeps the test fast (and numba out of it); the flow is the real one.
     monkeypatch.setattr(
-        training, "train", lambda config, **kw: real_train(replace(config, episodes=200), trainer="step", **kw)
+        training, "train",
+        lambda config, trainer="auto", **kw: real_train(replace(config, episodes=200), trainer="step", **kw),
     )
     app = make_app(driver="q", start_state=328, autoplay=True, speed=60)
     async with app.run_test(size=SIZE) as pilot:
         session = app.screen.session
-        await wait_for(pilot, lambda: session.qtable is not None, timeout=30)
+        await wait_for(pilot, lambda: session.qtable is not None, "the table trained on the spot", timeout=30)
         assert session.qtable.path.parent == isolated_saves and session.qtable.path.exists()
-        await wait_for(pilot, lambda: session.episode.tally.timesteps > 0)
+        await wait_for(pilot, lambda: session.episode.tally.timesteps > 0, "the Q-agent's first step")
         messages = [n.message for n in app._notifications]
         assert any("training one now" in m for m in messages)
-        assert any("Trained and saved" in m for m in messages)
+        assert any(m.startswith("Trained qtable-taxi-v4-fast-") and "optimal from" in m for m in messages)
 
 
 async def test_time_limit_can_be_lifted_for_the_tutorials_long_random_run(make_app):

@@ -3,9 +3,9 @@ import pytest
 
 from taxi_tui.engine.agents import GreedyAgent, RandomAgent, agent_rng
 from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.evaluate import evaluate, greedy_sweep, optimality, value_iteration
+from taxi_tui.engine.evaluate import Summary, evaluate, greedy_sweep, optimality, summarise, value_iteration
+from taxi_tui.engine.model import env_model
 from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.summary import env_model, summarise
 from taxi_tui.engine.training import train
 
 
@@ -74,8 +74,9 @@ def test_trained_agent_matches_the_tutorials_claims(taxi_model, taxi_optimum):
     assert 11 < run.mean_steps < 15
     sweep = greedy_sweep(taxi_model, result.q, 200, penalty=-10.0)
     assert sweep.penalties.sum() == 0 and sweep.terminated.all()
-    summary = summarise(result, episodes=20, model=taxi_model)
-    assert summary["optimality"]["optimal_starts"] == 300
+    summary = summarise(EnvConfig(), result.q, episodes=20, model=taxi_model)
+    assert summary.optimal_starts == 300 and summary.optimal
+    assert Summary.from_json(summary.to_json()) == summary
 
 
 @pytest.mark.parametrize("seed", range(5))

@@ -17,14 +17,14 @@ def imported_after(code: str) -> set[str]:
     return set(out.stdout.split())
 
 
+#: Every engine module but the two that exist to run numba.
+PURE = sorted(p.stem for p in ENGINE.glob("*.py") if p.stem not in ("__init__", "kernel", "bulk"))
+
+
 @pytest.mark.parametrize(
     "code",
-    [
-        "import taxi_tui.engine",
-        "import taxi_tui.engine.envs, taxi_tui.engine.model, taxi_tui.engine.agents, taxi_tui.engine.qlearning",
-        "import taxi_tui.engine.training, taxi_tui.engine.evaluate, taxi_tui.engine.search",
-        "import taxi_tui.engine.storage, taxi_tui.engine.summary, taxi_tui.engine.episode",
-    ],
+    ["import taxi_tui.engine", "import " + ", ".join(f"taxi_tui.engine.{name}" for name in PURE)],
+    ids=["package", "every-module"],
 )
 def test_engine_imports_neither_ui_nor_numba(code):
     modules = imported_after(code)

@@ -56,7 +56,7 @@ def test_exploration_covers_all_actions():
     [
         (Schedule(0.5), [0.5, 0.5, 0.5, 0.5, 0.5]),
         (Schedule(1.0, "linear", end=0.0), [1.0, 0.75, 0.5, 0.25, 0.0]),
-        (Schedule(1.0, "linear", end=0.2, over=2), [1.0, 0.6, 0.2, 0.2, 0.2]),
+        (Schedule(1.0, "linear", end=0.2, over=3), [1.0, 0.6, 0.2, 0.2, 0.2]),
         (Schedule(1.0, "exp", rate=0.5, end=0.2), [1.0, 0.5, 0.25, 0.2, 0.2]),
         (Schedule(0.1, "exp", rate=0.5, end=0.5), [0.5, 0.5, 0.5, 0.5, 0.5]),  # the floor always holds
     ],
@@ -64,6 +64,21 @@ def test_exploration_covers_all_actions():
 def test_schedules(schedule, expected):
     assert np.allclose(schedule.values(5), expected)
     assert Schedule.from_json(schedule.to_json()) == schedule
+
+
+@pytest.mark.parametrize("episodes", [1, 2, 5, 3000])
+def test_linear_over_the_whole_run_is_linear_without_a_length(episodes):
+    """``linear:END:N`` with N the run's length is ``linear:END``: both end at END on the last episode."""
+    whole = Schedule.parse(1.0, "linear:0")
+    explicit = Schedule.parse(1.0, f"linear:0:{episodes}")
+    assert np.array_equal(explicit.values(episodes), whole.values(episodes))
+    if episodes > 1:
+        assert whole.values(episodes)[-1] == 0.0
+
+
+def test_linear_over_n_reaches_its_end_at_episode_n():
+    values = Schedule.parse(1.0, "linear:0.1:10").values(20)
+    assert values[9] == pytest.approx(0.1) and values[8] > 0.1 and np.all(values[9:] == values[9])
 
 
 def test_schedule_parse():

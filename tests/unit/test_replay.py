@@ -17,8 +17,7 @@ from taxi_tui.engine.replay import (
     save_replay,
 )
 from taxi_tui.engine.storage import load_qtable
-from taxi_tui.engine.summary import save_training
-from taxi_tui.engine.training import train
+from taxi_tui.engine.training import train_and_save
 
 #: From the tutorial's state 328: a bump into the wall west, an illegal pickup, then the delivery.
 HUMAN_ACTIONS = [3, 4, 1, 3, 0, 0, 4, 1, 1, 1, 1, 5]
@@ -30,7 +29,7 @@ RAINY = EnvConfig("Taxi-v4", {"is_rainy": True})
 def saves(tmp_path_factory) -> Path:
     """A saves folder holding one Q-table trained with the default preset."""
     folder = tmp_path_factory.mktemp("saves")
-    save_training(train(preset(DEFAULT_PRESET, seed=0)), folder)
+    train_and_save(preset(DEFAULT_PRESET, seed=0), folder, eval_episodes=0)
     return folder
 
 
@@ -93,8 +92,8 @@ def test_file_holds_what_issue_4_lists(tmp_path):
     assert data["format"] == REPLAY_FORMAT and data["format_version"] == REPLAY_VERSION
     assert data["env"] == {"id": "Taxi-v4", "kwargs": {}, "max_steps": 200}
     assert (data["seed"], data["start_state"], data["created"]) == (5, 328, CREATED)
-    assert data["driver"]["kind"] == "human"
-    assert set(data["steps"][0]) == {"action", "reward", "next_state", "terminated", "truncated"}
+    assert [d["kind"] for d in data["drivers"]] == ["human"]
+    assert set(data["steps"][0]) == {"action", "reward", "next_state", "terminated", "truncated", "driver"}
     assert data["summary"] == {"timesteps": 12, "penalties": 1, "total_reward": 0.0, "delivered": True}
     assert path.name == "replay-taxi-v4-human-20250102-030405-seed5.json"
 

@@ -86,7 +86,7 @@ def test_wrong_format(tmp_path):
     expect_error(write(tmp_path, {"format": "taxi-tui-qtable", "format_version": 1}), "not a taxi-tui replay")
 
 
-@pytest.mark.parametrize("version", [2, 0, "1", None, True])
+@pytest.mark.parametrize("version", [3, 0, "1", None, True])
 def test_wrong_version(tmp_path, version):
     expect_error(write(tmp_path, edited(lambda d: d.update(format_version=version))), "version")
 
@@ -125,8 +125,9 @@ def test_state_out_of_range(tmp_path):
         (lambda d: d["steps"][2].pop("action"), ("missing field 'steps[2].action'",)),
         (lambda d: d.update(steps={"0": 1}), ("steps must be a list",)),
         (lambda d: d["steps"].__setitem__(0, 4), ("steps[0] must be an object",)),
-        (lambda d: d.update(driver="human"), ("driver must be an object",)),
-        (lambda d: d["driver"].update(kind="robot"), ("driver.kind 'robot'",)),
+        (lambda d: d.update(drivers="human"), ("drivers must be a list",)),
+        (lambda d: d["drivers"][0].update(kind="robot"), ("drivers[0].kind 'robot'",)),
+        (lambda d: d["steps"][0].update(driver="q"), ("steps[0].driver 'q' is not one of the file's drivers",)),
         (lambda d: d.update(env={"kwargs": {}}), ("missing field 'env.id'",)),
         (lambda d: d["env"].update(max_steps=-5), ("env.max_steps",)),
         (lambda d: d.update(created=20250102), ("created must be a string",)),
@@ -153,7 +154,8 @@ def test_summary_and_flags_must_agree_with_the_steps(tmp_path, change, words):
 
 @pytest.mark.parametrize("name", ["../secret.npz", "/etc/passwd", "sub/q.npz", "..", ""])
 def test_qtable_name_must_be_a_plain_file_name(tmp_path, name):
-    expect_error(write(tmp_path, edited(lambda d: d["driver"].update(kind="q", qtable=name))), "plain file name")
+    expect_error(write(tmp_path, edited(lambda d: d["drivers"][0].update(kind="q", qtable=name))),
+                 "plain file name")
 
 
 def test_qtable_hash_must_match(tmp_path):
@@ -176,13 +178,30 @@ def test_qtable_found_in_the_saves_folder(tmp_path):
 
 
 def test_missing_qtable_still_loads(tmp_path):
-    data = edited(lambda d: d["driver"].update(kind="q", qtable="gone.npz", qtable_sha256="0" * 64))
+    def drive_with_a_lost_table(d):
+        d["drivers"][0].update(kind="q", qtable="gone.npz", qtable_sha256="0" * 64)
+        for step in d["steps"]:
+            step["driver"] = "q"
+
+    data = edited(drive_with_a_lost_table)
     assert load_replay(write(tmp_path, data), saves=tmp_path).qtable_path is None
 
 
 def test_missing_file(tmp_path):
     with pytest.raises(ReplayError, match="cannot read"):
         load_replay(tmp_path / "nope.json")
+
+
+def test_version_1_files_still_load(tmp_path):
+    """A version 1 file names one driver for the episode; its steps carry none."""
+    def as_version_1(d):
+        d.update(format_version=1, driver=d.pop("drivers")[0])
+        for step in d["steps"]:
+            del step["driver"]
+
+    replay = load_replay(write(tmp_path, edited(as_version_1)), saves=tmp_path)
+    assert [d.kind for d in replay.drivers] == ["human"] and {s.driver for s in replay.steps} == {"human"}
+    assert resimulate(replay).matches
 
 
 def test_replay_error_is_the_projects_error():

@@ -8,11 +8,9 @@ import pytest
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.errors import SaveError
 from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.storage import (
-    QTABLE_FORMAT, QTABLE_VERSION, list_qtables, load_qtable, newest_qtable, save_qtable, saves_dir,
-)
-from taxi_tui.engine.summary import save_training, summarise
-from taxi_tui.engine.training import train
+from taxi_tui.engine.saves import list_qtables, pick_qtable, saves_dir
+from taxi_tui.engine.storage import QTABLE_FORMAT, QTABLE_VERSION, load_qtable, save_qtable
+from taxi_tui.engine.training import train, train_and_save
 
 META = {"env": {"id": "Taxi-v4", "kwargs": {}}}
 
@@ -22,8 +20,13 @@ def result():
     return train(preset("fast", seed=0))
 
 
+def save_training(result, folder, eval_episodes: int = 0):
+    """Save a finished run as the pipeline does (training again is cheap and gives the same table)."""
+    return train_and_save(result.config, folder, eval_episodes=eval_episodes).path
+
+
 def test_saved_table_round_trips_with_full_header(tmp_path, result):
-    path = save_training(result, tmp_path, summarise(result, episodes=5))
+    path = save_training(result, tmp_path, eval_episodes=5)
     assert path.parent == tmp_path and path.suffix == ".npz"
     raw = np.load(path, allow_pickle=False)
     assert raw["q"].dtype == np.float64 and raw["q"].shape == (500, 6)
@@ -34,7 +37,12 @@ def test_saved_table_round_trips_with_full_header(tmp_path, result):
         assert key in meta, key
     assert meta["env"]["id"] == "Taxi-v4"
     loaded = load_qtable(path, expect_env=EnvConfig(), shape=(500, 6))
-    assert np.array_equal(loaded.q, result.q) and loaded.meta["seed"] == 0
+    assert np.array_equal(loaded.q, result.q) and loaded.meta.seed == 0
+    assert loaded.meta.train == result.config and loaded.meta.summary.eval_episodes == 5
+    # The learning curves travel with the table.
+    assert np.array_equal(loaded.curves.returns, result.returns)
+    assert np.array_equal(loaded.curves.steps, result.steps)
+    assert np.array_equal(loaded.curves.penalties, result.penalties)
 
 
 def test_saves_dir_precedence(monkeypatch, tmp_path):
@@ -92,7 +100,7 @@ def _zip(path, members, compression=zipfile.ZIP_STORED):
     [
         (lambda p: _zip(p, {"q.npy": b"not npy", "meta.npy": b"nor this"}), "not numpy .npy data"),
         (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": "Taxi-v4", "kwargs": "abc"})), "kwargs"),
-        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": 7})), "names no environment"),
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": 7})), "meta.env.id must be a string"),
         (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": "Taxi-v4", "max_steps": "x"})), "max_steps"),
     ],
 )
@@ -160,14 +168,16 @@ def test_write_is_atomic(tmp_path, monkeypatch):
     assert zipfile.is_zipfile(path)
 
 
-def test_newest_qtable_skips_other_envs_and_broken_files(tmp_path):
+def test_picking_a_table_skips_other_envs_and_broken_files(tmp_path):
     old = save_qtable(tmp_path / "a.npz", np.zeros((500, 6)), META)
     os.utime(old, (1, 1))
     save_qtable(tmp_path / "b.npz", np.zeros((48, 4)), {"env": {"id": "CliffWalking-v1", "kwargs": {}}})
     (tmp_path / "c.npz").write_text("broken")
     assert len(list_qtables(tmp_path)) == 3
-    assert newest_qtable(tmp_path, EnvConfig()).path == old
-    assert newest_qtable(tmp_path / "missing") is None
+    pick = pick_qtable(tmp_path, EnvConfig(), (500, 6))
+    assert pick.table.path == old and pick.candidates == 1
+    assert [p.name for p, _ in pick.skipped] == ["c.npz"]
+    assert pick_qtable(tmp_path / "missing", EnvConfig(), (500, 6)).table is None
 
 
 def test_a_write_that_must_not_overwrite_leaves_the_old_file(tmp_path):

@@ -1,13 +1,9 @@
 """The Train tab's form: a preset, the hyperparameters and their schedules, the seed and the trainer.
 
-:func:`schedule_spec` and :func:`build_config` are plain functions (no widgets), so the mapping from
-the fields onto a :class:`TrainConfig` is the same one ``taxi-tui train`` uses (a preset with the
-given values replacing its own).
+The fields are parsed by :mod:`taxi_tui.engine.fields`, the same rules ``taxi-tui train`` uses.
 """
 
 from __future__ import annotations
-
-from dataclasses import replace
 
 from textual import on
 from textual.app import ComposeResult
@@ -15,28 +11,12 @@ from textual.containers import Grid, Vertical
 from textual.validation import Integer, Number, ValidationResult, Validator
 from textual.widgets import Input, Label, Select, Static
 
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.envs import MAX_USER_SEED, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.qlearning import PRESETS, TrainConfig, preset
+from taxi_tui.engine.fields import CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, schedule_spec
+from taxi_tui.engine.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
 from taxi_tui.engine.schedules import Schedule
 from taxi_tui.engine.training import TRAINERS
-
-SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
-CUSTOM = "custom"
-#: Field id -> label, in the order the form shows them (and reports problems).
-LABELS = {
-    "episodes": "Episodes", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
-    "gamma": "gamma", "gamma-decay": "schedule", "epsilon": "epsilon", "epsilon-decay": "schedule",
-    "q-init": "Initial Q",
-}
-
-
-class FormError(TaxiTuiError):
-    """The form cannot make a config: ``problems`` are (field id, message) pairs."""
-
-    def __init__(self, problems: list[tuple[str, str]]) -> None:
-        super().__init__("; ".join(message for _, message in problems))
-        self.problems = problems
 
 
 class ScheduleSpec(Validator):
@@ -50,54 +30,6 @@ class ScheduleSpec(Validator):
         if not 0.0 <= schedule.end <= 1.0:
             return self.failure(f"the end value must be within [0, 1], got {schedule.end:g}")
         return self.success()
-
-
-def schedule_spec(schedule: Schedule) -> str:
-    """The spec that :meth:`Schedule.parse` turns back into ``schedule`` (its start aside)."""
-    if schedule.kind == "linear":
-        return f"linear:{schedule.end:g}" + (f":{schedule.over}" if schedule.over else "")
-    if schedule.kind == "exp":
-        return f"exp:{schedule.rate:g}:{schedule.end:g}"
-    return "constant"
-
-
-def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> TrainConfig:
-    """The config the fields describe; it keeps the preset's name while only the seed differs.
-
-    Raises:
-        FormError: naming the field that does not parse, or the value the config refuses.
-    """
-    base = preset(preset_name if preset_name in PRESETS else "tutorial", env=env)
-    problems: list[tuple[str, str]] = []
-
-    def number(field: str, kind=float):
-        try:
-            return kind(values[field].strip())
-        except ValueError:
-            problems.append((field, f"{LABELS[field]}: expected a number, got {values[field]!r}"))
-            return None
-
-    episodes = number("episodes", int)
-    seed = None if not values["seed"].strip() else number("seed", int)
-    q_init = number("q-init")
-    schedules = {}
-    for name in ("alpha", "gamma", "epsilon"):
-        start = number(name)
-        if start is None:
-            continue
-        try:
-            schedules[name] = Schedule.parse(start, values[f"{name}-decay"].strip() or "constant")
-        except TaxiTuiError as exc:
-            problems.append((f"{name}-decay", f"{name} schedule: {exc}"))
-    if problems:
-        raise FormError(problems)
-    try:
-        config = replace(base, episodes=episodes, q_init=q_init, seed=seed, preset=None, **schedules)
-    except TaxiTuiError as exc:
-        raise FormError([("", str(exc))]) from None
-    if preset_name in PRESETS and replace(config, seed=None) == replace(base, preset=None):
-        config = replace(config, preset=base.preset)
-    return config
 
 
 class TrainForm(Vertical):
@@ -117,9 +49,9 @@ class TrainForm(Vertical):
             yield Label("Trainer")
             yield Select([(name, name) for name in TRAINERS], allow_blank=False, value="auto", id="trainer")
             yield Label("Episodes")
-            yield Input(type="integer", validators=[Integer(minimum=1)], id="episodes")
+            yield Input(type="integer", validators=[Integer(minimum=1, maximum=MAX_EPISODES)], id="episodes")
             yield Label("Seed")
-            yield Input(type="integer", placeholder="random", valid_empty=True, validators=[Integer(minimum=0)],
+            yield Input(type="integer", placeholder="random", valid_empty=True, validators=[Integer(minimum=0, maximum=MAX_USER_SEED)],
                         id="seed")
             for name in ("alpha", "gamma", "epsilon"):
                 yield Label(name)

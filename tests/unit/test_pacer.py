@@ -1,8 +1,8 @@
-"""Playback pacing and the UI benchmark's smoke test."""
+"""Playback pacing: the steps due at a speed, catching up late ticks, dropping a backlog."""
 
 from __future__ import annotations
 
-from taxi_tui.screens.pacer import Pacer
+from taxi_tui.engine.pacer import SPEEDS, Pacer, faster, slower
 
 
 def test_pacer_keeps_the_rate_and_catches_up_a_late_tick():
@@ -31,12 +31,7 @@ def test_pacer_above_sixty_steps_takes_several_per_tick():
     assert pacer.due(1 / 60 + 1e-9) == 10
 
 
-def test_measure_ui_runs_headless_and_starts_without_numba():
-    from taxi_tui.cli.bench_ui import format_ui, measure_ui
-
-    result = measure_ui(keys=4, playback_seconds=0.5, pty=False)
-    assert result["startup_headless"]["numba_imported"] is False
-    assert result["startup_headless"]["seconds"] < 10
-    assert result["key_to_frame_ms"]["n"] == 4
-    assert result["playback"]["steps"] > 0
-    assert len(format_ui(result)) >= 3
+def test_speed_ladder_steps_and_stops_at_its_ends():
+    assert faster(5) == 10 and slower(5) == 3
+    assert faster(SPEEDS[-1]) == SPEEDS[-1] and slower(SPEEDS[0]) == SPEEDS[0]
+    assert faster(7) == 10 and slower(7) == 5  # a speed between two rungs goes to the next one

@@ -1,7 +1,7 @@
-"""What the drive screen owns: a seeded sequence of episodes, the Q-table and who is driving.
+"""The drive model: a seeded sequence of episodes, the Q-table and who is driving.
 
-No Textual here: the screen calls these methods from its actions and shows the result, so the
-rules can be tested without an app.
+No Textual here: the drive screen calls these methods from its actions and shows the result, so
+the rules are tested without an app (``tests/unit/test_session.py``).
 """
 
 from __future__ import annotations
@@ -9,23 +9,20 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 
-from taxi_tui.engine.agents import make_agent
+from taxi_tui.engine.agents import DRIVERS, QTABLE_DRIVERS, Agent, make_agent
 from taxi_tui.engine.envs import EnvConfig, action_names, make_env
 from taxi_tui.engine.episode import Episode, StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.storage import QTable
 
-#: The order ``m`` cycles through.
-DRIVER_CYCLE = ("human", "random", "q", "epsilon")
-DRIVER_LABELS = {"human": "you", "random": "random agent", "q": "Q-agent (greedy)", "epsilon": "Q-agent (epsilon-greedy)"}
 
+@dataclass(frozen=True)
+class Turn:
+    """Who took one step, and the agent's generator state before it drew (so ``back`` undoes it)."""
 
-@dataclass
-class _AgentSnapshot:
-    """The agent and its generator's state before it chose a step, so ``back`` can undo the draw."""
-
-    agent: object
-    rng_state: dict | None
+    driver: str
+    agent: Agent | None = None
+    rng_state: dict | None = None
 
 
 class DriveSession:
@@ -36,7 +33,7 @@ class DriveSession:
         seed: the base seed of the episode sequence.
         start_state: the first episode's start state (the tutorial's 328), or None.
         max_steps: the time limit; None for the env's, 0 for none (the tutorial's unbounded run).
-        driver: "human", "random", "q" or "epsilon".
+        driver: one of ``DRIVERS``.
         qtable: the Q-table the Q-agents follow and the Q-values panel shows.
         epsilon: the epsilon-greedy agent's exploration rate.
     """
@@ -52,8 +49,7 @@ class DriveSession:
         qtable: QTable | None = None,
         epsilon: float = 0.1,
     ) -> None:
-        if driver not in DRIVER_CYCLE:
-            raise TaxiTuiError(f"unknown driver {driver!r} (use {', '.join(DRIVER_CYCLE)})")
+        _check_driver(driver)
         self.config = config
         self.env = make_env(config)
         self.names = action_names(self.env)
@@ -65,8 +61,8 @@ class DriveSession:
         self.epsilon = epsilon
         self.index = 0
         self.episode = self._make_episode(0)
-        self._agents: dict[str, object] = {}
-        self._snapshots: list[_AgentSnapshot | None] = []
+        self._agents: dict[str, Agent] = {}
+        self._turns: list[Turn] = []
 
     @property
     def n_actions(self) -> int:
@@ -91,6 +87,11 @@ class DriveSession:
         """The current episode's limit (0: none)."""
         return self.episode.limit
 
+    @property
+    def drivers(self) -> tuple[str, ...]:
+        """Who took each step of the current episode, in order."""
+        return tuple(turn.driver for turn in self._turns)
+
     def _make_episode(self, k: int) -> Episode:
         start = self.start_state if k == 0 else None
         return Episode(self.config, self.seed + k, start_state=start, max_steps=self.max_steps, env=self.env)
@@ -100,24 +101,24 @@ class DriveSession:
         self.index += 1
         self.episode = self._make_episode(self.index)
         self._agents.clear()
-        self._snapshots.clear()
+        self._turns.clear()
         return self.episode
 
     def needs_qtable(self, driver: str | None = None) -> bool:
         """Whether ``driver`` (default: the current one) needs a Q-table that is not loaded."""
-        return (driver or self.driver) in ("q", "epsilon") and self.qtable is None
+        return (driver or self.driver) in QTABLE_DRIVERS and self.qtable is None
 
     def set_driver(self, driver: str) -> None:
         """Hand the wheel to ``driver`` in the middle of the episode; the episode goes on."""
-        if driver not in DRIVER_CYCLE:
-            raise TaxiTuiError(f"unknown driver {driver!r}")
+        _check_driver(driver)
         self.driver = driver
 
     def next_driver(self) -> str:
         """The driver after the current one in the ``m`` cycle."""
-        return DRIVER_CYCLE[(DRIVER_CYCLE.index(self.driver) + 1) % len(DRIVER_CYCLE)]
+        return DRIVERS[(DRIVERS.index(self.driver) + 1) % len(DRIVERS)]
 
     def set_qtable(self, qtable: QTable) -> None:
+        """Follow ``qtable`` from the next step on (the random agent keeps its stream)."""
         self.qtable = qtable
         self._agents = {k: v for k, v in self._agents.items() if k == "random"}
 
@@ -126,7 +127,7 @@ class DriveSession:
         self.max_steps = None if on else 0
         self.episode.set_limit(self.config.time_limit() if on else 0)
 
-    def _agent(self):
+    def _agent(self) -> Agent:
         if self.driver not in self._agents:
             self._agents[self.driver] = make_agent(
                 self.driver, self.n_actions, self.q, self.agent_seed, epsilon=self.epsilon
@@ -136,7 +137,7 @@ class DriveSession:
     def step(self, action: int) -> StepRecord:
         """Take ``action`` for the human: exactly one ``env.step``."""
         record = self.episode.step(action)
-        self._snapshots.append(None)
+        self._turns.append(Turn("human"))
         return record
 
     def agent_step(self) -> StepRecord:
@@ -147,17 +148,21 @@ class DriveSession:
             raise TaxiTuiError("the Q-agent has no Q-table yet")
         agent = self._agent()
         rng = getattr(agent, "rng", None)
-        snap = _AgentSnapshot(agent, copy.deepcopy(rng.bit_generator.state) if rng is not None else None)
-        action = agent.act(self.episode.state)
-        record = self.episode.step(action)
-        self._snapshots.append(snap)
+        turn = Turn(self.driver, agent, copy.deepcopy(rng.bit_generator.state) if rng is not None else None)
+        record = self.episode.step(agent.act(self.episode.state))
+        self._turns.append(turn)
         return record
 
     def back(self) -> bool:
         """Undo the last step exactly, the agent's random draw included."""
         if not self.episode.back():
             return False
-        snap = self._snapshots.pop() if self._snapshots else None
-        if snap is not None and snap.rng_state is not None:
-            snap.agent.rng.bit_generator.state = snap.rng_state
+        turn = self._turns.pop()
+        if turn.agent is not None and turn.rng_state is not None:
+            turn.agent.rng.bit_generator.state = turn.rng_state
         return True
+
+
+def _check_driver(driver: str) -> None:
+    if driver not in DRIVERS:
+        raise TaxiTuiError(f"unknown driver {driver!r} (use {', '.join(DRIVERS)})")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 #: Speeds that ``+`` and ``-`` step through, in steps per second.
 SPEEDS = (1, 2, 3, 5, 10, 20, 30, 60, 120, 250, 500, 1000)
@@ -54,30 +53,11 @@ class Pacer:
         self.taken += steps
 
 
-class PlaysBack:
-    """A screen mixin for playback: a ``set_interval`` timer paced by :class:`Pacer`.
+def faster(speed: float) -> float:
+    """The next speed of ``SPEEDS`` above ``speed`` (the top one at the top)."""
+    return float(next((s for s in SPEEDS if s > speed), SPEEDS[-1]))
 
-    The screen has ``speed`` and ``playing`` reactives, calls :meth:`restart_timer` from
-    ``watch_playing``, and implements ``_tick``.
-    """
 
-    _timer = None
-    _pacer: Pacer | None = None
-
-    def restart_timer(self, playing: bool) -> None:
-        """Stop the timer, and start a fresh one at the current speed when ``playing``."""
-        if self._timer is not None:
-            self._timer.stop()
-            self._timer = None
-        if playing:
-            ticks = min(self.speed, MAX_TICKS_PER_SECOND)
-            self._pacer = Pacer(self.speed, time.monotonic(), ticks)
-            self._timer = self.set_interval(1 / ticks, self._tick)
-
-    def action_faster(self) -> None:
-        """Play faster (the next of ``SPEEDS``)."""
-        self.speed = next((s for s in SPEEDS if s > self.speed), SPEEDS[-1])
-
-    def action_slower(self) -> None:
-        """Play slower (the previous of ``SPEEDS``)."""
-        self.speed = next((s for s in reversed(SPEEDS) if s < self.speed), SPEEDS[0])
+def slower(speed: float) -> float:
+    """The next speed of ``SPEEDS`` below ``speed`` (the bottom one at the bottom)."""
+    return float(next((s for s in reversed(SPEEDS) if s < speed), SPEEDS[0]))

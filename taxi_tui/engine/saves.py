@@ -1,0 +1,131 @@
+"""The saves folder: where it is, what is in it, and which Q-table a command should use.
+
+A command that picks a table by itself takes the best-evaluated one trained for its env (not
+merely the newest: one cancelled experiment must not become everyone's table), skips broken
+files saying why, and says which table it took.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from taxi_tui.engine.envs import EnvConfig, describe_env
+from taxi_tui.engine.errors import SaveError, printable
+from taxi_tui.engine.storage import QTABLE_SUFFIX, QTable, load_qtable
+
+SAVES_ENV_VAR = "TAXI_TUI_SAVES"
+
+
+def saves_dir(override: str | os.PathLike | None = None) -> Path:
+    """The saves folder: ``override``, else ``$TAXI_TUI_SAVES``, else ``./saves`` (``~`` expanded)."""
+    return Path(override or os.environ.get(SAVES_ENV_VAR) or "saves").expanduser()
+
+
+def timestamp() -> str:
+    """Local time for file names, sortable."""
+    return time.strftime("%Y%m%d-%H%M%S")
+
+
+def slug(text: str) -> str:
+    """``text`` as a safe part of a file name: letters, digits, ``-``, ``_`` and ``.`` only."""
+    return "".join(c if c.isalnum() and c.isascii() or c in "-_." else "-" for c in text).strip("-.").lower()
+
+
+def modified(path: Path) -> float:
+    """When ``path`` changed last (its link's time for a dangling link; 0 when it has gone)."""
+    for stat in (os.stat, os.lstat):
+        try:
+            return stat(path).st_mtime
+        except OSError:
+            continue
+    return 0.0
+
+
+def list_files(folder: Path, suffix: str) -> list[Path]:
+    """The entries of ``folder`` ending in ``suffix``, newest first (odd ones included: loading says
+    what is wrong with them); an unreadable folder lists nothing."""
+    folder = Path(folder)
+    try:
+        paths = [p for p in folder.iterdir() if p.name.endswith(suffix)] if folder.is_dir() else []
+    except OSError:
+        return []
+    return sorted(paths, key=modified, reverse=True)
+
+
+def list_qtables(folder: Path) -> list[Path]:
+    """Q-table files in ``folder``, newest first."""
+    return list_files(folder, QTABLE_SUFFIX)
+
+
+def qtable_path(folder: Path, env: EnvConfig, label: str, seed: int | None) -> Path:
+    """A readable file name for a new Q-table: env (with its arguments), label, seed and time."""
+    name = "-".join([env.id, *(f"{k}-{v}" for k, v in sorted(env.kwargs.items()))])
+    return Path(folder) / f"qtable-{slug(name)}-{slug(label)}-seed{seed}-{timestamp()}{QTABLE_SUFFIX}"
+
+
+def describe_table(table: QTable) -> str:
+    """``qtable-....npz (preset fast, 1,500 episodes, optimal from 300/300 start states)``."""
+    meta, parts = table.meta, []
+    parts.append(f"preset {meta.preset}" if meta.preset else "custom settings" if meta.train else "no training record")
+    if meta.episodes is not None:
+        parts.append(f"{meta.episodes:,} episodes" + (", cancelled" if meta.cancelled else ""))
+    summary = meta.summary
+    if summary is not None and summary.optimal_starts is not None:
+        parts.append(f"optimal from {summary.optimal_starts}/{summary.total_starts} start states")
+    elif summary is not None:
+        parts.append(f"greedy return {summary.mean_return:.2f}, success {summary.success_rate:.0%}")
+    else:
+        parts.append("not evaluated")
+    return f"{table.name} ({', '.join(parts)})"
+
+
+def _rank(table: QTable) -> tuple:
+    """Sort key, best first when reversed: finished, evaluated, optimal share, return, newest."""
+    s = table.meta.summary
+    share = -1.0 if s is None or s.optimal_starts is None else s.optimal_starts / max(s.total_starts or 1, 1)
+    return (not table.meta.cancelled, s is not None, share, -1e18 if s is None else s.mean_return,
+            modified(table.path) if table.path else 0.0)
+
+
+@dataclass(frozen=True)
+class Pick:
+    """The table a command takes by itself (None: there is none), the files skipped, and why."""
+
+    table: QTable | None
+    candidates: int
+    skipped: tuple[tuple[Path, str], ...] = ()
+
+    def describe(self, env: EnvConfig) -> str:
+        """One line: which table and why it was chosen."""
+        if self.table is None:
+            return f"no Q-table for {describe_env(env)} in the saves folder"
+        why = "the only one" if self.candidates == 1 else f"the best-evaluated of {self.candidates}"
+        return f"using {describe_table(self.table)}: {why} for {describe_env(env)}"
+
+    def skipped_lines(self) -> list[str]:
+        return [f"skipped {printable(path.name)}: {reason}" for path, reason in self.skipped]
+
+
+def pick_qtable(folder: Path, env: EnvConfig, shape: tuple[int, int]) -> Pick:
+    """The best-evaluated loadable table for ``env`` in ``folder``; broken files are skipped, with why.
+
+    Tables of other envs are not candidates and not "broken": they are simply not for this env.
+    """
+    found: list[QTable] = []
+    skipped: list[tuple[Path, str]] = []
+    for path in list_qtables(folder):
+        try:
+            table = load_qtable(path)
+        except SaveError as exc:
+            skipped.append((path, str(exc).removeprefix(f"{printable(path)}: ")))
+            continue
+        if table.env.id == env.id and dict(table.env.kwargs) == dict(env.kwargs):
+            if table.q.shape == tuple(shape):
+                found.append(table)
+            else:
+                skipped.append((path, f"array q has shape {table.q.shape}, the env needs {tuple(shape)}"))
+    best = max(found, key=_rank, default=None)
+    return Pick(best, len(found), tuple(skipped))

@@ -1,0 +1,102 @@
+"""Results as rows of text cells, shared by the command line (plain or rich tables) and the app.
+
+Nothing here prints: each function returns the cells, and the caller lays them out.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from taxi_tui.engine.envs import describe_env
+from taxi_tui.engine.evaluate import Summary
+
+if TYPE_CHECKING:  # the search module (process pools) and the pipeline are not needed to format them
+    from taxi_tui.engine.search import SearchRow
+    from taxi_tui.engine.training import TrainedTable
+
+#: Columns of a ranked search row: (title, width, right-aligned).
+SEARCH_COLUMNS = (("rank", 4, True), ("alpha", 22, False), ("gamma", 8, False), ("epsilon", 26, False),
+                  ("q0", 5, True), ("reward/step", 12, True), ("penalties", 10, True), ("steps", 8, True),
+                  ("optimal", 9, True), ("all-opt", 8, True))
+
+
+def search_row_cells(rank: int, row: SearchRow) -> tuple[str, ...]:
+    """One ranked search row as text cells, in the order of ``SEARCH_COLUMNS``."""
+    c = row.config
+    share = "-" if row.optimal_share is None else f"{row.optimal_share:.1%}"
+    allopt = "-" if row.all_optimal_seeds is None else f"{row.all_optimal_seeds}/{row.seeds}"
+    return (str(rank), c.alpha.describe(), c.gamma.describe(), c.epsilon.describe(), f"{c.q_init:g}",
+            f"{row.reward_per_move:.4f}", f"{row.mean_penalties:.2f}", f"{row.mean_timesteps:.2f}", share, allopt)
+
+
+def summary_title(trained: TrainedTable) -> str:
+    """``trained Taxi-v4 (preset fast, bulk trainer, seed 0)``."""
+    result, cfg = trained.result, trained.result.config
+    how = f"preset {cfg.preset}" if cfg.preset else "custom"
+    return f"trained {describe_env(cfg.env)} ({how}, {result.trainer} trainer, seed {cfg.seed})"
+
+
+def summary_rows(trained: TrainedTable, *, timing: bool = True) -> list[tuple[str, str]]:
+    """(label, value) rows of a training run: hyperparameters, work done, evaluation, optimality."""
+    result, cfg = trained.result, trained.result.config
+    rows = [
+        ("hyperparameters", f"alpha {cfg.alpha.describe()}; gamma {cfg.gamma.describe()}; "
+                            f"epsilon {cfg.epsilon.describe()}; Q starts at {cfg.q_init:g}"),
+        ("episodes", f"{result.episodes_done:,}" + (f" of {cfg.episodes:,} (cancelled)" if result.cancelled else "")),
+        ("env steps", f"{result.env_steps:,}"),
+    ]
+    if timing:
+        rows.append(("seconds", f"{result.seconds:.3f} ({result.steps_per_second / 1e6:.2f} million steps/s)"))
+    return rows + evaluation_rows(trained.summary)
+
+
+def evaluation_rows(summary: Summary | None) -> list[tuple[str, str]]:
+    """(label, value) rows of a table's summary (none when it has none)."""
+    if summary is None:
+        return []
+    rows = [("greedy eval", f"{summary.eval_episodes} episodes: {summary.mean_timesteps:.2f} steps, "
+                            f"{summary.mean_penalties:.2f} penalties, return {summary.mean_return:.2f} "
+                            f"+- {summary.std_return:.2f}, success {summary.success_rate:.0%}")]
+    if summary.optimal_starts is not None:
+        verdict = "optimal" if summary.optimal else "NOT optimal"
+        rows.append(("optimality", f"{summary.optimal_starts}/{summary.total_starts} start states optimal: "
+                                   f"{verdict} (mean return {summary.sweep_return:.2f}, "
+                                   f"optimum {summary.optimum_return:.2f})"))
+    else:
+        rows.append(("optimum", f"mean return {summary.optimum_return:.3f} (stochastic env: sampled eval above)"))
+    return rows
+
+
+#: The tutorial's comparison: (measure, key in an evaluation's JSON, format).
+COMPARISON_ROWS = (
+    ("average rewards per move", "reward_per_move", "{:.4f}"),
+    ("average number of penalties per episode", "mean_penalties", "{:.2f}"),
+    ("average number of timesteps per trip", "mean_timesteps", "{:.2f}"),
+    ("mean return +- std", None, None),
+    ("success rate (terminated in time)", "success_rate", "{:.0%}"),
+)
+
+
+def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
+    """The optimum's column of the comparison, by row key."""
+    steps = optimum.get("mean_timesteps")
+    return {
+        "reward_per_move": f"{optimum['mean_return'] / steps:.4f}" if steps else "-",
+        "mean_penalties": "0.00",
+        "mean_timesteps": f"{steps:.2f}" if steps else "-",
+        None: f"{optimum['mean_return']:.2f}",
+        "success_rate": "-",
+    }
+
+
+def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | None) -> list[list[str]]:
+    """The comparison table's rows: a measure, one cell per agent (evaluation JSON), the optimum."""
+    best = optimum_cells(optimum) if optimum else None
+    rows = []
+    for label, key, fmt in COMPARISON_ROWS:
+        if key is None:
+            cells = [f"{r['mean_return']:.2f} +- {r['std_return']:.2f}" for r in columns]
+        else:
+            cells = [fmt.format(r[key]) for r in columns]
+        rows.append([label, *cells, *([best[key]] if best else [])])
+    return rows

@@ -1,0 +1,30 @@
+"""Messages between the app and its screens (screens never import each other or the app)."""
+
+from __future__ import annotations
+
+from textual.message import Message
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.storage import QTable
+
+
+class QTableOpened(Message):
+    """The app opened ``table`` for the current screen; ``drive``: hand the wheel to the Q-agent.
+
+    A screen that can use a table handles it and stops it; otherwise it reaches the app, which
+    says where the table can be used.
+    """
+
+    def __init__(self, table: QTable, drive: bool = False) -> None:
+        super().__init__()
+        self.table = table
+        self.drive = drive
+
+
+class TrainRequested(Message):
+    """A screen asks the app for the Train screen for ``env``; the table trained there comes back
+    to that screen as :class:`QTableOpened` (with ``drive`` set)."""
+
+    def __init__(self, env: EnvConfig) -> None:
+        super().__init__()
+        self.env = env

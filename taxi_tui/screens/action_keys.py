@@ -1,0 +1,48 @@
+"""The keys of an env's own actions, named from the env's own action names.
+
+Arrows move by direction (whatever number the env gives that direction), digits take an action by
+its number, and Taxi adds ``p`` and ``d`` for pickup and dropoff. FrozenLake's 0 is "left", not
+Taxi's "south": the footer, the help and the palette say what each key does in *this* env.
+"""
+
+from __future__ import annotations
+
+from textual.binding import Binding
+
+from taxi_tui.engine.grid_map import DIRECTIONS
+
+MOVE = Binding.Group("Move")
+ACTION = Binding.Group("Action", compact=True)
+ARROWS = {"south": "down", "north": "up", "east": "right", "west": "left"}
+#: What a move costs, per env family, for the tooltips.
+MOVE_NOTES = {
+    "taxi": "a wall costs -1 and the taxi stays where it is",
+    "frozenlake": "on slippery ice you may slide to either side instead",
+    "cliffwalking": "each step costs -1; stepping onto the cliff costs -100 and sends you back to the start",
+}
+SPECIAL = {"pickup": ("p", "Pick", "Pick the passenger up (action {n}); -10 if not possible."),
+           "dropoff": ("d", "Drop", "Drop the passenger off (action {n}); -10 if not possible.")}
+
+
+def direction_action(names: tuple[str, ...], direction: str) -> int | None:
+    """The number of the action that moves in ``direction`` (south, north, east, west), if any."""
+    return next((i for i, name in enumerate(names) if DIRECTIONS.get(name) == direction), None)
+
+
+def action_bindings(names: tuple[str, ...], family: str) -> list[Binding]:
+    """The bindings of ``names`` (the env's actions, by number) for the drive screen."""
+    note = MOVE_NOTES.get(family, "")
+    bindings = []
+    for direction, key in ARROWS.items():
+        n = direction_action(names, direction)
+        if n is not None:
+            bindings.append(Binding(key, f"move('{direction}')", names[n].capitalize(), group=MOVE,
+                                    tooltip=f"Move {names[n]}: action {n}" + (f" ({note})." if note else ".")))
+    for n, name in enumerate(names):
+        if name in SPECIAL:
+            key, label, tip = SPECIAL[name]
+            bindings.append(Binding(key, name, label, tooltip=tip.format(n=n)))
+    for n, name in enumerate(names[:10]):
+        bindings.append(Binding(str(n), f"take({n})", f"Action {n}", group=ACTION,
+                                tooltip=f"Take action {n}: {name}, by the env's own numbering."))
+    return bindings

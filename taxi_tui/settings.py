@@ -1,0 +1,47 @@
+"""How the app starts: one settings class per first screen, filled by the command line.
+
+No Textual here, so the CLI checks its options and builds these before the app is imported.
+Every kind carries the saves folder: the app reads it from here, and from nowhere else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.replay import Replay, ReplayCheck
+from taxi_tui.engine.storage import QTable
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What every start shares: the saves folder."""
+
+    saves: Path = Path("saves")
+
+
+@dataclass(frozen=True)
+class PlaySettings(Settings):
+    """``taxi-tui play`` / ``watch``: the drive screen."""
+
+    env: EnvConfig = field(default_factory=EnvConfig)
+    seed: int = 0
+    start_state: int | None = None
+    driver: str = "human"
+    qtable: QTable | None = None
+    speed: float = 5.0
+    autoplay: bool = False
+    record: bool = False
+    max_steps: int | None = None
+    epsilon: float = 0.1
+    train_if_missing: bool = True
+
+
+@dataclass(frozen=True)
+class ReplaySettings(Settings):
+    """``taxi-tui replay PATH``: the replay viewer, with the file's re-simulation."""
+
+    replay: Replay | None = None
+    check: ReplayCheck | None = None
+    speed: float = 5.0

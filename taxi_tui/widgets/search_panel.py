@@ -1,0 +1,167 @@
+"""The Grid search tab: the lists to search, a progress bar and the ranked table.
+
+The panel runs its own search in a thread worker (the search starts its own processes, on all
+cores by default) and posts :class:`SearchPanel.Finished` when it ends, or
+:class:`SearchPanel.ConfigChosen` when a ranked row is selected.
+"""
+
+from __future__ import annotations
+
+import os
+
+from textual import on, work
+from textual.app import ComposeResult
+from textual.containers import Grid, Horizontal, Vertical
+from textual.message import Message
+from textual.widgets import Button, DataTable, Input, Label, ProgressBar, Static
+from textual.worker import Worker, get_current_worker
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.fields import SEARCH_FIELDS, build_space
+from taxi_tui.engine.qlearning import TrainConfig
+from taxi_tui.engine.search import SearchRow, SearchSpace
+from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
+from taxi_tui.widgets.threads import deliver
+
+
+class SearchPanel(Vertical):
+    """The search's fields, progress and results."""
+
+    class ConfigChosen(Message):
+        """A ranked row was selected: train with its hyperparameters."""
+
+        def __init__(self, config: TrainConfig) -> None:
+            super().__init__()
+            self.config = config
+
+    class Finished(Message):
+        """A search ended: ``rows`` ranked best first (those finished when it was cancelled), or
+        ``error`` saying why it failed."""
+
+        def __init__(self, rows: list[SearchRow], cancelled: bool, error: str | None = None) -> None:
+            super().__init__()
+            self.rows = rows
+            self.cancelled = cancelled
+            self.error = error
+
+    def __init__(self, env: EnvConfig, *, workers: int | None = None, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.env = env
+        self.workers_default = workers
+        self.rows: list[SearchRow] = []
+        self._worker: Worker | None = None
+        self._run = 0
+
+    def compose(self) -> ComposeResult:
+        with Grid(id="search-grid"):
+            for field, (label, default) in SEARCH_FIELDS.items():
+                yield Label(label)
+                if field == "s-workers" and self.workers_default is not None:
+                    default = str(self.workers_default)
+                yield Input(default, id=field, placeholder=f"all {os.cpu_count() or 1} cores"
+                            if field == "s-workers" else "")
+        with Horizontal(classes="buttons"):
+            yield Button("Run search", id="search-run", variant="primary", action="screen.search")
+            yield Button("Cancel", id="search-cancel", action="screen.cancel", disabled=True)
+        yield ProgressBar(total=1, id="search-progress", show_eta=False)
+        yield Static("Lists are comma-separated; each grid point trains with seeds 0..seeds-1.",
+                     id="search-status", markup=False)
+        table = DataTable(id="search-table", cursor_type="row", zebra_stripes=True)
+        table.add_columns(*(title for title, _, _ in SEARCH_COLUMNS))
+        yield table
+
+    def focus_first(self) -> None:
+        """Focus the first list (alpha)."""
+        self.query_one("#s-alpha").focus()
+
+    @property
+    def running(self) -> bool:
+        return self._worker is not None and self._worker.is_running
+
+    def values(self) -> dict[str, str]:
+        return {field: self.query_one(f"#{field}", Input).value for field in SEARCH_FIELDS}
+
+    def set_values(self, **values: str) -> None:
+        """Set fields by id without the ``s-`` prefix and with ``_`` for ``-`` (``q_init="0,3"``)."""
+        for key, value in values.items():
+            self.query_one(f"#s-{key.replace('_', '-')}", Input).value = value
+
+    def _status(self, text: str) -> None:
+        self.query_one("#search-status", Static).update(text)
+
+    def start(self) -> bool:
+        """Read the fields and run the grid in a thread; False (and the reason shown) if they do not parse."""
+        if self.running:
+            return False
+        try:
+            space, workers = build_space(self.env, self.values())
+        except TaxiTuiError as exc:
+            self._status(str(exc))
+            self.notify(str(exc), title="Cannot search", severity="error")
+            return False
+        total = len(space.configs()) * space.seeds
+        self.query_one("#search-progress", ProgressBar).update(total=total, progress=0)
+        cores = workers or os.cpu_count() or 1
+        self._status(f"Searching: 0/{total} runs on {min(cores, total)} processes…")
+        self._run += 1
+        self._worker = self._search(space, workers, self._run)
+        self._sync()
+        return True
+
+    def cancel(self) -> None:
+        if self._worker is not None:
+            self._worker.cancel()
+
+    def _sync(self) -> None:
+        self.query_one("#search-run", Button).disabled = self.running
+        self.query_one("#search-cancel", Button).disabled = not self.running
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        self._sync()
+
+    @work(thread=True, exclusive=True, group="search", exit_on_error=False)
+    def _search(self, space: SearchSpace, workers: int | None, run: int) -> None:
+        from taxi_tui.engine.search import run_search
+
+        worker = get_current_worker()
+
+        def current() -> bool:
+            return run == self._run
+
+        try:
+            rows = run_search(space, workers, should_stop=lambda: worker.is_cancelled,
+                              on_progress=lambda d, t: deliver(self, current, self._progress, d, t))
+        except TaxiTuiError as exc:
+            deliver(self, current, self._finished, [], False, str(exc))
+            return
+        deliver(self, current, self._finished, rows, worker.is_cancelled, None)
+
+    def _progress(self, done: int, total: int) -> None:
+        self.query_one("#search-progress", ProgressBar).update(progress=done)
+        self._status(f"Searching: {done}/{total} runs…")
+
+    def _finished(self, rows: list[SearchRow], cancelled: bool, error: str | None) -> None:
+        if error is not None:
+            self._status(f"Search failed: {error}")
+            self.notify(error, title="Search failed", severity="error")
+        else:
+            self.show_rows(rows)
+            self._status(f"{'Cancelled: ' if cancelled else ''}{len(rows)} configurations ranked by reward "
+                         "per step. Select a row (enter) to copy it into the Train tab.")
+        self._sync()
+        self.post_message(self.Finished(rows, cancelled, error))
+
+    def show_rows(self, rows: list[SearchRow]) -> None:
+        self.rows = rows
+        table = self.query_one(DataTable)
+        table.clear()
+        for rank, row in enumerate(rows, 1):
+            table.add_row(*search_row_cells(rank, row), key=str(rank - 1))
+
+    @on(DataTable.RowSelected, "#search-table")
+    def _row_selected(self, event: DataTable.RowSelected) -> None:
+        event.stop()
+        index = int(event.row_key.value)
+        if 0 <= index < len(self.rows):
+            self.post_message(self.ConfigChosen(self.rows[index].config))

@@ -1,0 +1,196 @@
+"""The Train tab: the form, a live progress line, and the run's summary, curves and file.
+
+The panel runs its own training in a thread worker through the engine's one pipeline
+(:func:`~taxi_tui.engine.training.train_and_save`) and posts :class:`TrainPanel.Trained` when a run
+ends (finished, cancelled, or trained but not saved), :class:`TrainPanel.Failed` when it cannot.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.table import Table
+from rich.text import Text
+from textual import work
+from textual.app import ComposeResult
+from textual.containers import Horizontal, VerticalScroll
+from textual.message import Message
+from textual.widgets import Button, ProgressBar, Static
+from textual.worker import Worker, get_current_worker
+
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.fields import FormError
+from taxi_tui.engine.qlearning import DEFAULT_PRESET, Progress, TrainConfig, preset
+from taxi_tui.engine.tables import summary_rows, summary_title
+from taxi_tui.engine.training import NotSaved, TrainedTable
+from taxi_tui.widgets.learning_curve import LearningCurve
+from taxi_tui.widgets.threads import deliver
+from taxi_tui.widgets.train_form import TrainForm
+
+
+def summary_table(trained: TrainedTable) -> Table:
+    """The run's summary as a two-column table (the title on top), values wrapping in their column."""
+    table = Table(box=None, show_header=False, pad_edge=False, expand=True, title=summary_title(trained),
+                  title_justify="left", title_style="bold")
+    table.add_column(style="bold", no_wrap=True)
+    table.add_column(ratio=1, overflow="fold")
+    for label, value in summary_rows(trained, timing=False):
+        table.add_row(label, value)
+    return table
+
+
+def per_second(rate: float) -> str:
+    """A rate such as ``14.7 million`` or ``52,310``, for the live line."""
+    return f"{rate / 1e6:.1f} million" if rate >= 1e6 else f"{rate:,.0f}"
+
+
+class TrainPanel(Horizontal):
+    """Form and buttons on the left, the run on the right (one column on narrow terminals)."""
+
+    class Trained(Message):
+        """A run ended with a table: ``problem`` says why it was not saved (None: it was)."""
+
+        def __init__(self, trained: TrainedTable, problem: str | None) -> None:
+            super().__init__()
+            self.trained = trained
+            self.problem = problem
+
+    class Failed(Message):
+        """A run could not train (``message`` says why)."""
+
+        def __init__(self, message: str) -> None:
+            super().__init__()
+            self.message = message
+
+    def __init__(self, env: EnvConfig, saves: Path, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.env = env
+        self.saves = Path(saves)
+        self.trained: TrainedTable | None = None
+        self._worker: Worker | None = None
+        self._run = 0
+
+    def compose(self) -> ComposeResult:
+        with VerticalScroll(id="train-left"):
+            yield TrainForm(self.env, preset(DEFAULT_PRESET, env=self.env), id="train-form")
+            with Horizontal(classes="buttons"):
+                yield Button("Start", id="train-start", variant="primary", action="screen.start")
+                yield Button("Cancel", id="train-cancel", disabled=True, action="screen.cancel")
+                yield Button("Drive with it", id="train-drive", variant="success", disabled=True,
+                             action="screen.drive")
+        with VerticalScroll(id="train-right"):
+            yield ProgressBar(total=1, id="train-progress", show_eta=False)
+            yield Static("Press Start (ctrl+r) to train.", id="train-live", markup=False)
+            yield Static("", id="train-summary")
+            yield LearningCurve(id="train-curve")
+            yield Static("", id="train-saved", markup=False)
+
+    def on_resize(self) -> None:
+        self.set_class(self.size.width < 110, "-narrow")
+
+    def focus_first(self) -> None:
+        """Focus the form's first field (the preset)."""
+        self.query_one(TrainForm).query_one("#preset").focus()
+
+    @property
+    def running(self) -> bool:
+        return self._worker is not None and self._worker.is_running
+
+    def start(self) -> bool:
+        """Read the form and train in a thread; False when the form has problems (they are shown)."""
+        if self.running:
+            return False
+        form = self.query_one(TrainForm)
+        try:
+            config = form.read().with_seed()
+        except FormError as exc:
+            self.notify(str(exc), title="Cannot train", severity="error")
+            return False
+        self._run += 1
+        self.trained = None
+        self.query_one("#train-progress", ProgressBar).update(total=config.episodes, progress=0)
+        self._live(f"Training {config.episodes:,} episodes (seed {config.seed}, {form.trainer} trainer)…")
+        self.query_one("#train-summary", Static).update("")
+        self.query_one("#train-saved", Static).update("")
+        self.query_one(LearningCurve).curves = None
+        self._worker = self._train(config, form.trainer, self._run)
+        self._sync()
+        return True
+
+    def cancel(self) -> None:
+        if self._worker is not None:
+            self._worker.cancel()
+
+    def fill(self, config: TrainConfig) -> None:
+        self.query_one(TrainForm).fill(config)
+
+    def _live(self, text: str) -> None:
+        self.query_one("#train-live", Static).update(text)
+
+    def _sync(self) -> None:
+        self.query_one("#train-start", Button).disabled = self.running
+        self.query_one("#train-cancel", Button).disabled = not self.running
+        self.query_one("#train-drive", Button).disabled = self.trained is None or self.running
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        self._sync()
+
+    @work(thread=True, exclusive=True, group="train-panel", exit_on_error=False)
+    def _train(self, config: TrainConfig, trainer: str, run: int) -> None:
+        from taxi_tui.engine.training import train_and_save
+
+        worker = get_current_worker()
+
+        def current() -> bool:
+            return run == self._run
+
+        problem = None
+        try:
+            trained = train_and_save(config, self.saves, trainer=trainer, should_stop=lambda: worker.is_cancelled,
+                                     on_progress=lambda p: deliver(self, current, self._progress, p))
+        except NotSaved as exc:
+            trained, problem = exc.trained, str(exc)
+        except TaxiTuiError as exc:
+            deliver(self, current, self._failed, str(exc))
+            return
+        deliver(self, current, self._trained, trained, problem)
+
+    def _progress(self, p: Progress) -> None:
+        self.query_one("#train-progress", ProgressBar).update(progress=p.episodes_done)
+        rate = per_second(p.env_steps / p.seconds) if p.seconds > 0 else "-"
+        self._live(f"{p.episodes_done:,} / {p.episodes_total:,} episodes · {p.env_steps:,} env steps · {rate} steps/s")
+
+    def _failed(self, message: str) -> None:
+        self._live(f"Training failed: {message}")
+        self.notify(message, title="Training failed", severity="error")
+        self._sync()
+        self.post_message(self.Failed(message))
+
+    def _trained(self, trained: TrainedTable, problem: str | None) -> None:
+        result = trained.result
+        self.trained = trained
+        self.query_one("#train-progress", ProgressBar).update(progress=result.episodes_done)
+        self.query_one("#train-summary", Static).update(summary_table(trained))
+        state = "Cancelled" if result.cancelled else "Done"
+        self._live(f"{state}: {result.episodes_done:,} episodes · {result.env_steps:,} env steps in "
+                   f"{result.seconds:.2f} s · {per_second(result.steps_per_second)} steps/s")
+        self.query_one(LearningCurve).curves = trained.curves
+        saved = self.query_one("#train-saved", Static)
+        if problem:
+            saved.update(Text(f"Not saved: {printable(problem)}"))
+            self.notify(problem, title="Not saved", severity="error")
+        else:
+            verdict = self._verdict(trained)
+            saved.update(Text(f"{verdict}Saved to {printable(trained.path)}. Drive with it: ctrl+d."))
+        self._sync()
+        self.post_message(self.Trained(trained, problem))
+
+    @staticmethod
+    def _verdict(trained: TrainedTable) -> str:
+        summary = trained.summary
+        if summary is None or summary.optimal is None:
+            return ""
+        if summary.optimal:
+            return f"Optimal from all {summary.total_starts} start states. "
+        return f"Not optimal: {summary.optimal_starts}/{summary.total_starts} start states optimal. "
