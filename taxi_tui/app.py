@@ -78,7 +78,7 @@ class TaxiApp(App[int]):
         session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
                                driver=s.driver, qtable=s.qtable, epsilon=s.epsilon)
         return DriveScreen(session, speed=s.speed, autoplay=s.autoplay, record=s.record,
-                           train_if_missing=s.train_if_missing)
+                           train_if_missing=s.train_if_missing, qtable_note=s.qtable_note)
 
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:
@@ -100,8 +100,8 @@ class TaxiApp(App[int]):
         screen = self.screen
         if isinstance(screen, HelpScreen):
             return
-        context = getattr(screen, "binding_context", lambda action: "")
-        bindings = [(b, context(b.action)) for b in merged_bindings(screen)]
+        own = getattr(screen, "help_bindings", None)
+        bindings = own() if own is not None else [(b, "") for b in merged_bindings(screen)]
         bindings += [(b, "") for b in merged_bindings(self)]
         session = getattr(screen, "session", None)
         family = session.config.family if session is not None else getattr(getattr(screen, "env", None), "family", "")

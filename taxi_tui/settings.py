@@ -36,6 +36,8 @@ class PlaySettings(Settings):
     max_steps: int | None = None
     epsilon: float = 0.1
     train_if_missing: bool = True
+    #: Why ``qtable`` was picked when the command chose it by itself (shown at start).
+    qtable_note: str = ""
 
 
 @dataclass(frozen=True)

@@ -51,9 +51,9 @@ def settings_from_args(args: argparse.Namespace):
     Raises:
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
-    from taxi_tui.cli.qtables import find_qtable
-    from taxi_tui.engine.envs import decode_state, make_env
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.cli.qtables import find_qtable, report
+    from taxi_tui.engine.envs import decode_state, make_env, space_sizes
+    from taxi_tui.engine.saves import pick_qtable, saves_dir
     from taxi_tui.settings import PlaySettings
 
     config = env_config(args)
@@ -62,7 +62,10 @@ def settings_from_args(args: argparse.Namespace):
         decode_state(env, args.state)
     env.close()
     saves = saves_dir(args.saves)
-    qtable = find_qtable(args.qtable, config, saves)
+    pick = None if args.qtable is not None else pick_qtable(saves, config, space_sizes(config))
+    qtable = find_qtable(args.qtable, config, saves) if pick is None else pick.table
+    if pick is not None:
+        report(pick, config)
     watching = args.command == "watch"
     seed = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
     return PlaySettings(
@@ -77,6 +80,7 @@ def settings_from_args(args: argparse.Namespace):
         record=args.record,
         max_steps=args.max_steps,
         epsilon=getattr(args, "epsilon", 0.1),
+        qtable_note=pick.describe(config) if pick is not None and pick.table is not None else "",
     )
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_env_options, bounded_int, env_config, positive_int
+from taxi_tui.cli.common import add_env_options, bounded_int, env_config, positive_int, seed_arg
 from taxi_tui.engine import fields
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.qlearning import MAX_EPISODES
@@ -42,6 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--q-init", type=float_list, default=(0.0,), metavar="LIST", help="initial Q values")
     parser.add_argument("--seeds", type=bounded_int(1, 100_000, "seeds"), default=3, metavar="K",
                         help="seeds per configuration (default 3)")
+    parser.add_argument("--first-seed", type=seed_arg, default=0, metavar="S",
+                        help="train each configuration with seeds S .. S+K-1 (default 0): a held-out range")
     parser.add_argument("--workers", type=bounded_int(1, 256, "workers"), default=None, metavar="N",
                         help="processes (default: all cores)")
     parser.add_argument("--top", type=positive_int, default=20, metavar="N", help="rows to print (default 20)")
@@ -58,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
     space = SearchSpace(
         env=env_config(args), episodes=args.episodes, alphas=args.alpha, gammas=args.gamma,
         epsilons=args.epsilon, alpha_decays=args.alpha_decay, epsilon_decays=args.epsilon_decay,
-        q_inits=args.q_init, seeds=args.seeds,
+        q_inits=args.q_init, seeds=args.seeds, first_seed=args.first_seed,
     )
     configs = space.configs()  # validates every grid point before any process starts
     total = len(configs) * args.seeds

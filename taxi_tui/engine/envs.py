@@ -35,6 +35,17 @@ PENALTY_REWARD: dict[str, float | None] = {
     "cliffwalking": -100.0,
 }
 
+#: What the tutorial's penalty counter counts in each family: (one, many). CliffWalking's -100 is
+#: a fall off the cliff, not an illegal action.
+PENALTY_NAMES: dict[str, tuple[str, str]] = {
+    "taxi": ("penalty", "penalties"),
+    "frozenlake": ("penalty", "penalties"),
+    "cliffwalking": ("fall", "falls"),
+}
+
+#: The keyword that makes moves slip, per family (rain in Taxi, ice and a slippery cliff edge).
+SLIP_FLAGS = {"taxi": "is_rainy", "frozenlake": "is_slippery", "cliffwalking": "is_slippery"}
+
 #: Taxi's passenger/destination indices, as the tutorial names them.
 TAXI_LOCATIONS = ("R", "G", "Y", "B")
 TAXI_IN_TAXI = 4
@@ -129,6 +140,13 @@ class EnvConfig:
         except gym.error.Error as exc:
             raise EnvError(f"unknown environment {self.id!r}: {exc}") from None
         return registered or FALLBACK_MAX_STEPS
+
+    def has_registered_limit(self) -> bool:
+        """Whether gymnasium registers a time limit for this env (CliffWalking has none)."""
+        try:
+            return bool(gym.spec(self.id).max_episode_steps)
+        except gym.error.Error:
+            return False
 
     def to_json(self) -> dict[str, Any]:
         return {"id": self.id, "kwargs": dict(self.kwargs), "max_steps": self.max_steps,
@@ -321,12 +339,19 @@ def describe_state(env: gym.Env, state: int) -> str:
 
 
 def action_mask(env: gym.Env, state: int) -> np.ndarray:
-    """Which actions change the state (1) and which do not (0), from the env's table ``P``."""
+    """Which actions have an effect (1) and which do not (0), from the env's table ``P``.
+
+    An action has an effect when it changes the state or ends the episode, as Taxi's own
+    ``action_mask`` says; on CliffWalking a fall (-100, back to the start) has one too, even
+    when it starts from the start.
+    """
     transitions = env.unwrapped.P[state]
-    return np.array(
-        [int(any(int(s2) != state or done for _, s2, _, done in transitions[a])) for a in sorted(transitions)],
-        dtype=np.int8,
-    )
+    fall = PENALTY_REWARD.get("cliffwalking") if family_of(env.spec.id if env.spec else "") == "cliffwalking" else None
+
+    def effect(outcomes) -> bool:
+        return any(int(s2) != state or done or (fall is not None and r == fall) for _, s2, r, done in outcomes)
+
+    return np.array([int(effect(transitions[a])) for a in sorted(transitions)], dtype=np.int8)
 
 
 def set_state(env: gym.Env, state: int) -> None:
@@ -338,3 +363,31 @@ def set_state(env: gym.Env, state: int) -> None:
 def is_exact_table(config: EnvConfig) -> bool:
     """Whether ``P`` holds all of the env's dynamics (Taxi's fickle passenger lives in ``step``)."""
     return not (config.family == "taxi" and bool(config.kwargs.get("fickle_passenger", False)))
+
+
+def intended_moves(config: EnvConfig) -> np.ndarray | None:
+    """Where each (state, action) goes when nothing slips, for an env whose moves can slip.
+
+    The same env with its slip flag off (no rain, no ice) gives the intended next state of every
+    action; None when ``config``'s env never slips (or has no such flag).
+    """
+    flag = SLIP_FLAGS.get(config.family)
+    if flag is None:
+        return None
+    return _intended(json.dumps(config.to_json(), sort_keys=True), flag)
+
+
+@lru_cache(maxsize=16)
+def _intended(config_json: str, flag: str) -> np.ndarray | None:
+    config = EnvConfig.from_json(json.loads(config_json))
+    env = make_env(config)
+    table = env.unwrapped.P
+    env.close()
+    if all(len(outcomes) == 1 for actions in table.values() for outcomes in actions.values()):
+        return None
+    steady = make_env(EnvConfig(config.id, {**config.kwargs, flag: False}, config.max_steps))
+    twin = steady.unwrapped.P
+    steady.close()
+    out = np.array([[int(twin[s][a][0][1]) for a in sorted(twin[s])] for s in sorted(twin)], dtype=np.int64)
+    out.setflags(write=False)
+    return out

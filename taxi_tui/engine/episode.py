@@ -3,24 +3,35 @@
 The app, the recorder and the replay checker all drive episodes through this class, so a human,
 an agent and a replay see the same rules. Episode ``k`` of a sequence with base seed ``S`` resets
 the env with seed ``S + k``: any single episode can be re-simulated from its own seed.
+
+Memory stays bounded whatever runs: an episode without a time limit stops at ``MAX_STEPS`` (the
+longest a replay holds), and step-back reaches at most ``MAX_BACK`` steps.
 """
 
 from __future__ import annotations
 
-import copy
+import json
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
 import gymnasium as gym
+import numpy as np
 
-from taxi_tui.engine.envs import EnvConfig, action_mask, make_env, penalty_reward, set_state, shape_of
+from taxi_tui.engine.envs import (
+    EnvConfig, action_mask, intended_moves, make_env, penalty_reward, set_state, shape_of,
+)
 from taxi_tui.engine.errors import TaxiTuiError
 
 #: Actions that move (a move that leaves the state unchanged is a bump into a wall), per family.
 MOVE_ACTIONS = {"taxi": (0, 1, 2, 3), "frozenlake": (0, 1, 2, 3), "cliffwalking": (0, 1, 2, 3)}
+#: An episode without a time limit ends here (truncated): a replay holds no more.
+MAX_STEPS = 100_000
+#: How many steps ``back`` can undo (each keeps the env's state and its generator's).
+MAX_BACK = 10_000
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Tally:
     """Running counts of an episode up to some step."""
 
@@ -28,15 +39,21 @@ class Tally:
     penalties: int = 0
     total_reward: float = 0.0
     bumps: int = 0
+    slips: int = 0
 
     @property
     def reward_per_move(self) -> float:
         return self.total_reward / self.timesteps if self.timesteps else 0.0
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class StepRecord:
-    """One step of an episode, with the tally after it."""
+    """One step of an episode, with the tally after it.
+
+    ``bump``: a move that left the agent where it was (a wall or the grid's edge). ``penalty``: the
+    reward the tutorial counts (Taxi's -10, CliffWalking's -100 fall). ``slipped``: the move went
+    elsewhere than intended (rain, ice); ``intended`` is where it would have gone (None: no slip).
+    """
 
     t: int
     state: int
@@ -48,32 +65,52 @@ class StepRecord:
     bump: bool
     penalty: bool
     tally: Tally
+    slipped: bool = False
+    intended: int | None = None
 
 
-def next_record(
-    before: Tally,
-    state: int,
-    action: int,
-    reward: float,
-    next_state: int,
-    terminated: bool,
-    truncated: bool,
-    penalty_value: float | None,
-    moves: tuple[int, ...],
-) -> StepRecord:
-    """The record of one step taken after ``before``, counting its penalty and wall bump.
+@dataclass(frozen=True)
+class Rules:
+    """How an env's steps are counted: the penalty reward, the move actions, the intended moves."""
 
-    Shared by :class:`Episode` and the replay reader, so a replay's counters are the game's.
+    penalty: float | None
+    moves: tuple[int, ...]
+    intended: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, config: EnvConfig) -> Rules:
+        """The rules of ``config``'s env (made once per env and kept)."""
+        key = json.dumps(config.to_json(), sort_keys=True)
+        if key not in _RULES:
+            _RULES[key] = cls(penalty_reward(config.id), MOVE_ACTIONS.get(config.family, ()), intended_moves(config))
+        return _RULES[key]
+
+
+_RULES: dict[str, Rules] = {}
+
+
+def next_record(before: Tally, state: int, action: int, reward: float, next_state: int, terminated: bool,
+                truncated: bool, rules: Rules) -> StepRecord:
+    """The record of one step taken after ``before``, counting its penalty, bump and slip.
+
+    Shared by :class:`Episode` and the replay reader, so a replay's counters are the game's. A
+    fall (CliffWalking's -100, back to the start) is a penalty, never a bump; a slip into a wall
+    is a slip.
     """
-    penalty = reward == penalty_value
-    bump = action in moves and next_state == state
+    penalty = reward == rules.penalty
+    move = action in rules.moves
+    intended = None if rules.intended is None or not move else int(rules.intended[state, action])
+    slipped = intended is not None and next_state != intended
+    bump = move and next_state == state and not penalty and not slipped
     tally = Tally(
         timesteps=before.timesteps + 1,
         penalties=before.penalties + int(penalty),
         total_reward=before.total_reward + reward,
         bumps=before.bumps + int(bump),
+        slips=before.slips + int(slipped),
     )
-    return StepRecord(tally.timesteps, state, action, reward, next_state, terminated, truncated, bump, penalty, tally)
+    return StepRecord(tally.timesteps, state, action, reward, next_state, terminated, truncated, bump, penalty,
+                      tally, slipped, intended if slipped else None)
 
 
 class Episode:
@@ -83,7 +120,8 @@ class Episode:
         config: the environment.
         seed: the seed passed to ``reset``.
         start_state: put the env in this state after reset (the tutorial's ``env.s = 328``).
-        max_steps: truncate after this many steps; None for the env's limit, 0 for no limit.
+        max_steps: truncate after this many steps; None for the env's limit, 0 for no limit (then
+            ``MAX_STEPS`` still ends it).
         env: an already made env of ``config`` to reuse (its unwrapped core is used).
     """
 
@@ -99,8 +137,7 @@ class Episode:
         self.seed = int(seed)
         self.env = (env or make_env(config)).unwrapped
         self.limit = config.time_limit() if max_steps is None else max_steps
-        self.penalty_value = penalty_reward(config.id)
-        self.moves = MOVE_ACTIONS.get(config.family, ())
+        self.rules = Rules.of(config)
         state, _ = self.env.reset(seed=self.seed)
         #: Whether the start was put there by hand (``--state``) rather than drawn by ``reset``.
         self.start_forced = start_state is not None and int(start_state) != int(state)
@@ -110,7 +147,7 @@ class Episode:
         self.start_state = int(state)
         self.state = int(state)
         self.history: list[StepRecord] = []
-        self._snapshots: list[dict[str, Any]] = []
+        self._snapshots: deque[tuple[Any, ...]] = deque(maxlen=MAX_BACK)
 
     @property
     def n_actions(self) -> int:
@@ -136,25 +173,32 @@ class Episode:
     def done(self) -> bool:
         return self.terminated or self.truncated
 
+    @property
+    def can_back(self) -> bool:
+        """Whether ``back`` can undo a step (at most the last ``MAX_BACK`` steps)."""
+        return bool(self._snapshots)
+
     def mask(self) -> Any:
-        """The action mask of the current state (1: the action changes the state)."""
+        """The action mask of the current state (1: the action has an effect)."""
         return action_mask(self.env, self.state)
 
-    def _snapshot(self) -> dict[str, Any]:
-        return {
-            "s": self.env.s,
-            "rng": copy.deepcopy(self.env.np_random.bit_generator.state),
-            "lastaction": getattr(self.env, "lastaction", None),
-            "fickle_step": getattr(self.env, "fickle_step", None),
-        }
+    def _snapshot(self) -> tuple[Any, ...]:
+        rng = self.env.np_random.bit_generator.state
+        inner = rng["state"]
+        # A small tuple, not a copy of the state dict: step-back keeps up to MAX_BACK of them.
+        return (self.env.s, inner["state"], inner["inc"], rng.get("has_uint32"), rng.get("uinteger"),
+                getattr(self.env, "lastaction", None), getattr(self.env, "fickle_step", None))
 
-    def _restore(self, snap: dict[str, Any]) -> None:
-        self.env.s = snap["s"]
-        self.env.np_random.bit_generator.state = snap["rng"]
+    def _restore(self, snap: tuple[Any, ...]) -> None:
+        s, state, inc, has_uint32, uinteger, lastaction, fickle_step = snap
+        generator = self.env.np_random.bit_generator
+        generator.state = {"bit_generator": generator.state["bit_generator"], "state": {"state": state, "inc": inc},
+                           "has_uint32": has_uint32, "uinteger": uinteger}
+        self.env.s = s
         if hasattr(self.env, "lastaction"):
-            self.env.lastaction = snap["lastaction"]
-        if snap["fickle_step"] is not None:
-            self.env.fickle_step = snap["fickle_step"]
+            self.env.lastaction = lastaction
+        if fickle_step is not None:
+            self.env.fickle_step = fickle_step
 
     def step(self, action: int) -> StepRecord:
         """Take ``action`` (one ``env.step``); raises once the episode is over or for a bad action."""
@@ -167,17 +211,19 @@ class Episode:
         s2, reward, terminated, _, _ = self.env.step(int(action))
         s2, reward = int(s2), float(reward)
         t = self.tally.timesteps + 1
-        truncated = bool(self.limit) and t >= self.limit and not terminated
-        record = next_record(
-            self.tally, s, int(action), reward, s2, bool(terminated), truncated, self.penalty_value, self.moves
-        )
+        limit = self.limit or MAX_STEPS
+        truncated = t >= limit and not terminated
+        record = next_record(self.tally, s, int(action), reward, s2, bool(terminated), truncated, self.rules)
         self.history.append(record)
         self.state = s2
         return record
 
     def back(self) -> bool:
-        """Undo the last step exactly (state, counters and the env's random state)."""
-        if not self.history:
+        """Undo the last step exactly (state, counters and the env's random state).
+
+        False at the start, and beyond the last ``MAX_BACK`` steps.
+        """
+        if not self.history or not self._snapshots:
             return False
         self._restore(self._snapshots.pop())
         self.state = self.history.pop().state

@@ -102,20 +102,23 @@ TRAIN_SPEC = Fields(
 )
 
 
-#: Named starting points. ``fast`` came out of ``taxi-tui search`` (see the README): full
-#: exploration fading linearly to none, alpha 1 (Taxi is deterministic) and a mildly optimistic
-#: start. On Taxi-v4 its greedy policy is optimal from all 300 start states after 3,000 episodes
-#: for each of the seeds 0-99; the tutorial's settings need about 50,000 episodes.
+#: Named starting points. ``fast`` is the default: on Taxi-v4 its greedy policy is optimal from all
+#: 300 start states for 1,000 of 1,000 held-out seeds (2,000,000-2,000,999) after 1,000 episodes;
+#: it was chosen on seeds 0-19,999 (see the README). It explores at random 95% of the time the
+#: whole run: Q-learning learns the greedy policy whatever the agent does (it is off-policy), and
+#: random moves cover the map, while the other 5% follow what is already learned. So its training
+#: returns stay low while its greedy policy becomes optimal. The tutorial's own settings need
+#: about 50,000 episodes.
 PRESETS: dict[str, TrainConfig] = {
     "tutorial": TrainConfig(
         episodes=100_000, alpha=Schedule(0.1), gamma=Schedule(0.6), epsilon=Schedule(0.1), preset="tutorial"
     ),
     "fast": TrainConfig(
-        episodes=3_000,
+        episodes=1_000,
         alpha=Schedule(1.0),
-        gamma=Schedule(0.8),
-        epsilon=Schedule(1.0, "linear", end=0.0),
-        q_init=3.0,
+        gamma=Schedule(0.99),
+        epsilon=Schedule(0.95),
+        q_init=0.0,
         preset="fast",
     ),
 }

@@ -23,7 +23,8 @@ from taxi_tui import __version__
 from taxi_tui.engine.agents import DRIVERS, QTABLE_DRIVERS
 from taxi_tui.engine.atomic import NameTaken, write_text_atomic
 from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, penalty_reward, space_sizes
-from taxi_tui.engine.episode import MOVE_ACTIONS, Episode, StepRecord, Tally, next_record
+from taxi_tui.engine.episode import MAX_STEPS as MAX_EPISODE_STEPS
+from taxi_tui.engine.episode import Episode, Rules, StepRecord, Tally, next_record
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError, printable
 from taxi_tui.engine.evaluate import MAX_FIGURE, reached_goal
 from taxi_tui.engine.files import FileProblem, is_regular_file, read_bounded
@@ -37,8 +38,8 @@ READABLE_VERSIONS = (1, 2)
 REPLAY_SUFFIX = ".json"
 
 #: The longest episode a replay may hold: far beyond real ones (a random Taxi trip averages about
-#: 2,800 steps), and what ``record`` stops an endless agent at.
-MAX_STEPS = 100_000
+#: 2,800 steps), and where an episode without a time limit stops.
+MAX_STEPS = MAX_EPISODE_STEPS
 #: The file size that fits ``MAX_STEPS`` steps with room to spare; larger files are refused unread.
 MAX_REPLAY_BYTES = 16 * 2**20
 #: Q-table files are hashed in chunks of this size, never read whole.
@@ -123,11 +124,11 @@ class Replay:
 
     def records(self) -> tuple[StepRecord, ...]:
         """The file's steps as the game's step records, with running counters."""
-        penalty, moves = penalty_reward(self.env.id), MOVE_ACTIONS.get(self.env.family, ())
+        rules = Rules.of(self.env)
         out: list[StepRecord] = []
         tally, state = Tally(), self.start_state
         for s in self.steps:
-            rec = next_record(tally, state, s.action, s.reward, s.next_state, s.terminated, s.truncated, penalty, moves)
+            rec = next_record(tally, state, s.action, s.reward, s.next_state, s.terminated, s.truncated, rules)
             out.append(rec)
             tally, state = rec.tally, s.next_state
         return tuple(out)

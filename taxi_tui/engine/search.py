@@ -44,6 +44,8 @@ class SearchSpace:
     epsilon_decays: tuple[str, ...] = ("constant",)
     q_inits: tuple[float, ...] = (0.0,)
     seeds: int = 3
+    #: The first seed: a grid point trains with seeds first_seed .. first_seed + seeds - 1.
+    first_seed: int = 0
 
     def configs(self) -> list[TrainConfig]:
         """One TrainConfig per grid point (seed left unset).
@@ -168,7 +170,8 @@ def run_search(
         TaxiTuiError: for a grid that cannot run, or any failure of a run (one line).
     """
     configs = space.configs()
-    jobs = [(i, replace(c, seed=seed).to_json()) for i, c in enumerate(configs) for seed in range(space.seeds)]
+    seeds = range(space.first_seed, space.first_seed + space.seeds)
+    jobs = [(i, replace(c, seed=seed).to_json()) for i, c in enumerate(configs) for seed in seeds]
     results: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(configs))}
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs), MAX_WORKERS))
     runs = _in_process(jobs, should_stop) if workers == 1 else _in_pool(jobs, workers, should_stop)

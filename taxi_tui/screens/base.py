@@ -30,6 +30,10 @@ class TaxiScreen(Screen):
     """A screen whose help and palette list every binding it has, inherited ones included, and
     whose disabled keys say why they do nothing (see :meth:`why_not`)."""
 
+    def help_bindings(self) -> list[tuple[Binding, str]]:
+        """(binding, when it applies) for every key the help screen lists for this screen."""
+        return [(b, self.binding_context(b.action)) for b in merged_bindings(self)]
+
     def binding_context(self, action: str) -> str:
         """When a binding applies, for the help screen ("" when always)."""
         return ""

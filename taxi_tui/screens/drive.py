@@ -33,6 +33,23 @@ MIN_WIDTH, MIN_HEIGHT = 80, 24
 #: The columns the panels take beside the grid in the narrow layout.
 PANELS_WIDTH = 38
 
+#: What the help screen says about driving in each env family.
+HELP = {
+    "taxi": "Each move or action key is one env.step. A move into a wall costs -1 and the taxi stays where it "
+            "is; a pickup or dropoff that is not allowed costs -10 and counts as a penalty. Deliver the "
+            "passenger (●) to the destination (★) for +20. States are numbered as the tutorial does: "
+            "((row * 5 + col) * 5 + passenger) * 4 + destination, so state 328 is the taxi at row 3, column 1, "
+            "the passenger at Y and the destination R. With is_rainy a move may slip sideways (~ on the taxi).",
+    "frozenlake": "Each move key is one env.step. Reach the goal G for a reward of 1; a hole H ends the episode "
+                  "with 0, and steps cost nothing. On slippery ice (the default) a move goes the intended way "
+                  "one time in three and slides to either side otherwise: the Stats panel says what the last "
+                  "slip did, and ~ marks it on the grid. States are numbered row * columns + column.",
+    "cliffwalking": "Each move key is one env.step and costs -1. Stepping onto the cliff costs -100 and sends "
+                    "you back to the start: a fall, counted under Falls. gymnasium sets no time limit for this "
+                    "env, so the app stops an episode after 500 steps (its own limit; l turns it off). States "
+                    "are numbered row * 12 + column.",
+}
+
 HUMAN_ONLY = {"move", "pickup", "dropoff", "take"}
 AGENT_ONLY = {"toggle_play", "advance", "faster", "slower"}
 
@@ -58,10 +75,12 @@ class DriveScreen(PlaybackScreen):
         autoplay: bool = False,
         record: bool = False,
         train_if_missing: bool = True,
+        qtable_note: str = "",
         clock=None,
     ) -> None:
         super().__init__(speed=speed, clock=clock)
         self.session = session
+        self.qtable_note = qtable_note
         self.record = record
         self.autoplay = autoplay
         self.train_if_missing = train_if_missing
@@ -90,6 +109,8 @@ class DriveScreen(PlaybackScreen):
         self.title = "taxi-tui"
         self.sub_title = self.session.config.id
         self._show()
+        if self.qtable_note:
+            self.notify(self.qtable_note[0].upper() + self.qtable_note[1:], title="Q-table", timeout=6)
         if self.session.needs_qtable():
             self.start_training()
         elif self.autoplay and self.session.driver != "human":
@@ -129,6 +150,7 @@ class DriveScreen(PlaybackScreen):
         bar.playing = self.playing
         bar.speed = self.speed
         bar.limit = s.time_limit
+        bar.limit_note = "the app's own" if s.time_limit and not s.config.has_registered_limit() else ""
         bar.seed = s.seed + s.index
         if note is not None:
             bar.note = note
@@ -155,6 +177,9 @@ class DriveScreen(PlaybackScreen):
                 f"taxi-tui needs at least {min_w}x{min_h} for {self.session.config.id}:\n"
                 "enlarge the window or make the font smaller.\n\nq quits."
             )
+
+    def help_text(self) -> str:
+        return HELP.get(self.session.config.family, "")
 
     def binding_context(self, action: str) -> str:
         name = action.split("(")[0]

@@ -22,6 +22,7 @@ from taxi_tui.engine.episode import Tally
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.replay import Replay, ReplayCheck
 from taxi_tui.engine.storage import QTable, load_qtable
+from taxi_tui.screens.base import merged_bindings
 from taxi_tui.screens.playback import PlaybackScreen
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
@@ -93,6 +94,10 @@ class ReplayViewer(PlaybackScreen):
 
     def help_text(self) -> str:
         return HELP
+
+    def help_bindings(self):
+        timeline = [(b, "on the timeline") for b in merged_bindings(self.query_one(Timeline))]
+        return super().help_bindings() + timeline
 
     def _load_qtable(self) -> tuple[QTable | None, str]:
         r = self.replay

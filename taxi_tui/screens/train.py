@@ -49,7 +49,7 @@ class TrainScreen(TaxiScreen):
         #train-left { width: 58; height: 1fr; }
         TrainForm, SearchPanel #search-grid { height: auto; }
         #form-grid, #search-grid {
-            layout: grid; grid-size: 4; grid-columns: 10 14 10 1fr; grid-rows: 3; height: auto;
+            layout: grid; grid-size: 4; grid-columns: 10 16 10 1fr; grid-rows: 3; height: auto;
         }
         #search-grid { grid-columns: 19 1fr 19 1fr; }
         Label { height: 3; content-align: left middle; color: $text-muted; }
@@ -61,11 +61,19 @@ class TrainScreen(TaxiScreen):
         ProgressBar { margin: 1 0 0 0; }
         #train-summary { margin: 1 0; height: auto; }
         #train-saved { color: $text-success; margin-bottom: 1; }
+        #train-saved.-warning { color: $text-warning; }
         #search-table { height: 1fr; min-height: 6; margin-top: 1; }
         /* Narrow terminals: the run goes below the form, and the whole tab scrolls. */
         TrainPanel.-narrow { layout: vertical; overflow-y: auto; }
         TrainPanel.-narrow #train-left { width: 1fr; height: auto; }
         TrainPanel.-narrow #train-right { width: 1fr; height: auto; padding: 0; }
+        /* Short terminals: one line per field. */
+        TrainPanel.-short #form-grid { grid-rows: 1; grid-gutter: 0 1; }
+        TrainPanel.-short #form-grid Input { height: 1; border: none; padding: 0 1; }
+        TrainPanel.-short #form-grid Select { height: 1; }
+        TrainPanel.-short #form-grid Select > SelectCurrent { height: 1; border: none; padding: 0 1; }
+        TrainPanel.-short #form-grid Label { height: 1; }
+        TrainPanel.-short .buttons { margin: 0; }
     }
     """
 

@@ -6,8 +6,14 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from taxi_tui.engine.envs import PENALTY_NAMES
 from taxi_tui.engine.episode import StepRecord
 from taxi_tui.widgets.panel import signed
+
+
+def counted(n: int, names: tuple[str, str]) -> str:
+    """``1 penalty``, ``2 penalties``."""
+    return f"{n:,} {names[0] if n == 1 else names[1]}"
 
 
 def outcome(family: str, last: StepRecord) -> tuple[str, bool]:
@@ -21,22 +27,33 @@ def outcome(family: str, last: StepRecord) -> tuple[str, bool]:
     return "Reached the goal!", True
 
 
+#: What the banner says while an episode runs: the goal and what it costs, per family.
+GOALS = {
+    "taxi": "Goal: pick the passenger ● up and drop them at ★ for +20.\n"
+            "Each step costs -1; a pickup or dropoff that is not allowed costs -10.",
+    "frozenlake": "Goal: cross the ice from S to G (reward 1) without falling into a hole ○.\n"
+                  "Steps are free; on slippery ice a move may slide to either side.",
+    "cliffwalking": "Goal: walk from S to G. Each step costs -1;\n"
+                    "stepping onto the cliff ▒ costs -100 and sends you back to the start.",
+}
+
+
 class EpisodeBanner(Widget):
-    """Shown when ``last`` ends the episode (terminated or truncated), hidden otherwise.
+    """Under the grid, always the same size (so the grid never moves): the goal while an episode
+    runs, how it ended once ``last`` ends it (terminated or truncated).
 
     ``hint`` says what to do next (the drive screen: press r).
     """
 
     DEFAULT_CSS = """
     EpisodeBanner {
-        height: auto;
-        display: none;
-        border: heavy $warning;
-        background: $warning 15%;
+        height: 4;
+        border: round $foreground 25%;
+        color: $text-muted;
         padding: 0 1;
         text-align: center;
-        &.-shown { display: block; }
-        &.-success { border: heavy $success; background: $success 15%; }
+        &.-ended { border: heavy $warning; background: $warning 15%; color: $text; }
+        &.-success { border: heavy $success; background: $success 15%; color: $text; }
     }
     """
 
@@ -49,21 +66,22 @@ class EpisodeBanner(Widget):
 
     def watch_last(self, last: StepRecord | None) -> None:
         ended = last is not None and (last.terminated or last.truncated)
-        if ended or self.has_class("-shown"):  # a hidden banner need not repaint on every step
-            self.set_class(ended, "-shown")
+        if ended or self.has_class("-ended"):  # a running episode's banner need not repaint on every step
+            self.set_class(ended, "-ended")
             self.set_class(ended and outcome(self.family, last)[1], "-success")
             self.refresh()
 
     def render(self) -> Text:
         last = self.last
         if last is None or not (last.terminated or last.truncated):
-            return Text()
+            return Text(GOALS.get(self.family, ""))
         headline, success = outcome(self.family, last)
         tally = last.tally
         mark = "✔ " if success else "✖ "
         return Text.assemble(
             (mark + headline, "bold"),
-            f"  {tally.timesteps} timesteps · {tally.penalties} penalties · "
+            f"  {counted(tally.timesteps, ('timestep', 'timesteps'))} · "
+            f"{counted(tally.penalties, PENALTY_NAMES.get(self.family, PENALTY_NAMES['taxi']))} · "
             f"reward {signed(tally.total_reward)} ({tally.reward_per_move:.2f} per move)\n",
             (self.hint, "italic"),
         )

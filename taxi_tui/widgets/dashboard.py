@@ -39,6 +39,8 @@ class BoardFrame:
     last: StepRecord | None
     episode: int
     q_values: tuple[float, ...] | None
+    #: What the last step's slip did, e.g. "meant right, slid down" ("" when it did not slip).
+    slip: str = ""
 
     @classmethod
     def of(
@@ -60,7 +62,27 @@ class BoardFrame:
             last=last,
             episode=episode,
             q_values=None if q is None else tuple(float(v) for v in q[state]),
+            slip=slip_text(env, last),
         )
+
+
+def slip_text(env: gym.Env, last: StepRecord | None) -> str:
+    """``meant right, slid down``: the intended move and where the agent went instead."""
+    if last is None or not last.slipped or last.intended is None:
+        return ""
+    names = action_names(env)
+    here, meant, went = (decode_state(env, s) for s in (last.state, last.intended, last.next_state))
+    return f"meant {move_name(names, here, meant)}, slid {move_name(names, here, went)}"
+
+
+def move_name(names: tuple[str, ...], here, there) -> str:
+    """The env's name for the move from ``here`` to ``there`` ("nowhere" when it did not move)."""
+    step = (there.row - here.row, there.col - here.col)
+    if step == (0, 0):
+        return "into the edge"
+    direction = {(1, 0): "south", (-1, 0): "north", (0, 1): "east", (0, -1): "west"}.get(
+        (max(-1, min(1, step[0])), max(-1, min(1, step[1]))), "")
+    return next((n for n in names if DIRECTIONS.get(n) == direction), direction or "elsewhere")
 
 
 class Dashboard(Widget):
@@ -87,6 +109,11 @@ class Dashboard(Widget):
         self.family = family_of(env.spec.id if env.spec else "")
         self.names = action_names(env)
         self.grid_map = GridMap.from_env(env)
+        table = env.unwrapped.P
+        self.slippery = any(len(outcomes) > 1 for actions in table.values() for outcomes in actions.values())
+        #: The env's largest reward, in size: the Q panel's bars are scaled to at least this much.
+        self.reward_scale = max(abs(float(r)) for actions in table.values() for outcomes in actions.values()
+                                for _, _, r, _ in outcomes) or 1.0
         self.set_reactive(Dashboard.frame, frame)
 
     def compose(self) -> ComposeResult:
@@ -97,10 +124,10 @@ class Dashboard(Widget):
         with VerticalScroll(id="panels", can_focus=False):
             with Horizontal():
                 with Vertical(classes="panel-column"):
-                    yield StatsPanel(self.names, id="stats")
+                    yield StatsPanel(self.names, self.family, self.slippery, id="stats")
                     yield StatePanel(self.names, id="state")
                 with Vertical(classes="panel-column"):
-                    yield QValues(self.names, id="q-values")
+                    yield QValues(self.names, self.reward_scale, id="q-values")
                     yield RewardTable(self.names, id="reward-table")
 
     def on_mount(self) -> None:
@@ -146,9 +173,10 @@ class Dashboard(Widget):
         grid.bump = DIRECTIONS.get(self.names[last.action]) if last is not None and last.bump else None
         grid.penalty = bool(last is not None and last.penalty)
         grid.done = bool(last is not None and (last.terminated or last.truncated))
+        grid.slipped = bool(last is not None and last.slipped)
         self._banner.last = last
         stats = self._stats
-        stats.tally, stats.last, stats.episode = frame.tally, last, frame.episode
+        stats.tally, stats.last, stats.episode, stats.slip = frame.tally, last, frame.episode, frame.slip
         state = self._state
         state.state, state.decoded, state.mask = frame.state, frame.decoded, frame.mask
         q = self._q

@@ -11,13 +11,18 @@ BAR_WIDTH = 8
 BEST = "◀ best"
 
 
-def bar(value: float, low: float, high: float, width: int = BAR_WIDTH) -> str:
-    """A bar from ``low`` (one block) to ``high`` (``width`` blocks), padded with a light shade."""
-    if high <= low:
-        filled = width
-    else:
-        filled = 1 + round((value - low) / (high - low) * (width - 1))
+def bar(value: float, low: float, span: float, width: int = BAR_WIDTH) -> str:
+    """A bar of ``value - low`` (one block for the lowest), ``width`` blocks for a difference of
+    ``span``, padded with a light shade: differences much smaller than ``span`` look small."""
+    filled = 1 + round(min(max((value - low) / span, 0.0), 1.0) * (width - 1)) if span > 0 else 1
     return "█" * filled + "░" * (width - filled)
+
+
+def figure(value: float) -> str:
+    """A Q-value in 8 characters: two decimals, or a short exponent for tiny and huge values."""
+    if value != 0 and (abs(value) >= 1e5 or abs(value) < 0.005):
+        return f"{value:8.1e}"
+    return f"{value:8.2f}"
 
 
 class QValues(Panel):
@@ -43,32 +48,35 @@ class QValues(Panel):
     #: Why there is no table, shown instead of the values.
     missing: reactive[str] = reactive("No Q-table loaded.")
 
-    def __init__(self, action_names: tuple[str, ...], **kwargs) -> None:
+    def __init__(self, action_names: tuple[str, ...], reward_scale: float = 1.0, **kwargs) -> None:
         super().__init__(**kwargs)
         self.action_names = action_names
+        self.reward_scale = reward_scale
 
     def rows(self) -> list[Content]:
         if self.values is None:
             return [self.line(self.missing, "muted")]
         values = self.values
         low, high = min(values), max(values)
+        span = max(high - low, self.reward_scale)
         best = values.index(high)
         width = max(len(n) for n in self.action_names)
         rows = []
         for i, (name, value) in enumerate(zip(self.action_names, values)):
             masked = i < len(self.mask) and not self.mask[i]
-            label = f"{i} {name.ljust(width)} {value:7.2f} "
+            label = f"{i} {name.ljust(width)}{figure(value)} "
             if i == best:
                 rows.append(Content.assemble(
                     (label, self.component_style("q-values--best")),
-                    (bar(value, low, high), self.component_style("q-values--bar")),
+                    (bar(value, low, span), self.component_style("q-values--bar")),
                     (" " + BEST, self.style("strong")),
                 ))
             elif masked:
-                rows.append(Content.assemble((label + bar(value, low, high) + " ·", self.style("muted"))))
+                rows.append(Content.assemble((label + bar(value, low, span) + " ·", self.style("muted"))))
             else:
                 rows.append(Content.assemble(
                     (label, self.style("value")),
-                    (bar(value, low, high), self.component_style("q-values--bar")),
+                    (bar(value, low, span), self.component_style("q-values--bar")),
                 ))
+        rows.append(self.line(f"bars: above the lowest; full = {span:.3g}", "muted"))
         return rows

@@ -40,5 +40,21 @@ class StatePanel(Panel):
         bits = " ".join(str(b) for b in self.mask)
         rows.append(self.pair("Action mask", f"[{bits}]", 13))
         useful = [name for i, name in enumerate(self.action_names) if i < len(self.mask) and self.mask[i]]
-        rows.append(self.pair("Has effect", " ".join(useful) or "none", 13))
+        for k, chunk in enumerate(wrapped(useful or ["none"], VALUE_WIDTH)):
+            rows.append(self.pair("Has effect" if k == 0 else "", chunk, 13))
         return rows
+
+
+#: Room for a value beside a 13-column label in the panel's 37 columns (border and padding aside).
+VALUE_WIDTH = 20
+
+
+def wrapped(words: list[str], width: int) -> list[str]:
+    """``words`` joined by spaces into lines of at most ``width`` characters (a longer word alone)."""
+    lines: list[str] = []
+    for word in words:
+        if lines and len(lines[-1]) + 1 + len(word) <= width:
+            lines[-1] += " " + word
+        else:
+            lines.append(word)
+    return lines

@@ -30,6 +30,8 @@ LAKE_CLASSES = {"S": "start", "F": "ice", "H": "hole", "G": "goal"}
 CLIFF_CLASSES = {"S": "start", "G": "goal", "C": "cliff", ".": "floor"}
 
 PASSENGER = "●"
+#: Drawn beside the taxi or the agent after a move that slipped (rain, ice).
+SLIP = "~"
 DESTINATION = "★"
 HOLE = "○"
 CLIFF = "▒"
@@ -125,6 +127,7 @@ class TaxiGrid(Widget):
     bump: reactive[str | None] = reactive(None, repaint=False)
     penalty: reactive[bool] = reactive(False, repaint=False)
     done: reactive[bool] = reactive(False, repaint=False)
+    slipped: reactive[bool] = reactive(False, repaint=False)
 
     class CellClicked(Message):
         """A cell of the grid was clicked (reserved for the state editor)."""
@@ -178,6 +181,9 @@ class TaxiGrid(Widget):
         self._schedule()
 
     def watch_done(self) -> None:
+        self._schedule()
+
+    def watch_slipped(self) -> None:
         self._schedule()
 
     def _schedule(self) -> None:
@@ -361,10 +367,11 @@ class TaxiGrid(Widget):
             loaded = pos.passenger == TAXI_IN_TAXI
             style = self._style("penalty" if self.penalty else "taxi-loaded" if loaded else "taxi-empty")
             name = "taxi" if width >= 5 else "T"
-            text = name + (PASSENGER if loaded else "") + ("!" if self.penalty else "")
+            text = name + (PASSENGER if loaded else "") + ("!" if self.penalty else SLIP if self.slipped else "")
         else:
             style = self._style("penalty" if self.penalty else "agent")
-            text = "@" + ("!" if self.penalty else DESTINATION if self.done and not self.penalty else "")
+            mark = "!" if self.penalty else DESTINATION if self.done else SLIP if self.slipped else ""
+            text = "@" + mark
         return text[:width].center(width), style
 
     def _draw_bump(self, canvas: _Canvas, lay: Layout) -> None:

@@ -60,10 +60,10 @@ class Timeline(Widget, can_focus=True):
     """
 
     BINDINGS = [
-        Binding("left", "nudge(-1)", "Back", show=False),
-        Binding("right", "nudge(1)", "Forward", show=False),
-        Binding("pageup,ctrl+left", "nudge(-10)", "10 back", show=False),
-        Binding("pagedown,ctrl+right", "nudge(10)", "10 forward", show=False),
+        Binding("left", "nudge(-1)", "Back", show=False, tooltip="One step back along the timeline."),
+        Binding("right", "nudge(1)", "Forward", show=False, tooltip="One step forward along the timeline."),
+        Binding("pageup,ctrl+left", "nudge(-10)", "10 back", show=False, tooltip="Ten steps back."),
+        Binding("pagedown,ctrl+right", "nudge(10)", "10 forward", show=False, tooltip="Ten steps forward."),
     ]
 
     position: reactive[int] = reactive(0)

@@ -87,7 +87,9 @@ class TrainPanel(Horizontal):
             yield Static("", id="train-saved", markup=False)
 
     def on_resize(self) -> None:
+        # Side by side needs the form's 58 columns and room for the curves; else one column.
         self.set_class(self.size.width < 110, "-narrow")
+        self.set_class(self.size.height < 30, "-short")
 
     def focus_first(self) -> None:
         """Focus the form's first field (the preset)."""
@@ -176,13 +178,19 @@ class TrainPanel(Horizontal):
         self._live(f"{state}: {result.episodes_done:,} episodes · {result.env_steps:,} env steps in "
                    f"{result.seconds:.2f} s · {per_second(result.steps_per_second)} steps/s")
         self.query_one(LearningCurve).curves = trained.curves
+        if self.has_class("-narrow"):  # the run is below the form: bring it into view
+            self.query_one("#train-right").scroll_visible(animate=False, top=True)
         saved = self.query_one("#train-saved", Static)
+        summary = trained.summary
+        saved.set_class(bool(problem) or result.cancelled or (summary is not None and summary.optimal is False),
+                        "-warning")
         if problem:
             saved.update(Text(f"Not saved: {printable(problem)}"))
             self.notify(problem, title="Not saved", severity="error")
         else:
             verdict = self._verdict(trained)
-            saved.update(Text(f"{verdict}Saved to {printable(trained.path)}. Drive with it: ctrl+d."))
+            kept = "Saved (marked cancelled)" if result.cancelled else "Saved"
+            saved.update(Text(f"{verdict}{kept} to {printable(trained.path)}. Drive with it: ctrl+d."))
         self._sync()
         self.post_message(self.Trained(trained, problem))
 

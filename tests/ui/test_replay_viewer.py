@@ -92,12 +92,12 @@ async def test_home_and_end(q_replay, isolated_saves):
         await pilot.press("end")
         assert screen.position == screen.length
         assert shown_tally(app) == q_replay.records()[-1].tally
-        assert screen.query_one(EpisodeBanner).has_class("-shown")
+        assert screen.query_one(EpisodeBanner).has_class("-ended")
         await pilot.press("n")  # nothing after the end
         assert screen.position == screen.length
         await pilot.press("home")
         assert screen.position == 0
-        assert not screen.query_one(EpisodeBanner).has_class("-shown")
+        assert not screen.query_one(EpisodeBanner).has_class("-ended")
 
 
 async def test_clicking_the_timeline_jumps(random_replay, isolated_saves):

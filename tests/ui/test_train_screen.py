@@ -57,7 +57,8 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         drive = app.screen
         screen = await open_train(app, pilot)
         assert screen.query_one("#preset", Select).value == "fast"
-        assert screen.query_one("#epsilon-decay", Input).value == "linear:0"
+        assert screen.query_one("#epsilon", Input).value == "0.95"
+        assert screen.query_one("#epsilon-decay", Input).value == "constant"
         fill(screen, episodes="300", seed="0")
         await pilot.press("ctrl+r")
         await wait_for(pilot, lambda: trained(screen) is not None, "the run to end", timeout=30)
@@ -65,8 +66,9 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         summary = text(screen, "#train-summary")
         # 300 episodes is not the preset any more, so the run is "custom" (as with taxi-tui train).
         assert "trained Taxi-v4 (custom, bulk trainer, seed 0)" in summary
-        assert "300" in summary and "29,935" in summary and "start states optimal" in summary
-        assert text(screen, "#train-live").startswith("Done: 300 episodes · 29,935 env steps")
+        steps = f"{trained(screen).result.env_steps:,}"
+        assert "300" in summary and steps in summary and "start states optimal" in summary
+        assert text(screen, "#train-live").startswith(f"Done: 300 episodes · {steps} env steps")
         saved = list(drive.saves.glob("*.npz"))
         assert len(saved) == 1 and saved[0].name.startswith("qtable-taxi-v4-custom-seed0-")
         assert str(saved[0]) in text(screen, "#train-saved")
@@ -117,7 +119,7 @@ async def test_bad_input_gives_a_message_and_no_crash(make_app):
     app = make_app()
     async with app.run_test(size=SIZE) as pilot:
         screen = await open_train(app, pilot)
-        good = {"alpha": "1", "epsilon-decay": "linear:0", "episodes": "300"}
+        good = {"alpha": "1", "epsilon-decay": "constant", "episodes": "300"}
         for field, value, words in (("alpha", "2", "alpha: Must be between 0.0 and 1.0"),
                                     ("epsilon-decay", "cosine", "epsilon schedule: bad schedule 'cosine'"),
                                     ("episodes", "0", "Episodes: Must be between 1 and 2000000")):

@@ -44,7 +44,7 @@ async def test_optimal_path_from_328_delivers_with_every_counter(make_app):
         assert value(text, "Last action") == "dropoff"
         assert value(text, "Episode") == "1"
         banner = app.screen.query_one(EpisodeBanner)
-        assert banner.has_class("-shown")
+        assert banner.has_class("-ended")
         assert "Delivered!" in banner.render().plain
         # The episode is over: moves no longer step.
         await pilot.press("down")

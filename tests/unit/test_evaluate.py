@@ -79,10 +79,12 @@ def test_trained_agent_matches_the_tutorials_claims(taxi_model, taxi_optimum):
     assert Summary.from_json(summary.to_json()) == summary
 
 
-@pytest.mark.parametrize("seed", range(5))
-def test_default_preset_is_optimal_within_3000_episodes(seed, taxi_model, taxi_optimum):
+@pytest.mark.parametrize("seed", range(2_000_000, 2_000_010))
+def test_default_preset_is_optimal_on_seeds_it_was_not_chosen_on(seed, taxi_model, taxi_optimum):
+    """Ten of the 1,000 held-out seeds (``taxi-tui search ... --first-seed 2000000 --seeds 1000``
+    checks them all: 1,000 of 1,000)."""
     cfg = preset("fast", seed=seed)
-    assert cfg.episodes <= 3000
+    assert cfg.episodes <= 1500
     result = train(cfg)
     assert optimality(taxi_model, result.q, taxi_optimum).optimal_starts == 300
 
