@@ -19,15 +19,19 @@ from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
 from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.learning import LearnSession
+from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.messages import QTableOpened, TrainRequested
+from taxi_tui.messages import LearnRequested, QTableOpened, TableInfoRequested, TrainRequested
 from taxi_tui.screens.base import merged_bindings
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
+from taxi_tui.screens.learn import LearnScreen
 from taxi_tui.screens.open_dialog import OpenDialog
 from taxi_tui.screens.replay_viewer import ReplayViewer
+from taxi_tui.screens.table_info import TableInfo
 from taxi_tui.screens.train import TrainScreen
-from taxi_tui.settings import PlaySettings, ReplaySettings, Settings
+from taxi_tui.settings import LearnSettings, PlaySettings, ReplaySettings, Settings
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
@@ -73,6 +77,8 @@ class TaxiApp(App[int]):
         s = self.settings
         if isinstance(s, ReplaySettings) and s.replay is not None and s.check is not None:
             return ReplayViewer(s.replay, s.check, speed=s.speed)
+        if isinstance(s, LearnSettings):
+            return self.learn_screen(s.config or preset(DEFAULT_PRESET), s.qtable, s.speed, s.autoplay)
         if not isinstance(s, PlaySettings):
             s = PlaySettings(saves=s.saves)
         session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
@@ -147,6 +153,22 @@ class TaxiApp(App[int]):
                 requester.post_message(QTableOpened(table, drive=True))
 
         self.push_screen(TrainScreen(event.env), trained)
+
+    def learn_screen(self, config, qtable=None, speed: float = 5.0, autoplay: bool = False) -> LearnScreen:
+        """The Learn screen for ``config`` (from ``qtable`` when given, else from the config's start value)."""
+        return LearnScreen(LearnSession(config, None if qtable is None else qtable.q), speed=speed, autoplay=autoplay)
+
+    def on_learn_requested(self, event: LearnRequested) -> None:
+        """Push the Learn screen for the asking screen's env, with the tutorial's settings."""
+        try:
+            screen = self.learn_screen(preset("tutorial", env=event.env))
+        except TaxiTuiError as exc:
+            self.notify(str(exc), title="Cannot learn", severity="error")
+            return
+        self.push_screen(screen)
+
+    def on_table_info_requested(self, event: TableInfoRequested) -> None:
+        self.push_screen(TableInfo(event.table))
 
     def action_toggle_theme(self) -> None:
         """The next theme: dark, light, high contrast."""

@@ -28,3 +28,19 @@ class TrainRequested(Message):
     def __init__(self, env: EnvConfig) -> None:
         super().__init__()
         self.env = env
+
+
+class TableInfoRequested(Message):
+    """A screen asks the app to show what ``table`` is and how it was learned."""
+
+    def __init__(self, table: QTable) -> None:
+        super().__init__()
+        self.table = table
+
+
+class LearnRequested(Message):
+    """A screen asks the app for the Learn screen for ``env``."""
+
+    def __init__(self, env: EnvConfig) -> None:
+        super().__init__()
+        self.env = env

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.qlearning import TrainConfig
 from taxi_tui.engine.replay import Replay, ReplayCheck
 from taxi_tui.engine.storage import QTable
 
@@ -47,3 +48,13 @@ class ReplaySettings(Settings):
     replay: Replay | None = None
     check: ReplayCheck | None = None
     speed: float = 5.0
+
+
+@dataclass(frozen=True)
+class LearnSettings(Settings):
+    """``taxi-tui learn``: the Learn screen, learning one update per step."""
+
+    config: TrainConfig | None = None
+    qtable: QTable | None = None
+    speed: float = 5.0
+    autoplay: bool = False

@@ -21,6 +21,10 @@ DARK = {
     "taxi-hole": "#6b8fb3", "taxi-hole-tile": "#07172b",
     "taxi-goal": "#4cc38a", "taxi-goal-tile": "#30a46c 40%",
     "taxi-cliff": "#ff6369", "taxi-cliff-tile": "#e5484d 30%",
+    # The policy map's value scale, low to high (viridis, see-through so the text stays readable).
+    "taxi-heat-0": "#440154 75%", "taxi-heat-1": "#3b528b 70%", "taxi-heat-2": "#21918c 65%",
+    "taxi-heat-3": "#5ec962 55%", "taxi-heat-4": "#fde725 50%",
+    "taxi-map-fresh": "#808080 12%", "taxi-map-end": "#000000 45%",
 }
 
 #: Light themes: deeper letters on paler tiles, so every mark keeps its contrast on white.
@@ -34,6 +38,9 @@ LIGHT = {
     "taxi-ice": "#1d6fa5", "taxi-ice-tile": "#8fd3ff 35%",
     "taxi-hole": "#c9dcf0", "taxi-hole-tile": "#1f3b5c",
     "taxi-goal": "#17663f", "taxi-cliff": "#b4232a",
+    "taxi-heat-0": "#440154 45%", "taxi-heat-1": "#3b528b 45%", "taxi-heat-2": "#21918c 45%",
+    "taxi-heat-3": "#5ec962 45%", "taxi-heat-4": "#fde725 60%",
+    "taxi-map-end": "#000000 25%",
 }
 
 #: Pure colours on black: the most contrast a terminal can show.

@@ -261,6 +261,30 @@ async def _playback(saves: Path, speed: float, seconds: float, key_seconds: floa
     }
 
 
+async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str, Any]:
+    """The Learn screen at ``speed`` updates per second with the policy map on (the tutorial's settings)."""
+    from taxi_tui.app import TaxiApp
+    from taxi_tui.engine.qlearning import preset
+    from taxi_tui.settings import LearnSettings
+
+    app = TaxiApp(LearnSettings(saves=saves, config=preset("tutorial", seed=0), speed=speed))
+    async with app.run_test(size=(120, 40)) as pilot:
+        clock = _FrameClock(app)
+        await pilot.pause(0.2)
+        screen = app.screen
+        screen.map_on = True
+        await pilot.pause(0.1)
+        learner = screen.session.learner
+        frames_before = clock.frames
+        sampled = await _sample_playback(app, screen, speed, seconds, lambda: learner.env_steps, lambda: None)
+        updates, frames, elapsed = learner.env_steps, clock.frames - frames_before, sampled.pop("seconds")
+        latencies = await _speed_key_latency(app, clock, screen, speed, 2.0)
+        screen.playing = False
+    return {"target_updates_per_s": speed, "seconds": round(elapsed, 2), "updates": updates,
+            "achieved_updates_per_s": round(updates / elapsed, 1), "frames_per_s": round(frames / elapsed, 1),
+            **sampled, "dropped_updates": screen.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
+
+
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,
                pty: bool = True) -> dict[str, Any]:
     """Measure the app headless.
@@ -283,6 +307,7 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
             result["startup_pty"] = startup_pty(saves)
         result["key_to_frame_ms"] = asyncio.run(_key_latency(saves, keys))
         result["playback"] = asyncio.run(_playback(saves, speed, playback_seconds))
+        result["learn"] = asyncio.run(_learn_playback(saves, speed, playback_seconds))
     return result
 
 
@@ -308,6 +333,14 @@ def format_ui(result: dict[str, Any]) -> list[str]:
     )
     if kp.get("n"):
         lines.append(f"key to frame while playing: median {kp['median']} ms, p95 {kp['p95']} ms ({kp['n']} keys)")
+    learn = result.get("learn")
+    if learn:
+        kl = learn["key_to_frame_ms_while_learning"]
+        lines.append(
+            f"Learn screen, map on, at {learn['target_updates_per_s']:g} updates/s: {learn['achieved_updates_per_s']} "
+            f"updates/s, {learn['frames_per_s']} frames/s, behind the clock {learn['steps_behind_first_third']} -> "
+            f"{learn['steps_behind_last_third']}, {learn['dropped_updates']} dropped"
+            + (f"; key to frame median {kl['median']} ms, p95 {kl['p95']} ms" if kl.get("n") else ""))
     return lines
 
 

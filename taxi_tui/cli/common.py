@@ -8,6 +8,8 @@ from pathlib import Path
 from typing import Callable
 
 from taxi_tui.engine.envs import DEFAULT_ENV_ID, MAX_USER_SEED, EnvConfig, parse_env_args
+from taxi_tui.engine.errors import EnvError
+from taxi_tui.engine.rewards import RewardError, parse_reward_args, reward_help
 
 
 def non_negative_int(text: str) -> int:
@@ -58,11 +60,13 @@ def finite_float(text: str) -> float:
 
 
 def add_env_options(parser: argparse.ArgumentParser) -> None:
-    """``--env ID`` and repeatable ``--env-arg KEY=VALUE``."""
+    """``--env ID``, repeatable ``--env-arg KEY=VALUE`` and repeatable ``--reward NAME=VALUE``."""
     parser.add_argument("--env", default=DEFAULT_ENV_ID, metavar="ID",
                         help=f"gymnasium id (default {DEFAULT_ENV_ID}; also FrozenLake-v1, CliffWalking-v1)")
     parser.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
                         help="env keyword argument, repeatable (e.g. is_rainy=true, map_name=8x8)")
+    parser.add_argument("--reward", action="append", default=[], metavar="NAME=VALUE",
+                        help=f"change a reward, repeatable (e.g. step=0); the names are {reward_help()}")
 
 
 def bounded_int(low: int, high: int, what: str = "") -> Callable[[str], int]:
@@ -92,8 +96,16 @@ def add_saves_option(parser: argparse.ArgumentParser) -> None:
 
 
 def env_config(args: argparse.Namespace) -> EnvConfig:
-    """The EnvConfig named by ``--env`` and ``--env-arg``."""
-    return EnvConfig(id=args.env, kwargs=parse_env_args(args.env_arg))
+    """The EnvConfig named by ``--env``, ``--env-arg`` and ``--reward``.
+
+    Raises:
+        EnvError: for a pair that does not parse (the rewards' names are checked when the env is made).
+    """
+    try:
+        rewards = parse_reward_args(getattr(args, "reward", []))
+    except RewardError as exc:
+        raise EnvError(str(exc)) from None
+    return EnvConfig(id=args.env, kwargs=parse_env_args(args.env_arg), rewards=rewards)
 
 
 def path_arg(text: str) -> Path:

@@ -15,10 +15,10 @@ from taxi_tui.engine.schedules import Schedule
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
 
 
-def add_hyperparameter_options(parser: argparse.ArgumentParser) -> None:
-    """Options that build a TrainConfig from a preset (shared with the app's commands)."""
-    parser.add_argument("--preset", default=DEFAULT_PRESET, metavar="NAME",
-                        help=f"starting point: {', '.join(PRESETS)} (default {DEFAULT_PRESET})")
+def add_hyperparameter_options(parser: argparse.ArgumentParser, default_preset: str = DEFAULT_PRESET) -> None:
+    """Options that build a TrainConfig from a preset (shared with ``learn``)."""
+    parser.add_argument("--preset", default=default_preset, metavar="NAME",
+                        help=f"starting point: {', '.join(PRESETS)} (default {default_preset})")
     parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), metavar="N",
                         help=f"training episodes (1 to {MAX_EPISODES:,})")
     for name in ("alpha", "gamma", "epsilon"):

@@ -15,7 +15,10 @@ from taxi_tui.engine.agents import agent_rng
 from taxi_tui.engine.envs import EnvConfig, is_exact_table, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.model import Model, env_model
-from taxi_tui.engine.qlearning import PROGRESS_INTERVAL, Progress, ProgressFn, StopFn, TrainConfig, TrainResult
+from taxi_tui.engine.evaluate import greedy_return
+from taxi_tui.engine.qlearning import (
+    MAX_HORIZON, PROGRESS_INTERVAL, Curves, Progress, ProgressFn, StopFn, TrainConfig, TrainResult,
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -30,6 +33,30 @@ class Chunked:
     cancelled: bool
     seconds: float
     compile_seconds: float
+    greedy_episodes: np.ndarray | None = None
+    greedy_returns: np.ndarray | None = None
+
+
+class _Kernel:
+    """The compiled kernel bound to one run's arrays: ``run(ep, end)`` trains those episodes."""
+
+    def __init__(self, model: Model, q: np.ndarray, config: TrainConfig, env_rng, agent, last: int) -> None:
+        from taxi_tui.engine.kernel import run_episodes  # numba: only when a compiled run starts
+
+        self.fn, self.model, self.q, self.env_rng, self.agent = run_episodes, model, q, env_rng, agent
+        # 0 means no time limit; the kernel counts steps, so give it a bound it never reaches.
+        self.max_steps = config.env.time_limit() or np.iinfo(np.int64).max
+        self.schedules = config.schedule_arrays()
+        penalty = penalty_reward(config.env)
+        self.penalty = math.nan if penalty is None else float(penalty)
+        self.steps, self.returns = np.zeros(last, np.int64), np.zeros(last, np.float64)
+        self.penalties = np.zeros(last, np.int64)
+
+    def run(self, ep: int, end: int) -> int:
+        m = self.model
+        return self.fn(m.next_states, m.cumprobs, m.n_outcomes, m.rewards, m.terminated, m.initial_cum, self.q,
+                       *self.schedules, ep, end, self.max_steps, self.penalty, self.env_rng, self.agent,
+                       self.steps, self.returns, self.penalties)
 
 
 def run_compiled(
@@ -42,52 +69,56 @@ def run_compiled(
     last: int,
     on_progress: ProgressFn | None = None,
     should_stop: StopFn | None = None,
+    greedy_every: int = 0,
 ) -> Chunked:
     """Run episodes ``first .. last - 1`` of ``config`` on ``q`` in place, with the compiled kernel.
 
     ``env_rng`` is the env's generator (what ``env.reset(seed=...)`` seeded) and ``agent`` the
     agent's: they are advanced exactly as the step-wise learner would advance them, so a run can
-    start fresh (``first`` 0) or carry on where a :class:`StepLearner` stands, bit for bit.
+    start fresh (``first`` 0) or carry on where a :class:`StepLearner` stands, bit for bit. Every
+    ``greedy_every`` episodes (0: never) the greedy policy's exact expected return is measured.
     """
-    from taxi_tui.engine.kernel import run_episodes  # numba: only when a compiled run starts
-
-    # 0 means no time limit; the kernel counts steps, so give it a bound it never reaches.
-    max_steps = config.env.time_limit() or np.iinfo(np.int64).max
-    alphas, gammas, epsilons = config.schedule_arrays()
-    penalty = penalty_reward(config.env.id)
-    penalty = math.nan if penalty is None else float(penalty)
-    n = last - first
-    steps, returns, penalties = np.zeros(last, np.int64), np.zeros(last, np.float64), np.zeros(last, np.int64)
-
-    def call(ep: int, end: int) -> int:
-        return run_episodes(
-            model.next_states, model.cumprobs, model.n_outcomes, model.rewards, model.terminated,
-            model.initial_cum, q, alphas, gammas, epsilons, ep, end, max_steps, penalty,
-            env_rng, agent, steps, returns, penalties,
-        )
-
+    kernel = _Kernel(model, q, config, env_rng, agent, last)
     # An empty call compiles the kernel (or loads it from the cache) outside the timed run.
     t0 = time.perf_counter()
-    call(first, first)
+    kernel.run(first, first)
     compile_seconds = time.perf_counter() - t0
+    horizon = config.env.time_limit() or MAX_HORIZON
+    marks: list[tuple[int, float]] = []
     start = last_report = time.perf_counter()
-    ep, env_steps, chunk, cancelled = first, 0, 64, False
+    ep, env_steps, chunk, cancelled, measuring = first, 0, 64, False, 0.0
     while ep < last:
         if should_stop is not None and should_stop():
             cancelled = True
             break
         t0 = time.perf_counter()
-        end = min(last, ep + chunk)
-        env_steps += call(ep, end)
+        end = min(last, ep + chunk, (ep // greedy_every + 1) * greedy_every if greedy_every else last)
+        env_steps += kernel.run(ep, end)
         ep = end
+        if greedy_every and (ep % greedy_every == 0 or ep == last):
+            t1 = time.perf_counter()
+            marks.append((ep, greedy_return(model, q, horizon)))
+            measuring += time.perf_counter() - t1
+            t0 += time.perf_counter() - t1
         # Size the next chunk so progress arrives about ten times a second.
         chunk = int(min(max(chunk * PROGRESS_INTERVAL / max(time.perf_counter() - t0, 1e-6), 64), 4 * chunk + 64))
         now = time.perf_counter()
         if on_progress is not None and (now - last_report >= PROGRESS_INTERVAL or ep == last):
             last_report = now
-            on_progress(Progress(ep - first, n, env_steps, now - start))
-    return Chunked(ep - first, env_steps, steps[first:ep], returns[first:ep], penalties[first:ep], cancelled,
-                   time.perf_counter() - start, compile_seconds)
+            # Views of the episodes done: the kernel only writes the ones after them.
+            done = Curves(kernel.returns[first:ep], kernel.steps[first:ep], kernel.penalties[first:ep], 1,
+                          *_greedy_arrays(marks))
+            on_progress(Progress(ep - first, last - first, env_steps, now - start, done))
+    # Measuring the greedy policy is not training: the seconds (and the steps per second) leave it out.
+    return Chunked(ep - first, env_steps, kernel.steps[first:ep], kernel.returns[first:ep],
+                   kernel.penalties[first:ep], cancelled, time.perf_counter() - start - measuring, compile_seconds,
+                   *_greedy_arrays(marks))
+
+
+def _greedy_arrays(marks: list[tuple[int, float]]) -> tuple[np.ndarray | None, np.ndarray | None]:
+    if not marks:
+        return None, None
+    return np.array([m[0] for m in marks], dtype=np.int64), np.array([m[1] for m in marks], dtype=np.float64)
 
 
 def train_bulk(
@@ -95,6 +126,7 @@ def train_bulk(
     on_progress: ProgressFn | None = None,
     should_stop: StopFn | None = None,
     model: Model | None = None,
+    greedy_every: int = 0,
 ) -> TrainResult:
     """Train with the compiled kernel; same contract and result as ``StepLearner.train``.
 
@@ -107,11 +139,12 @@ def train_bulk(
     q = np.full((model.n_states, model.n_actions), config.q_init, dtype=np.float64)
     # The env's stream is what ``env.reset(seed=seed)`` would seed; the agent's is its own.
     run = run_compiled(model, q, config, np.random.default_rng(config.seed), agent_rng(config.seed), 0,
-                       config.episodes, on_progress, should_stop)
+                       config.episodes, on_progress, should_stop, greedy_every)
     return TrainResult(
         q=q, config=config, trainer="bulk", episodes_done=run.episodes_done, env_steps=run.env_steps,
         seconds=run.seconds, steps=run.steps, returns=run.returns, penalties=run.penalties,
         cancelled=run.cancelled, compile_seconds=run.compile_seconds,
+        greedy_episodes=run.greedy_episodes, greedy_returns=run.greedy_returns,
     )
 
 

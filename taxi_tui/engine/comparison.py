@@ -58,5 +58,5 @@ def compare(config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 
         random=evaluate(config, random_agent, episodes, seed, name="random"),
         q=evaluate(config, lambda _s: GreedyAgent(qtable.q), episodes, seed, name="q"),
         optimum=optimum,
-        optimality=optimality(model, qtable.q, optimum, penalty_reward(config.id)),
+        optimality=optimality(model, qtable.q, optimum, penalty_reward(config)),
     )

@@ -17,7 +17,8 @@ import gymnasium as gym
 import numpy as np
 
 from taxi_tui.engine.errors import EnvError
-from taxi_tui.engine.schema import Fields, Free, Int, Maybe, Mapping, Str
+from taxi_tui.engine.rewards import PENALTY_NAME, RewardError, apply_rewards, check_rewards, reward_of
+from taxi_tui.engine.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
 
 DEFAULT_ENV_ID = "Taxi-v4"
 
@@ -26,13 +27,6 @@ ACTION_NAMES: dict[str, tuple[str, ...]] = {
     "taxi": ("south", "north", "east", "west", "pickup", "dropoff"),
     "frozenlake": ("left", "down", "right", "up"),
     "cliffwalking": ("up", "right", "down", "left"),
-}
-
-#: The reward counted as a "penalty" by the tutorial's metric (None: the env has none).
-PENALTY_REWARD: dict[str, float | None] = {
-    "taxi": -10.0,
-    "frozenlake": None,
-    "cliffwalking": -100.0,
 }
 
 #: What the tutorial's penalty counter counts in each family: (one, many). CliffWalking's -100 is
@@ -118,7 +112,8 @@ def parse_env_args(pairs: list[str] | None) -> dict[str, Any]:
 
 @dataclass(frozen=True)
 class EnvConfig:
-    """Which environment to make: a gymnasium id, its keyword arguments and a time limit.
+    """Which environment to make: a gymnasium id, its keyword arguments, a time limit, and the
+    rewards a teacher changed (by name, see :mod:`taxi_tui.engine.rewards`).
 
     ``max_steps`` None means the env's registered limit (or ``FALLBACK_MAX_STEPS``).
     """
@@ -126,6 +121,11 @@ class EnvConfig:
     id: str = DEFAULT_ENV_ID
     kwargs: dict[str, Any] = field(default_factory=dict)
     max_steps: int | None = None
+    rewards: dict[str, float] = field(default_factory=dict)
+
+    def same_env(self, other: EnvConfig) -> bool:
+        """Whether ``other`` is the same env: id, arguments and rewards (the time limit aside)."""
+        return (self.id, dict(self.kwargs), dict(self.rewards)) == (other.id, dict(other.kwargs), dict(other.rewards))
 
     @property
     def family(self) -> str:
@@ -149,8 +149,11 @@ class EnvConfig:
             return False
 
     def to_json(self) -> dict[str, Any]:
-        return {"id": self.id, "kwargs": dict(self.kwargs), "max_steps": self.max_steps,
+        data = {"id": self.id, "kwargs": dict(self.kwargs), "max_steps": self.max_steps,
                 "time_limit": self.time_limit()}
+        if self.rewards:
+            data["rewards"] = dict(self.rewards)
+        return data
 
     @classmethod
     def from_json(cls, data: Any, where: str = "env") -> EnvConfig:
@@ -164,17 +167,18 @@ class EnvConfig:
 
 ENV_SPEC = Fields(
     required={"id": Str(200)},
-    optional={"kwargs": (Maybe(Mapping(Free())), None), "max_steps": (Maybe(Int(0, MAX_TIME_LIMIT)), None)},
-    build=lambda f: EnvConfig(f["id"], dict(f["kwargs"] or {}), f["max_steps"]),
+    optional={"kwargs": (Maybe(Mapping(Free())), None), "max_steps": (Maybe(Int(0, MAX_TIME_LIMIT)), None),
+              "rewards": (Maybe(Mapping(Num(), max_len=8)), None)},
+    build=lambda f: EnvConfig(f["id"], dict(f["kwargs"] or {}), f["max_steps"], dict(f["rewards"] or {})),
 )
 
 
 def describe_env(config: EnvConfig) -> str:
-    """``Taxi-v4`` or ``Taxi-v4 (is_rainy=True)``: short enough for a one-line message."""
-    if not config.kwargs:
-        return config.id
-    args = ", ".join(f"{k}={_short(v)}" for k, v in config.kwargs.items())
-    return f"{config.id} ({args})"
+    """``Taxi-v4``, ``Taxi-v4 (is_rainy=True)`` or ``Taxi-v4 (rewards step=0)``: one short line."""
+    parts = [f"{k}={_short(v)}" for k, v in config.kwargs.items()]
+    if config.rewards:
+        parts.append("rewards " + " ".join(f"{k}={v:g}" for k, v in config.rewards.items()))
+    return f"{config.id} ({', '.join(parts)})" if parts else config.id
 
 
 def _short(value: Any, limit: int = 30) -> str:
@@ -216,6 +220,10 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
         EnvError: for an unknown id, an unknown argument, or an env that is not tabular.
     """
     _check_kwargs(config.id, config.kwargs)
+    try:
+        check_rewards(config.family, config.rewards)
+    except RewardError as exc:
+        raise EnvError(f"{config.id}: {exc}") from None
     limit = config.time_limit()
     try:
         with warnings.catch_warnings():
@@ -240,6 +248,7 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
         env.close()
         raise EnvError(f"{config.id} is not a tabular env (needs discrete spaces and a table P)")
     _check_table(config, base.P)
+    apply_rewards(base, config.family, config.rewards)
     return base if unbounded or not limit else env
 
 
@@ -285,9 +294,11 @@ def action_names(env: gym.Env) -> tuple[str, ...]:
     return names if len(names) == n else tuple(f"action {i}" for i in range(n))
 
 
-def penalty_reward(env_id: str) -> float | None:
-    """The reward that counts as a penalty in the tutorial's metric, if the env has one."""
-    return PENALTY_REWARD.get(family_of(env_id))
+def penalty_reward(config: EnvConfig) -> float | None:
+    """The reward that counts as a penalty in the tutorial's metric (with the changed rewards), if
+    the env has one: Taxi's illegal pickup or dropoff, CliffWalking's fall."""
+    name = PENALTY_NAME.get(config.family)
+    return None if name is None else reward_of(config.family, config.rewards, name)
 
 
 def start_states(env: gym.Env) -> np.ndarray:
@@ -326,6 +337,15 @@ def encode_state(env: gym.Env, parts: TaxiState | GridState | tuple[int, ...]) -
     return int(row * cols + col)
 
 
+def encoding(env: gym.Env, state: int) -> str:
+    """How ``state`` is numbered, with its parts put in: ``((3*5 + 1)*5 + 2)*4 + 0`` (Taxi, as the
+    tutorial encodes it) or ``3*8 + 1`` (the grid worlds)."""
+    parts = decode_state(env, state)
+    if isinstance(parts, TaxiState):
+        return f"(({parts.row}*5 + {parts.col})*5 + {parts.passenger})*4 + {parts.destination}"
+    return f"{parts.row}*{grid_shape(env)[1]} + {parts.col}"
+
+
 def describe_state(env: gym.Env, state: int) -> str:
     """A one-line reading of a state, e.g. ``taxi at row 3, col 1; passenger at Y; destination R``."""
     parts = decode_state(env, state)
@@ -346,12 +366,25 @@ def action_mask(env: gym.Env, state: int) -> np.ndarray:
     when it starts from the start.
     """
     transitions = env.unwrapped.P[state]
-    fall = PENALTY_REWARD.get("cliffwalking") if family_of(env.spec.id if env.spec else "") == "cliffwalking" else None
+    falls = _cliff_falls(env, state) if family_of(env.spec.id if env.spec else "") == "cliffwalking" else set()
 
-    def effect(outcomes) -> bool:
-        return any(int(s2) != state or done or (fall is not None and r == fall) for _, s2, r, done in outcomes)
+    def effect(action: int) -> bool:
+        return action in falls or any(int(s2) != state or done for _, s2, _, done in transitions[action])
 
-    return np.array([int(effect(transitions[a])) for a in sorted(transitions)], dtype=np.int8)
+    return np.array([int(effect(a)) for a in sorted(transitions)], dtype=np.int8)
+
+
+#: CliffWalking's moves (up, right, down, left) as (row, column) steps.
+CLIFF_MOVES = ((-1, 0), (0, 1), (1, 0), (0, -1))
+
+
+def _cliff_falls(env: gym.Env, state: int) -> set[int]:
+    """The actions that step onto the cliff from ``state`` (whatever reward a fall has)."""
+    base = env.unwrapped
+    rows, cols = (int(x) for x in base.shape)
+    row, col = divmod(int(state), cols)
+    return {a for a, (dr, dc) in enumerate(CLIFF_MOVES)
+            if base._cliff[min(max(row + dr, 0), rows - 1), min(max(col + dc, 0), cols - 1)]}
 
 
 def set_state(env: gym.Env, state: int) -> None:
@@ -385,7 +418,7 @@ def _intended(config_json: str, flag: str) -> np.ndarray | None:
     env.close()
     if all(len(outcomes) == 1 for actions in table.values() for outcomes in actions.values()):
         return None
-    steady = make_env(EnvConfig(config.id, {**config.kwargs, flag: False}, config.max_steps))
+    steady = make_env(EnvConfig(config.id, {**config.kwargs, flag: False}, config.max_steps, dict(config.rewards)))
     twin = steady.unwrapped.P
     steady.close()
     out = np.array([[int(twin[s][a][0][1]) for a in sorted(twin[s])] for s in sorted(twin)], dtype=np.int64)

@@ -82,7 +82,7 @@ class Rules:
         """The rules of ``config``'s env (made once per env and kept)."""
         key = json.dumps(config.to_json(), sort_keys=True)
         if key not in _RULES:
-            _RULES[key] = cls(penalty_reward(config.id), MOVE_ACTIONS.get(config.family, ()), intended_moves(config))
+            _RULES[key] = cls(penalty_reward(config), MOVE_ACTIONS.get(config.family, ()), intended_moves(config))
         return _RULES[key]
 
 

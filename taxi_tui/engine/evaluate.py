@@ -90,15 +90,15 @@ def evaluate(
 ) -> EvalResult:
     """Run ``episodes`` episodes of ``make_agent(seed)`` through ``env.step``.
 
-    An episode succeeds when it ends at the goal (see :func:`goal_reward`) within the limit.
+    An episode succeeds when it ends at the goal (see :func:`goal_states`) within the limit.
 
     Episode ``k`` resets with seed ``seed + k``. With ``unbounded`` the env has no time limit
     (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps.
     """
     env = make_env(config, unbounded=unbounded)
     limit = UNBOUNDED_CAP if unbounded else config.time_limit()
-    penalty = penalty_reward(config.id)
-    goal = goal_reward(config)
+    penalty = penalty_reward(config)
+    goals = goal_states(config)
     agent = make_agent(seed)
     steps = np.zeros(episodes, dtype=np.int64)
     returns = np.zeros(episodes, dtype=np.float64)
@@ -106,7 +106,7 @@ def evaluate(
     successes = np.zeros(episodes, dtype=bool)
     for k in range(episodes):
         state, _ = env.reset(seed=seed + k)
-        total, pen, t, terminated, reward = 0.0, 0, 0, False, None
+        total, pen, t, terminated = 0.0, 0, 0, False
         while t < limit:
             state, reward, terminated, truncated, _ = env.step(agent.act(int(state)))
             t += 1
@@ -115,31 +115,36 @@ def evaluate(
             if terminated or truncated:
                 break
         steps[k], returns[k], penalties[k] = t, total, pen
-        successes[k] = bool(terminated) and reward == goal
+        successes[k] = bool(terminated) and (goals is None or int(state) in goals)
     env.close()
     return EvalResult(name, episodes, seed, unbounded, steps, returns, penalties, successes)
 
 
-def goal_reward(config: EnvConfig) -> float:
-    """The reward of reaching the goal: the best reward of any step that ends the episode.
+def goal_states(config: EnvConfig) -> frozenset[int] | None:
+    """The states that are the goal, where ending the episode is a success (None: every end is).
 
-    A FrozenLake hole also ends an episode, with 0 instead of the goal's 1; it is no success.
+    A Taxi episode ends only with a delivery, a CliffWalking one only at the goal; a FrozenLake
+    episode also ends in a hole, which is no success, whatever the rewards say.
     """
-    return _goal_reward(json.dumps(config.to_json(), sort_keys=True))
+    if config.family != "frozenlake":
+        return None
+    return _goal_states(json.dumps(config.to_json(), sort_keys=True))
 
 
 @lru_cache(maxsize=32)
-def _goal_reward(config_json: str) -> float:
+def _goal_states(config_json: str) -> frozenset[int]:
     env = make_env(EnvConfig.from_json(json.loads(config_json)))
-    table = env.unwrapped.P
+    tiles = [ch for row in env.unwrapped.desc for ch in b"".join(row).decode()]
     env.close()
-    return max(float(r) for outs in table.values() for outcomes in outs.values()
-               for _, _, r, done in outcomes if done)
+    return frozenset(s for s, tile in enumerate(tiles) if tile == "G")
 
 
 def reached_goal(config: EnvConfig, last: Any) -> bool:
     """Whether an episode whose last step is ``last`` (a step record, or None) ended at the goal."""
-    return last is not None and bool(last.terminated) and last.reward == goal_reward(config)
+    if last is None or not last.terminated:
+        return False
+    goals = goal_states(config)
+    return goals is None or int(last.next_state) in goals
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,6 +192,27 @@ def value_iteration(model: Model, horizon: int) -> Optimum:
         if sweep.terminated.all():
             mean_steps = float(np.average(sweep.steps, weights=model.initial[starts]))
     return Optimum(values, q, float(model.initial @ values), mean_steps, horizon)
+
+
+def greedy_return(model: Model, q: np.ndarray, horizon: int) -> float:
+    """The expected return of ``q``'s greedy policy (first best on ties) from the start
+    distribution, within ``horizon`` steps: exact, by finite-horizon policy evaluation.
+
+    Cheap enough (a few milliseconds on Taxi) to draw as a learning curve while training runs:
+    the curve that shows learning even when the agent's own moves are mostly random.
+    """
+    states = np.arange(model.n_states)
+    policy = np.argmax(q, axis=1)
+    nxt, probs = model.next_states[states, policy], model.probs[states, policy]
+    rewards, ends = model.rewards[states, policy], model.terminated[states, policy]
+    gain = np.sum(probs * rewards, axis=1)
+    values = np.zeros(model.n_states)
+    for _ in range(horizon):
+        new = gain + np.sum(np.where(ends, 0.0, probs * values[nxt]), axis=1)
+        if np.array_equal(new, values):
+            break
+        values = new
+    return float(model.initial @ values)
 
 
 @dataclass(frozen=True, eq=False)
@@ -371,7 +397,7 @@ def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Mode
     model = model or env_model(config)
     greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q")
     optimum = value_iteration(model, config.time_limit())
-    opt = optimality(model, q, optimum, penalty_reward(config.id))
+    opt = optimality(model, q, optimum, penalty_reward(config))
     return Summary(
         eval_episodes=episodes, reward_per_move=greedy.reward_per_move, mean_timesteps=greedy.mean_steps,
         mean_penalties=greedy.mean_penalties, mean_return=greedy.mean_return, std_return=greedy.std_return,

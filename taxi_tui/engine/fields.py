@@ -8,7 +8,8 @@ from dataclasses import replace
 
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.qlearning import PRESETS, TrainConfig, preset
+from taxi_tui.engine.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
+from taxi_tui.engine.rewards import REWARDS, RewardError, check_rewards, parse_reward_text
 from taxi_tui.engine.schedules import Schedule
 from taxi_tui.engine.search import SearchSpace
 
@@ -18,7 +19,7 @@ CUSTOM = "custom"
 LABELS = {
     "episodes": "Episodes", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
     "gamma": "gamma", "gamma-decay": "schedule", "epsilon": "epsilon", "epsilon-decay": "schedule",
-    "q-init": "Initial Q",
+    "q-init": "Initial Q", "rewards": "Rewards",
 }
 
 
@@ -39,6 +40,18 @@ def schedule_spec(schedule: Schedule) -> str:
     return "constant"
 
 
+def rewards_field(family: str, text: str) -> dict[str, float]:
+    """The rewards a field changes (``step=0 delivery=20 illegal=-10``): those that differ from the env's own.
+
+    Raises:
+        RewardError: for a pair that does not parse or a reward the env does not have.
+    """
+    given = parse_reward_text(text)
+    changed = {name: value for name, value in given.items()
+               if name not in REWARDS.get(family, {}) or value != REWARDS[family][name]}
+    return check_rewards(family, changed)
+
+
 def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> TrainConfig:
     """The config the fields describe; it keeps the preset's name while only the seed differs.
 
@@ -56,6 +69,13 @@ def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> Tr
             return None
 
     episodes = number("episodes", int)
+    if episodes is not None and not 1 <= episodes <= MAX_EPISODES:
+        problems.append(("episodes", f"Episodes: must be within 1..{MAX_EPISODES:,}, got {episodes:,}"))
+    try:
+        env = replace(env, rewards=rewards_field(env.family, values.get("rewards", "")))
+        base = replace(base, env=env)
+    except RewardError as exc:
+        problems.append(("rewards", f"Rewards: {exc}"))
     seed = None if not values["seed"].strip() else number("seed", int)
     q_init = number("q-init")
     schedules = {}

@@ -15,7 +15,9 @@ from typing import Any, Callable
 import numpy as np
 
 from taxi_tui.engine.agents import agent_rng, choose_action
-from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, make_env, penalty_reward, shape_of
+from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, is_exact_table, make_env, penalty_reward, shape_of
+from taxi_tui.engine.evaluate import greedy_return
+from taxi_tui.engine.model import Model, compile_model
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.schedules import SCHEDULE_SPEC, Schedule
 from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError, Str
@@ -25,6 +27,8 @@ from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError, Str
 MAX_EPISODES = 2_000_000
 #: Initial Q-values beyond this are no start values these envs can use, and cannot be shown sanely.
 MAX_Q_INIT = 1e6
+#: The horizon of the greedy policy's evaluation when a run has no time limit.
+MAX_HORIZON = 10_000
 
 
 @dataclass(frozen=True)
@@ -164,6 +168,8 @@ class Update:
     old_q: float
     next_max: float
     new_q: float
+    #: The uniform draw that chose the action: below epsilon it explored.
+    draw: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -174,6 +180,8 @@ class Progress:
     episodes_total: int
     env_steps: int
     seconds: float
+    #: The curves of the episodes done so far (for plots that grow while a run goes on).
+    curves: Curves | None = None
 
     @property
     def fraction(self) -> float:
@@ -191,6 +199,9 @@ class Curves:
     steps: np.ndarray
     penalties: np.ndarray
     per_point: int = 1
+    #: The greedy policy's expected return (exact) after these episodes, where it was measured.
+    greedy_episodes: np.ndarray | None = None
+    greedy_returns: np.ndarray | None = None
 
     @property
     def episodes(self) -> int:
@@ -210,7 +221,8 @@ class Curves:
             tail = np.asarray(a[cut:], dtype=np.float64)
             return np.concatenate([head, [tail.mean()]]) if tail.size else head
 
-        return Curves(means(self.returns), means(self.steps), means(self.penalties), self.per_point * k)
+        return Curves(means(self.returns), means(self.steps), means(self.penalties), self.per_point * k,
+                      self.greedy_episodes, self.greedy_returns)
 
 
 @dataclass(frozen=True, eq=False)
@@ -229,6 +241,9 @@ class TrainResult:
     cancelled: bool = False
     #: Seconds spent compiling or loading the compiled kernel, outside ``seconds``.
     compile_seconds: float = 0.0
+    #: Where the greedy policy's expected return was measured during training, and what it was.
+    greedy_episodes: np.ndarray | None = None
+    greedy_returns: np.ndarray | None = None
 
     @property
     def steps_per_second(self) -> float:
@@ -236,7 +251,7 @@ class TrainResult:
 
     @property
     def curves(self) -> Curves:
-        return Curves(self.returns, self.steps, self.penalties)
+        return Curves(self.returns, self.steps, self.penalties, 1, self.greedy_episodes, self.greedy_returns)
 
 
 ProgressFn = Callable[[Progress], None]
@@ -256,7 +271,7 @@ class StepLearner:
         self.q = np.full((n_s, n_a), self.config.q_init, dtype=np.float64) if q is None else q
         self.alphas, self.gammas, self.epsilons = self.config.schedule_arrays()
         self.rng = agent_rng(self.config.seed)
-        self.penalty = penalty_reward(self.config.env.id)
+        self.penalty = penalty_reward(self.config.env)
         self.episode = 0
         self.t = 0
         self.env_steps = 0
@@ -266,6 +281,24 @@ class StepLearner:
         self.steps: list[int] = []
         self.returns: list[float] = []
         self.penalties: list[int] = []
+        self.greedy_episodes: list[int] = []
+        self.greedy_returns: list[float] = []
+        self._model: Model | None = None
+
+    def measure_greedy(self) -> float | None:
+        """Record the greedy policy's exact expected return after the episodes so far (None where
+        the env's table ``P`` does not hold its dynamics: fickle Taxi)."""
+        if not is_exact_table(self.config.env):
+            return None
+        if self._model is None:
+            self._model = compile_model(self.env)
+        value = greedy_return(self._model, self.q, self.config.env.time_limit() or MAX_HORIZON)
+        if self.greedy_episodes and self.greedy_episodes[-1] == self.episode:
+            self.greedy_returns[-1] = value
+        else:
+            self.greedy_episodes.append(self.episode)
+            self.greedy_returns.append(value)
+        return value
 
     @property
     def done(self) -> bool:
@@ -285,7 +318,8 @@ class StepLearner:
             self.state = self._reset()
         ep, s = self.episode, self.state
         alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
-        a, explored = choose_action(self.q[s], eps, float(self.rng.random()))
+        u = float(self.rng.random())
+        a, explored = choose_action(self.q[s], eps, u)
         s2, r, terminated, truncated, _ = self.env.step(a)
         s2, r = int(s2), float(r)
         old, next_max, new = q_update(self.q, s, a, r, s2, terminated, alpha, gamma)
@@ -294,7 +328,7 @@ class StepLearner:
         self.episode_return += r
         self.episode_penalties += int(r == self.penalty)
         update = Update(ep, self.t, s, a, r, s2, bool(terminated), bool(truncated), explored,
-                        alpha, gamma, eps, old, next_max, new)
+                        alpha, gamma, eps, old, next_max, new, u)
         if terminated or truncated:
             self.steps.append(self.t)
             self.returns.append(self.episode_return)
@@ -305,13 +339,19 @@ class StepLearner:
             self.state = s2
         return update
 
-    def train(self, on_progress: ProgressFn | None = None, should_stop: StopFn | None = None) -> TrainResult:
-        """Run the remaining episodes, reporting progress at most ten times a second."""
+    def train(self, on_progress: ProgressFn | None = None, should_stop: StopFn | None = None,
+              greedy_every: int = 0) -> TrainResult:
+        """Run the remaining episodes, reporting progress at most ten times a second (and the greedy
+        policy's return every ``greedy_every`` episodes, 0 for never)."""
         start = last = time.perf_counter()
-        cancelled = False
+        cancelled, measuring = False, 0.0
         while not self.done:
             self.step()
             if self.state is None:
+                if greedy_every and (self.episode % greedy_every == 0 or self.done):
+                    t0 = time.perf_counter()
+                    self.measure_greedy()
+                    measuring += time.perf_counter() - t0
                 now = time.perf_counter()
                 if now - last >= PROGRESS_INTERVAL:
                     last = now
@@ -319,10 +359,11 @@ class StepLearner:
                         cancelled = True
                         break
                     if on_progress is not None:
-                        on_progress(Progress(self.episode, self.config.episodes, self.env_steps, now - start))
-        seconds = time.perf_counter() - start
+                        on_progress(Progress(self.episode, self.config.episodes, self.env_steps, now - start,
+                                             self.result(0.0).curves))
+        seconds = time.perf_counter() - start - measuring  # measuring the greedy policy is not training
         if on_progress is not None and not cancelled:
-            on_progress(Progress(self.episode, self.config.episodes, self.env_steps, seconds))
+            on_progress(Progress(self.episode, self.config.episodes, self.env_steps, seconds, self.result(seconds).curves))
         return self.result(seconds, cancelled)
 
     def result(self, seconds: float, cancelled: bool = False) -> TrainResult:
@@ -337,4 +378,6 @@ class StepLearner:
             returns=np.array(self.returns, dtype=np.float64),
             penalties=np.array(self.penalties, dtype=np.int64),
             cancelled=cancelled,
+            greedy_episodes=np.array(self.greedy_episodes, dtype=np.int64) if self.greedy_episodes else None,
+            greedy_returns=np.array(self.greedy_returns, dtype=np.float64) if self.greedy_episodes else None,
         )

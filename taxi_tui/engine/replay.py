@@ -28,7 +28,7 @@ from taxi_tui.engine.episode import Episode, Rules, StepRecord, Tally, next_reco
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError, printable
 from taxi_tui.engine.evaluate import MAX_FIGURE, reached_goal
 from taxi_tui.engine.files import FileProblem, is_regular_file, read_bounded
-from taxi_tui.engine.saves import list_files, saves_dir, slug
+from taxi_tui.engine.saves import env_slug, list_files, saves_dir, slug
 from taxi_tui.engine.schema import Bool, Fields, Int, ListOf, Maybe, Num, SchemaError, Str, kind
 from taxi_tui.engine.storage import QTable
 
@@ -222,7 +222,7 @@ def replay_from_episode(
         except OSError as exc:
             raise ReplayError(f"cannot read the Q-table {printable(qtable.path)}: {exc.strerror or exc}") from None
     # The episode's own limit is the one it ran under (the tutorial's unbounded run has none).
-    env = EnvConfig(episode.config.id, dict(episode.config.kwargs), episode.limit)
+    env = EnvConfig(episode.config.id, dict(episode.config.kwargs), episode.limit, dict(episode.config.rewards))
     steps = tuple(ReplayStep(r.action, r.reward, r.next_state, r.terminated, r.truncated, who)
                   for r, who in zip(episode.history, per_step))
     tally = episode.tally
@@ -252,7 +252,8 @@ def replay_to_json(replay: Replay) -> dict[str, Any]:
         "taxi_tui_version": replay.taxi_tui_version,
         # Written here, not by EnvConfig.to_json, so the file format changes only with its version;
         # max_steps is the limit the episode ran under (0: none).
-        "env": {"id": replay.env.id, "kwargs": dict(replay.env.kwargs), "max_steps": replay.env.time_limit()},
+        "env": {"id": replay.env.id, "kwargs": dict(replay.env.kwargs), "max_steps": replay.env.time_limit(),
+                **({"rewards": dict(replay.env.rewards)} if replay.env.rewards else {})},
         "seed": replay.seed,
         "start_state": replay.start_state,
         "start_forced": replay.start_forced,
@@ -290,9 +291,8 @@ def replay_filename(replay: Replay) -> str:
         stamp = datetime.fromisoformat(replay.created).strftime("%Y%m%d-%H%M%S")
     except ValueError:
         stamp = slug(replay.created)[:40] or "undated"
-    env = "-".join([replay.env.id, *(f"{k}-{v}" for k, v in sorted(replay.env.kwargs.items()))])
     kinds = "+".join(d.kind for d in replay.drivers) if len(replay.drivers) > 1 else replay.driver.kind
-    return f"replay-{slug(env)[:80]}-{kinds}-{stamp}-seed{replay.seed}{REPLAY_SUFFIX}"
+    return f"replay-{env_slug(replay.env)}-{kinds}-{stamp}-seed{replay.seed}{REPLAY_SUFFIX}"
 
 
 def save_replay(replay: Replay, folder: Path | str) -> Path:
@@ -417,7 +417,7 @@ def _check_summary(config: EnvConfig, summary: ReplaySummary, steps: tuple[Repla
     """The summary is derived from the steps; a disagreement means the file was edited or damaged."""
     if summary.timesteps != len(steps):
         raise SchemaError(f"summary says {summary.timesteps} timesteps but the file holds {len(steps)} steps")
-    penalties = sum(s.reward == penalty_reward(config.id) for s in steps)
+    penalties = sum(s.reward == penalty_reward(config) for s in steps)
     if summary.penalties != penalties:
         raise SchemaError(f"summary says {summary.penalties} penalties but the steps hold {penalties}")
     total = math.fsum(s.reward for s in steps)

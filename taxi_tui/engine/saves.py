@@ -62,8 +62,15 @@ def list_qtables(folder: Path) -> list[Path]:
 
 def qtable_path(folder: Path, env: EnvConfig, label: str, seed: int | None) -> Path:
     """A readable file name for a new Q-table: env (with its arguments), label, seed and time."""
-    name = "-".join([env.id, *(f"{k}-{v}" for k, v in sorted(env.kwargs.items()))])
-    return Path(folder) / f"qtable-{slug(name)}-{slug(label)}-seed{seed}-{timestamp()}{QTABLE_SUFFIX}"
+    return Path(folder) / f"qtable-{env_slug(env)}-{slug(label)}-seed{seed}-{timestamp()}{QTABLE_SUFFIX}"
+
+
+def env_slug(env: EnvConfig) -> str:
+    """The env as part of a file name: id, arguments and changed rewards (``taxi-v4-rewards-step-0``)."""
+    parts = [env.id, *(f"{k}-{v}" for k, v in sorted(env.kwargs.items()))]
+    if env.rewards:
+        parts += ["rewards", *(f"{k}-{v:g}" for k, v in sorted(env.rewards.items()))]
+    return slug("-".join(parts))[:100]
 
 
 def describe_table(table: QTable) -> str:
@@ -122,7 +129,7 @@ def pick_qtable(folder: Path, env: EnvConfig, shape: tuple[int, int]) -> Pick:
         except SaveError as exc:
             skipped.append((path, str(exc).removeprefix(f"{printable(path)}: ")))
             continue
-        if table.env.id == env.id and dict(table.env.kwargs) == dict(env.kwargs):
+        if table.env.same_env(env):
             if table.q.shape == tuple(shape):
                 found.append(table)
             else:

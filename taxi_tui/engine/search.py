@@ -118,7 +118,7 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     result = train(config)
     env = config.env
     model, optimum = _model_and_optimum(json.dumps(env.to_json(), sort_keys=True))
-    penalty = penalty_reward(env.id)
+    penalty = penalty_reward(env)
     if model.deterministic:
         # Every start state once: exact, and cheaper than sampling.
         sweep = greedy_sweep(model, result.q, optimum.horizon, penalty=penalty)

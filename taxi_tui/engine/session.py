@@ -104,6 +104,19 @@ class DriveSession:
         self._turns.clear()
         return self.episode
 
+    def start_at(self, state: int) -> Episode:
+        """Begin the current episode again from ``state`` (the state editor): the same seed, the start
+        set by hand, so a replay of it still re-simulates.
+
+        Raises:
+            EnvError: for a state out of range.
+        """
+        self.episode = Episode(self.config, self.seed + self.index, start_state=state, max_steps=self.max_steps,
+                               env=self.env)
+        self._agents.clear()
+        self._turns.clear()
+        return self.episode
+
     def needs_qtable(self, driver: str | None = None) -> bool:
         """Whether ``driver`` (default: the current one) needs a Q-table that is not loaded."""
         return (driver or self.driver) in QTABLE_DRIVERS and self.qtable is None

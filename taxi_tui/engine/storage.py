@@ -9,7 +9,7 @@ import json
 import time
 import zipfile
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +35,8 @@ MAX_CELLS = 1_000_000
 #: Saved learning curves keep at most this many points (longer runs: means of consecutive episodes).
 MAX_CURVE_POINTS = 100_000
 CURVE_ARRAYS = ("returns", "steps", "penalties")
-MEMBERS = {f"{name}.npy" for name in ("q", "meta", *CURVE_ARRAYS)}
+GREEDY_ARRAYS = ("greedy_episodes", "greedy_returns")
+MEMBERS = {f"{name}.npy" for name in ("q", "meta", *CURVE_ARRAYS, *GREEDY_ARRAYS)}
 
 
 @dataclass(frozen=True)
@@ -142,6 +143,9 @@ def save_qtable(path: Path, q: np.ndarray, meta: TableMeta | dict[str, Any], *, 
         arrays.update(returns=np.asarray(small.returns, dtype=np.float64),
                       steps=np.asarray(small.steps, dtype=np.int64 if exact else np.float64),
                       penalties=np.asarray(small.penalties, dtype=np.int64 if exact else np.float64))
+        if curves.greedy_episodes is not None and curves.greedy_returns is not None:
+            arrays.update(greedy_episodes=np.asarray(curves.greedy_episodes[:MAX_CURVE_POINTS], dtype=np.int64),
+                          greedy_returns=np.asarray(curves.greedy_returns[:MAX_CURVE_POINTS], dtype=np.float64))
     path, base, n = Path(path), Path(path), 2
     while True:
         try:
@@ -184,6 +188,9 @@ def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[in
     q = _check_q(arrays["q"], fail)
     meta = _read_meta(arrays["meta"], fail)
     curves = _read_curves(arrays, fail)
+    if curves is not None and meta.episodes and len(curves.returns) and meta.episodes > len(curves.returns):
+        # Saved as means of consecutive episodes: as many per point as the run had episodes per point.
+        curves = replace(curves, per_point=-(-meta.episodes // len(curves.returns)))
     table = QTable(q=q, meta=meta, path=path, curves=curves)
     problem = qtable_mismatch(table, expect_env, shape)
     if problem:
@@ -271,14 +278,21 @@ def _read_curves(arrays: dict[str, np.ndarray], fail) -> Curves | None:
             raise fail(f"curve {name} is not a list of {n} numbers")
         if a.size and (not np.all(np.isfinite(a)) or np.abs(a).max() > MAX_FIGURE):
             raise fail(f"curve {name} holds values that are not sane figures")
-    return Curves(*curves)
+    episodes, greedy = arrays.get("greedy_episodes"), arrays.get("greedy_returns")
+    if (episodes is None) != (greedy is None):
+        raise fail("holds only half of the greedy curve")
+    if episodes is not None and (episodes.ndim != 1 or greedy.shape != episodes.shape or episodes.dtype.kind not in "iu"
+                                 or greedy.dtype.kind != "f" or not np.all(np.isfinite(greedy))
+                                 or (greedy.size and np.abs(greedy).max() > MAX_FIGURE)):
+        raise fail("the greedy curve is not two matching lists of sane numbers")
+    return Curves(*curves, 1, episodes, greedy)
 
 
 def qtable_mismatch(table: QTable, env: EnvConfig | None, shape: tuple[int, int] | None) -> str | None:
     """Why ``table`` does not fit ``env`` and ``shape`` (each checked when given), or None."""
     if env is not None:
         got = table.env
-        if got.id != env.id or dict(got.kwargs) != dict(env.kwargs):
+        if not got.same_env(env):
             return f"trained on {describe_env(got)}, not on {describe_env(env)}"
     if shape is not None and table.q.shape != tuple(shape):
         return f"array q has shape {table.q.shape}, the env needs {tuple(shape)}"

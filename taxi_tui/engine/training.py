@@ -21,6 +21,13 @@ from taxi_tui.engine.storage import QTable, TableMeta, save_qtable
 TRAINERS = ("auto", "bulk", "step")
 #: Greedy evaluation episodes after training (the summary every saved table carries).
 EVAL_EPISODES = 100
+#: How many times a run measures its greedy policy's return (the learning curve that shows learning).
+GREEDY_POINTS = 50
+
+
+def greedy_every(config: TrainConfig, points: int = GREEDY_POINTS) -> int:
+    """Episodes between two measures of the greedy policy, for about ``points`` of them (0: none)."""
+    return 0 if points <= 0 else max(1, -(-config.episodes // points))
 
 
 def pick_trainer(config: TrainConfig, trainer: str = "auto") -> str:
@@ -37,13 +44,16 @@ def train(
     trainer: str = "auto",
     on_progress: ProgressFn | None = None,
     should_stop: StopFn | None = None,
+    greedy_points: int = 0,
 ) -> TrainResult:
-    """Train a Q-table with the chosen trainer (see :func:`pick_trainer`)."""
+    """Train a Q-table with the chosen trainer (see :func:`pick_trainer`); with ``greedy_points``,
+    the greedy policy's exact return is measured that many times along the run."""
+    every = greedy_every(config, greedy_points) if is_exact_table(config.env) else 0
     if pick_trainer(config, trainer) == "bulk":
         from taxi_tui.engine.bulk import train_bulk  # imports numba: only when a bulk run starts
 
-        return train_bulk(config, on_progress, should_stop)
-    return StepLearner(config).train(on_progress, should_stop)
+        return train_bulk(config, on_progress, should_stop, greedy_every=every)
+    return StepLearner(config).train(on_progress, should_stop, greedy_every=every)
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,7 +121,8 @@ def train_and_save(
         NotSaved: when only the writing failed; it carries the trained table.
     """
     config = config.with_seed()
-    result = train(config, trainer=trainer, on_progress=on_progress, should_stop=should_stop)
+    result = train(config, trainer=trainer, on_progress=on_progress, should_stop=should_stop,
+                   greedy_points=GREEDY_POINTS)
     summary = summarise(config.env, result.q, eval_episodes, model) if eval_episodes else None
     meta = training_meta(result, summary)
     table = QTable(result.q, meta, None, result.curves)

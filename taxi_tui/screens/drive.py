@@ -6,6 +6,7 @@ widgets only show the frames it builds. Playback comes from :class:`PlaybackScre
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from textual import on, work
@@ -16,14 +17,14 @@ from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.envs import shape_of
-from taxi_tui.engine.episode import StepRecord
+from taxi_tui.engine.episode import StepRecord, Tally
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.storage import QTable, qtable_mismatch
-from taxi_tui.messages import QTableOpened, TrainRequested
+from taxi_tui.messages import LearnRequested, QTableOpened, TableInfoRequested, TrainRequested
 from taxi_tui.screens.action_keys import action_bindings, direction_action
-from taxi_tui.screens.playback import PlaybackScreen
+from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import TaxiGrid, minimum_size
@@ -54,7 +55,7 @@ HUMAN_ONLY = {"move", "pickup", "dropoff", "take"}
 AGENT_ONLY = {"toggle_play", "advance", "faster", "slower"}
 
 
-class DriveScreen(PlaybackScreen):
+class DriveScreen(BoardScreen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
     BINDINGS = [
@@ -65,6 +66,8 @@ class DriveScreen(PlaybackScreen):
         Binding("l", "toggle_limit", "Limit", tooltip="Turn the time limit off (run to the end, as the tutorial) or on."),
         Binding("ctrl+s", "save_replay", "Save", tooltip="Save the current episode as a replay file."),
         Binding("ctrl+t", "train", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
+        Binding("ctrl+l", "learn", "Learn", tooltip="Watch Q-learning learn on this env, one update at a time."),
+        Binding("i", "table_info", "Table", tooltip="What the Q-table is and how it was learned (its curves)."),
     ]
 
     def __init__(
@@ -118,13 +121,51 @@ class DriveScreen(PlaybackScreen):
 
     def _frame(self) -> BoardFrame:
         s, ep = self.session, self.session.episode
+        if self.editing and self.edit_parts is not None:
+            frame = BoardFrame.of(s.env, self.edited_state(), Tally(), None, s.episode_number, s.q)
+            return replace(frame, editing=True)
         return BoardFrame.of(s.env, ep.state, ep.tally, ep.last, s.episode_number, s.q)
+
+    def board_env(self):
+        return self.session.env
+
+    def board_config(self):
+        return self.session.config
+
+    def board_table(self):
+        table = self.session.qtable
+        if table is None:
+            return None, None
+        train = table.meta.train
+        return table.q, None if train is None else train.q_init
+
+    def board_state(self) -> int:
+        return self.session.episode.state
+
+    def board_changed(self) -> None:
+        if self.is_mounted:
+            self._show()
+
+    def map_shown(self) -> None:
+        self.query_one(Dashboard).show_map_legend(self.query_one(TaxiGrid).policy)
+
+    def apply_state(self, state: int) -> None:
+        """Start the episode again from ``state`` (the editor), the same seed, the start set by hand."""
+        try:
+            self.session.start_at(state)
+        except TaxiTuiError as exc:
+            self.notify(str(exc), severity="error")
+            return
+        self.notify(f"The episode starts again from state {state}.", timeout=2)
+        self._show()
 
     def _show(self) -> None:
         """Show the current frame everywhere, and the keys that make sense now."""
         self.query_one(Dashboard).frame = self._frame()
         self._show_status()
         self._refresh_keys()
+        if self.map_on:
+            self.show_map()
 
     def _refresh_keys(self) -> None:
         """Refresh the footer only when what ``check_action`` answers may have changed.
@@ -132,7 +173,7 @@ class DriveScreen(PlaybackScreen):
         Refreshing rebuilds the footer's widgets: doing it on every step would cost more than the step.
         """
         s = self.session
-        key = (s.driver, s.episode.done, bool(s.episode.history), s.index, self.playing)
+        key = (s.driver, s.episode.done, bool(s.episode.history), s.index, self.playing, self.editing, self.map_on)
         if key != self._keys_shown:
             self._keys_shown = key
             self.refresh_bindings()
@@ -191,12 +232,19 @@ class DriveScreen(PlaybackScreen):
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         s = self.session
+        board = self.check_map(action)
+        if board is not None:
+            return board
+        if self.editing:
+            return action in {"move", "pickup", "dropoff"} or action not in HUMAN_ONLY | AGENT_ONLY
         human = s.driver == "human"
         if action in HUMAN_ONLY and not human or action in AGENT_ONLY and human:
             return False
         if action in HUMAN_ONLY | {"toggle_play", "advance"} and s.episode.done:
             return None
         if action == "back" and not s.episode.history:
+            return None
+        if action == "table_info" and s.qtable is None:
             return None
         return True
 
@@ -210,18 +258,29 @@ class DriveScreen(PlaybackScreen):
             return "The episode is over: r starts the next one, b steps back."
         if action == "back":
             return "Nothing to undo: this is the episode's first state."
+        if action == "table_info":
+            return "No Q-table yet: ctrl+t trains one, o opens a saved one."
         return None
 
     def action_move(self, direction: str) -> None:
-        """Move one cell (a bump into a wall still costs the step)."""
+        """Move one cell (a bump into a wall still costs the step); in the editor, move the taxi."""
+        if self.editing:
+            self.edit_move(direction)
+            return
         action = direction_action(self.session.names, direction)
         if action is not None:
             self._human_step(action)
 
     def action_pickup(self) -> None:
+        if self.editing:
+            self.edit_cycle(2)
+            return
         self._human_step(self.session.names.index("pickup"))
 
     def action_dropoff(self) -> None:
+        if self.editing:
+            self.edit_cycle(3)
+            return
         self._human_step(self.session.names.index("dropoff"))
 
     def action_take(self, action: int) -> None:
@@ -367,6 +426,16 @@ class DriveScreen(PlaybackScreen):
         self.playing = False
         self.post_message(TrainRequested(self.session.config))
 
+    def action_table_info(self) -> None:
+        """Show the Q-table's header, summary and learning curves."""
+        if self.session.qtable is not None:
+            self.post_message(TableInfoRequested(self.session.qtable))
+
+    def action_learn(self) -> None:
+        """Open the Learn screen for this env (from an empty table)."""
+        self.playing = False
+        self.post_message(LearnRequested(self.session.config))
+
     def start_training(self) -> None:
         """Train a table with the default preset on the spot, for a Q-agent asked to drive."""
         if self._training:
@@ -425,6 +494,3 @@ class DriveScreen(PlaybackScreen):
         if self.autoplay and self.session.driver != "human":
             self.playing = True
 
-    @on(TaxiGrid.CellClicked)
-    def cell_clicked(self, event: TaxiGrid.CellClicked) -> None:
-        event.stop()

@@ -23,7 +23,7 @@ from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.replay import Replay, ReplayCheck
 from taxi_tui.engine.storage import QTable, load_qtable
 from taxi_tui.screens.base import merged_bindings
-from taxi_tui.screens.playback import PlaybackScreen
+from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
@@ -39,7 +39,7 @@ HELP = (
 )
 
 
-class ReplayViewer(PlaybackScreen):
+class ReplayViewer(BoardScreen):
     """Plays a replay forward and back; says on open whether it re-simulates.
 
     Args:
@@ -71,6 +71,8 @@ class ReplayViewer(PlaybackScreen):
     ]
 
     position: reactive[int] = reactive(0, init=False)
+    #: A replay shows what was recorded: no state editor.
+    EDITABLE = False
 
     def __init__(self, replay: Replay, check: ReplayCheck, *, speed: float = 5.0, clock=None) -> None:
         super().__init__(speed=speed, clock=clock)
@@ -94,6 +96,24 @@ class ReplayViewer(PlaybackScreen):
 
     def help_text(self) -> str:
         return HELP
+
+    def board_env(self):
+        return self.env
+
+    def board_config(self):
+        return self.replay.env
+
+    def board_table(self):
+        if self.qtable is None:
+            return None, None
+        train = self.qtable.meta.train
+        return self.qtable.q, None if train is None else train.q_init
+
+    def board_state(self) -> int:
+        return self.states[self.position]
+
+    def map_shown(self) -> None:
+        self.query_one(Dashboard).show_map_legend(self.query_one(TaxiGrid).policy)
 
     def help_bindings(self):
         timeline = [(b, "on the timeline") for b in merged_bindings(self.query_one(Timeline))]
@@ -181,6 +201,8 @@ class ReplayViewer(PlaybackScreen):
         bar.seed = self.replay.seed
         bar.note = self._note(p)
         self.refresh_bindings()
+        if self.map_on:
+            self.show_map()
 
     def playback_changed(self) -> None:
         if self.is_mounted:
@@ -202,6 +224,9 @@ class ReplayViewer(PlaybackScreen):
         self.position = max(0, min(self.length, int(position)))
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        board = self.check_map(action)
+        if board is not None:
+            return board
         if action == "seek_divergence" and self.divergence is None:
             return False
         if action == "step" and parameters:
@@ -240,10 +265,6 @@ class ReplayViewer(PlaybackScreen):
     def scrubbed(self, event: Timeline.Scrubbed) -> None:
         self.playing = False
         self.seek(event.position)
-
-    @on(TaxiGrid.CellClicked)
-    def cell_clicked(self, event: TaxiGrid.CellClicked) -> None:
-        event.stop()  # a replay cannot be edited
 
     def can_play(self) -> bool:
         return self.position < self.length

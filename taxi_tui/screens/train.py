@@ -53,6 +53,7 @@ class TrainScreen(TaxiScreen):
         }
         #search-grid { grid-columns: 19 1fr 19 1fr; }
         Label { height: 3; content-align: left middle; color: $text-muted; }
+        #rewards { column-span: 3; }
         #form-problem { color: $text-error; height: auto; }
         #form-hint, #search-status, .curve-title { color: $text-muted; }
         .buttons { height: auto; margin: 1 0 0 0; }
@@ -60,6 +61,7 @@ class TrainScreen(TaxiScreen):
         #train-right { width: 1fr; height: 1fr; padding: 0 0 0 2; }
         ProgressBar { margin: 1 0 0 0; }
         #train-summary { margin: 1 0; height: auto; }
+        .train-plot { height: 12; }
         #train-saved { color: $text-success; margin-bottom: 1; }
         #train-saved.-warning { color: $text-warning; }
         #search-table { height: 1fr; min-height: 6; margin-top: 1; }

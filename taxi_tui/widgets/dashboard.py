@@ -15,11 +15,13 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.envs import GridState, TaxiState, action_mask, action_names, decode_state, family_of
+from taxi_tui.engine.envs import GridState, TaxiState, action_mask, action_names, decode_state, encoding, family_of
 from taxi_tui.engine.episode import StepRecord, Tally
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.engine.grid_map import DIRECTIONS, GridMap
 from taxi_tui.widgets.legend import GridLegend
+from taxi_tui.widgets.map_layer import MapView
+from taxi_tui.widgets.map_legend import MapLegend
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.reward_table import Outcome, RewardTable, outcomes_of
 from taxi_tui.widgets.state_panel import StatePanel
@@ -39,6 +41,10 @@ class BoardFrame:
     last: StepRecord | None
     episode: int
     q_values: tuple[float, ...] | None
+    #: How the state is numbered (its parts put in the encoding).
+    encoding: str = ""
+    #: True while the state editor shows this state (not yet the env's).
+    editing: bool = False
     #: What the last step's slip did, e.g. "meant right, slid down" ("" when it did not slip).
     slip: str = ""
 
@@ -62,6 +68,7 @@ class BoardFrame:
             last=last,
             episode=episode,
             q_values=None if q is None else tuple(float(v) for v in q[state]),
+            encoding=encoding(env, state),
             slip=slip_text(env, last),
         )
 
@@ -98,6 +105,9 @@ class Dashboard(Widget):
         .panel-column { width: 37; height: auto; }
         &.-narrow #panels > Horizontal { layout: vertical; }
         &.-short GridLegend { display: none; }
+        MapLegend { display: none; }
+        &.-map MapLegend { display: block; }
+        &.-map GridLegend { display: none; }
     }
     """
 
@@ -120,6 +130,7 @@ class Dashboard(Widget):
         with Vertical(id="grid-column"):
             yield TaxiGrid(self.grid_map, id="grid")
             yield GridLegend(self.family, id="legend")
+            yield MapLegend(id="map-legend")
             yield EpisodeBanner(self.family, id="banner")
         with VerticalScroll(id="panels", can_focus=False):
             with Horizontal():
@@ -156,6 +167,11 @@ class Dashboard(Widget):
         # The legend is in the help screen too: give its lines to the grid when space is short.
         self.set_class(height < 30, "-short")
 
+    def show_map_legend(self, view: MapView | None) -> None:
+        """The map's legend in place of the grid's, while the map is shown."""
+        self.set_class(view is not None, "-map")
+        self.query_one(MapLegend).view = view
+
     def describe_q(self, source: str, missing: str | None = None) -> None:
         """Say where the Q-values come from (under the panel), or why there are none."""
         q = self.query_one(QValues)
@@ -179,6 +195,7 @@ class Dashboard(Widget):
         stats.tally, stats.last, stats.episode, stats.slip = frame.tally, last, frame.episode, frame.slip
         state = self._state
         state.state, state.decoded, state.mask = frame.state, frame.decoded, frame.mask
+        state.encoding, state.editing = frame.encoding, frame.editing
         q = self._q
         q.values, q.mask, q.state = frame.q_values, frame.mask, frame.state
         title = f"Q-values of state {frame.state}"

@@ -33,18 +33,21 @@ class QValues(Panel):
     """
 
     TITLE = "Q-values"
-    COMPONENT_CLASSES = Panel.COMPONENT_CLASSES | {"q-values--bar", "q-values--best"}
+    COMPONENT_CLASSES = Panel.COMPONENT_CLASSES | {"q-values--bar", "q-values--best", "q-values--changed"}
 
     DEFAULT_CSS = """
     QValues {
         & > .q-values--bar { color: $primary; }
         & > .q-values--best { color: $text-success; background: $success 20%; text-style: bold; }
+        & > .q-values--changed { color: $text-warning; background: $warning 20%; text-style: bold; }
     }
     """
 
     values: reactive[tuple[float, ...] | None] = reactive(None)
     mask: reactive[tuple[int, ...]] = reactive(tuple)
     state: reactive[int] = reactive(0)
+    #: The action whose value was just updated (the Learn screen), highlighted; None for none.
+    changed: reactive[int | None] = reactive(None)
     #: Why there is no table, shown instead of the values.
     missing: reactive[str] = reactive("No Q-table loaded.")
 
@@ -65,7 +68,13 @@ class QValues(Panel):
         for i, (name, value) in enumerate(zip(self.action_names, values)):
             masked = i < len(self.mask) and not self.mask[i]
             label = f"{i} {name.ljust(width)}{figure(value)} "
-            if i == best:
+            if i == self.changed:
+                rows.append(Content.assemble(
+                    (label, self.component_style("q-values--changed")),
+                    (bar(value, low, span), self.component_style("q-values--bar")),
+                    (" ◆ updated" + (" " + BEST if i == best else ""), self.component_style("q-values--changed")),
+                ))
+            elif i == best:
                 rows.append(Content.assemble(
                     (label, self.component_style("q-values--best")),
                     (bar(value, low, span), self.component_style("q-values--bar")),

@@ -20,6 +20,10 @@ class StatePanel(Panel):
     state: reactive[int] = reactive(0)
     decoded: reactive[TaxiState | GridState | None] = reactive(None)
     mask: reactive[tuple[int, ...]] = reactive(tuple)
+    #: How the state is numbered, e.g. ``((3*5 + 1)*5 + 2)*4 + 0``.
+    encoding: reactive[str] = reactive("")
+    #: "editing" while the state editor shows a state that is not (yet) the env's.
+    editing: reactive[bool] = reactive(False)
 
     def __init__(self, action_names: tuple[str, ...], **kwargs) -> None:
         super().__init__(**kwargs)
@@ -27,7 +31,10 @@ class StatePanel(Panel):
 
     def rows(self) -> list[Content]:
         d = self.decoded
-        rows = [self.line(f"State {self.state}", "strong")]
+        rows = [self.line(f"State {self.state}" + ("  (editor: enter puts it there)" if self.editing else ""),
+                          "bad" if self.editing else "strong")]
+        if self.encoding:
+            rows.append(self.line(f"  = {self.encoding}", "label"))
         if isinstance(d, TaxiState):
             passenger = "in the taxi" if d.passenger == TAXI_IN_TAXI else f"at {TAXI_LOCATIONS[d.passenger]}"
             rows += [

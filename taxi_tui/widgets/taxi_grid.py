@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from rich.segment import Segment
 from rich.style import Style
 from textual import events
 from textual.geometry import Region, Size
@@ -21,6 +20,8 @@ from textual.widget import Widget
 
 from taxi_tui.engine.envs import TAXI_IN_TAXI, GridState, TaxiState
 from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.widgets.canvas import Canvas
+from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView, cell_signature, draw_cell
 
 #: Cell sizes (width, height) tried from the largest down; terminal cells are about twice as tall as wide.
 CELL_SIZES = ((13, 6), (11, 5), (9, 4), (7, 3), (5, 2), (3, 1))
@@ -91,6 +92,9 @@ class TaxiGrid(Widget):
         "taxi-grid--passenger", "taxi-grid--destination",
         "taxi-grid--start", "taxi-grid--ice", "taxi-grid--hole", "taxi-grid--goal", "taxi-grid--cliff",
         "taxi-grid--agent",
+        *(f"taxi-grid--{name}" for name in HEAT_CLASSES),
+        "taxi-grid--map-fresh", "taxi-grid--map-end", "taxi-grid--map-glyph", "taxi-grid--map-value",
+        "taxi-grid--map-differs",
     }
 
     DEFAULT_CSS = """
@@ -119,6 +123,16 @@ class TaxiGrid(Widget):
         & > .taxi-grid--goal { background: $taxi-goal-tile; color: $taxi-goal; text-style: bold; }
         & > .taxi-grid--cliff { background: $taxi-cliff-tile; color: $taxi-cliff; text-style: bold; }
         & > .taxi-grid--agent { background: $accent; color: $taxi-ink; text-style: bold; }
+        & > .taxi-grid--heat-0 { background: $taxi-heat-0; color: $foreground; }
+        & > .taxi-grid--heat-1 { background: $taxi-heat-1; color: $foreground; }
+        & > .taxi-grid--heat-2 { background: $taxi-heat-2; color: $foreground; }
+        & > .taxi-grid--heat-3 { background: $taxi-heat-3; color: $foreground; }
+        & > .taxi-grid--heat-4 { background: $taxi-heat-4; color: $foreground; }
+        & > .taxi-grid--map-fresh { background: $taxi-map-fresh; color: $foreground 50%; }
+        & > .taxi-grid--map-end { background: $taxi-map-end; color: $foreground 50%; }
+        & > .taxi-grid--map-glyph { text-style: bold; }
+        & > .taxi-grid--map-value { color: $foreground 80%; }
+        & > .taxi-grid--map-differs { color: $text-error; text-style: bold; }
     }
     """
 
@@ -128,6 +142,8 @@ class TaxiGrid(Widget):
     penalty: reactive[bool] = reactive(False, repaint=False)
     done: reactive[bool] = reactive(False, repaint=False)
     slipped: reactive[bool] = reactive(False, repaint=False)
+    #: The policy and value map drawn over the cells (None: the plain map).
+    policy: reactive[MapView | None] = reactive(None, repaint=False, always_update=True)
 
     class CellClicked(Message):
         """A cell of the grid was clicked (reserved for the state editor)."""
@@ -154,11 +170,14 @@ class TaxiGrid(Widget):
         super().__init__(name=name, id=id, classes=classes)
         self.grid = grid
         self.set_reactive(TaxiGrid.position, position)
-        # The static layer (frame, walls, tiles, letters) is drawn once per size and theme; the
+        # Three layers. The static one (frame, walls, tiles, letters) is drawn once per size and
+        # theme; the map's cells are painted over a copy of it, each again only when it changed; the
         # taxi, the passenger, the destination and a bump are drawn over copies of the lines they touch.
-        self._base: list[Strip] = []
-        self._base_canvas: _Canvas | None = None
-        self._base_key: tuple | None = None
+        self._base_canvas: Canvas | None = None
+        self._base_key: Size | None = None
+        self._layer: Canvas | None = None
+        self._layer_strips: dict[int, Strip] = {}
+        self._cells: dict[tuple[int, int], tuple] = {}
         self._overlay: dict[int, Strip] | None = None
         self._pending = False
 
@@ -170,6 +189,7 @@ class TaxiGrid(Widget):
     def notify_style_update(self) -> None:
         super().notify_style_update()
         self._base_key = None  # a theme change restyles every cell
+        self._layer = None
 
     def watch_position(self) -> None:
         self._schedule()
@@ -186,6 +206,17 @@ class TaxiGrid(Widget):
     def watch_slipped(self) -> None:
         self._schedule()
 
+    def watch_policy(self) -> None:
+        if self._base_key != self.size or self._layer is None:
+            self.refresh()
+            return
+        changed = self._sync_layer()
+        if changed:
+            self._overlay = self._draw_overlay()
+            width = self.size.width
+            for y in changed:
+                self.refresh(Region(0, y, width, 1))
+
     def _schedule(self) -> None:
         # A step sets several reactives; redraw the moving parts once, after all of them.
         if not self._pending:
@@ -195,7 +226,7 @@ class TaxiGrid(Widget):
     def _apply(self) -> None:
         """Redraw the moving parts and repaint only the lines that differ from what is shown."""
         self._pending = False
-        if self._base_key != (self.size,) or self._overlay is None:
+        if self._base_key != self.size or self._layer is None or self._overlay is None:
             self._overlay = None
             self.refresh()
             return
@@ -207,17 +238,51 @@ class TaxiGrid(Widget):
                 self.refresh(Region(0, y, width, 1))
 
     def render_line(self, y: int) -> Strip:
-        key = (self.size,)
-        if key != self._base_key:
+        if self._base_key != self.size or self._base_canvas is None:
             self._draw_base(self.size)
-            self._base_key = key
+            self._base_key = self.size
+            self._layer = None
+        if self._layer is None:
+            self._sync_layer()
             self._overlay = None
         if self._overlay is None:
             self._overlay = self._draw_overlay()
         strip = self._overlay.get(y)
         if strip is None:
-            strip = self._base[y] if y < len(self._base) else Strip.blank(self.size.width, self.rich_style)
+            layer = self._layer
+            if layer is None or y >= layer.height:
+                return Strip.blank(self.size.width, self.rich_style)
+            strip = self._layer_strips.get(y)
+            if strip is None:
+                strip = self._layer_strips[y] = layer.strip(y)
         return strip
+
+    def _sync_layer(self) -> set[int]:
+        """Bring the map layer up to date with ``policy``; the lines that changed."""
+        base, lay = self._base_canvas, self.layout()
+        if base is None or lay is None:
+            self._layer, self._cells, self._layer_strips = base, {}, {}
+            return set()
+        view = self.policy
+        if view is None:
+            everything = self._layer is not base
+            self._layer, self._cells, self._layer_strips = base, {}, ({} if everything else self._layer_strips)
+            return set(range(base.height)) if everything else set()
+        if self._layer is None or self._layer is base:
+            self._layer, self._cells, self._layer_strips = base.copy(), {}, {}
+        changed: set[int] = set()
+        for row in range(view.cut.rows):
+            for col in range(view.cut.cols):
+                sig = cell_signature(view, row, col)
+                if self._cells.get((row, col)) != sig:
+                    self._cells[(row, col)] = sig
+                    x0, y0 = self._cell_origin(lay, row, col)
+                    draw_cell(self._layer, view, row, col, x0, y0, lay.cell_w, lay.cell_h, self._style)
+                    self._draw_letter(self._layer, lay, row, col)
+                    changed.update(range(y0, y0 + lay.cell_h))
+        for y in changed:
+            self._layer_strips.pop(y, None)
+        return changed
 
     def layout(self) -> Layout | None:
         """Where the grid is drawn at the widget's current size."""
@@ -230,20 +295,19 @@ class TaxiGrid(Widget):
         layout = fit(self.grid, room)
         if layout is None:
             need = minimum_size(self.grid)
-            self._base_canvas = None
-            self._base = self._note(room, [f"grid needs {need.width}x{need.height}", f"has {room.width}x{room.height}"])
+            self._base_canvas = self._note(room, [f"grid needs {need.width}x{need.height}",
+                                                  f"has {room.width}x{room.height}"])
             return
-        canvas = _Canvas(room, self.rich_style)
+        canvas = Canvas(room, self.rich_style)
         self._draw_lines(canvas, layout)
         for row in range(self.grid.rows):
             for col in range(self.grid.cols):
                 self._draw_tile(canvas, layout, row, col)
         self._base_canvas = canvas
-        self._base = canvas.strips()
 
     def _draw_overlay(self) -> dict[int, Strip]:
-        """The lines that differ from the static layer, drawn over copies of it."""
-        lay, base = self.layout(), self._base_canvas
+        """The lines that differ from the layer below, drawn over copies of it."""
+        lay, base = self.layout(), self._layer
         if lay is None or base is None or self.position is None:
             return {}
         canvas = base.copy()
@@ -256,15 +320,15 @@ class TaxiGrid(Widget):
         self._draw_bump(canvas, lay)
         return {y: canvas.strip(y) for y in canvas.touched}
 
-    def _note(self, room: Size, lines: list[str]) -> list[Strip]:
-        canvas = _Canvas(room, self.rich_style)
+    def _note(self, room: Size, lines: list[str]) -> Canvas:
+        canvas = Canvas(room, self.rich_style)
         style = self._style("note")
         top = max(0, (room.height - len(lines)) // 2)
         for i, text in enumerate(lines):
             canvas.text(max(0, (room.width - len(text)) // 2), top + i, text, style)
-        return canvas.strips()
+        return canvas
 
-    def _draw_lines(self, canvas: _Canvas, lay: Layout) -> None:
+    def _draw_lines(self, canvas: Canvas, lay: Layout) -> None:
         """The frame, the walls between cells and faint dotted lines where a move can pass."""
         g, w, h = self.grid, lay.cell_w, lay.cell_h
         wall, gap = self._style("wall"), self._style("gap")
@@ -300,7 +364,7 @@ class TaxiGrid(Widget):
             return LAKE_CLASSES.get(tile, "floor")
         return CLIFF_CLASSES.get(tile, "floor")
 
-    def _draw_tile(self, canvas: _Canvas, lay: Layout, row: int, col: int) -> None:
+    def _draw_tile(self, canvas: Canvas, lay: Layout, row: int, col: int) -> None:
         """A cell's floor, its letter (a pad, S, H, G, C) and the marks that never move."""
         x0, y0 = self._cell_origin(lay, row, col)
         w, h = lay.cell_w, lay.cell_h
@@ -319,6 +383,13 @@ class TaxiGrid(Widget):
         if tile == "G" and self.grid.family != "taxi":
             canvas.put(x0 + w - 1, y0, DESTINATION, base + self._style("destination", partial=True))
 
+    def _draw_letter(self, canvas: Canvas, lay: Layout, row: int, col: int) -> None:
+        """A tile's letter again, over the map's colours, so the pads and holes stay named."""
+        tile = self.grid.tile(row, col)
+        if tile.strip() and tile != "." and (self.grid.family == "taxi" or tile in "SGHC"):
+            x0, y0 = self._cell_origin(lay, row, col)
+            canvas.put(x0, y0, tile, self._style(self._tile_class(tile)))
+
     def _marks(self) -> dict[tuple[int, int], list[str]]:
         """Taxi's moving marks by cell: the waiting passenger and the destination."""
         pos = self.position
@@ -330,7 +401,7 @@ class TaxiGrid(Widget):
             marks.setdefault(locs[pos.destination], []).append(DESTINATION)
         return marks
 
-    def _draw_marks(self, canvas: _Canvas, lay: Layout, row: int, col: int, marks: list[str], here: bool) -> None:
+    def _draw_marks(self, canvas: Canvas, lay: Layout, row: int, col: int, marks: list[str], here: bool) -> None:
         """The passenger (bottom centre), the destination (top right) and the taxi (middle) in a cell."""
         x0, y0 = self._cell_origin(lay, row, col)
         w, h = lay.cell_w, lay.cell_h
@@ -374,7 +445,7 @@ class TaxiGrid(Widget):
             text = "@" + mark
         return text[:width].center(width), style
 
-    def _draw_bump(self, canvas: _Canvas, lay: Layout) -> None:
+    def _draw_bump(self, canvas: Canvas, lay: Layout) -> None:
         """Mark the wall the last move bumped into with a thick block."""
         if self.bump not in BUMP_GLYPHS or self.position is None:
             return
@@ -397,48 +468,3 @@ class TaxiGrid(Widget):
         row, dy = divmod(y, lay.cell_h + 1)
         if 0 <= row < self.grid.rows and 0 <= col < self.grid.cols and dx < lay.cell_w and dy < lay.cell_h:
             self.post_message(self.CellClicked(self, row, col))
-
-
-class _Canvas:
-    """A character grid with one style per character, turned into strips with runs merged."""
-
-    def __init__(self, size: Size, background: Style) -> None:
-        self.width = size.width
-        self.chars = [[" "] * size.width for _ in range(size.height)]
-        self.styles = [[background] * size.width for _ in range(size.height)]
-        self.touched: set[int] = set()
-
-    def copy(self) -> _Canvas:
-        """A copy sharing the rows until they are written to (copy on write)."""
-        other = _Canvas.__new__(_Canvas)
-        other.width = self.width
-        other.chars = list(self.chars)
-        other.styles = list(self.styles)
-        other.touched = set()
-        return other
-
-    def put(self, x: int, y: int, char: str, style: Style) -> None:
-        if 0 <= y < len(self.chars) and 0 <= x < self.width:
-            if y not in self.touched:
-                self.chars[y] = list(self.chars[y])
-                self.styles[y] = list(self.styles[y])
-                self.touched.add(y)
-            self.chars[y][x] = char
-            self.styles[y][x] = style
-
-    def text(self, x: int, y: int, text: str, style: Style) -> None:
-        for i, char in enumerate(text):
-            self.put(x + i, y, char, style)
-
-    def strip(self, y: int) -> Strip:
-        chars, styles = self.chars[y], self.styles[y]
-        segments: list[Segment] = []
-        start = 0
-        for x in range(1, self.width + 1):
-            if x == self.width or styles[x] != styles[start]:
-                segments.append(Segment("".join(chars[start:x]), styles[start]))
-                start = x
-        return Strip(segments, self.width)
-
-    def strips(self) -> list[Strip]:
-        return [self.strip(y) for y in range(len(self.chars))]

@@ -13,7 +13,10 @@ from textual.widgets import Input, Label, Select, Static
 
 from taxi_tui.engine.envs import MAX_USER_SEED, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.fields import CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, schedule_spec
+from taxi_tui.engine.fields import (
+    CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, rewards_field, schedule_spec,
+)
+from taxi_tui.engine.rewards import RewardError, reward_text
 from taxi_tui.engine.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
 from taxi_tui.engine.schedules import Schedule
 from taxi_tui.engine.training import TRAINERS
@@ -29,6 +32,21 @@ class ScheduleSpec(Validator):
             return self.failure(str(exc))
         if not 0.0 <= schedule.end <= 1.0:
             return self.failure(f"the end value must be within [0, 1], got {schedule.end:g}")
+        return self.success()
+
+
+class RewardsSpec(Validator):
+    """Rewards by name (``step=0 delivery=20``) that the env has, as ``--reward`` takes them."""
+
+    def __init__(self, family: str) -> None:
+        super().__init__()
+        self.family = family
+
+    def validate(self, value: str) -> ValidationResult:
+        try:
+            rewards_field(self.family, value)
+        except RewardError as exc:
+            return self.failure(str(exc))
         return self.success()
 
 
@@ -51,8 +69,8 @@ class TrainForm(Vertical):
             yield Label("Episodes")
             yield Input(type="integer", validators=[Integer(minimum=1, maximum=MAX_EPISODES)], id="episodes")
             yield Label("Seed")
-            yield Input(type="integer", placeholder="random", valid_empty=True, validators=[Integer(minimum=0, maximum=MAX_USER_SEED)],
-                        id="seed")
+            yield Input(type="integer", placeholder="random", valid_empty=True,
+                        validators=[Integer(minimum=0, maximum=MAX_USER_SEED)], id="seed")
             for name in ("alpha", "gamma", "epsilon"):
                 yield Label(name)
                 yield Input(validators=unit, id=name)
@@ -61,6 +79,11 @@ class TrainForm(Vertical):
                             id=f"{name}-decay")
             yield Label("Initial Q")
             yield Input(validators=[Number()], id="q-init")
+            yield Label("")
+            yield Label("")
+            yield Label("Rewards")
+            yield Input(validators=[RewardsSpec(self.env.family)], valid_empty=True, id="rewards",
+                        placeholder="NAME=VALUE ...")
         yield Static("", id="form-problem")
         yield Static(f"Schedules: {SCHEDULE_HELP}, per episode.", id="form-hint")
 
@@ -69,7 +92,8 @@ class TrainForm(Vertical):
 
     def fill(self, config: TrainConfig, preset_name: str | None = None) -> None:
         """Show ``config``'s values (the seed only when it has one); the preset shows ``preset_name``."""
-        values = {"episodes": str(config.episodes), "q-init": f"{config.q_init:g}"}
+        values = {"episodes": str(config.episodes), "q-init": f"{config.q_init:g}",
+                  "rewards": reward_text(config.env.family, config.env.rewards)}
         for name in ("alpha", "gamma", "epsilon"):
             sched: Schedule = getattr(config, name)
             values[name] = f"{sched.start:g}"

@@ -7,6 +7,7 @@ ends (finished, cancelled, or trained but not saved), :class:`TrainPanel.Failed`
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
 from rich.table import Table
@@ -20,11 +21,13 @@ from textual.worker import Worker, get_current_worker
 
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.evaluate import value_iteration
+from taxi_tui.engine.model import env_model
 from taxi_tui.engine.fields import FormError
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, Progress, TrainConfig, preset
 from taxi_tui.engine.tables import summary_rows, summary_title
 from taxi_tui.engine.training import NotSaved, TrainedTable
-from taxi_tui.widgets.learning_curve import LearningCurve
+from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.threads import deliver
 from taxi_tui.widgets.train_form import TrainForm
 
@@ -38,6 +41,10 @@ def summary_table(trained: TrainedTable) -> Table:
     for label, value in summary_rows(trained, timing=False):
         table.add_row(label, value)
     return table
+
+
+#: The plots are drawn again at most this often while a run goes on.
+PLOT_EVERY = 0.5
 
 
 def per_second(rate: float) -> str:
@@ -70,6 +77,7 @@ class TrainPanel(Horizontal):
         self.trained: TrainedTable | None = None
         self._worker: Worker | None = None
         self._run = 0
+        self._plotted = 0.0
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="train-left"):
@@ -83,7 +91,8 @@ class TrainPanel(Horizontal):
             yield ProgressBar(total=1, id="train-progress", show_eta=False)
             yield Static("Press Start (ctrl+r) to train.", id="train-live", markup=False)
             yield Static("", id="train-summary")
-            yield LearningCurve(id="train-curve")
+            yield CurvesPlot(measure="greedy", id="train-greedy", classes="train-plot")
+            yield CurvesPlot(measure="returns", id="train-curve", classes="train-plot")
             yield Static("", id="train-saved", markup=False)
 
     def on_resize(self) -> None:
@@ -115,7 +124,9 @@ class TrainPanel(Horizontal):
         self._live(f"Training {config.episodes:,} episodes (seed {config.seed}, {form.trainer} trainer)…")
         self.query_one("#train-summary", Static).update("")
         self.query_one("#train-saved", Static).update("")
-        self.query_one(LearningCurve).curves = None
+        for plot in self.query(CurvesPlot):
+            plot.curves = None
+        self._plotted = 0.0
         self._worker = self._train(config, form.trainer, self._run)
         self._sync()
         return True
@@ -149,6 +160,8 @@ class TrainPanel(Horizontal):
 
         problem = None
         try:
+            optimum = value_iteration(env_model(config.env), config.env.time_limit() or 1000).mean_return
+            deliver(self, current, self._optimum, optimum)
             trained = train_and_save(config, self.saves, trainer=trainer, should_stop=lambda: worker.is_cancelled,
                                      on_progress=lambda p: deliver(self, current, self._progress, p))
         except NotSaved as exc:
@@ -158,8 +171,17 @@ class TrainPanel(Horizontal):
             return
         deliver(self, current, self._trained, trained, problem)
 
+    def _optimum(self, value: float) -> None:
+        for plot in self.query(CurvesPlot):
+            plot.optimum = value
+
     def _progress(self, p: Progress) -> None:
         self.query_one("#train-progress", ProgressBar).update(progress=p.episodes_done)
+        now = time.monotonic()
+        if p.curves is not None and now - self._plotted >= PLOT_EVERY:
+            self._plotted = now
+            for plot in self.query(CurvesPlot):
+                plot.curves = p.curves
         rate = per_second(p.env_steps / p.seconds) if p.seconds > 0 else "-"
         self._live(f"{p.episodes_done:,} / {p.episodes_total:,} episodes · {p.env_steps:,} env steps · {rate} steps/s")
 
@@ -177,7 +199,8 @@ class TrainPanel(Horizontal):
         state = "Cancelled" if result.cancelled else "Done"
         self._live(f"{state}: {result.episodes_done:,} episodes · {result.env_steps:,} env steps in "
                    f"{result.seconds:.2f} s · {per_second(result.steps_per_second)} steps/s")
-        self.query_one(LearningCurve).curves = trained.curves
+        for plot in self.query(CurvesPlot):
+            plot.curves = trained.curves
         if self.has_class("-narrow"):  # the run is below the form: bring it into view
             self.query_one("#train-right").scroll_visible(animate=False, top=True)
         saved = self.query_one("#train-saved", Static)

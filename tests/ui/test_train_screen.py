@@ -14,7 +14,7 @@ from textual.widgets import DataTable, Input, Select, Static, TabbedContent
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
 from taxi_tui.screens.train import TrainScreen
-from taxi_tui.widgets.learning_curve import LearningCurve
+from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.search_panel import SearchPanel
 from taxi_tui.widgets.train_panel import TrainPanel
 
@@ -72,7 +72,7 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         saved = list(drive.saves.glob("*.npz"))
         assert len(saved) == 1 and saved[0].name.startswith("qtable-taxi-v4-custom-seed0-")
         assert str(saved[0]) in text(screen, "#train-saved")
-        assert screen.query_one(LearningCurve).curves is not None
+        assert all(plot.curves is not None for plot in screen.query(CurvesPlot))
         run = trained(screen)
         await pilot.press("ctrl+d")
         await wait_for(pilot, lambda: isinstance(app.screen, DriveScreen), "the drive screen")

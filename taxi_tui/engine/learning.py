@@ -1,0 +1,234 @@
+"""Watching Q-learning learn: the step-wise learner, what it has learned so far, and skipping ahead.
+
+:class:`LearnSession` is the Learn screen's model (no Textual): one update per ``env.step``
+through :class:`~taxi_tui.engine.qlearning.StepLearner`, the curves of the episodes done, which
+Q-cells have been updated, and :meth:`LearnSession.skip`, which runs whole episodes with the
+compiled trainer *from where the step-wise learner stands* (the same table and the same two random
+streams), so skipping ahead and watching give the same table, bit for bit.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from taxi_tui import __version__
+from taxi_tui.engine.envs import decode_state, encode_state, is_exact_table, make_env, penalty_reward, shape_of
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.evaluate import summarise
+from taxi_tui.engine.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, Update
+from taxi_tui.engine.saves import qtable_path
+from taxi_tui.engine.storage import QTable, TableMeta, save_qtable
+
+#: How many of the last updates the Learn screen keeps for its update panel.
+RECENT = 8
+
+
+@dataclass(frozen=True)
+class Skipped:
+    """What a skip did: whole episodes run and env steps taken, by which trainer, in how long."""
+
+    episodes: int
+    env_steps: int
+    trainer: str
+    seconds: float
+    cancelled: bool = False
+
+
+class LearnSession:
+    """An epsilon-greedy agent learning on the grid, one update at a time.
+
+    Args:
+        config: the run (its episodes, schedules, initial Q and seed).
+        q: a table to go on learning from (its shape must fit the env); None for the config's start value.
+    """
+
+    def __init__(self, config: TrainConfig, q: np.ndarray | None = None) -> None:
+        self.learner = StepLearner(config, None if q is None else np.array(q, dtype=np.float64))
+        self.config = self.learner.config
+        shape = shape_of(self.learner.env)
+        if self.learner.q.shape != shape:
+            raise TaxiTuiError(f"a table of shape {self.learner.q.shape} cannot learn on an env of {shape}")
+        #: Q-cells (state, action) that have been updated at least once in this session.
+        self.touched = np.zeros(shape, dtype=bool)
+        self.recent: deque[Update] = deque(maxlen=RECENT)
+        self.start_value = None if q is not None else self.config.q_init
+        # The first episode starts now, so the grid has a state to show (the draws are the same).
+        self.learner.state = self.learner._reset()
+
+    @property
+    def shown_state(self) -> int:
+        """The state the grid shows: the agent's, or where the last episode ended."""
+        if self.learner.state is not None:
+            return self.learner.state
+        return self.recent[-1].next_state if self.recent else 0
+
+    @property
+    def env(self):
+        return self.learner.env
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.learner.q
+
+    @property
+    def episode(self) -> int:
+        """Episodes finished so far."""
+        return self.learner.episode
+
+    @property
+    def done(self) -> bool:
+        return self.learner.done
+
+    @property
+    def state(self) -> int | None:
+        """The state the next update starts from (None between episodes: the next reset draws it)."""
+        return self.learner.state
+
+    @property
+    def t(self) -> int:
+        """Steps taken in the current episode."""
+        return self.learner.t if self.learner.state is not None else 0
+
+    @property
+    def visited(self) -> int:
+        """How many Q-cells have been updated in this session."""
+        return int(self.touched.sum())
+
+    def schedule_now(self) -> tuple[float, float, float]:
+        """(alpha, gamma, epsilon) of the current episode, from their schedules."""
+        ep = min(self.learner.episode, self.config.episodes - 1)
+        return float(self.learner.alphas[ep]), float(self.learner.gammas[ep]), float(self.learner.epsilons[ep])
+
+    def curves(self) -> Curves:
+        learner = self.learner
+        greedy = bool(learner.greedy_episodes)
+        return Curves(np.array(learner.returns, dtype=np.float64), np.array(learner.steps, dtype=np.int64),
+                      np.array(learner.penalties, dtype=np.int64), 1,
+                      np.array(learner.greedy_episodes, dtype=np.int64) if greedy else None,
+                      np.array(learner.greedy_returns, dtype=np.float64) if greedy else None)
+
+    def step(self) -> Update:
+        """One epsilon-greedy step and its update; at an episode's end, the greedy policy is measured.
+
+        Raises:
+            TaxiTuiError: once every episode of the run is done.
+        """
+        update = self.learner.step()
+        self.touched[update.state, update.action] = True
+        self.recent.append(update)
+        if update.terminated or update.truncated:
+            self.learner.measure_greedy()
+        return update
+
+    def finish_episode(self) -> int:
+        """Step until the current episode ends (nothing when between episodes); the steps taken."""
+        taken = 0
+        while self.learner.state is not None and not self.done:
+            self.step()
+            taken += 1
+        return taken
+
+    def skip(self, episodes: int, on_progress: ProgressFn | None = None,
+             should_stop: StopFn | None = None) -> Skipped:
+        """Finish the current episode step by step, then run up to ``episodes`` more whole episodes,
+        compiled where the env's table holds its dynamics (else step by step)."""
+        start = time.perf_counter()
+        finished = int(self.learner.state is not None and not self.done)
+        steps = self.finish_episode()
+        left = self.config.episodes - self.learner.episode
+        count = max(0, min(int(episodes) - finished, left))
+        if count == 0:
+            return Skipped(finished, steps, "step", time.perf_counter() - start)
+        if is_exact_table(self.config.env):
+            run = self._skip_compiled(count, on_progress, should_stop)
+        else:
+            run = self._skip_stepwise(count, should_stop)
+        self.learner.measure_greedy()
+        self.recent.clear()  # the updates shown were episodes ago: the panel starts again
+        return Skipped(finished + run.episodes, steps + run.env_steps, run.trainer, time.perf_counter() - start,
+                       run.cancelled)
+
+    def _skip_compiled(self, count: int, on_progress, should_stop) -> Skipped:
+        from taxi_tui.engine.bulk import run_compiled  # numba: only when a skip starts
+        from taxi_tui.engine.model import compile_model
+
+        learner = self.learner
+        if learner._model is None:
+            learner._model = compile_model(learner.env)
+        first = learner.episode
+        before = learner.q.copy()
+        run = run_compiled(learner._model, learner.q, self.config, learner.env.unwrapped.np_random, learner.rng,
+                           first, first + count, on_progress, should_stop)
+        learner.episode += run.episodes_done
+        learner.env_steps += run.env_steps
+        learner.steps.extend(int(x) for x in run.steps)
+        learner.returns.extend(float(x) for x in run.returns)
+        learner.penalties.extend(int(x) for x in run.penalties)
+        self.touched |= learner.q != before
+        return Skipped(run.episodes_done, run.env_steps, "bulk", run.seconds, run.cancelled)
+
+    def _skip_stepwise(self, count: int, should_stop) -> Skipped:
+        first, steps = self.learner.episode, 0
+        while self.learner.episode < first + count and not self.done:
+            if should_stop is not None and should_stop():
+                return Skipped(self.learner.episode - first, steps, "step", 0.0, True)
+            self.step()
+            steps += 1 + self.finish_episode()
+        return Skipped(self.learner.episode - first, steps, "step", 0.0)
+
+    def put(self, state: int) -> None:
+        """Put the agent in ``state`` (the state editor): learning goes on from there. Between
+        episodes, the next episode starts (its reset draws as usual) and then moves there.
+
+        Raises:
+            EnvError: for a state out of range.
+        """
+        decode_state(self.env, state)
+        learner = self.learner
+        if learner.state is None:
+            learner.state = learner._reset()
+        learner.env.unwrapped.s = int(state)
+        learner.state = int(state)
+
+    def set_rewards(self, rewards: dict[str, float]) -> None:
+        """Change the env's rewards from the next step on (the table keeps what it learned so far).
+
+        Raises:
+            EnvError: for a reward the env does not have.
+        """
+        env = replace(self.config.env, rewards=dict(rewards))
+        fresh = make_env(env)  # checks the rewards, and has the env's own table with them applied
+        core = self.learner.env.unwrapped
+        core.P = fresh.unwrapped.P
+        fresh.close()
+        self.config = replace(self.config, env=env)
+        self.learner.config = self.config
+        self.learner.penalty = penalty_reward(env)
+        self.learner._model = None  # compiled again, with the new rewards, when next needed
+
+    def encode(self, *parts: int) -> int:
+        return encode_state(self.env, parts)
+
+
+def save_learned(session: LearnSession, folder: Path, path: Path | None = None) -> QTable:
+    """Save what ``session`` has learned so far, with its curves and a summary, like a trained table.
+
+    Returns the saved :class:`~taxi_tui.engine.storage.QTable`.
+
+    Raises:
+        SaveError: when the file cannot be written.
+    """
+    learner = session.learner
+    config = replace(session.config, preset=None) if session.episode < session.config.episodes else session.config
+    meta = TableMeta(env=config.env, train=config, episodes=session.episode, trainer="step",
+                     env_steps=learner.env_steps, cancelled=session.episode < session.config.episodes,
+                     taxi_tui_version=__version__, summary=summarise(config.env, session.q))
+    curves = session.curves()
+    target = path or qtable_path(folder, config.env, "learned", config.seed)
+    saved = save_qtable(target, session.q, meta, overwrite=path is not None, curves=curves)
+    return QTable(session.q.copy(), meta, saved, curves)

@@ -1,0 +1,125 @@
+"""Learning curves as real plots (textual-plotext): axes, episode numbers on x, each episode's value
+and a moving average over a window that suits the run's length; or the greedy policy's exact
+expected return as training went, against the optimum.
+
+A click (or the screen's key) shows the next measure. The plot is drawn again only when its data
+or its measure changes: a plotext drawing costs tens of milliseconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from textual.color import Color
+from textual.reactive import reactive
+from textual_plotext import PlotextPlot
+
+from taxi_tui.engine.qlearning import Curves
+
+MEASURES = ("returns", "steps", "penalties", "greedy")
+TITLES = {"returns": "return per episode", "steps": "steps per episode", "penalties": "{penalties} per episode",
+          "greedy": "greedy return (exact)"}
+#: A plot draws at most this many points per series (longer runs: means of consecutive episodes).
+MAX_POINTS = 400
+
+
+def window_for(episodes: int) -> int:
+    """The moving average's window: about a 25th of the run, at least 1, at most 5,000 episodes."""
+    return int(max(1, min(5000, round(episodes / 25))))
+
+
+def moving_average(values: np.ndarray, window: int) -> np.ndarray:
+    """Means of each ``window`` consecutive values (``len(values) - window + 1`` of them)."""
+    values = np.asarray(values, dtype=np.float64)
+    if window <= 1 or len(values) < window:
+        return values
+    sums = np.cumsum(np.concatenate([[0.0], values]))
+    return (sums[window:] - sums[:-window]) / window
+
+
+def thinned(x: np.ndarray, y: np.ndarray, points: int = MAX_POINTS) -> tuple[list[float], list[float]]:
+    """At most ``points`` (x, y) pairs: means of consecutive ones when there are more."""
+    x, y = np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64)
+    if len(x) <= points:
+        return x.tolist(), y.tolist()
+    parts = np.array_split(np.arange(len(x)), points)
+    return [float(x[p].mean()) for p in parts], [float(y[p].mean()) for p in parts]
+
+
+class CurvesPlot(PlotextPlot):
+    """One measure of a run's curves. Feed it ``curves``; ``measure`` picks which one is drawn."""
+
+    DEFAULT_CSS = """
+    CurvesPlot { height: 1fr; min-height: 8; }
+    """
+
+    curves: reactive[Curves | None] = reactive(None, always_update=True, repaint=False)
+    measure: reactive[str] = reactive("returns", repaint=False)
+
+    def __init__(self, *, optimum: float | None = None, penalty_name: str = "penalties", measure: str = "returns",
+                 id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(id=id, classes=classes)
+        self.optimum = optimum
+        self.penalty_name = penalty_name
+        self.set_reactive(CurvesPlot.measure, measure)
+
+    def on_mount(self) -> None:
+        super().on_mount()
+        self._draw()
+
+    def watch_curves(self) -> None:
+        self._draw()
+
+    def watch_measure(self) -> None:
+        self._draw()
+
+    def next_measure(self) -> None:
+        """Show the next measure (return, steps, penalties, greedy return)."""
+        self.measure = MEASURES[(MEASURES.index(self.measure) + 1) % len(MEASURES)]
+
+    def on_click(self) -> None:
+        self.next_measure()
+
+    def _colour(self, variable: str) -> tuple[int, int, int]:
+        return Color.parse(self.app.theme_variables[variable]).rgb
+
+    def _draw(self) -> None:
+        if not self.is_mounted:
+            return
+        plt = self.plt
+        plt.clear_figure()
+        title = TITLES[self.measure].format(penalties=self.penalty_name)
+        curves = self.curves
+        if curves is None or not len(curves.returns):
+            plt.title(f"{title}: no episodes yet")
+        elif self.measure == "greedy":
+            self._draw_greedy(plt, curves, title)
+        else:
+            self._draw_episodes(plt, curves, title)
+        plt.xlabel("episode")
+        self.refresh()
+
+    def _draw_episodes(self, plt, curves: Curves, title: str) -> None:
+        values = np.asarray(getattr(curves, self.measure), dtype=np.float64)
+        per = curves.per_point
+        x = (np.arange(len(values)) + 0.5) * per if per > 1 else np.arange(1, len(values) + 1)
+        plt.plot(*thinned(x, values), color=self._colour("foreground-darken-3"),
+                 label="each episode" if per == 1 else f"means of {per}")
+        window = window_for(len(values))
+        if window > 1:
+            average = moving_average(values, window)
+            plt.plot(*thinned(x[window - 1:], average), color=self._colour("accent"), label=f"mean of {window * per:,}")
+        if self.measure == "returns" and self.optimum is not None:
+            plt.horizontal_line(self.optimum, color=self._colour("success"))
+        plt.title(title + (f" (optimum {self.optimum:.2f})" if self.measure == "returns" and self.optimum is not None
+                           else ""))
+
+    def _draw_greedy(self, plt, curves: Curves, title: str) -> None:
+        if curves.greedy_episodes is None or not len(curves.greedy_episodes):
+            plt.title(f"{title}: not measured for this run")
+            return
+        plt.plot(curves.greedy_episodes.tolist(), curves.greedy_returns.tolist(), color=self._colour("accent"),
+                 marker="dot", label="greedy policy")
+        if self.optimum is not None:
+            plt.horizontal_line(self.optimum, color=self._colour("success"))
+            title += f", optimum {self.optimum:.2f}"
+        plt.title(title)

@@ -1,0 +1,107 @@
+"""The Learn screen's panels: each update with its numbers put in, and what the run stands at."""
+
+from __future__ import annotations
+
+import textwrap
+
+from textual.content import Content
+from textual.reactive import reactive
+
+from taxi_tui.engine.qlearning import Update
+from taxi_tui.widgets.panel import Panel, signed
+
+
+def num(value: float) -> str:
+    """A number as the update panel writes it: two decimals, or two significant digits when tiny."""
+    if value != 0 and abs(value) < 0.005:
+        return f"{value:.2g}"
+    return f"{value:.2f}".rstrip("0").rstrip(".") if float(value).is_integer() else f"{value:.2f}"
+
+
+def formula(u: Update, names: tuple[str, ...]) -> str:
+    """``Q(328, north) <- (1 - 0.1) * -0.59 + 0.1 * (-1 + 0.6 * max Q(228) = -0.41) = -0.62``."""
+    target = f"{num(u.reward)}" if u.terminated else \
+        f"{num(u.reward)} + {num(u.gamma)} * max Q({u.next_state}) = {num(u.next_max)}"
+    return (f"Q({u.state}, {names[u.action]}) <- (1 - {num(u.alpha)}) * {num(u.old_q)} + {num(u.alpha)} * "
+            f"({target}) = {num(u.new_q)}")
+
+
+def choice(u: Update) -> str:
+    """Why the action was taken: the draw against epsilon."""
+    if u.explored:
+        return f"explored: draw {u.draw:.2f} < epsilon {num(u.epsilon)}"
+    return f"greedy: draw {u.draw:.2f} >= epsilon {num(u.epsilon)}"
+
+
+class UpdatePanel(Panel):
+    """The last few updates, newest first, each with the numbers put into the update rule.
+
+    Feed it ``updates`` (oldest first, as :class:`~taxi_tui.engine.learning.LearnSession` keeps them).
+    """
+
+    TITLE = "Updates (newest first)"
+
+    updates: reactive[tuple[Update, ...]] = reactive(tuple, always_update=True)
+
+    def __init__(self, action_names: tuple[str, ...], shown: int = 4, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.action_names = action_names
+        self.shown = shown
+
+    def rows(self) -> list[Content]:
+        if not self.updates:
+            return [self.line("No update yet: n takes one step and learns from it, space plays.", "muted")]
+        width = max(20, self.size.width - 2)
+        rows: list[Content] = []
+        for k, u in enumerate(reversed(self.updates[-self.shown:])):
+            head = (f"episode {u.episode + 1} step {u.t}: {u.state} {self.action_names[u.action]} -> {u.next_state}, "
+                    f"reward {signed(u.reward)}; {choice(u)}")
+            ends = " | terminated: no bootstrap" if u.terminated else " | truncated: still bootstraps" \
+                if u.truncated else ""
+            style = "value" if k == 0 else "muted"
+            rows += [self.line(line, "label" if k == 0 else "muted") for line in textwrap.wrap(head, width)]
+            rows += [self.line(line, "strong" if k == 0 else style)
+                     for line in textwrap.wrap(formula(u, self.action_names) + ends, width, subsequent_indent="  ")]
+        return rows
+
+
+class LearnStats(Panel):
+    """Episode and step, the schedules' values now, cells visited, the last episode, the greedy policy.
+
+    Feed it the reactives below.
+    """
+
+    TITLE = "Learning"
+
+    episode: reactive[int] = reactive(0)
+    episodes: reactive[int] = reactive(0)
+    step: reactive[int] = reactive(0)
+    schedule: reactive[tuple[float, float, float]] = reactive((0.0, 0.0, 0.0))
+    visited: reactive[tuple[int, int]] = reactive((0, 0))
+    last: reactive[tuple[float, int, int] | None] = reactive(None)
+    greedy: reactive[float | None] = reactive(None)
+    optimum: reactive[float | None] = reactive(None)
+
+    def __init__(self, penalty_name: str = "penalties", **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.penalty_name = penalty_name
+
+    def rows(self) -> list[Content]:
+        alpha, gamma, epsilon = self.schedule
+        done, cells = self.visited
+        rows = [
+            self.pair("Episode", f"{self.episode + 1:,} of {self.episodes:,}"),
+            self.pair("Step", str(self.step)),
+            self.pair("alpha / gamma", f"{num(alpha)} / {num(gamma)}"),
+            self.pair("epsilon", num(epsilon)),
+            self.pair("Cells visited", f"{done:,} of {cells:,} ({done / max(cells, 1):.0%})"),
+        ]
+        if self.last is not None:
+            ret, steps, pens = self.last
+            rows.append(self.pair("Last episode", f"{signed(ret)} in {steps} steps, {pens} {self.penalty_name}"))
+        if self.greedy is not None:
+            best = "" if self.optimum is None else f" (optimum {self.optimum:.2f})"
+            rows.append(self.pair("Greedy return", f"{self.greedy:.2f}{best}",
+                                  value_style="strong" if self.optimum is not None and self.greedy >= self.optimum - 1e-6
+                                  else "value"))
+        return rows

@@ -1,0 +1,79 @@
+"""The policy and value map, drawn over the grid's cells: each cell's greedy move(s), its value as a
+colour from a five-step scale (and as a number where the cell has room), cells never updated and
+cells where the learned policy differs from the optimal one.
+
+:class:`MapView` is what a screen hands the grid; :func:`draw_map` draws it on the grid's canvas.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from rich.style import Style
+
+from taxi_tui.engine.policy import PolicySlice
+from taxi_tui.widgets.canvas import Canvas
+
+#: The value scale's component classes, lowest to highest (theme variables $taxi-heat-0 .. 4).
+HEAT_CLASSES = tuple(f"heat-{i}" for i in range(5))
+#: Marks the cells where the learned greedy move is not an optimal one.
+DIFFERS = "*"
+
+
+@dataclass(frozen=True, eq=False)
+class MapView:
+    """A slice to draw, the value edges of its colour bins, and where it differs from the optimum.
+
+    ``source`` says whose values they are ("learned", "optimal (value iteration)").
+    """
+
+    cut: PolicySlice
+    edges: np.ndarray
+    differs: np.ndarray | None = None
+    source: str = "learned"
+
+    def bin_of(self, value: float) -> int:
+        """The colour bin (0 .. 4) of ``value``."""
+        return int(np.clip(np.searchsorted(self.edges[1:-1], value, side="right"), 0, len(HEAT_CLASSES) - 1))
+
+
+def cell_signature(view: MapView, row: int, col: int) -> tuple:
+    """What decides how a cell is drawn: the grid paints a cell again only when this changes."""
+    cut = view.cut
+    if cut.terminal[row, col]:
+        return ("end",)
+    kind = "fresh" if cut.fresh[row, col] else view.bin_of(float(cut.values[row, col]))
+    differs = view.differs is not None and bool(view.differs[row, col])
+    return (kind, cut.cell_glyph(row, col), f"{cut.values[row, col]:.1f}", differs)
+
+
+def draw_cell(canvas: Canvas, view: MapView, row: int, col: int, x0: int, y0: int, cell_w: int, cell_h: int,
+              style: Callable[..., Style]) -> None:
+    """Paint one cell of ``view`` on ``canvas``, its top-left corner at (x0, y0)."""
+    cut = view.cut
+    if cut.terminal[row, col]:
+        base = style("map-end")
+    elif cut.fresh[row, col]:
+        base = style("map-fresh")
+    else:
+        base = style(HEAT_CLASSES[view.bin_of(float(cut.values[row, col]))])
+    for dy in range(cell_h):
+        canvas.text(x0, y0 + dy, " " * cell_w, base)
+    _draw_cell(canvas, view, row, col, x0, y0, cell_w, cell_h, base, style)
+
+
+def _draw_cell(canvas: Canvas, view: MapView, row: int, col: int, x0: int, y0: int, w: int, h: int,
+               base: Style, style) -> None:
+    cut = view.cut
+    mark = cut.cell_glyph(row, col)
+    differs = view.differs is not None and bool(view.differs[row, col])
+    line = y0 + (1 if h >= 3 else 0)
+    text = (mark + (DIFFERS if differs else ""))[: max(1, w - 2)]
+    canvas.text(x0 + max(1, (w - len(text)) // 2), line, text, base + style("map-glyph", True))
+    if differs:
+        canvas.put(x0 + max(1, (w - len(text)) // 2) + len(text) - 1, line, DIFFERS, base + style("map-differs", True))
+    if h >= 3 and w >= 7 and not cut.terminal[row, col]:
+        value = f"{cut.values[row, col]:.1f}"[: w - 2]
+        canvas.text(x0 + w - len(value) - 1, y0 + h - 1, value, base + style("map-value", True))
