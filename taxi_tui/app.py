@@ -22,7 +22,7 @@ from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.learning import LearnSession
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.messages import LearnRequested, QTableOpened, TableInfoRequested, TrainRequested
+from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
 from taxi_tui.screens.base import merged_bindings
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
@@ -31,7 +31,7 @@ from taxi_tui.screens.open_dialog import OpenDialog
 from taxi_tui.screens.replay_viewer import ReplayViewer
 from taxi_tui.screens.table_info import TableInfo
 from taxi_tui.screens.train import TrainScreen
-from taxi_tui.settings import LearnSettings, PlaySettings, ReplaySettings, Settings
+from taxi_tui.settings import LearnSettings, PlaySettings, ReplaySettings, Settings, TeachSettings
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
@@ -79,6 +79,8 @@ class TaxiApp(App[int]):
             return ReplayViewer(s.replay, s.check, speed=s.speed)
         if isinstance(s, LearnSettings):
             return self.learn_screen(s.config or preset(DEFAULT_PRESET), s.qtable, s.speed, s.autoplay)
+        if isinstance(s, TeachSettings):
+            return self.teaching_screen(s)
         if not isinstance(s, PlaySettings):
             s = PlaySettings(saves=s.saves)
         session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
@@ -164,6 +166,29 @@ class TaxiApp(App[int]):
             screen = self.learn_screen(preset("tutorial", env=event.env))
         except TaxiTuiError as exc:
             self.notify(str(exc), title="Cannot learn", severity="error")
+            return
+        self.push_screen(screen)
+
+    def teaching_screen(self, s: TeachSettings) -> Screen:
+        """The first screen of ``taxi-tui lesson``, ``compare``, ``curves`` or ``quiz``."""
+        from taxi_tui import openers
+
+        if s.screen == "lesson":
+            return openers.lesson(list(s.pages) or None, s.start)
+        if s.screen == "compare":
+            return openers.comparison(s.env, s.qtable, s.episodes, s.seed, s.speed)
+        if s.screen == "curves":
+            return openers.curves(s.env, self.saves, s.chosen)
+        return openers.quiz(s.qtable, s.seed)
+
+    def on_screen_requested(self, event: ScreenRequested) -> None:
+        """Push the screen a screen asked for by name; one it cannot have becomes a notification."""
+        from taxi_tui import openers
+
+        try:
+            screen = openers.requested(event, self.saves)
+        except TaxiTuiError as exc:
+            self.notify(str(exc), title="Cannot open", severity="error", timeout=6)
             return
         self.push_screen(screen)
 

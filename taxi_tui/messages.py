@@ -44,3 +44,23 @@ class LearnRequested(Message):
     def __init__(self, env: EnvConfig) -> None:
         super().__init__()
         self.env = env
+
+
+class ScreenRequested(Message):
+    """A screen asks the app for another one by name (see :data:`SCREEN_NAMES`) for ``env``.
+
+    ``session`` hands over a drive session or a learner to go on with (the lesson's boards, opened
+    full screen); ``table`` is the Q-table the screen uses (the comparison, the quiz).
+    """
+
+    def __init__(self, name: str, env: EnvConfig, *, session: object | None = None,
+                 table: QTable | None = None) -> None:
+        super().__init__()
+        self.name = name
+        self.env = env
+        self.session = session
+        self.table = table
+
+
+#: The screens a :class:`ScreenRequested` can ask for.
+SCREEN_NAMES = ("drive", "learn", "train", "compare", "curves", "quiz", "lesson")

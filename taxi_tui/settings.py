@@ -58,3 +58,22 @@ class LearnSettings(Settings):
     qtable: QTable | None = None
     speed: float = 5.0
     autoplay: bool = False
+
+
+@dataclass(frozen=True)
+class TeachSettings(Settings):
+    """``taxi-tui lesson``, ``compare``, ``curves`` and ``quiz``: a teaching screen first.
+
+    ``screen`` names it; ``pages`` are the lesson's (:class:`taxi_tui.engine.lesson.Page`), ``qtable``
+    the table the comparison and the quiz use, ``chosen`` the tables the curves start with.
+    """
+
+    screen: str = "lesson"
+    env: EnvConfig = field(default_factory=EnvConfig)
+    pages: tuple = ()
+    start: int = 0
+    qtable: QTable | None = None
+    episodes: int = 100
+    seed: int = 0
+    speed: float = 30.0
+    chosen: tuple[Path, ...] = ()

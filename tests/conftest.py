@@ -24,3 +24,17 @@ def optimal_qtable(tmp_path_factory):
     path = tmp_path_factory.mktemp("qtables") / "qtable-optimal.npz"
     save_qtable(path, q, {"env": config.to_json(), "train": None})
     return load_qtable(path, expect_env=config)
+
+
+@pytest.fixture(scope="session")
+def lesson_materials():
+    """What the lesson computes when it opens (the tutorial's table, the comparison with it, three
+    runs), computed once for the tests and in this process (the lesson runs the comparison in one
+    of its own; ``test_lesson_engine`` checks the two agree)."""
+    from taxi_tui.engine.comparison import compare
+    from taxi_tui.engine.envs import EnvConfig
+    from taxi_tui.engine.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
+
+    table = tutorial_table()
+    return Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
+                     hyper=hyper_runs())

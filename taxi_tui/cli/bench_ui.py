@@ -285,6 +285,49 @@ async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str
             **sampled, "dropped_updates": screen.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
 
 
+async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[str, Any]:
+    """PageDown to the first frame showing the next page's board: every page the first time, a
+    second after the page before it was shown (the lesson builds the next page meanwhile), then
+    again after going back; the slowest page of each round is named."""
+    from taxi_tui.app import TaxiApp
+    from taxi_tui.engine.lesson import load_pages
+    from taxi_tui.screens.lesson import LessonScreen
+    from taxi_tui.settings import PlaySettings
+
+    app = TaxiApp(PlaySettings(seed=0, saves=saves))
+    result: dict[str, Any] = {"size": f"{size[0]}x{size[1]}"}
+    async with app.run_test(size=size) as pilot:
+        clock = _FrameClock(app)
+        screen = LessonScreen(load_pages(), materials=materials)
+        await app.push_screen(screen)
+        await pilot.pause(0.3)
+        for visit in ("first_visit_ms", "again_ms"):
+            samples, slowest = [], (0.0, "")
+            for target in range(1, len(screen.pages)):
+                def shown(target=target) -> bool:
+                    live = screen._live() if screen.index == target else None
+                    return live is not None and live.display and live.region.height > 0
+                took = await _press_and_time(app, clock, "pagedown", shown)
+                if took is not None:
+                    samples.append(took)
+                    slowest = max(slowest, (took, screen.pages[target].live))
+                await pilot.pause(1.0)
+            result[visit] = {**_stats_ms(samples), "slowest_page": slowest[1]}
+            screen.index = 0
+            await screen.show_page()
+            await pilot.pause(0.2)
+    return result
+
+
+def lesson_pages(saves: Path) -> list[dict[str, Any]]:
+    """Page-to-page times of the lesson at 80x24 and on a projector-sized 200x55."""
+    from taxi_tui.engine.lesson import Materials, prepare
+
+    materials = Materials()
+    prepare(materials)
+    return [asyncio.run(_lesson_pages(saves, materials, size)) for size in ((80, 24), (200, 55))]
+
+
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,
                pty: bool = True) -> dict[str, Any]:
     """Measure the app headless.
@@ -308,6 +351,7 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
         result["key_to_frame_ms"] = asyncio.run(_key_latency(saves, keys))
         result["playback"] = asyncio.run(_playback(saves, speed, playback_seconds))
         result["learn"] = asyncio.run(_learn_playback(saves, speed, playback_seconds))
+        result["lesson"] = lesson_pages(saves)
     return result
 
 
@@ -341,6 +385,12 @@ def format_ui(result: dict[str, Any]) -> list[str]:
             f"updates/s, {learn['frames_per_s']} frames/s, behind the clock {learn['steps_behind_first_third']} -> "
             f"{learn['steps_behind_last_third']}, {learn['dropped_updates']} dropped"
             + (f"; key to frame median {kl['median']} ms, p95 {kl['p95']} ms" if kl.get("n") else ""))
+    for pages in result.get("lesson", []):
+        first, again = pages["first_visit_ms"], pages["again_ms"]
+        if first.get("n") and again.get("n"):
+            lines.append(f"lesson page to page at {pages['size']}: first visit median {first['median']} ms "
+                         f"(max {first['max']}, {first['slowest_page']}), again median {again['median']} ms "
+                         f"(max {again['max']}, {again['slowest_page']})")
     return lines
 
 

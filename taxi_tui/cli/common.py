@@ -90,6 +90,19 @@ def add_seed_option(parser: argparse.ArgumentParser, default: int | None = None)
                         help="seed for a reproducible run" + (f" (default {default})" if default is not None else ""))
 
 
+#: What a command that needs a table takes when it is given none.
+PICKED_OR_TRAINED = "default: the best-evaluated in the saves folder, trained if none"
+
+
+def add_table_options(parser: argparse.ArgumentParser, what: str, max_episodes: int, unit: str = "per agent") -> None:
+    """``--qtable`` (``what`` it is for), ``--episodes`` (1 to ``max_episodes``, 100 by default) and
+    ``--seed`` (0 by default): the options of the commands that evaluate a table."""
+    parser.add_argument("--qtable", type=path_arg, metavar="PATH", help=f"{what} ({PICKED_OR_TRAINED})")
+    parser.add_argument("--episodes", type=bounded_int(1, max_episodes, "episodes"), default=100, metavar="N",
+                        help=f"episodes {unit} (default 100)")
+    add_seed_option(parser, default=0)
+
+
 def add_saves_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--saves", metavar="DIR", default=None,
                         help="saves folder (default $TAXI_TUI_SAVES or ./saves)")

@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import (
-    add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, path_arg,
-)
+from taxi_tui.cli.common import add_env_options, add_saves_option, add_table_options, env_config
 
 #: Evaluation episodes per agent: the random agent without a limit is slow (about 3 s per 100).
 MAX_EVAL_EPISODES = 100_000
@@ -14,11 +12,7 @@ MAX_EVAL_EPISODES = 100_000
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     add_env_options(parser)
-    parser.add_argument("--qtable", type=path_arg, metavar="PATH",
-                        help="Q-table to evaluate (default: the best-evaluated in the saves folder, trained if none)")
-    parser.add_argument("--episodes", type=bounded_int(1, MAX_EVAL_EPISODES, "episodes"), default=100, metavar="N",
-                        help="episodes per agent (default 100)")
-    add_seed_option(parser, default=0)
+    add_table_options(parser, "Q-table to evaluate", MAX_EVAL_EPISODES)
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     add_saves_option(parser)
     parser.epilog = "example: taxi-tui eval --episodes 100 --seed 0"

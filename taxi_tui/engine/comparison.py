@@ -3,12 +3,17 @@ over the same seeded episodes, beside the exact optimum. ``taxi-tui eval`` print
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from taxi_tui.engine.agents import GreedyAgent, RandomAgent, agent_rng
-from taxi_tui.engine.envs import EnvConfig, penalty_reward
-from taxi_tui.engine.evaluate import EvalResult, Optimality, Optimum, evaluate, optimality, value_iteration
+from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward, shape_of
+from taxi_tui.engine.episode import Episode
+from taxi_tui.engine.evaluate import (
+    EvalResult, Optimality, Optimum, evaluate, optimality, reached_goal, value_iteration,
+)
 from taxi_tui.engine.model import env_model
 from taxi_tui.engine.storage import QTable
 
@@ -60,3 +65,100 @@ def compare(config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 
         optimum=optimum,
         optimality=optimality(model, qtable.q, optimum, penalty_reward(config)),
     )
+
+
+@dataclass
+class _Tally:
+    """Per-episode results of one agent, as :func:`~taxi_tui.engine.evaluate.evaluate` keeps them."""
+
+    steps: list[int] = field(default_factory=list)
+    returns: list[float] = field(default_factory=list)
+    penalties: list[int] = field(default_factory=list)
+    successes: list[bool] = field(default_factory=list)
+
+    def add(self, episode: Episode, config: EnvConfig) -> None:
+        t = episode.tally
+        self.steps.append(t.timesteps)
+        self.returns.append(t.total_reward)
+        self.penalties.append(t.penalties)
+        self.successes.append(reached_goal(config, episode.last))
+
+    def result(self, name: str, seed: int, unbounded: bool) -> EvalResult:
+        return EvalResult(name, len(self.steps), seed, unbounded, np.array(self.steps, dtype=np.int64),
+                          np.array(self.returns, dtype=np.float64), np.array(self.penalties, dtype=np.int64),
+                          np.array(self.successes, dtype=bool))
+
+
+class SideBySide:
+    """The random agent (no time limit, as the tutorial ran it) and the greedy Q-agent (the env's
+    limit) played step by step through the same seeded episodes: episode k resets with seed + k.
+
+    The agents are the ones ``taxi-tui eval`` evaluates (one random agent drawing from its own
+    stream across the episodes), so when all episodes are done, :meth:`results` equal ``eval``'s
+    ``random_unbounded`` and ``q`` figures for the same seed, episodes and table.
+    """
+
+    def __init__(self, config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 0) -> None:
+        self.config, self.qtable, self.episodes, self.seed = config, qtable, episodes, seed
+        self.env = make_env(config)
+        n_actions = shape_of(self.env)[1]
+        self.random_agent = random_agent_factory(n_actions)(seed)
+        self.greedy = GreedyAgent(qtable.q)
+        self.index = 0
+        self.fast_forwarded = 0
+        self._random, self._q = _Tally(), _Tally()
+        self._start_episodes()
+
+    def _start_episodes(self) -> None:
+        seed = self.seed + self.index
+        self.random_episode = Episode(self.config, seed, max_steps=0)
+        self.q_episode = Episode(self.config, seed, env=self.env)
+
+    @property
+    def done(self) -> bool:
+        """Every episode played by both agents."""
+        return self.index >= self.episodes
+
+    @property
+    def episode_done(self) -> bool:
+        return self.random_episode.done and self.q_episode.done
+
+    def step(self, steps: int = 1) -> None:
+        """Up to ``steps`` steps of each agent in the current episode."""
+        for _ in range(steps):
+            if not self.random_episode.done:
+                self.random_episode.step(self.random_agent.act(self.random_episode.state))
+            if not self.q_episode.done:
+                self.q_episode.step(self.greedy.act(self.q_episode.state))
+
+    def fast_forward(self) -> int:
+        """Play the random agent's episode to its end at once; the steps it took."""
+        before = self.random_episode.tally.timesteps
+        while not self.random_episode.done:
+            self.random_episode.step(self.random_agent.act(self.random_episode.state))
+        taken = self.random_episode.tally.timesteps - before
+        self.fast_forwarded += taken
+        return taken
+
+    def next_episode(self) -> None:
+        """Count the finished episode of both agents and start the next one (until all are done)."""
+        if not self.episode_done or self.done:
+            return
+        self._random.add(self.random_episode, self.config)
+        self._q.add(self.q_episode, self.config)
+        self.index += 1
+        if not self.done:
+            self._start_episodes()
+
+    def run_to_end(self) -> None:
+        """Play every remaining episode at once."""
+        while not self.done:
+            self.step(10_000)
+            self.fast_forward()
+            self.next_episode()
+
+    def results(self) -> tuple[EvalResult, EvalResult] | None:
+        """(random, Q-agent) over the episodes finished so far, None before the first."""
+        if not self._q.steps:
+            return None
+        return self._random.result("random", self.seed, True), self._q.result("q", self.seed, False)

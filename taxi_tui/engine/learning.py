@@ -125,6 +125,17 @@ class LearnSession:
             self.learner.measure_greedy()
         return update
 
+    def advance(self, steps: int, whole_episodes: bool = False) -> int:
+        """Up to ``steps`` updates (with ``whole_episodes``, episodes played to their end), stopping
+        when the run is done; how many were taken."""
+        taken = 0
+        while taken < steps and not self.done:
+            self.step()
+            if whole_episodes:
+                self.finish_episode()
+            taken += 1
+        return taken
+
     def finish_episode(self) -> int:
         """Step until the current episode ends (nothing when between episodes); the steps taken."""
         taken = 0

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import json
-import multiprocessing
 import os
-import sys
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any, Callable, Iterator
@@ -19,6 +16,7 @@ from taxi_tui.engine.envs import EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, value_iteration
 from taxi_tui.engine.model import env_model
+from taxi_tui.engine.processes import in_processes
 from taxi_tui.engine.qlearning import StopFn, TrainConfig
 from taxi_tui.engine.schedules import Schedule
 from taxi_tui.engine.training import train
@@ -27,8 +25,6 @@ from taxi_tui.engine.training import train
 MAX_RUNS = 100_000
 #: The most worker processes one search starts, whatever it is asked for.
 MAX_WORKERS = 64
-#: How often a running search looks at ``should_stop`` (seconds): cancelling takes no longer.
-POLL_SECONDS = 0.1
 
 
 @dataclass(frozen=True)
@@ -200,53 +196,4 @@ def _in_process(jobs: list, should_stop: StopFn | None) -> Iterator[tuple[int, d
 
 
 def _in_pool(jobs: list, workers: int, should_stop: StopFn | None) -> Iterator[tuple[int, dict[str, Any]]]:
-    """The jobs' results from a pool of spawned processes, as they finish; the pool is terminated
-    when the caller stops early, a run fails, or ``should_stop`` says so."""
-    # spawn, not fork: forking a process with threads (the TUI's) is unsafe.
-    ctx = multiprocessing.get_context("spawn")
-    with _usable_stderr():
-        pool = ctx.Pool(workers, initializer=_quiet_worker)
-    try:
-        pending = pool.imap_unordered(_indexed_job, jobs)
-        for _ in range(len(jobs)):
-            while True:
-                if should_stop is not None and should_stop():
-                    return
-                try:
-                    item = pending.next(timeout=POLL_SECONDS)
-                    break
-                except multiprocessing.TimeoutError:
-                    continue
-            yield item
-    finally:
-        pool.terminate()
-        pool.join()
-
-
-@contextlib.contextmanager
-def _usable_stderr() -> Iterator[None]:
-    """Starting processes hands the resource tracker ``sys.stderr.fileno()``; under the app that
-    stream is Textual's capture, whose fileno is -1 (``bad value(s) in fds_to_keep``). Give it
-    /dev/null while the pool starts: the tracker then writes nowhere near the app's screen."""
-    try:
-        usable = sys.stderr is not None and sys.stderr.fileno() >= 0
-    except (AttributeError, OSError, ValueError):
-        usable = False
-    if usable:
-        yield
-        return
-    saved = sys.stderr
-    with open(os.devnull, "w") as devnull:
-        sys.stderr = devnull
-        try:
-            yield
-        finally:
-            sys.stderr = saved
-
-
-def _quiet_worker() -> None:
-    """A worker's prints and warnings go nowhere: under the app they would write over its screen."""
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.dup2(devnull, 2)
-    os.close(devnull)
+    return in_processes(_indexed_job, jobs, workers, should_stop)

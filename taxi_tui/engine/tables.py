@@ -75,6 +75,8 @@ COMPARISON_ROWS = (
     ("mean return +- std", None, None),
     ("success rate (terminated in time)", "success_rate", "{:.0%}"),
 )
+#: The same measures, named for a narrow table.
+SHORT_LABELS = ("reward per move", "penalties per episode", "steps per trip", "return +- std", "success rate")
 
 
 def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
@@ -89,11 +91,14 @@ def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
     }
 
 
-def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | None) -> list[list[str]]:
-    """The comparison table's rows: a measure, one cell per agent (evaluation JSON), the optimum."""
+def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | None,
+                    short: bool = False) -> list[list[str]]:
+    """The comparison table's rows: a measure, one cell per agent (evaluation JSON), the optimum;
+    ``short``: the measures' short names."""
     best = optimum_cells(optimum) if optimum else None
     rows = []
-    for label, key, fmt in COMPARISON_ROWS:
+    for (label, key, fmt), short_label in zip(COMPARISON_ROWS, SHORT_LABELS):
+        label = short_label if short else label
         if key is None:
             cells = [f"{r['mean_return']:.2f} +- {r['std_return']:.2f}" for r in columns]
         else:

@@ -49,10 +49,13 @@ class TaxiScreen(Screen):
     def on_key(self, event: events.Key) -> None:
         # Bindings are checked after the key has bubbled up to the app: here the screen can tell
         # that the key's action is switched off, and say why instead of doing nothing.
+        # A key may have several bindings (escape leaves the editor, else closes): only when none
+        # of them can act does the first say why.
+        reasons = []
         for binding in self._bindings.key_to_bindings.get(event.key, ()):
             _, name, params = parse(binding.action)
-            if self.check_action(name, params) is not True:
-                reason = self.why_not(name, params)
-                if reason:
-                    self.notify(reason, timeout=2)
+            if self.check_action(name, params) is True:
                 return
+            reasons.append(self.why_not(name, params))
+        if reasons and reasons[0]:
+            self.notify(reasons[0], timeout=2)

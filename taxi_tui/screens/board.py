@@ -19,11 +19,12 @@ from textual.binding import Binding
 from textual.reactive import reactive
 
 from taxi_tui.engine.envs import (
-    TAXI_IN_TAXI, TAXI_LOCATIONS, EnvConfig, decode_state, encode_state, family_of, grid_shape,
+    TAXI_IN_TAXI, TAXI_LOCATIONS, EnvConfig, action_names, decode_state, encode_state, family_of, grid_shape,
 )
 from taxi_tui.engine.evaluate import value_iteration
 from taxi_tui.engine.model import compile_model
 from taxi_tui.engine.policy import PASSENGER_PLACES, disagreements, policy_slice, terminal_states, value_bins
+from taxi_tui.screens.action_keys import direction_action
 from taxi_tui.screens.playback import PlaybackScreen
 from taxi_tui.widgets.map_layer import MapView
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -33,7 +34,7 @@ SOURCES = ("learned", "optimal", "differences")
 SOURCE_LABELS = {"learned": "the learned table", "optimal": "the exact optimum (value iteration)",
                  "differences": "the learned table; * where it differs from the optimum"}
 MAP_ACTIONS = {"map_passenger", "map_destination", "map_source"}
-EDIT_ACTIONS = {"edit_apply", "edit_cancel"}
+EDIT_ACTIONS = {"edit_apply"}
 
 
 class BoardScreen(PlaybackScreen):
@@ -42,6 +43,8 @@ class BoardScreen(PlaybackScreen):
     (:meth:`apply_state`)."""
 
     EDITABLE = True
+    #: Whether ``escape`` quits the app when this is its only screen (the drive screen's q does).
+    CLOSE_QUITS = True
 
     BINDINGS = [
         Binding("v", "toggle_map", "Map", tooltip="Show or hide the policy and value map of the whole table."),
@@ -54,7 +57,7 @@ class BoardScreen(PlaybackScreen):
         Binding("e", "edit_state", "Edit state",
                 tooltip="State editor: arrows move the taxi, p and d choose passenger and destination, enter goes."),
         Binding("enter", "edit_apply", "Put it there", show=False, tooltip="State editor: go to the state shown."),
-        Binding("escape", "edit_cancel", "Cancel edit", show=False, tooltip="State editor: back to the env's state."),
+        Binding("escape", "close", "Close", tooltip="Leave the state editor; else close this screen and go back."),
     ]
 
     map_on: reactive[bool] = reactive(False, init=False)
@@ -105,7 +108,15 @@ class BoardScreen(PlaybackScreen):
             return self.EDITABLE
         if action in EDIT_ACTIONS:
             return self.editing
+        if action == "close":
+            return self.editing or self.CLOSE_QUITS or self.stacked
         return None
+
+    @property
+    def stacked(self) -> bool:
+        """Whether this screen was opened over another (escape goes back to it)."""
+        stack = self.app.screen_stack
+        return bool(stack) and stack[0] is not self
 
     def action_toggle_map(self) -> None:
         """Show or hide the map."""
@@ -170,12 +181,17 @@ class BoardScreen(PlaybackScreen):
 
     def show_map(self) -> None:
         """Draw the map on the grid (or take it away)."""
-        if not self.is_mounted:
+        if not self.query(TaxiGrid):  # not composed yet (is_mounted is False in on_mount, when it may be called)
             return
-        self.query_one(TaxiGrid).policy = self.map_view()
-        self.map_shown()
+        view = self.map_view()
+        self.board_grid().policy = view
+        self.map_shown(view)
 
-    def map_shown(self) -> None:
+    def board_grid(self) -> TaxiGrid:
+        """The grid the map is drawn on."""
+        return self.query_one(TaxiGrid)
+
+    def map_shown(self, view: MapView | None) -> None:
         """Tell the legend what the map shows (subclasses place the legend)."""
 
     # The state editor.
@@ -235,6 +251,56 @@ class BoardScreen(PlaybackScreen):
 
     def action_edit_cancel(self) -> None:
         self.editing = False
+
+    # Closing.
+    def action_close(self) -> None:
+        """Leave the editor; else close the screen (back to the one below, or quit when it is the only one)."""
+        if self.editing:
+            self.action_edit_cancel()
+            return
+        self.playing = False
+        self.closing()
+        if self.stacked:
+            self.dismiss()
+        elif self.CLOSE_QUITS:
+            self.app.exit(0)
+
+    def closing(self) -> None:
+        """Stop what the screen runs, before it closes."""
+
+    # The env's action keys: the editor's keys while it is open, else the screen's take_action.
+    def take_action(self, action: int) -> None:
+        """What the screen does with an action key (drive with it, answer with it); nothing by default."""
+
+    def action_move(self, direction: str) -> None:
+        """Move one cell (a bump into a wall still costs the step); in the editor, move the taxi."""
+        if self.editing:
+            self.edit_move(direction)
+            return
+        action = direction_action(action_names(self.board_env()), direction)
+        if action is not None:
+            self.take_action(action)
+
+    def action_pickup(self) -> None:
+        """Pick up; in the editor, the next passenger place."""
+        self._named_action("pickup", 2)
+
+    def action_dropoff(self) -> None:
+        """Drop off; in the editor, the next destination."""
+        self._named_action("dropoff", 3)
+
+    def _named_action(self, name: str, part: int) -> None:
+        if self.editing:
+            self.edit_cycle(part)
+            return
+        names = action_names(self.board_env())
+        if name in names:
+            self.take_action(names.index(name))
+
+    def action_take(self, action: int) -> None:
+        """Take the action with this number (not in the editor)."""
+        if not self.editing:
+            self.take_action(int(action))
 
     @on(TaxiGrid.CellClicked)
     def cell_clicked(self, event: TaxiGrid.CellClicked) -> None:

@@ -22,12 +22,12 @@ from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.storage import QTable, qtable_mismatch
-from taxi_tui.messages import LearnRequested, QTableOpened, TableInfoRequested, TrainRequested
-from taxi_tui.screens.action_keys import action_bindings, direction_action
+from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
+from taxi_tui.screens.action_keys import action_bindings
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
-from taxi_tui.widgets.taxi_grid import TaxiGrid, minimum_size
+from taxi_tui.widgets.taxi_grid import minimum_size
 
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
@@ -58,6 +58,8 @@ AGENT_ONLY = {"toggle_play", "advance", "faster", "slower"}
 class DriveScreen(BoardScreen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
+    CLOSE_QUITS = False
+
     BINDINGS = [
         Binding("n", "advance", "Step", tooltip="Let the agent take one step."),
         Binding("b", "back", "Back", tooltip="Step back through the episode's history, counters and all."),
@@ -68,6 +70,15 @@ class DriveScreen(BoardScreen):
         Binding("ctrl+t", "train", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
         Binding("ctrl+l", "learn", "Learn", tooltip="Watch Q-learning learn on this env, one update at a time."),
         Binding("i", "table_info", "Table", tooltip="What the Q-table is and how it was learned (its curves)."),
+        # Teaching: in the help and the palette, not the footer.
+        Binding("h", "open_screen('lesson')", "Lesson", show=False,
+                tooltip="The guided lesson: the tutorial's story, page by page, beside a live board."),
+        Binding("c", "open_screen('compare')", "Compare", show=False,
+                tooltip="The random agent and the Q-agent side by side; the tutorial's table fills in."),
+        Binding("g", "open_screen('curves')", "Curves", show=False,
+                tooltip="Saved runs of this env compared by their learning curves."),
+        Binding("z", "open_screen('quiz')", "Quiz", show=False,
+                tooltip="What would the agent do? Guess the trained agent's action, then see its Q-values."),
     ]
 
     def __init__(
@@ -146,8 +157,8 @@ class DriveScreen(BoardScreen):
         if self.is_mounted:
             self._show()
 
-    def map_shown(self) -> None:
-        self.query_one(Dashboard).show_map_legend(self.query_one(TaxiGrid).policy)
+    def map_shown(self, view) -> None:
+        self.query_one(Dashboard).show_map_legend(view)
 
     def apply_state(self, state: int) -> None:
         """Start the episode again from ``state`` (the editor), the same seed, the start set by hand."""
@@ -262,32 +273,8 @@ class DriveScreen(BoardScreen):
             return "No Q-table yet: ctrl+t trains one, o opens a saved one."
         return None
 
-    def action_move(self, direction: str) -> None:
-        """Move one cell (a bump into a wall still costs the step); in the editor, move the taxi."""
-        if self.editing:
-            self.edit_move(direction)
-            return
-        action = direction_action(self.session.names, direction)
-        if action is not None:
-            self._human_step(action)
-
-    def action_pickup(self) -> None:
-        if self.editing:
-            self.edit_cycle(2)
-            return
-        self._human_step(self.session.names.index("pickup"))
-
-    def action_dropoff(self) -> None:
-        if self.editing:
-            self.edit_cycle(3)
-            return
-        self._human_step(self.session.names.index("dropoff"))
-
-    def action_take(self, action: int) -> None:
-        """Take the action with this number."""
-        self._human_step(int(action))
-
-    def _human_step(self, action: int) -> None:
+    def take_action(self, action: int) -> None:
+        """You drive: exactly one ``env.step``."""
         if self.session.driver != "human" or self.session.episode.done:
             return
         try:
@@ -430,6 +417,11 @@ class DriveScreen(BoardScreen):
         """Show the Q-table's header, summary and learning curves."""
         if self.session.qtable is not None:
             self.post_message(TableInfoRequested(self.session.qtable))
+
+    def action_open_screen(self, name: str) -> None:
+        """Ask the app for a teaching screen for this env (with this screen's table, if any)."""
+        self.playing = False
+        self.post_message(ScreenRequested(name, self.session.config, table=self.session.qtable))
 
     def action_learn(self) -> None:
         """Open the Learn screen for this env (from an empty table)."""

@@ -13,27 +13,22 @@ import time
 from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical, VerticalScroll
+from textual.containers import Horizontal
 from textual.widgets import Footer, Header, Input, Label, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
-from taxi_tui.engine.envs import PENALTY_NAMES, action_mask, action_names, decode_state, family_of
+from taxi_tui.engine.envs import PENALTY_NAMES, action_names, family_of
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
 from taxi_tui.engine.rewards import RewardError, reward_text
 from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.grid_map import GridMap
 from taxi_tui.engine.learning import LearnSession, save_learned
 from taxi_tui.engine.model import compile_model
 from taxi_tui.engine.saves import describe_table
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.curves_plot import CurvesPlot
-from taxi_tui.widgets.legend import GridLegend
-from taxi_tui.widgets.learn_panels import LearnStats, UpdatePanel
-from taxi_tui.widgets.map_legend import MapLegend
-from taxi_tui.widgets.q_values import QValues
+from taxi_tui.widgets.learn_view import LearnFrame, LearnView
 from taxi_tui.widgets.status_bar import StatusBar
-from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 #: The plot is drawn again at most this often while learning plays (a drawing costs milliseconds).
 PLOT_EVERY = 0.5
@@ -60,20 +55,13 @@ class LearnScreen(BoardScreen):
     LearnScreen {
         layout: vertical;
         background: $background;
-        #learn-body { height: 1fr; }
-        #learn-left { width: 1fr; height: 1fr; }
-        #learn-right { width: 58; height: 1fr; scrollbar-size-vertical: 1; }
         #learn-plot { height: 10; }
         #skip-row { height: 1; padding: 0 1; }
         #skip-row Label { width: auto; color: $text-muted; }
         #skip-row Input { width: 12; height: 1; border: none; padding: 0 1; }
         #skip-row #learn-rewards { width: 36; }
         #skip-note { width: 1fr; color: $text-muted; padding: 0 0 0 1; }
-        MapLegend { display: none; }
-        &.-map MapLegend { display: block; }
-        &.-map GridLegend { display: none; }
         &.-short #learn-plot { display: none; }
-        &.-short GridLegend { display: none; }
     }
     """
 
@@ -82,7 +70,6 @@ class LearnScreen(BoardScreen):
         Binding("k", "skip", "Skip ahead", tooltip="Run the episodes in the skip field with the compiled trainer."),
         Binding("g", "plot_next", "Plot", tooltip="Plot the next measure: return, steps, penalties, greedy return."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
-        Binding("escape", "close", "Close", tooltip="Close the Learn screen (the state editor first, if open)."),
         Binding("p", "pickup", "Passenger", show=False, tooltip="State editor: the next passenger place."),
         Binding("d", "dropoff", "Destination", show=False, tooltip="State editor: the next destination."),
         *(Binding(key, f"move('{direction}')", direction.capitalize(), show=False,
@@ -102,18 +89,11 @@ class LearnScreen(BoardScreen):
         self._skipping = False
 
     def compose(self) -> ComposeResult:
-        env, penalty = self.session.env, PENALTY_NAMES.get(self.family_name, PENALTY_NAMES["taxi"])[1]
+        penalty = PENALTY_NAMES.get(self.family_name, PENALTY_NAMES["taxi"])[1]
         yield Header()
         yield StatusBar(id="status")
-        with Horizontal(id="learn-body"):
-            with Vertical(id="learn-left"):
-                yield TaxiGrid(GridMap.from_env(env), decode_state(env, self.session.shown_state), id="grid")
-                yield GridLegend(self.family_name, id="legend")
-                yield MapLegend(id="map-legend")
-            with VerticalScroll(id="learn-right", can_focus=False):
-                yield UpdatePanel(self.names, id="updates")
-                yield LearnStats(penalty, id="learn-stats")
-                yield QValues(self.names, self._reward_scale(), id="q-values")
+        yield LearnView(self.session.env, LearnFrame.of(self.session), optimum=self.optimum.mean_return,
+                        id="learn-body")
         yield CurvesPlot(optimum=self.optimum.mean_return, penalty_name=penalty, id="learn-plot")
         with Horizontal(id="skip-row"):
             yield Label("Skip ahead (k):")
@@ -123,20 +103,16 @@ class LearnScreen(BoardScreen):
             yield Static("", id="skip-note", markup=False)
         yield Footer(compact=True)
 
-    def _reward_scale(self) -> float:
-        table = self.session.env.unwrapped.P
-        return max(abs(float(r)) for actions in table.values() for outs in actions.values() for _, _, r, _ in outs)
-
     def on_mount(self) -> None:
         self.title = "taxi-tui: learn"
         self.sub_title = self.session.config.env.id
-        self.query_one(LearnStats).optimum = self.optimum.mean_return
         self._show(plot=True)
         if self.autoplay:
             self.playing = True
 
     def on_resize(self) -> None:
         self.set_class(self.size.height < 34, "-short")
+        self.query_one(LearnView).set_class(self.size.height < 34, "-short")
 
     def help_text(self) -> str:
         return HELP
@@ -161,10 +137,8 @@ class LearnScreen(BoardScreen):
         if self.is_mounted:
             self._show()
 
-    def map_shown(self) -> None:
-        view = self.query_one(TaxiGrid).policy
-        self.set_class(view is not None, "-map")
-        self.query_one(MapLegend).view = view
+    def map_shown(self, view) -> None:
+        self.query_one(LearnView).show_map(view)
 
     def apply_state(self, state: int) -> None:
         try:
@@ -180,12 +154,7 @@ class LearnScreen(BoardScreen):
         return not self.session.done and not self._skipping and not self.editing
 
     def play_steps(self, steps: int) -> int:
-        taken = 0
-        for _ in range(steps):
-            if self.session.done:
-                break
-            self.session.step()
-            taken += 1
+        taken = self.session.advance(steps)
         if taken:
             self._show()
         return taken
@@ -217,18 +186,6 @@ class LearnScreen(BoardScreen):
             return "The agent drives itself here: e opens the state editor."
         return None
 
-    def action_move(self, direction: str) -> None:
-        if self.editing:
-            self.edit_move(direction)
-
-    def action_pickup(self) -> None:
-        if self.editing:
-            self.edit_cycle(2)
-
-    def action_dropoff(self) -> None:
-        if self.editing:
-            self.edit_cycle(3)
-
     def playback_changed(self) -> None:
         if self.is_mounted:
             self._show_status()
@@ -248,27 +205,9 @@ class LearnScreen(BoardScreen):
 
     def _show(self, plot: bool = False) -> None:
         s = self.session
-        env = s.env
         last = s.recent[-1] if s.recent else None
-        shown = self.edited_state() if self.editing and self.edit_parts else s.shown_state
-        grid = self.query_one(TaxiGrid)
-        grid.position = decode_state(env, shown)
-        grid.penalty = bool(last is not None and last.reward == s.learner.penalty and not self.editing)
-        grid.done = bool(last is not None and s.learner.state is None and not self.editing)
-        self.query_one(UpdatePanel).updates = tuple(s.recent)
-        stats = self.query_one(LearnStats)
-        stats.episode, stats.episodes, stats.step = s.episode, s.config.episodes, s.t
-        stats.schedule, stats.visited = s.schedule_now(), (s.visited, s.q.size)
-        if s.learner.returns:
-            stats.last = (s.learner.returns[-1], s.learner.steps[-1], s.learner.penalties[-1])
-        if s.learner.greedy_returns:
-            stats.greedy = s.learner.greedy_returns[-1]
-        q = self.query_one(QValues)
-        state = shown if self.editing or last is None else last.state
-        q.values, q.state = tuple(float(v) for v in s.q[state]), state
-        q.mask = tuple(int(b) for b in action_mask(env, state))
-        q.changed = None if self.editing or last is None else last.action
-        q.border_title = f"Q-values of state {state}" + ("" if self.editing or last is None else ", just updated")
+        self.query_one(LearnView).frame = LearnFrame.of(s, self.edited_state() if self.editing and self.edit_parts
+                                                          else None)
         self._show_status()
         if self.map_on:
             self.show_map()
@@ -314,7 +253,7 @@ class LearnScreen(BoardScreen):
             self.notify(str(exc), title="Rewards", severity="error")
             return
         self.optimum = value_iteration(compile_model(self.session.env), self.session.config.env.time_limit() or 1000)
-        self.query_one(LearnStats).optimum = self.optimum.mean_return
+        self.query_one(LearnView).set_optimum(self.optimum.mean_return)
         self.query_one(CurvesPlot).optimum = self.optimum.mean_return
         self._optimum_q = None
         self.notify(f"Rewards now {reward_text(self.family_name, self.session.config.env.rewards)}; the optimum "
@@ -342,17 +281,8 @@ class LearnScreen(BoardScreen):
             self.notify(f"Skip failed: {event.worker.error}", severity="error")
             self.refresh_bindings()
 
-    def action_close(self) -> None:
-        """Leave the editor, else close the screen (quit when it is the app's only one)."""
-        if self.editing:
-            self.action_edit_cancel()
-            return
-        self.playing = False
+    def closing(self) -> None:
         self.workers.cancel_group(self, "skip")
-        if len(self.app.screen_stack) > 1:
-            self.dismiss()
-        else:
-            self.app.exit(0)
 
     def action_save_table(self) -> None:
         """Save the table learned so far, with its curves and a summary."""

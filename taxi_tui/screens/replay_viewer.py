@@ -27,7 +27,6 @@ from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
-from taxi_tui.widgets.taxi_grid import TaxiGrid
 from taxi_tui.widgets.timeline import Timeline
 
 HELP = (
@@ -67,7 +66,6 @@ class ReplayViewer(BoardScreen):
         Binding("home", "seek(0)", "Start", tooltip="Go to the start state."),
         Binding("end", "seek_end", "End", tooltip="Go to the last step."),
         Binding("x", "seek_divergence", "Difference", tooltip="Go to the first step that does not re-simulate."),
-        Binding("escape", "close", "Close", tooltip="Close the replay."),
     ]
 
     position: reactive[int] = reactive(0, init=False)
@@ -112,8 +110,8 @@ class ReplayViewer(BoardScreen):
     def board_state(self) -> int:
         return self.states[self.position]
 
-    def map_shown(self) -> None:
-        self.query_one(Dashboard).show_map_legend(self.query_one(TaxiGrid).policy)
+    def map_shown(self, view) -> None:
+        self.query_one(Dashboard).show_map_legend(view)
 
     def help_bindings(self):
         timeline = [(b, "on the timeline") for b in merged_bindings(self.query_one(Timeline))]
@@ -281,10 +279,3 @@ class ReplayViewer(BoardScreen):
             self.seek(self.position + steps)
         return steps
 
-    def action_close(self) -> None:
-        """Back to the screen below, or quit when the viewer is the app's only screen."""
-        self.playing = False
-        if len(self.app.screen_stack) > 1:
-            self.dismiss()
-        else:
-            self.app.exit(0)

@@ -64,7 +64,8 @@ class CurvesPlot(PlotextPlot):
 
     def on_mount(self) -> None:
         super().on_mount()
-        self._draw()
+        # Not mounted yet while on_mount runs (_draw would skip): draw once it is.
+        self.call_after_refresh(self._draw)
 
     def watch_curves(self) -> None:
         self._draw()
@@ -123,3 +124,83 @@ class CurvesPlot(PlotextPlot):
             plt.horizontal_line(self.optimum, color=self._colour("success"))
             title += f", optimum {self.optimum:.2f}"
         plt.title(title)
+
+
+#: The colours the runs of a comparison take, in order (theme variables).
+RUN_COLOURS = ("accent", "success", "primary", "error", "secondary", "warning")
+
+
+class RunsPlot(PlotextPlot):
+    """Several runs on one plot, each in its colour (:meth:`colours_of`): their greedy return (exact)
+    or their training return (a moving average). Feed it ``runs`` (pairs of a label and the run's
+    curves). The legend is the screen's: a table of the runs, each name in its colour (inside the
+    plot, plotext's legend hides the lines it covers)."""
+
+    DEFAULT_CSS = """
+    RunsPlot { height: 1fr; min-height: 8; }
+    """
+
+    runs: reactive[tuple[tuple[str, Curves], ...]] = reactive(tuple, always_update=True, repaint=False)
+    measure: reactive[str] = reactive("greedy", repaint=False)
+
+    def __init__(self, *, optimum: float | None = None, id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(id=id, classes=classes)
+        self.optimum = optimum
+
+    def on_mount(self) -> None:
+        super().on_mount()
+        # Not mounted yet while on_mount runs (_draw would skip): draw once it is.
+        self.call_after_refresh(self._draw)
+
+    def watch_runs(self) -> None:
+        self._draw()
+
+    def watch_measure(self) -> None:
+        self._draw()
+
+    def next_measure(self) -> None:
+        """Switch between the greedy return and the training return."""
+        self.measure = "returns" if self.measure == "greedy" else "greedy"
+
+    def on_click(self) -> None:
+        self.next_measure()
+
+    def on_resize(self) -> None:
+        self._draw()
+
+    def run_colour(self, index: int) -> str:
+        return self.colours_of(self.app.theme_variables, index + 1)[index]
+
+    @staticmethod
+    def colours_of(theme_variables: dict[str, str], runs: int) -> list[str]:
+        """The colours of the first ``runs`` runs on the plot (for a legend outside it)."""
+        return [theme_variables[RUN_COLOURS[i % len(RUN_COLOURS)]] for i in range(runs)]
+
+    def _draw(self) -> None:
+        if not self.is_mounted:
+            return
+        plt = self.plt
+        plt.clear_figure()
+        drawn = 0
+        for i, (label, curves) in enumerate(self.runs):
+            colour = Color.parse(self.run_colour(i)).rgb
+            label = None  # the legend is the screen's table of runs, each in its colour: inside, it hides lines
+            if self.measure == "greedy":
+                if curves.greedy_episodes is None or not len(curves.greedy_episodes):
+                    continue
+                plt.plot(curves.greedy_episodes.tolist(), curves.greedy_returns.tolist(), color=colour, label=label)
+            else:
+                values = np.asarray(curves.returns, dtype=np.float64)
+                if not len(values):
+                    continue
+                window = window_for(len(values))
+                x = np.arange(1, len(values) + 1) * curves.per_point
+                plt.plot(*thinned(x[window - 1:], moving_average(values, window)), color=colour, label=label)
+            drawn += 1
+        if self.optimum is not None and drawn:
+            plt.horizontal_line(self.optimum, color=Color.parse(self.app.theme_variables["foreground-darken-3"]).rgb)
+        what = "greedy return (exact)" if self.measure == "greedy" else "training return (moving average)"
+        plt.title(what + (f", optimum {self.optimum:.2f}" if self.optimum is not None else "")
+                  + ("" if drawn else ": no curves in these tables"))
+        plt.xlabel("episode")
+        self.refresh()

@@ -74,3 +74,14 @@ def test_changed_rewards_reach_the_env_the_model_and_the_optimum():
     assert update.reward in (0.0, -10.0, 20.0) and session.config.env.rewards == {"step": 0.0}
     env = make_env(EnvConfig(rewards={"illegal": -50.0}))
     assert env.unwrapped.P[328][4][0][2] == -50.0 and env.unwrapped.P[328][0][0][2] == -1.0
+
+
+def test_advancing_by_whole_episodes_is_stepping_them_out():
+    stepped, whole = LearnSession(preset("fast", seed=3, episodes=40)), LearnSession(preset("fast", seed=3, episodes=40))
+    while stepped.episode < 5:
+        stepped.step()
+    stepped.finish_episode()
+    assert whole.advance(5, whole_episodes=True) == 5
+    assert whole.episode == stepped.episode and np.array_equal(whole.q, stepped.q)
+    assert whole.advance(1000, whole_episodes=True) == 35 and whole.done  # it stops at the run's end
+    assert whole.advance(3) == 0

@@ -1,0 +1,39 @@
+"""``taxi-tui curves``: saved runs compared by their learning curves, hyperparameters and evaluation."""
+
+from __future__ import annotations
+
+import argparse
+
+from taxi_tui.cli.common import add_env_options, add_saves_option, env_config, path_arg
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    parser.add_argument("tables", nargs="*", type=path_arg, metavar="PATH",
+                        help="Q-tables to start with (up to 4; the others of the env in the saves folder are listed)")
+    add_env_options(parser)
+    add_saves_option(parser)
+    parser.epilog = ("example: taxi-tui train --preset tutorial && taxi-tui train && taxi-tui curves   "
+                     "(the tutorial's preset against the default)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from taxi_tui.engine.envs import space_sizes
+    from taxi_tui.engine.errors import TaxiTuiError
+    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.storage import load_qtable
+    from taxi_tui.screens.curves import MAX_RUNS
+    from taxi_tui.settings import TeachSettings
+
+    if len(args.tables) > MAX_RUNS:
+        raise TaxiTuiError(f"at most {MAX_RUNS} tables on one plot, not {len(args.tables)}")
+    config = env_config(args)
+    if args.tables:
+        config = load_qtable(args.tables[0]).env
+        for path in args.tables:
+            load_qtable(path, expect_env=config, shape=space_sizes(config))
+    from taxi_tui.app import TaxiApp
+
+    app = TaxiApp(TeachSettings(saves=saves_dir(args.saves), screen="curves", env=config,
+                                chosen=tuple(args.tables)))
+    app.run()
+    return app.return_code or 0

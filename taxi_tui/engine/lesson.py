@@ -1,0 +1,274 @@
+"""The guided lesson's pages: Markdown files with a short header saying what the live board does.
+
+A page is a file ``NN-name.md`` (pages are in file-name order)::
+
+    ---
+    title: The problem
+    live: drive
+    state: 328
+    ---
+    Some Markdown, in the teacher's own words.
+
+``live`` is one of :data:`LIVE_KINDS`; ``env`` (a gymnasium id), ``state``, ``speed`` and ``map``
+(true/false) are optional. The lesson in the package is one such folder; ``--pages DIR`` loads a
+teacher's own, and a broken file is refused with one line naming it and what is wrong.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, replace
+
+import numpy as np
+from importlib import resources
+from pathlib import Path
+
+from taxi_tui.engine.comparison import compare
+from taxi_tui.engine.envs import DEFAULT_ENV_ID, EnvConfig, make_env
+from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.evaluate import Optimum, value_iteration
+from taxi_tui.engine.files import FileProblem, read_bounded
+from taxi_tui.engine.learning import LearnSession
+from taxi_tui.engine.model import compile_model
+from taxi_tui.engine.processes import in_processes
+from taxi_tui.engine.qlearning import DEFAULT_PRESET, TrainResult, preset
+from taxi_tui.engine.saves import list_files
+from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.session import DriveSession
+from taxi_tui.engine.storage import QTable, TableMeta
+from taxi_tui.engine.training import GREEDY_POINTS, train, training_meta
+
+#: What a page's live board can do: drive it, edit its state, watch an agent, learn, train ...
+LIVE_KINDS = ("drive", "editor", "reward", "random", "learn", "train", "map", "compare", "hyper", "optimum",
+              "next")
+#: The kinds whose board is a drive session (a human or an agent at the wheel) ...
+DRIVE_KINDS = ("drive", "editor", "reward", "random", "train", "optimum", "next")
+#: ... where a human drives ...
+HUMAN_KINDS = ("drive", "editor", "reward")
+#: ... and where a learner learns (``map``: a whole episode per step, the map drawn).
+LEARN_KINDS = ("learn", "map")
+#: The kinds that need the tutorial's table (trained when the lesson opens).
+TABLE_KINDS = ("train", "compare")
+#: A page is a short text; a lesson a handful of them.
+MAX_PAGE_BYTES = 64 * 1024
+MAX_PAGES = 100
+
+
+class LessonError(TaxiTuiError):
+    """A lesson folder or page that cannot be used (one line)."""
+
+
+@dataclass(frozen=True)
+class Page:
+    """One page: its title, its Markdown text, and what the live board beside it does."""
+
+    title: str
+    text: str
+    live: str
+    env: str = DEFAULT_ENV_ID
+    state: int | None = None
+    speed: float = 10.0
+    map: bool = False
+    name: str = ""
+
+
+def parse_page(raw: str, name: str = "page") -> Page:
+    """A page from its file's text.
+
+    Raises:
+        LessonError: naming the page and what is wrong.
+    """
+    def fail(problem: str) -> LessonError:
+        return LessonError(f"{printable(name)}: {problem}")
+
+    lines = raw.replace("\r\n", "\n").split("\n")
+    if not lines or lines[0].strip() != "---" or "---" not in (line.strip() for line in lines[1:]):
+        raise fail("a page starts with a header between two '---' lines (title: and live:)")
+    end = next(i for i in range(1, len(lines)) if lines[i].strip() == "---")
+    header: dict[str, str] = {}
+    for line in lines[1:end]:
+        if not line.strip():
+            continue
+        key, sep, value = line.partition(":")
+        if not sep:
+            raise fail(f"header line {printable(line.strip())[:40]!r} is not 'key: value'")
+        header[key.strip().lower()] = value.strip()
+    unknown = sorted(set(header) - {"title", "live", "env", "state", "speed", "map"})
+    if unknown:
+        raise fail(f"unknown header field(s) {', '.join(unknown)} (use title, live, env, state, speed, map)")
+    title = header.get("title", "")
+    if not title:
+        raise fail("the header has no title")
+    live = header.get("live", "")
+    if live not in LIVE_KINDS:
+        raise fail(f"live: {printable(live)[:20]!r} is not one of {', '.join(LIVE_KINDS)}")
+    return Page(title=title[:80], text="\n".join(lines[end + 1:]).strip(), live=live,
+                env=header.get("env") or DEFAULT_ENV_ID, state=_number(header, "state", int, fail),
+                speed=_number(header, "speed", float, fail) or 10.0,
+                map=header.get("map", "false").lower() in ("true", "yes", "on", "1"), name=name)
+
+
+def _number(header: dict[str, str], key: str, kind, fail):
+    if key not in header:
+        return None
+    try:
+        value = kind(header[key])
+    except ValueError:
+        raise fail(f"{key}: {printable(header[key])[:20]!r} is not a number") from None
+    if not 0 <= value <= (1000 if key == "speed" else 10**6):
+        raise fail(f"{key}: {value} is out of range")
+    return value
+
+
+def load_pages(folder: Path | None = None) -> list[Page]:
+    """The pages of ``folder`` (the package's own lesson when None), in file-name order.
+
+    Raises:
+        LessonError: for a folder without pages, or the first page that cannot be used.
+    """
+    if folder is None:
+        root = resources.files("taxi_tui") / "lessons"
+        files = sorted((p for p in root.iterdir() if p.name.endswith(".md")), key=lambda p: p.name)
+        return [parse_page(p.read_text(encoding="utf-8"), p.name) for p in files]
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise LessonError(f"{printable(folder)}: not a folder of lesson pages")
+    paths = sorted(list_files(folder, ".md"), key=lambda p: p.name)
+    if not paths:
+        raise LessonError(f"{printable(folder)}: no pages (.md files) in it")
+    if len(paths) > MAX_PAGES:
+        raise LessonError(f"{printable(folder)}: {len(paths)} pages, more than a lesson may have ({MAX_PAGES})")
+    pages = []
+    for path in paths:
+        try:
+            raw = read_bounded(path, MAX_PAGE_BYTES)
+        except FileProblem as exc:
+            raise LessonError(f"{printable(path)}: {exc}") from None
+        try:
+            text = raw.decode("utf-8")
+        except UnicodeDecodeError:
+            raise LessonError(f"{printable(path)}: not UTF-8 text") from None
+        pages.append(parse_page(text, str(path)))
+    return pages
+
+
+#: The three runs the hyperparameter page compares (same length, same seed), by label.
+HYPER_RUNS = {
+    "alpha 0.1 (the tutorial's)": {"alpha": 0.1, "gamma": 0.6, "epsilon": 0.1},
+    "alpha 1": {"alpha": 1.0, "gamma": 0.6, "epsilon": 0.1},
+    "alpha 1, epsilon 1 -> 0.05": {"alpha": 1.0, "gamma": 0.6, "epsilon": 1.0, "decay": "linear:0.05"},
+}
+HYPER_EPISODES = 3_000
+
+
+def tutorial_table(config: EnvConfig | None = None, seed: int = 0) -> QTable:
+    """The tutorial's table (alpha 0.1, gamma 0.6, epsilon 0.1, 100,000 episodes), trained in memory
+    with its curves: what the training, evaluation and map pages show."""
+    config = config or EnvConfig()
+    result = train(preset("tutorial", env=config, seed=seed), greedy_points=GREEDY_POINTS)
+    return QTable(result.q, training_meta(result, None), None, result.curves)
+
+
+def hyper_runs(config: EnvConfig | None = None, seed: int = 0) -> list[tuple[str, TrainResult]]:
+    """The hyperparameter page's runs: the same episodes and seed, three settings."""
+    config = config or EnvConfig()
+    runs = []
+    for label, values in HYPER_RUNS.items():
+        base = preset("tutorial", env=config, seed=seed, episodes=HYPER_EPISODES)
+        run = replace(base, alpha=Schedule(values["alpha"]), gamma=Schedule(values["gamma"]),
+                      epsilon=Schedule.parse(values["epsilon"], values.get("decay")), preset=None)
+        runs.append((label, train(run, greedy_points=60)))
+    return runs
+
+
+def page_config(page: Page) -> EnvConfig:
+    """The env a page's board runs."""
+    return EnvConfig(id=page.env)
+
+
+def optimum_table(config: EnvConfig) -> tuple[QTable, Optimum]:
+    """The exact optimum (value iteration over the env's time limit) as a table an agent can follow
+    (computed once per env: several pages show it)."""
+    key = json.dumps(config.to_json(), sort_keys=True)
+    if key not in _OPTIMA:
+        optimum = value_iteration(compile_model(make_env(config)), config.time_limit())
+        _OPTIMA[key] = (QTable(optimum.q, TableMeta(env=config)), optimum)
+    return _OPTIMA[key]
+
+
+_OPTIMA: dict[str, tuple[QTable, Optimum]] = {}
+
+
+def page_session(page: Page, table: QTable | None = None) -> DriveSession | LearnSession | None:
+    """The engine object behind a page's board: a drive session (the agent's table ``table``, or
+    the exact optimum on the optimum page), a learner, or None for the pages of figures.
+
+    Raises:
+        TaxiTuiError: for an env that cannot be made.
+    """
+    config = page_config(page)
+    # Seed 0 throughout: the lesson runs the same every time, as the teacher prepared it.
+    if page.live == "learn":
+        return LearnSession(preset("tutorial", env=config, seed=0))
+    if page.live == "map":
+        return LearnSession(preset(DEFAULT_PRESET, env=config, seed=0))
+    if page.live not in DRIVE_KINDS:
+        return None
+    if page.live == "optimum":
+        table = optimum_table(config)[0]
+    driver = {"random": "random", "next": "random", "train": "q", "optimum": "q"}.get(page.live, "human")
+    return DriveSession(config, 0, start_state=page.state, max_steps=0 if page.live == "random" else None,
+                        driver=driver, qtable=table if driver == "q" else None)
+
+
+@dataclass
+class Materials:
+    """What the lesson computes once, in the background, for its pages: the tutorial's table, the
+    tutorial's comparison with it, and the hyperparameter page's runs (None until ready)."""
+
+    table: QTable | None = None
+    #: ``Comparison.to_json()`` of the tutorial's table.
+    comparison: dict | None = None
+    hyper: list[tuple[str, TrainResult]] | None = None
+
+    def ready_for(self, kind: str) -> bool:
+        """Whether a page of ``kind`` has what it shows."""
+        return {"train": self.table, "compare": self.comparison, "hyper": self.hyper}.get(kind, True) is not None
+
+
+def prepare(materials: Materials, config: EnvConfig | None = None, on_ready=None, should_stop=lambda: False) -> None:
+    """Fill what ``materials`` lacks, in page order (the table first, it takes a second), calling
+    ``on_ready(name)`` after each; stop early when ``should_stop()``."""
+    config = config or EnvConfig()
+    steps = (("table", lambda: tutorial_table(config)),
+             ("comparison", lambda: compare_elsewhere(config, materials.table, should_stop)),
+             ("hyper", lambda: hyper_runs(config)))
+    for name, make in steps:
+        if getattr(materials, name) is not None:
+            continue
+        if should_stop():
+            return
+        value = make()
+        if value is None:
+            return
+        setattr(materials, name, value)
+        if on_ready is not None:
+            on_ready(name)
+
+
+#: The evaluation page's episodes (the tutorial's 100).
+COMPARE_EPISODES = 100
+
+
+def _comparison_json(job: tuple[dict, list, int, int]) -> dict:
+    env, q, episodes, seed = job
+    config = EnvConfig.from_json(env)
+    return compare(config, QTable(np.asarray(q, dtype=np.float64), TableMeta(env=config)), episodes, seed).to_json()
+
+
+def compare_elsewhere(config: EnvConfig, table: QTable, should_stop=None, episodes: int = COMPARE_EPISODES,
+                      seed: int = 0) -> dict | None:
+    """``compare(...).to_json()`` in a process of its own (the random agent's quarter of a million
+    ``env.step`` calls would hold the GIL and slow the app); None when stopped first."""
+    job = (config.to_json(), table.q.tolist(), episodes, seed)
+    return next(iter(in_processes(_comparison_json, [job], 1, should_stop)), None)

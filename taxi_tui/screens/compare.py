@@ -1,0 +1,154 @@
+"""The tutorial's comparison played side by side: the random agent and the Q-agent drive two grids
+through the same seeded episodes, while the tutorial's table fills in below as episodes finish.
+
+When every episode is done the figures are ``taxi-tui eval --json``'s for the same seed, episodes
+and table (the same agents, the same draws). The random agent's long episodes are fast-forwarded
+past a few hundred shown steps, and the screen says so.
+"""
+
+from __future__ import annotations
+
+from rich.table import Table
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.widgets import Footer, Header, Static
+
+from taxi_tui.engine.comparison import SideBySide
+from taxi_tui.engine.envs import decode_state
+from taxi_tui.engine.evaluate import value_iteration
+from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.model import compile_model
+from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.tables import comparison_rows
+from taxi_tui.screens.playback import PlaybackScreen
+from taxi_tui.widgets.panel import signed
+from taxi_tui.widgets.taxi_grid import TaxiGrid
+
+#: Steps of a random episode shown before the rest of it is fast-forwarded.
+SHOWN_STEPS = 300
+
+
+class CompareScreen(PlaybackScreen):
+    """Random agent against Q-agent, side by side, over ``episodes`` seeded episodes."""
+
+    DEFAULT_CSS = """
+    CompareScreen {
+        layout: vertical;
+        background: $background;
+        #boards { height: 1fr; }
+        .side { width: 1fr; height: 1fr; }
+        .side-title { height: 1; text-style: bold; color: $text-accent; padding: 0 1; }
+        .side-stats { height: 1; color: $text; padding: 0 1; }
+        #compare-table { height: auto; padding: 0 1; }
+        #compare-note { height: auto; color: $text-warning; padding: 0 1; }
+    }
+    """
+
+    BINDINGS = [
+        Binding("n", "next_episode", "Next episode", tooltip="Finish this episode at once (both agents) and go on."),
+        Binding("f", "finish", "Finish all", tooltip="Play every remaining episode at once: the final table."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison."),
+    ]
+
+    def __init__(self, side: SideBySide, *, speed: float = 30.0, clock=None) -> None:
+        super().__init__(speed=speed, clock=clock)
+        self.side = side
+        env = side.env
+        self.optimum = value_iteration(compile_model(env), side.config.time_limit())
+        self.grid_map = GridMap.from_env(env)
+        self.note = ""
+
+    @classmethod
+    def of(cls, config, qtable: QTable, episodes: int = 100, seed: int = 0, speed: float = 30.0) -> CompareScreen:
+        return cls(SideBySide(config, qtable, episodes, seed), speed=speed)
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Horizontal(id="boards"):
+            for key, title in (("random", "Random agent (no time limit, as the tutorial ran it)"),
+                               ("q", f"Q-agent (greedy): {self.side.qtable.name}")):
+                with Vertical(classes="side"):
+                    yield Static(Text(title), classes="side-title")
+                    yield TaxiGrid(self.grid_map, id=f"grid-{key}")
+                    yield Static(id=f"stats-{key}", classes="side-stats", markup=False)
+        yield Static(id="compare-table")
+        yield Static(id="compare-note", markup=False)
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self.title = "taxi-tui: the tutorial's comparison"
+        self.sub_title = f"{self.side.config.id}, {self.side.episodes} episodes from seed {self.side.seed}"
+        self._show()
+        self.playing = True
+
+    def can_play(self) -> bool:
+        return not self.side.done
+
+    def play_steps(self, steps: int) -> int:
+        side = self.side
+        side.step(steps)
+        if side.q_episode.done and not side.random_episode.done and side.random_episode.tally.timesteps >= SHOWN_STEPS:
+            skipped = side.fast_forward()
+            self.note = (f"Episode {side.index + 1}: the random agent's last {skipped:,} steps were fast-forwarded "
+                         f"(it needed {side.random_episode.tally.timesteps:,} in all); {side.fast_forwarded:,} "
+                         "fast-forwarded so far.")
+        if side.episode_done:
+            side.next_episode()
+        self._show()
+        return steps
+
+    def action_next_episode(self) -> None:
+        """Both agents finish the current episode at once."""
+        if self.side.done:
+            return
+        self.side.step(10_000)
+        skipped = self.side.fast_forward()
+        self.side.next_episode()
+        self.note = (f"Episode {self.side.index} finished at once (n): the random agent's last {skipped:,} steps "
+                     "were fast-forwarded, every one counted.")
+        self._show()
+
+    def action_finish(self) -> None:
+        """Every remaining episode, at once."""
+        self.playing = False
+        self.side.run_to_end()
+        self._show()
+
+    def action_close(self) -> None:
+        self.playing = False
+        if len(self.app.screen_stack) > 1:
+            self.dismiss()
+        else:
+            self.app.exit(0)
+
+    def _show(self) -> None:
+        side = self.side
+        for key, episode in (("random", side.random_episode), ("q", side.q_episode)):
+            grid = self.query_one(f"#grid-{key}", TaxiGrid)
+            grid.position = decode_state(side.env, episode.state)
+            grid.done = episode.done
+            grid.penalty = bool(episode.last is not None and episode.last.penalty)
+            t = episode.tally
+            self.query_one(f"#stats-{key}", Static).update(
+                f"episode {min(side.index + 1, side.episodes)}: {t.timesteps:,} steps, {t.penalties:,} penalties, "
+                f"reward {signed(t.total_reward)}")
+        self.query_one("#compare-table", Static).update(self._table())
+        done = "" if not side.done else (f"Done: {side.episodes} episodes. These are `taxi-tui eval --json --seed "
+                                         f"{side.seed} --episodes {side.episodes}`'s figures for this table.")
+        self.query_one("#compare-note", Static).update(" ".join(x for x in (self.note, done) if x))
+
+    def _table(self) -> Table:
+        side, results = self.side, self.side.results()
+        table = Table(title=f"The tutorial's table after {len(results[0].steps) if results else 0} of "
+                            f"{side.episodes} episodes", title_justify="left", expand=True)
+        for head in ("measure", "random agent", "Q-agent", "optimum"):
+            table.add_column(head, justify="left" if head == "measure" else "right")
+        if results is None:
+            table.add_row("(the first episode is being played)", "", "", "")
+            return table
+        rows = comparison_rows([r.to_json() for r in results], self.optimum.to_json(), short=self.size.width < 100)
+        for row in rows:
+            table.add_row(*row)
+        return table

@@ -1,0 +1,138 @@
+"""Runs compared by their curves: two to four saved Q-tables on one plot with a legend, with their
+hyperparameters and evaluation side by side. The tutorial's "tune the hyperparameters" made visible.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from rich.text import Text
+from textual import on
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Horizontal, Vertical
+from textual.screen import Screen
+from textual.widgets import DataTable, Footer, Header, SelectionList, Static
+
+from taxi_tui.engine.envs import EnvConfig, describe_env
+from taxi_tui.engine.errors import SaveError, printable
+from taxi_tui.engine.saves import list_qtables
+from taxi_tui.engine.storage import QTable, load_qtable
+from taxi_tui.widgets.curves_plot import RunsPlot
+
+MAX_RUNS = 4
+COLUMNS = ("run", "alpha", "gamma", "epsilon", "Q0", "episodes", "greedy return", "optimal starts")
+
+
+def run_label(table: QTable) -> str:
+    """A short name for the legend: preset or the hyperparameters that tell runs apart."""
+    train = table.meta.train
+    if train is None:
+        return table.name[:24]
+    if train.preset:
+        return f"{train.preset} seed {train.seed}"
+    return f"a{train.alpha.describe()} g{train.gamma.describe()} e{train.epsilon.describe()}"[:28]
+
+
+def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
+    train, summary = table.meta.train, table.meta.summary
+    cells = [label]
+    if train is None:
+        cells += ["", "", "", ""]
+    else:
+        cells += [train.alpha.describe(), train.gamma.describe(), train.epsilon.describe(), f"{train.q_init:g}"]
+    cells.append("" if table.meta.episodes is None else f"{table.meta.episodes:,}")
+    cells.append("" if summary is None else f"{summary.mean_return:.2f}")
+    cells.append("" if summary is None or summary.optimal_starts is None
+                 else f"{summary.optimal_starts}/{summary.total_starts}")
+    return tuple(Text(printable(c)) for c in cells)
+
+
+class CurvesScreen(Screen):
+    """Pick up to four tables of ``env`` in the saves folder; see their curves together."""
+
+    DEFAULT_CSS = """
+    CurvesScreen {
+        background: $background;
+        #curves-body { height: 1fr; }
+        #curves-pick { width: 46; height: 1fr; border: round $foreground 30%; }
+        #curves-right { width: 1fr; height: 1fr; }
+        #curves-runs { height: auto; max-height: 8; }
+        #curves-note { height: auto; color: $text-muted; padding: 0 1; }
+    }
+    """
+
+    BINDINGS = [
+        Binding("g", "measure", "Greedy/training", tooltip="Plot the greedy return or the training return."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison of curves."),
+    ]
+
+    def __init__(self, env: EnvConfig, folder: Path, chosen: tuple[Path, ...] = ()) -> None:
+        super().__init__()
+        self.env = env
+        self.tables: list[QTable] = []
+        for path in [*chosen, *(p for p in list_qtables(folder) if p not in chosen)]:
+            try:
+                table = load_qtable(path)
+            except SaveError:
+                continue
+            if table.env.same_env(env):
+                self.tables.append(table)
+        self.chosen = {str(p) for p in chosen}
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Horizontal(id="curves-body"):
+            yield SelectionList[int](*((Text(f"{run_label(t)}: {t.name}"), i, str(t.path) in self.chosen)
+                                       for i, t in enumerate(self.tables)), id="curves-pick")
+            with Vertical(id="curves-right"):
+                yield RunsPlot(id="curves-plot")
+                yield DataTable(id="curves-runs", cursor_type="none", zebra_stripes=True)
+                yield Static(id="curves-note", markup=False)
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self.title = "taxi-tui: runs compared by their curves"
+        self.sub_title = describe_env(self.env)
+        self.query_one(DataTable).add_columns(*COLUMNS)
+        summaries = [t.meta.summary for t in self.tables if t.meta.summary is not None]
+        self.query_one(RunsPlot).optimum = summaries[0].optimum_return if summaries else None
+        self._show()
+
+    @on(SelectionList.SelectedChanged)
+    def _chosen(self) -> None:
+        picker = self.query_one(SelectionList)
+        if len(picker.selected) > MAX_RUNS:
+            picker.deselect(picker.selected[-1])
+            self.notify(f"At most {MAX_RUNS} runs on one plot.", severity="warning")
+            return
+        self._show()
+
+    def _show(self) -> None:
+        picked = [self.tables[i] for i in self.query_one(SelectionList).selected]
+        self.query_one(RunsPlot).runs = tuple((run_label(t), t.curves) for t in picked if t.curves is not None)
+        grid = self.query_one(DataTable)
+        grid.clear()
+        plotted = [t for t in picked if t.curves is not None]
+        colours = dict(zip(map(id, plotted), RunsPlot.colours_of(self.app.theme_variables, len(plotted))))
+        for t in picked:
+            cells = run_cells(run_label(t), t)
+            colour = colours.get(id(t))
+            first = Text(f"■ {cells[0].plain}", style=colour) if colour else Text(f"  {cells[0].plain} (no curves)")
+            grid.add_row(first, *cells[1:])
+        note = self.query_one("#curves-note", Static)
+        if not self.tables:
+            note.update(f"No saved tables for {describe_env(self.env)} yet: train some (ctrl+t, taxi-tui train).")
+        elif len(picked) < 2:
+            note.update("Choose two to four runs on the left (space or a click). g: greedy or training return.")
+        else:
+            note.update("g or a click on the plot: greedy return (exact) or training return (moving average).")
+
+    def action_measure(self) -> None:
+        self.query_one(RunsPlot).next_measure()
+
+    def action_close(self) -> None:
+        if len(self.app.screen_stack) > 1:
+            self.dismiss()
+        else:
+            self.app.exit(0)

@@ -1,0 +1,157 @@
+"""The quiz: "what would the agent do here?". A state on the grid; the student presses the action
+they think the trained agent takes; the real table answers, beside the exact optimum, and a score
+is kept. ``n`` asks another state; ``e`` (or a click) chooses one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.binding import Binding, BindingsMap
+from textual.containers import Horizontal, Vertical
+from textual.widgets import Footer, Header, Static
+
+from taxi_tui.engine.envs import action_mask, action_names, decode_state, encoding, family_of
+from taxi_tui.engine.evaluate import value_iteration
+from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.model import compile_model
+from taxi_tui.engine.quiz import Answer, Quiz
+from taxi_tui.engine.storage import QTable
+from taxi_tui.screens.action_keys import action_bindings
+from taxi_tui.screens.board import BoardScreen
+from taxi_tui.widgets.q_values import QValues
+from taxi_tui.widgets.state_panel import StatePanel
+from taxi_tui.widgets.taxi_grid import TaxiGrid
+
+ASK = "Which action does the trained agent take here? Press its key (the arrows, p, d, or its number)."
+
+
+class QuizScreen(BoardScreen):
+    """Questions on ``table`` over its env's states."""
+
+    DEFAULT_CSS = """
+    QuizScreen {
+        layout: vertical;
+        background: $background;
+        #quiz-body { height: 1fr; }
+        #quiz-grid-column { width: 1fr; }
+        #quiz-side { width: 46; }
+        #quiz-verdict { height: auto; padding: 0 1; }
+        #quiz-verdict.-right { color: $text-success; text-style: bold; }
+        #quiz-verdict.-wrong { color: $text-error; text-style: bold; }
+        #quiz-score { height: auto; padding: 0 1; color: $text-muted; }
+    }
+    """
+
+    BINDINGS = [
+        Binding("n", "next_question", "Next", tooltip="Another state, drawn at random."),
+    ]
+
+    def __init__(self, env, table: QTable, *, seed: int = 0) -> None:
+        super().__init__()
+        self.env, self.table = env, table
+        self.names = action_names(env)
+        self.optimum_q_values = value_iteration(compile_model(env), table.env.time_limit()).q
+        self.quiz = Quiz(env, table.q, self.optimum_q_values, np.random.default_rng(seed))
+        self.last: Answer | None = None
+        family = family_of(env.spec.id if env.spec else "")
+        self._bindings = BindingsMap.merge([BindingsMap(action_bindings(self.names, family)), self._bindings])
+
+    # The board.
+    def board_env(self):
+        return self.env
+
+    def board_config(self):
+        return self.table.env
+
+    def board_table(self):
+        return self.table.q, None
+
+    def board_state(self) -> int:
+        return self.quiz.state
+
+    def optimum_q(self):
+        return self.optimum_q_values
+
+    def board_changed(self) -> None:
+        if self.is_mounted:
+            self._show()
+
+    def apply_state(self, state: int) -> None:
+        self.quiz.ask(state)
+        self.last = None
+        self._show()
+
+    def compose(self) -> ComposeResult:
+        yield Header()
+        with Horizontal(id="quiz-body"):
+            with Vertical(id="quiz-grid-column"):
+                yield TaxiGrid(GridMap.from_env(self.env), decode_state(self.env, self.quiz.state), id="grid")
+            with Vertical(id="quiz-side"):
+                yield StatePanel(self.names, id="state")
+                yield QValues(self.names, id="q-values")
+                yield Static(id="quiz-verdict", markup=False)
+                yield Static(id="quiz-score", markup=False)
+        yield Footer(compact=True)
+
+    def on_mount(self) -> None:
+        self.title = "taxi-tui: what would the agent do?"
+        self.sub_title = self.table.name
+        self._show()
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        board = self.check_map(action)
+        if board is not None:
+            return board
+        return True
+
+    # Answers.
+    def take_action(self, action: int) -> None:
+        """The student's guess: the action they think the trained agent takes."""
+        if self.last is not None:
+            self.notify("Answered: n asks another state.", timeout=2)
+            return
+        self.last = self.quiz.answer(action)
+        self._show()
+
+    def action_next_question(self) -> None:
+        self.quiz.draw()
+        self.last = None
+        self._show()
+
+    def _show(self) -> None:
+        env = self.env
+        state = self.edited_state() if self.editing and self.edit_parts else self.quiz.state
+        self.query_one(TaxiGrid).position = decode_state(env, state)
+        panel = self.query_one(StatePanel)
+        panel.state, panel.decoded = state, decode_state(env, state)
+        panel.mask, panel.encoding = tuple(int(b) for b in action_mask(env, state)), encoding(env, state)
+        panel.editing = self.editing
+        q = self.query_one(QValues)
+        verdict = self.query_one("#quiz-verdict", Static)
+        answer = self.last
+        if answer is None:
+            q.values, q.missing = None, "The values show once you have answered."
+            verdict.update(Text(ASK))
+        else:
+            q.values, q.state, q.mask = tuple(float(v) for v in self.table.q[answer.state]), answer.state, panel.mask
+            verdict.update(Text(self._verdict(answer)))
+        verdict.set_class(answer is not None and answer.right, "-right")
+        verdict.set_class(answer is not None and not answer.right, "-wrong")
+        right, asked = self.quiz.score
+        wrong_table = self.quiz.table_mistakes
+        self.query_one("#quiz-score", Static).update(
+            f"Score: {right} of {asked}." + (f" The table's own choice was not optimal in {wrong_table} of them."
+                                             if asked else "") + "  n: another state  e: choose one  v: the map")
+        if self.map_on:
+            self.show_map()
+
+    def _verdict(self, a: Answer) -> str:
+        names = self.names
+        greedy = " or ".join(names[x] for x in a.greedy)
+        optimal = " or ".join(names[x] for x in a.optimal)
+        head = (f"Right: the agent takes {greedy}." if a.right else
+                f"Not this time: you said {names[a.guess]}, the agent takes {greedy}.")
+        tail = ("" if a.table_optimal else " The table is not optimal here: ") + f" The optimum: {optimal}."
+        return head + tail

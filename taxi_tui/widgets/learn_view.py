@@ -1,0 +1,156 @@
+"""The grid and the learning panels together, fed one :class:`LearnFrame` at a time.
+
+The Learn screen and the lesson's learning pages both show a ``LearnView``; they own the
+:class:`~taxi_tui.engine.learning.LearnSession` and build frames with :meth:`LearnFrame.of`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import gymnasium as gym
+from textual.app import ComposeResult
+from textual.containers import Vertical, VerticalScroll
+from textual.reactive import reactive
+from textual.widget import Widget
+
+from taxi_tui.engine.envs import PENALTY_NAMES, GridState, TaxiState, action_mask, action_names, decode_state, family_of
+from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.learning import LearnSession
+from taxi_tui.engine.qlearning import Update
+from taxi_tui.widgets.learn_panels import LearnStats, UpdatePanel
+from taxi_tui.widgets.legend import GridLegend
+from taxi_tui.widgets.map_layer import MapView
+from taxi_tui.widgets.map_legend import MapLegend
+from taxi_tui.widgets.q_values import QValues
+from taxi_tui.widgets.taxi_grid import TaxiGrid
+
+
+@dataclass(frozen=True)
+class LearnFrame:
+    """Everything a learn view shows for one moment of learning."""
+
+    position: TaxiState | GridState
+    penalty: bool
+    done: bool
+    updates: tuple[Update, ...]
+    episode: int
+    episodes: int
+    step: int
+    schedule: tuple[float, float, float]
+    visited: tuple[int, int]
+    last: tuple[float, int, int] | None
+    greedy: float | None
+    q_state: int
+    q_values: tuple[float, ...]
+    q_mask: tuple[int, ...]
+    #: The action whose value the last update changed (None in the editor or before the first).
+    changed: int | None
+
+    @classmethod
+    def of(cls, session: LearnSession, editing_state: int | None = None) -> LearnFrame:
+        """The frame of ``session`` now; ``editing_state``: the state the editor shows, if open."""
+        s, env = session, session.env
+        last = s.recent[-1] if s.recent else None
+        editing = editing_state is not None
+        shown = editing_state if editing else s.shown_state
+        state = shown if editing or last is None else last.state
+        learner = s.learner
+        return cls(
+            position=decode_state(env, shown),
+            penalty=bool(last is not None and last.reward == learner.penalty and not editing),
+            done=bool(last is not None and learner.state is None and not editing),
+            updates=tuple(s.recent),
+            episode=s.episode, episodes=s.config.episodes, step=s.t,
+            schedule=s.schedule_now(), visited=(s.visited, s.q.size),
+            last=(learner.returns[-1], learner.steps[-1], learner.penalties[-1]) if learner.returns else None,
+            greedy=learner.greedy_returns[-1] if learner.greedy_returns else None,
+            q_state=state,
+            q_values=tuple(float(v) for v in s.q[state]),
+            q_mask=tuple(int(b) for b in action_mask(env, state)),
+            changed=None if editing or last is None else last.action,
+        )
+
+
+def reward_scale(env: gym.Env) -> float:
+    """The env's largest reward, in size: the Q panel's bars are scaled to at least this much."""
+    table = env.unwrapped.P
+    return max(abs(float(r)) for actions in table.values() for outs in actions.values() for _, _, r, _ in outs) or 1.0
+
+
+class LearnView(Widget):
+    """The grid (with its legend, or the map's) beside the update, learning and Q-value panels."""
+
+    DEFAULT_CSS = """
+    LearnView {
+        layout: horizontal;
+        height: 1fr;
+        #learn-left { width: 1fr; height: 1fr; }
+        #learn-right { width: 58; height: 1fr; scrollbar-size-vertical: 1; }
+        MapLegend { display: none; }
+        &.-map MapLegend { display: block; }
+        &.-map GridLegend { display: none; }
+        &.-short GridLegend { display: none; }
+    }
+    """
+
+    frame: reactive[LearnFrame | None] = reactive(None, always_update=True, repaint=False)
+
+    def __init__(self, env: gym.Env, frame: LearnFrame | None = None, *, optimum: float | None = None,
+                 updates_shown: int = 4, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.env = env
+        self.family = family_of(env.spec.id if env.spec else "")
+        self.names = action_names(env)
+        self.optimum = optimum
+        self.updates_shown = updates_shown
+        self.set_reactive(LearnView.frame, frame)
+
+    def compose(self) -> ComposeResult:
+        penalty = PENALTY_NAMES.get(self.family, PENALTY_NAMES["taxi"])[1]
+        position = self.frame.position if self.frame is not None else None
+        with Vertical(id="learn-left"):
+            yield TaxiGrid(GridMap.from_env(self.env), position, id="grid")
+            yield GridLegend(self.family, id="legend")
+            yield MapLegend(id="map-legend")
+        with VerticalScroll(id="learn-right", can_focus=False):
+            yield UpdatePanel(self.names, self.updates_shown, id="updates")
+            yield LearnStats(penalty, id="learn-stats")
+            yield QValues(self.names, reward_scale(self.env), id="q-values")
+
+    def on_mount(self) -> None:
+        self.query_one(LearnStats).optimum = self.optimum
+        self._show(self.frame)
+
+    def watch_frame(self, frame: LearnFrame | None) -> None:
+        if self.is_mounted:
+            self._show(frame)
+
+    def set_optimum(self, optimum: float) -> None:
+        self.optimum = optimum
+        self.query_one(LearnStats).optimum = optimum
+
+    def show_map(self, view: MapView | None) -> None:
+        """Draw ``view`` on the grid with its legend in place of the grid's (None: take it away)."""
+        self.query_one(TaxiGrid).policy = view
+        self.set_class(view is not None, "-map")
+        self.query_one(MapLegend).view = view
+
+    def _show(self, f: LearnFrame | None) -> None:
+        if f is None:
+            return
+        grid = self.query_one(TaxiGrid)
+        grid.position, grid.penalty, grid.done = f.position, f.penalty, f.done
+        self.query_one(UpdatePanel).updates = f.updates
+        stats = self.query_one(LearnStats)
+        stats.episode, stats.episodes, stats.step = f.episode, f.episodes, f.step
+        stats.schedule, stats.visited = f.schedule, f.visited
+        if f.last is not None:
+            stats.last = f.last
+        if f.greedy is not None:
+            stats.greedy = f.greedy
+        q = self.query_one(QValues)
+        q.values, q.state, q.mask, q.changed = f.q_values, f.q_state, f.q_mask, f.changed
+        title = f"Q-values of state {f.q_state}" + ("" if f.changed is None else ", just updated")
+        if q.border_title != title:
+            q.border_title = title
