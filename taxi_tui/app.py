@@ -7,18 +7,23 @@ messages (:mod:`taxi_tui.messages`), and the app pushes the screen that answers.
 
 from __future__ import annotations
 
+import asyncio
+import signal
+import threading
 import time
 from collections.abc import Iterable
 from functools import partial
 from pathlib import Path
 
+from textual import events
+from textual._time import get_time
 from textual.actions import parse
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
-from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.errors import TaxiTuiError, Terminated, printable
 from taxi_tui.engine.learning import LearnSession
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
@@ -36,6 +41,11 @@ from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
 MIN_TOAST_SECONDS = 0.5
+#: A key that waited longer than this for its turn, with newer keys behind it, is dropped: after a
+#: storm of keys the app answers the newest within a second instead of working off a backlog.
+STALE_KEY_SECONDS = 0.5
+#: Keys never dropped, however late: the ways out.
+NEVER_DROPPED = frozenset({"q", "escape", "ctrl+c", "ctrl+q"})
 
 
 class _Toast(Notification):
@@ -64,6 +74,42 @@ class TaxiApp(App[int]):
         super().__init__()
         self.settings = settings or PlaySettings()
         self.register_theme(HIGH_CONTRAST)
+        #: When the newest key was posted (by the driver's thread), and how many stale keys were dropped.
+        self._newest_key = 0.0
+        self.dropped_keys = 0
+
+    def on_mount(self) -> None:
+        # SIGTERM raised inside the event loop would kill whichever task it lands in (and asyncio
+        # prints that task's traceback at exit): here it asks the app to exit, the terminal is
+        # restored as on q, and run() then raises Terminated for the command line to report.
+        self._terminated = False
+        if not self.is_headless and threading.current_thread() is threading.main_thread():
+            try:
+                asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, self._on_sigterm)
+            except (NotImplementedError, RuntimeError, ValueError):
+                pass  # no signal handlers on this platform's loop: the command line's handler stays
+
+    def _on_sigterm(self) -> None:
+        self._terminated = True
+        self.exit(return_code=143)
+
+    def run(self, *args, **kwargs):
+        result = super().run(*args, **kwargs)
+        if getattr(self, "_terminated", False):
+            raise Terminated()
+        return result
+
+    def post_message(self, message) -> bool:
+        if isinstance(message, events.Key):
+            self._newest_key = max(self._newest_key, message.time)
+        return super().post_message(message)
+
+    async def on_event(self, event: events.Event) -> None:
+        if (isinstance(event, events.Key) and not event.is_forwarded and event.key not in NEVER_DROPPED
+                and self._newest_key > event.time and get_time() - event.time > STALE_KEY_SECONDS):
+            self.dropped_keys += 1
+            return
+        await super().on_event(event)
 
     @property
     def saves(self) -> Path:
@@ -90,10 +136,11 @@ class TaxiApp(App[int]):
 
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:
-        """Notifications are plain text unless asked otherwise (messages quote file names and fields)."""
+        """Notifications are always plain text, control characters escaped: messages quote file names
+        and fields. (``markup`` is ignored: a widget's ``notify`` passes True by default.)"""
         if timeout is None:
             timeout = self.NOTIFICATION_TIMEOUT
-        self.post_message(Notify(_Toast(printable(message), printable(title), severity, timeout, markup=markup)))
+        self.post_message(Notify(_Toast(printable(message), printable(title), severity, timeout, markup=False)))
 
     def _on_notify(self, event: Notify) -> None:
         # A storm of keys can raise one notification many times: show it once.

@@ -10,7 +10,7 @@ import sys
 from typing import NoReturn
 
 from taxi_tui import __version__
-from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.errors import TaxiTuiError, Terminated, printable
 
 #: Subcommand name -> (module under taxi_tui.cli, one-line help). Modules import lazily, so
 #: ``taxi-tui --help`` and the app's start stay fast.
@@ -94,10 +94,6 @@ def run(args: argparse.Namespace) -> int:
         return 0
     finally:
         signal.signal(signal.SIGTERM, previous)
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the program is, so every ``finally`` runs as for Ctrl-C."""
 
 
 def _terminate(signum, frame) -> NoReturn:

@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 
 from taxi_tui.engine.envs import EnvConfig, space_sizes
-from taxi_tui.engine.errors import printable
-from taxi_tui.engine.saves import Pick, describe_table, pick_qtable
+from taxi_tui.engine.errors import SaveError, printable
+from taxi_tui.engine.saves import Pick, describe_table, folder_problem, pick_qtable
 from taxi_tui.engine.storage import QTable, load_qtable
 
 
@@ -28,6 +28,9 @@ def find_qtable(path: Path | None, config: EnvConfig, saves: Path, quiet: bool =
     shape = space_sizes(config)
     if path is not None:
         return load_qtable(path, expect_env=config, shape=shape)
+    problem = folder_problem(saves)
+    if problem:
+        raise SaveError(f"cannot read the saves folder {printable(saves)}: {problem}")
     pick = pick_qtable(saves, config, shape)
     if not quiet:
         report(pick, config)

@@ -8,6 +8,8 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
 
+from taxi_tui.engine.files import file_kind
+
 
 class NameTaken(FileExistsError):
     """The target exists and was not to be overwritten (distinct from other "exists" errors)."""
@@ -64,7 +66,7 @@ def _check_target(path: Path) -> None:
         except OSError:
             return  # a dangling link: the rename replaces the link, not what it named
     if not stat.S_ISREG(mode):
-        raise NotAFileTarget(0, "it exists and is not a regular file", str(path))
+        raise NotAFileTarget(0, f"it exists and is not a regular file ({file_kind(mode)})", str(path))
 
 
 def _umask() -> int:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import inspect
 import json
+import math
 import warnings
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -192,11 +193,15 @@ def _check_kwargs(env_id: str, kwargs: dict[str, Any]) -> None:
     except gym.error.Error as exc:
         raise EnvError(f"unknown environment {env_id!r}: {exc}") from None
     if not callable(entry):
-        entry = gym.envs.registration.load_env_creator(entry)
+        try:
+            entry = gym.envs.registration.load_env_creator(entry)
+        except Exception as exc:  # noqa: BLE001 - a missing optional dependency raises at import
+            raise EnvError(f"cannot make {env_id}: {type(exc).__name__} {_short(str(exc), 120)}") from None
     params = inspect.signature(entry).parameters
     if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
         return
     allowed = sorted(k for k in params if k not in ("self", "render_mode"))
+    _check_reproducible(env_id, kwargs)
     for key, value in kwargs.items():
         if key not in allowed:
             raise EnvError(
@@ -252,15 +257,35 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
     return base if unbounded or not limit else env
 
 
+def _check_reproducible(env_id: str, kwargs: dict[str, Any]) -> None:
+    """Refuse arguments that make runs meaningless or impossible to repeat: a number that is not
+    finite (a NaN probability), or a FrozenLake without a map (a new random one each time it is made,
+    so no replay of it would re-simulate and no table would fit the next)."""
+    for key, value in kwargs.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise EnvError(f"{env_id}'s {key} must be a finite number, got {value}")
+    if family_of(env_id) == "frozenlake" and "map_name" in kwargs and kwargs["map_name"] is None \
+            and kwargs.get("desc") is None:
+        raise EnvError(f"{env_id} with map_name=none draws a new random map each time it is made: "
+                       "runs could not be repeated (use map_name=4x4 or 8x8)")
+
+
 def _check_table(config: EnvConfig, table: dict) -> None:
-    """Refuse a table whose outcomes are no probability distribution (e.g. rainy_probability=5)."""
+    """Refuse a table whose outcomes are no probability distribution (e.g. rainy_probability=5), or
+    whose rewards are not finite numbers."""
     for s, actions in table.items():
         for a, outcomes in actions.items():
-            probs = [p for p, *_ in outcomes]
-            if not outcomes or min(probs) < 0 or abs(sum(probs) - 1.0) > 1e-9:
+            try:
+                probs = [float(p) for p, *_ in outcomes]
+                rewards = [float(r) for _, _, r, _ in outcomes]
+            except (TypeError, ValueError):
+                raise EnvError(f"{describe_env(config)} gives P[{s}][{a}] outcomes that are not numbers "
+                               f"{_short(outcomes, 60)} (check the env arguments)") from None
+            if (not outcomes or not all(map(math.isfinite, probs + rewards)) or min(probs) < 0
+                    or abs(sum(probs) - 1.0) > 1e-9):
                 raise EnvError(
-                    f"{describe_env(config)} gives P[{s}][{a}] probabilities {_short(probs, 60)}: "
-                    "not a distribution (check the env arguments)"
+                    f"{describe_env(config)} gives P[{s}][{a}] probabilities {_short(probs, 60)} and rewards "
+                    f"{_short(rewards, 40)}: not a distribution of finite rewards (check the env arguments)"
                 )
 
 

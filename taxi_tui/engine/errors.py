@@ -1,6 +1,11 @@
 """The project's own errors: one line each, shown to the user as they are."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, so every ``finally`` runs as for Ctrl-C (the command
+    line prints one line and exits 143)."""
+
+
 class TaxiTuiError(Exception):
     """Base of every error meant for the user: its message is one readable line."""
 

@@ -46,7 +46,7 @@ def read_bounded(path: Path | str, max_bytes: int) -> bytes:
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
-            raise FileProblem(f"not a regular file ({_file_kind(info.st_mode)})")
+            raise FileProblem(f"not a regular file ({file_kind(info.st_mode)})")
         if info.st_size > max_bytes:
             raise FileProblem(f"{info.st_size:,} bytes is over the limit of {max_bytes:,} bytes")
         chunks, left = [], max_bytes + 1
@@ -76,7 +76,8 @@ def is_regular_file(path: Path) -> bool:
         return False
 
 
-def _file_kind(mode: int) -> str:
+def file_kind(mode: int) -> str:
+    """What a file of ``mode`` is, in a few words: ``a folder``, ``a FIFO``, ``a device`` ..."""
     for test, name in ((stat.S_ISDIR, "a folder"), (stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a device"),
                        (stat.S_ISBLK, "a device"), (stat.S_ISSOCK, "a socket")):
         if test(mode):

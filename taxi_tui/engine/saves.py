@@ -14,6 +14,7 @@ from pathlib import Path
 
 from taxi_tui.engine.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
+from taxi_tui.engine.files import describe_os_error
 from taxi_tui.engine.storage import QTABLE_SUFFIX, QTable, load_qtable
 
 SAVES_ENV_VAR = "TAXI_TUI_SAVES"
@@ -53,6 +54,21 @@ def list_files(folder: Path, suffix: str) -> list[Path]:
     except OSError:
         return []
     return sorted(paths, key=modified, reverse=True)
+
+
+def folder_problem(folder: Path) -> str | None:
+    """Why ``folder`` cannot be listed (``permission denied``, ``not a folder``), or None when it
+    can (or does not exist yet: it is made when something is saved)."""
+    folder = Path(folder)
+    if not folder.exists():
+        return None
+    if not folder.is_dir():
+        return "not a folder"
+    try:
+        os.listdir(folder)
+    except OSError as exc:
+        return describe_os_error(exc)
+    return None
 
 
 def list_qtables(folder: Path) -> list[Path]:

@@ -12,14 +12,17 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from taxi_tui.engine.errors import TaxiTuiError
+
 #: Strings from files are names, dates and versions: longer ones are refused, not shown.
 MAX_STR = 4096
 #: Free-form values (env arguments): nesting and item counts a hand-written map never needs more of.
 MAX_DEPTH, MAX_ITEMS = 4, 4096
 
 
-class SchemaError(ValueError):
-    """A value that does not fit its spec; the message is one line."""
+class SchemaError(TaxiTuiError, ValueError):
+    """A value that does not fit its spec; the message is one line (a project error: wherever one
+    escapes, the CLI and the app show it as one)."""
 
 
 def kind(value: Any) -> str:

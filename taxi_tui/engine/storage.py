@@ -215,8 +215,7 @@ def _unpack(data: bytes, fail) -> dict[str, np.ndarray]:
                 raise fail(f"would unpack to {unpacked:,} bytes, over the limit of {MAX_UNPACKED_BYTES:,}")
             for info in infos:
                 member = archive.read(info)  # stops at the declared size and checks the CRC
-                if not member.startswith(b"\x93NUMPY"):
-                    raise fail("holds an array that is not numpy .npy data")
+                _check_npy_header(member, info.filename, fail)
                 arrays[info.filename.removesuffix(".npy")] = np.load(io.BytesIO(member), allow_pickle=False)
     except SaveError:
         raise
@@ -227,6 +226,26 @@ def _unpack(data: bytes, fail) -> dict[str, np.ndarray]:
     except (OSError, zipfile.BadZipFile, EOFError, zlib.error, NotImplementedError) as exc:
         raise fail(f"unreadable: {printable(exc)[:120]}") from None
     return arrays
+
+
+def _check_npy_header(member: bytes, name: str, fail) -> None:
+    """Refuse a member whose .npy header declares more data than it holds, before numpy sees it:
+    ``np.load`` would allocate the declared array first (a few bytes can claim 80 GB)."""
+    if not member.startswith(b"\x93NUMPY"):
+        raise fail("holds an array that is not numpy .npy data")
+    stream = io.BytesIO(member)
+    try:
+        version = np.lib.format.read_magic(stream)
+        shape, _fortran, dtype = (np.lib.format.read_array_header_1_0(stream) if version == (1, 0)
+                                  else np.lib.format.read_array_header_2_0(stream))
+    except (ValueError, SyntaxError, TypeError) as exc:
+        raise fail(f"holds an array whose header is unreadable ({printable(exc)[:60]})") from None
+    if dtype.hasobject:
+        raise fail("holds a pickled object; refusing to load it")
+    declared = int(np.prod(shape, dtype=object)) * dtype.itemsize
+    present = len(member) - stream.tell()
+    if declared != present:
+        raise fail(f"array {printable(name)[:20]} declares {declared:,} bytes of data but holds {present:,}")
 
 
 def _check_q(q: Any, fail) -> np.ndarray:

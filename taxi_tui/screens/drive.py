@@ -17,7 +17,7 @@ from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.envs import shape_of
-from taxi_tui.engine.episode import StepRecord, Tally
+from taxi_tui.engine.episode import MAX_BACK, StepRecord, Tally
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
@@ -116,7 +116,7 @@ class DriveScreen(BoardScreen):
         yield Header()
         yield StatusBar(id="status")
         yield Dashboard(self.session.env, self._frame(), id="dashboard")
-        yield Static(id="too-small")
+        yield Static(id="too-small", markup=False)
         yield Footer(compact=True, show_command_palette=False)
 
     def on_mount(self) -> None:
@@ -184,7 +184,7 @@ class DriveScreen(BoardScreen):
         Refreshing rebuilds the footer's widgets: doing it on every step would cost more than the step.
         """
         s = self.session
-        key = (s.driver, s.episode.done, bool(s.episode.history), s.index, self.playing, self.editing, self.map_on)
+        key = (s.driver, s.episode.done, s.episode.can_back, s.index, self.playing, self.editing, self.map_on)
         if key != self._keys_shown:
             self._keys_shown = key
             self.refresh_bindings()
@@ -253,7 +253,7 @@ class DriveScreen(BoardScreen):
             return False
         if action in HUMAN_ONLY | {"toggle_play", "advance"} and s.episode.done:
             return None
-        if action == "back" and not s.episode.history:
+        if action == "back" and not s.episode.can_back:
             return None
         if action == "table_info" and s.qtable is None:
             return None
@@ -267,6 +267,9 @@ class DriveScreen(BoardScreen):
             return f"The {DRIVER_LABELS[s.driver]} is driving: m until it is you, or space to play it."
         if s.episode.done and action in HUMAN_ONLY | {"toggle_play", "advance"}:
             return "The episode is over: r starts the next one, b steps back."
+        if action == "back" and s.episode.history:
+            return (f"Step back reaches the last {MAX_BACK:,} steps (memory stays bounded); this episode "
+                    f"has {len(s.episode.history):,}.")
         if action == "back":
             return "Nothing to undo: this is the episode's first state."
         if action == "table_info":

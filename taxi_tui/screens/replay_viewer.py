@@ -135,7 +135,7 @@ class ReplayViewer(BoardScreen):
         yield StatusBar(id="status")
         yield Dashboard(self.env, self.frame(0), id="dashboard")
         with Horizontal(id="scrubber"):
-            yield Static(id="position")
+            yield Static(id="position", markup=False)
             yield Timeline(self.length, id="timeline")
         yield Static(id="verdict", markup=False)
         yield Static(id="about", markup=False)

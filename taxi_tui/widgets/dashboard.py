@@ -11,12 +11,14 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 from textual.app import ComposeResult
+from textual.content import Content
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
 from taxi_tui.engine.envs import GridState, TaxiState, action_mask, action_names, decode_state, encoding, family_of
 from taxi_tui.engine.episode import StepRecord, Tally
+from taxi_tui.engine.errors import printable
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.engine.grid_map import DIRECTIONS, GridMap
 from taxi_tui.widgets.legend import GridLegend
@@ -125,6 +127,7 @@ class Dashboard(Widget):
         self.reward_scale = max(abs(float(r)) for actions in table.values() for outcomes in actions.values()
                                 for _, _, r, _ in outcomes) or 1.0
         self.set_reactive(Dashboard.frame, frame)
+        self._q_source: str | None = None
 
     def compose(self) -> ComposeResult:
         with Vertical(id="grid-column"):
@@ -177,8 +180,9 @@ class Dashboard(Widget):
         q = self.query_one(QValues)
         if missing is not None:
             q.missing = missing
-        if str(q.border_subtitle or "") != source:
-            q.border_subtitle = source
+        if self._q_source != source:  # Content, not str: a str border title is parsed as markup
+            self._q_source = source
+            q.border_subtitle = Content(printable(source))
 
     def _show(self, frame: BoardFrame | None) -> None:
         if frame is None:

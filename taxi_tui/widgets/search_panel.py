@@ -14,10 +14,10 @@ from textual.app import ComposeResult
 from textual.containers import Grid, Horizontal, Vertical
 from textual.message import Message
 from textual.widgets import Button, DataTable, Input, Label, ProgressBar, Static
-from textual.worker import Worker, get_current_worker
+from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.fields import SEARCH_FIELDS, build_space
 from taxi_tui.engine.qlearning import TrainConfig
 from taxi_tui.engine.search import SearchRow, SearchSpace
@@ -118,6 +118,10 @@ class SearchPanel(Vertical):
         self.query_one("#search-cancel", Button).disabled = not self.running
 
     def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        if event.state == WorkerState.ERROR:
+            error = event.worker.error
+            self._finished([], False, f"{type(error).__name__}: {printable(error)[:200]}")
+            return
         self._sync()
 
     @work(thread=True, exclusive=True, group="search", exit_on_error=False)

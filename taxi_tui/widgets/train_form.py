@@ -84,7 +84,7 @@ class TrainForm(Vertical):
             yield Label("Rewards")
             yield Input(validators=[RewardsSpec(self.env.family)], valid_empty=True, id="rewards",
                         placeholder="NAME=VALUE ...")
-        yield Static("", id="form-problem")
+        yield Static("", id="form-problem", markup=False)
         yield Static(f"Schedules: {SCHEDULE_HELP}, per episode.", id="form-hint")
 
     def on_mount(self) -> None:

@@ -17,7 +17,7 @@ from textual.app import ComposeResult
 from textual.containers import Horizontal, VerticalScroll
 from textual.message import Message
 from textual.widgets import Button, ProgressBar, Static
-from textual.worker import Worker, get_current_worker
+from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
@@ -34,12 +34,13 @@ from taxi_tui.widgets.train_form import TrainForm
 
 def summary_table(trained: TrainedTable) -> Table:
     """The run's summary as a two-column table (the title on top), values wrapping in their column."""
-    table = Table(box=None, show_header=False, pad_edge=False, expand=True, title=summary_title(trained),
-                  title_justify="left", title_style="bold")
+    # Text, not str: a Rich table parses str cells as markup, and the rows name files.
+    table = Table(box=None, show_header=False, pad_edge=False, expand=True,
+                  title=Text(printable(summary_title(trained)), style="bold"), title_justify="left")
     table.add_column(style="bold", no_wrap=True)
     table.add_column(ratio=1, overflow="fold")
     for label, value in summary_rows(trained, timing=False):
-        table.add_row(label, value)
+        table.add_row(Text(printable(label)), Text(printable(value)))
     return table
 
 
@@ -147,6 +148,11 @@ class TrainPanel(Horizontal):
         self.query_one("#train-drive", Button).disabled = self.trained is None or self.running
 
     def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        if event.state == WorkerState.ERROR:
+            # Not a project error (those are caught): still one line on screen, never silence.
+            error = event.worker.error
+            self._failed(f"{type(error).__name__}: {printable(error)[:200]}")
+            return
         self._sync()
 
     @work(thread=True, exclusive=True, group="train-panel", exit_on_error=False)

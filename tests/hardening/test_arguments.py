@@ -1,0 +1,118 @@
+"""Arguments and environments: an env that cannot be built here, arguments that make runs
+meaningless or unrepeatable, sizes that cannot fit, writes onto what is not a regular file, ``~``
+and permissions. Each is one line on stderr and exit 2, refused before anything is allocated."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import pytest
+from conftest import one_line_error, run_cli
+
+#: (arguments, a word the one-line error must hold).
+REFUSED = {
+    "missing-dependency": (["eval", "--env", "LunarLander-v3"], "LunarLander-v3"),
+    "not-tabular": (["train", "--env", "CartPole-v1", "--episodes", "5"], "not a tabular env"),
+    "unknown-env": (["train", "--env", "Taxi-v99", "--episodes", "5"], "Taxi-v99"),
+    "reward-schedule-text": (["train", "--env", "FrozenLake-v1", "--env-arg", "reward_schedule=abc",
+                              "--episodes", "5"], "not numbers"),
+    "unknown-env-arg": (["train", "--env-arg", "reward_schedule=abc", "--episodes", "5"], "reward_schedule"),
+    "nan-probability": (["eval", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=nan"], "finite"),
+    "inf-probability": (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=inf",
+                         "--episodes", "5"], "finite"),
+    "probability-5": (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=5",
+                       "--episodes", "5"], "distribution"),
+    "random-map": (["eval", "--env", "FrozenLake-v1", "--env-arg", "map_name=none"], "random map"),
+    "flag-maybe": (["train", "--env-arg", "is_rainy=maybe", "--episodes", "5"], "true or false"),
+    "episodes-1e10": (["train", "--episodes", "10000000000"], "episodes"),
+    "episodes-0": (["train", "--episodes", "0"], "episodes"),
+    "seeds-1e11": (["search", "--seeds", "100000000000"], "seeds"),
+    "runs-too-many": (["search", "--alpha", ",".join(str(a / 1000) for a in range(1, 200)),
+                       "--gamma", ",".join(str(g / 1000) for g in range(1, 200)), "--seeds", "100"], "runs"),
+    "eval-episodes": (["eval", "--episodes", "10000000"], "episodes"),
+    "seed-2**64": (["train", "--seed", str(2**64), "--episodes", "5"], "seed"),
+    "speed-nan": (["watch", "--speed", "nan"], "speed"),
+    "alpha-2": (["train", "--alpha", "2", "--episodes", "5"], "alpha"),
+    "reward-unknown": (["train", "--reward", "teleport=5", "--episodes", "5"], "teleport"),
+    "reward-nan": (["train", "--reward", "step=nan", "--episodes", "5"], "step"),
+    "out-dev-null": (["train", "--episodes", "5", "--out", "/dev/null"], "not a regular file"),
+    "out-folder": (["train", "--episodes", "5", "--out", "{tmp}"], "folder"),
+    "pages-missing": (["lesson", "--pages", "{tmp}/none"], "not a folder"),
+    "replay-missing": (["replay", "{tmp}/none.json"], "no such file"),
+}
+
+
+@pytest.mark.parametrize("name", list(REFUSED))
+def test_refused_in_one_line_with_exit_2(capsys, tmp_path, name):
+    args, word = REFUSED[name]
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    if args[0] != "search":  # search saves nothing
+        args += ["--saves", str(tmp_path / "saves")]
+    start = time.perf_counter()
+    code, _, err = run_cli(capsys, *args)
+    assert one_line_error(code, err), err
+    assert word.lower() in err.lower(), err
+    assert time.perf_counter() - start < 20  # refused before the work, not after
+    assert not (tmp_path / "saves").exists() or not any((tmp_path / "saves").glob("qtable-*"))
+
+
+def test_out_onto_a_fifo_is_refused_and_the_fifo_is_left_alone(capsys, tmp_path):
+    fifo = tmp_path / "pipe.npz"
+    os.mkfifo(fifo)
+    code, _, err = run_cli(capsys, "train", "--episodes", "5", "--out", fifo, "--saves", tmp_path)
+    assert one_line_error(code, err) and "FIFO" in err
+    assert fifo.is_fifo()
+
+
+def test_a_tilde_in_the_saves_folder_is_the_home_folder(capsys, tmp_path, monkeypatch):
+    monkeypatch.setenv("HOME", str(tmp_path))
+    for how in ("option", "environment"):
+        if how == "option":
+            code, _, err = run_cli(capsys, "train", "--episodes", "20", "--seed", "1", "--quiet", "--saves",
+                                   "~/my saves")
+        else:
+            monkeypatch.setenv("TAXI_TUI_SAVES", "~/env saves")
+            code, _, err = run_cli(capsys, "train", "--episodes", "20", "--seed", "1", "--quiet")
+        assert code == 0, err
+    assert list((tmp_path / "my saves").glob("qtable-*.npz")) and list((tmp_path / "env saves").glob("qtable-*.npz"))
+    assert not Path("~").exists()
+
+
+@pytest.mark.parametrize("what", ["table", "replay", "saves folder"])
+def test_what_the_user_may_not_read_is_permission_denied_in_one_line(capsys, tmp_path, optimal_qtable, monkeypatch,
+                                                                    what):
+    # As root every file is readable: the refusal the kernel would give is given here instead.
+    saves = tmp_path / "saves"
+    saves.mkdir()
+    table = saves / "qtable-locked.npz"
+    table.write_bytes(optimal_qtable.path.read_bytes())
+    replay = tmp_path / "replay-locked.json"
+    replay.write_text("{}")
+    locked = {"table": table, "replay": replay, "saves folder": None}[what]
+    real_open, real_scandir, real_listdir = os.open, os.scandir, os.listdir
+
+    def refusing_open(path, *args, **kwargs):
+        if Path(path) == locked:
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_open(path, *args, **kwargs)
+
+    def refusing_scandir(path="."):
+        if what == "saves folder" and Path(path) == saves:
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_scandir(path)
+
+    def refusing_listdir(path="."):
+        if what == "saves folder" and Path(path) == saves:
+            raise PermissionError(13, "Permission denied", str(path))
+        return real_listdir(path)
+
+    monkeypatch.setattr(os, "open", refusing_open)
+    monkeypatch.setattr(os, "scandir", refusing_scandir)
+    monkeypatch.setattr(os, "listdir", refusing_listdir)
+    args = {"table": ["eval", "--qtable", table, "--episodes", "2"], "replay": ["replay", replay],
+            "saves folder": ["policy", "--saves", saves]}[what]
+    code, _, err = run_cli(capsys, *args)
+    assert one_line_error(code, err), err
+    assert "permission denied" in err.lower() and "not a zip archive" not in err

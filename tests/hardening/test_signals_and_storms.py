@@ -1,0 +1,241 @@
+"""Signals and storms: floods of notifications and keys, resizes, SIGTERM to the app and to a
+search, a Train form asked for the impossible, a worker that dies, and an agent that never stops.
+The app keeps answering, cleans up as Ctrl-C does, and says what went wrong."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import select
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import wait_for
+from textual import events
+
+from taxi_tui.app import TaxiApp
+from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.episode import MAX_BACK, MAX_STEPS
+from taxi_tui.engine.session import DriveSession
+from taxi_tui.engine.storage import QTable, TableMeta
+from taxi_tui.settings import PlaySettings
+
+SIZE = (120, 40)
+
+
+async def answers_within(pilot, app, seconds: float) -> float:
+    """Seconds until the app serves a fresh key (the drive screen's step), failing past ``seconds``."""
+    episode = app.screen.session.episode
+    before = episode.tally.timesteps
+    start = time.perf_counter()
+    await pilot.press("up" if before % 2 else "down")
+    await wait_for(pilot, lambda: app.screen.session.episode.tally.timesteps != before, "a step", timeout=seconds)
+    return time.perf_counter() - start
+
+
+async def test_a_flood_of_notifications_and_resizes_leaves_the_app_answering_and_idle(isolated_saves):
+    app = TaxiApp(PlaySettings(saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        for i in range(2000):
+            # Expired before they are shown (timeout 0), repeated and distinct: the toasts once set
+            # negative timers that spun a core.
+            app.notify("the same message" if i % 2 else f"message {i % 50}", timeout=0 if i % 3 else 0.001)
+            if i % 200 == 0:
+                await pilot.resize_terminal(80 + i % 60, 24 + i % 20)
+        await pilot.resize_terminal(*SIZE)
+        await pilot.pause(0.5)
+        assert await answers_within(pilot, app, 3.0) < 3.0
+        cpu = time.process_time()
+        await pilot.pause(1.0)
+        assert time.process_time() - cpu < 0.6  # idle, not spinning
+        assert len(app.screen.query("Toast")) <= 60  # repeats shown once, expired ones gone
+
+
+async def test_a_storm_of_keys_is_dropped_not_queued_and_the_newest_is_served(isolated_saves):
+    app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        episode = app.screen.session.episode
+        late = events.Key("right", None)
+        for _ in range(500):
+            key = events.Key("left" if _ % 2 else "right", None)
+            key.time -= 2.0  # they waited two seconds for their turn: a backlog
+            app.post_message(key)
+        app.post_message(late)
+        await wait_for(pilot, lambda: app.dropped_keys >= 500, "the backlog to be dropped", timeout=10)
+        await pilot.pause()
+        assert episode.tally.timesteps <= 1  # only the newest key moved the taxi
+        assert await answers_within(pilot, app, 1.0) < 1.0
+
+
+async def test_the_ways_out_are_never_dropped(isolated_saves):
+    app = TaxiApp(PlaySettings(saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        for _ in range(50):
+            key = events.Key("right", None)
+            key.time -= 5.0
+            app.post_message(key)
+        quit_key = events.Key("q", "q")
+        quit_key.time -= 5.0
+        app.post_message(quit_key)
+        app.post_message(events.Key("right", None))
+        deadline = time.monotonic() + 10
+        while app.return_code is None and time.monotonic() < deadline:
+            await asyncio.sleep(0.05)
+    assert app.return_code == 0  # q was served, however late
+
+
+def children_of(pid: int) -> set[int]:
+    """Processes whose parent is ``pid`` (from /proc)."""
+    found = set()
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.add(int(entry.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the pool's processes")
+def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-m", "taxi_tui", "search", "--alpha", "0.1,0.5,1", "--gamma", "0.6,0.9",
+                             "--seeds", "40", "--episodes", "20000", "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while len(children_of(proc.pid)) < 3 and time.monotonic() < deadline:  # two workers and the tracker
+        time.sleep(0.1)
+    children = children_of(proc.pid)
+    assert len(children) >= 3, "the pool did not start"
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143 and err.strip() == "taxi-tui search: terminated", err
+    deadline = time.monotonic() + 10
+    while any(alive(pid) for pid in children) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(alive(pid) for pid in children)
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="no pseudo-terminals here")
+def test_sigterm_to_the_app_restores_the_terminal(tmp_path):
+    import fcntl
+    import struct
+    import termios
+
+    master, slave = os.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    env = {**{k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}, "TERM": "xterm-256color",
+           "TAXI_TUI_SAVES": str(tmp_path)}
+    proc = subprocess.Popen([sys.executable, "-m", "taxi_tui", "play"], stdin=slave, stdout=slave, stderr=slave,
+                            env=env, start_new_session=True)
+    os.close(slave)
+    seen = bytearray()
+
+    def read(wait: float = 0.1) -> bytes:
+        while select.select([master], [], [], wait)[0]:
+            try:
+                chunk = os.read(master, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            seen.extend(chunk)
+        return bytes(seen)
+
+    try:
+        deadline = time.monotonic() + 30
+        while b"Timesteps" not in read() and time.monotonic() < deadline:
+            pass
+        assert b"\x1b[?1049h" in seen and b"\x1b[?1000h" in seen  # alternate screen and mouse on
+        started = len(seen)
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=15)
+        tail = read(0.5)[started:]
+        assert proc.returncode == 143
+        assert b"\x1b[?1049l" in tail and b"\x1b[?1000l" in tail  # both off again
+        assert b"terminated" in tail and b"Traceback" not in tail
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        os.close(master)
+
+
+async def test_the_train_form_refuses_what_cannot_fit_at_the_field(isolated_saves):
+    from textual.widgets import Input
+
+    from taxi_tui.screens.train import TrainScreen
+
+    app = TaxiApp(PlaySettings(saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("ctrl+t")
+        await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen) and app.screen.is_mounted, "Train")
+        field = app.screen.query_one("#episodes", Input)
+        field.value = str(10**12)
+        await pilot.press("ctrl+r")
+        await pilot.pause(0.3)
+        problem = str(app.screen.query_one("#form-problem").content)
+        assert "episodes" in problem.lower()
+        assert not app.screen.workers  # nothing started
+
+
+async def test_a_worker_that_dies_says_so_on_screen(isolated_saves, monkeypatch):
+    from taxi_tui.engine import training
+    from taxi_tui.screens.train import TrainScreen
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("the kernel fell over")
+
+    monkeypatch.setattr(training, "train_and_save", boom)
+    app = TaxiApp(PlaySettings(saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("ctrl+t")
+        await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen) and app.screen.is_mounted, "Train")
+        await pilot.press("ctrl+r")
+        await wait_for(pilot, lambda: any("fell over" in n.message for n in app._notifications), "the failure")
+        message = next(n.message for n in app._notifications if "fell over" in n.message)
+        assert message.startswith("RuntimeError: ")
+        assert app.is_running
+
+
+def test_an_agent_that_never_stops_keeps_memory_bounded_and_says_where_back_ends():
+    # Q all zero: the greedy agent always goes south, into the bottom wall, for ever (no time limit).
+    table = QTable(np.zeros((500, 6)), TableMeta(env=EnvConfig()))
+    session = DriveSession(EnvConfig(), 0, driver="q", qtable=table, max_steps=0)
+    for _ in range(MAX_BACK + 500):
+        session.agent_step()
+    episode = session.episode
+    assert len(episode._snapshots) == MAX_BACK and not episode.done
+    for _ in range(MAX_BACK):
+        assert session.back()
+    assert not session.back() and not episode.can_back and episode.history  # the bound, not the start
+    assert MAX_STEPS == 100_000  # an episode without a limit ends there (a replay holds no more)
+
+
+async def test_the_drive_screen_says_why_back_stops_at_the_bound(isolated_saves):
+    app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        episode = screen.session.episode
+        for _ in range(3):
+            await pilot.press("down")
+        episode._snapshots.clear()  # as after more than MAX_BACK steps
+        screen.refresh_bindings()
+        await pilot.press("b")
+        await pilot.pause()
+        assert any("Step back reaches the last 10,000 steps" in n.message for n in app._notifications)
