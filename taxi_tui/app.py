@@ -8,7 +8,6 @@ messages (:mod:`taxi_tui.messages`), and the app pushes the screen that answers.
 from __future__ import annotations
 
 import asyncio
-import signal
 import threading
 import time
 from collections.abc import Iterable
@@ -23,7 +22,7 @@ from textual.binding import Binding
 from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
-from taxi_tui.engine.errors import TaxiTuiError, Terminated, printable
+from taxi_tui.engine.errors import ENDING_SIGNALS, TaxiTuiError, Terminated, printable
 from taxi_tui.engine.learning import LearnSession
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
@@ -85,18 +84,20 @@ class TaxiApp(App[int]):
         self._terminated = False
         if not self.is_headless and threading.current_thread() is threading.main_thread():
             try:
-                asyncio.get_running_loop().add_signal_handler(signal.SIGTERM, self._on_sigterm)
+                loop = asyncio.get_running_loop()
+                for signum in ENDING_SIGNALS:
+                    loop.add_signal_handler(signum, self._on_ending_signal, signum)
             except (NotImplementedError, RuntimeError, ValueError):
                 pass  # no signal handlers on this platform's loop: the command line's handler stays
 
-    def _on_sigterm(self) -> None:
-        self._terminated = True
-        self.exit(return_code=143)
+    def _on_ending_signal(self, signum: int) -> None:
+        self._terminated = signum
+        self.exit(return_code=128 + signum)
 
     def run(self, *args, **kwargs):
         result = super().run(*args, **kwargs)
         if getattr(self, "_terminated", False):
-            raise Terminated()
+            raise Terminated(self._terminated)
         return result
 
     def post_message(self, message) -> bool:

@@ -10,8 +10,9 @@ import sys
 import tempfile
 import time
 
-from taxi_tui.cli.common import float_in, positive_int
+from taxi_tui.cli.common import bounded_int, float_in
 from taxi_tui.cli.output import print_json
+from taxi_tui.engine.qlearning import MAX_EPISODES
 
 _COMPILE_PROBE = """
 import json, time
@@ -26,7 +27,7 @@ print(json.dumps({"import_numba": t1 - t0, "compile": warm_up()}))
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--seconds", type=float_in(0.05, 3600, "seconds"), default=3.0, metavar="S",
                         help="time budget for the tutorial's loop (default 3; whole episodes are run)")
-    parser.add_argument("--episodes", type=positive_int, default=100_000, metavar="N",
+    parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), default=100_000, metavar="N",
                         help="episodes for the compiled trainer (default 100000, as the tutorial)")
     parser.add_argument("--ui", action="store_true", help="also measure the app: start-up, key latency, playback")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")

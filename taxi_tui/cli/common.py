@@ -91,6 +91,8 @@ def add_seed_option(parser: argparse.ArgumentParser, default: int | None = None)
 
 
 #: What a command that needs a table takes when it is given none.
+#: Evaluation episodes per agent: the random agent without a limit is slow (about 3 s per 100).
+MAX_EVAL_EPISODES = 100_000
 PICKED_OR_TRAINED = "default: the best-evaluated in the saves folder, trained if none"
 
 
@@ -122,4 +124,10 @@ def env_config(args: argparse.Namespace) -> EnvConfig:
 
 
 def path_arg(text: str) -> Path:
-    return Path(text).expanduser()
+    from taxi_tui.engine.saves import expand_home
+    from taxi_tui.engine.errors import TaxiTuiError
+
+    try:
+        return expand_home(text)
+    except TaxiTuiError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None

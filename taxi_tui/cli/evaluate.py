@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_env_options, add_saves_option, add_table_options, env_config
-
-#: Evaluation episodes per agent: the random agent without a limit is slow (about 3 s per 100).
-MAX_EVAL_EPISODES = 100_000
+from taxi_tui.cli.common import (
+    MAX_EVAL_EPISODES,
+    add_env_options,
+    add_saves_option,
+    add_table_options,
+    env_config,
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:

@@ -10,7 +10,7 @@ import sys
 from typing import NoReturn
 
 from taxi_tui import __version__
-from taxi_tui.engine.errors import TaxiTuiError, Terminated, printable
+from taxi_tui.engine.errors import ENDING_SIGNALS, TaxiTuiError, Terminated, printable
 
 #: Subcommand name -> (module under taxi_tui.cli, one-line help). Modules import lazily, so
 #: ``taxi-tui --help`` and the app's start stay fast.
@@ -23,6 +23,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "compare": ("compare", "the random agent and the Q-agent side by side, the tutorial's table filling in"),
     "curves": ("curves", "saved runs compared by their learning curves"),
     "quiz": ("quiz", "what would the agent do? guess the trained agent's action, see its Q-values"),
+    "serve": ("serve", "serve the app to browsers, a session per tab: the classroom (taxi-tui[serve])"),
     "train": ("train", "train a Q-table and save it"),
     "policy": ("policy", "print a Q-table's greedy policy and values on the grid (text or JSON)"),
     "eval": ("evaluate", "compare a random agent with a Q-table (the tutorial's table)"),
@@ -77,15 +78,15 @@ def run(args: argparse.Namespace) -> int:
     if args.command is None:
         args = build_parser().parse_args(["play"])
     module, _ = COMMANDS[args.command]
-    previous = signal.signal(signal.SIGTERM, _terminate)
+    previous = {signum: signal.signal(signum, _terminate) for signum in ENDING_SIGNALS}
     try:
         return int(_module(module).run(args) or 0)
     except TaxiTuiError as exc:
         print(f"taxi-tui {args.command}: error: {printable(exc)}", file=sys.stderr)
         return 2
-    except Terminated:
+    except Terminated as exc:
         print(f"taxi-tui {args.command}: terminated", file=sys.stderr)
-        return 143
+        return 128 + exc.signum
     except KeyboardInterrupt:
         print(f"taxi-tui {args.command}: interrupted", file=sys.stderr)
         return 130
@@ -93,11 +94,12 @@ def run(args: argparse.Namespace) -> int:
         _quiet_stdout()
         return 0
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def _terminate(signum, frame) -> NoReturn:
-    raise Terminated()
+    raise Terminated(signum)
 
 
 def _quiet_stdout() -> None:

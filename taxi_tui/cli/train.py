@@ -6,10 +6,23 @@ import argparse
 from dataclasses import replace
 
 from taxi_tui.cli.common import (
-    add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, finite_float, non_negative_int,
-    path_arg, unit_float,
+    MAX_EVAL_EPISODES,
+    add_env_options,
+    add_saves_option,
+    add_seed_option,
+    bounded_int,
+    env_config,
+    finite_float,
+    path_arg,
+    unit_float,
 )
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, MAX_EPISODES, PRESETS, TrainConfig, preset
+from taxi_tui.engine.qlearning import (
+    DEFAULT_PRESET,
+    MAX_EPISODES,
+    PRESETS,
+    TrainConfig,
+    preset,
+)
 from taxi_tui.engine.schedules import Schedule
 
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
@@ -57,11 +70,22 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--trainer", choices=("auto", "bulk", "step"), default="auto",
                         help="bulk: compiled (numba); step: one env.step at a time; auto picks bulk when it can")
     parser.add_argument("--out", type=path_arg, metavar="PATH", help="where to save the .npz (default: saves folder)")
-    parser.add_argument("--eval-episodes", type=non_negative_int, default=100, metavar="N",
-                        help="greedy evaluation episodes after training (default 100)")
+    parser.add_argument("--eval-episodes", type=bounded_int(0, MAX_EVAL_EPISODES, "episodes"), default=100, metavar="N",
+                        help=f"greedy evaluation episodes after training (default 100, at most {MAX_EVAL_EPISODES:,})")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_saves_option(parser)
     parser.epilog = "example: taxi-tui train --preset tutorial --seed 0"
+
+
+def refuse_bad_target(path) -> None:
+    """A device or a FIFO as ``--out`` is refused before training, not after it."""
+    from taxi_tui.engine.atomic import NotAFileTarget, check_target
+    from taxi_tui.engine.errors import SaveError, printable
+
+    try:
+        check_target(path)
+    except NotAFileTarget as exc:
+        raise SaveError(f"cannot write {printable(path)}: {exc.strerror}") from None
 
 
 def run(args: argparse.Namespace) -> int:
@@ -72,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.training import pick_trainer, train_and_save
 
     config = config_from_args(args).with_seed()
+    if args.out is not None:
+        refuse_bad_target(args.out)
     trainer = pick_trainer(config, args.trainer)
     with progress(f"training ({trainer})", config.episodes, args.quiet) as update:
         trained = train_and_save(

@@ -23,7 +23,7 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
     gets :class:`NameTaken`.
     """
     path = Path(path)
-    _check_target(path)
+    check_target(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -52,7 +52,8 @@ class NotAFileTarget(OSError):
     """The target exists and is no regular file (a device, a FIFO, a folder): never replace it."""
 
 
-def _check_target(path: Path) -> None:
+def check_target(path: Path) -> None:
+    """Refuse (NotAFileTarget) a target that exists and is no regular file; checked again at each write."""
     # Renaming over /dev/null (as root) or a FIFO would replace it with a regular file.
     try:
         mode = os.lstat(path).st_mode

@@ -51,6 +51,8 @@ FALLBACK_MAX_STEPS = 500
 MAX_TIME_LIMIT = 1_000_000
 #: Seeds that files and options may hold: what numpy and gymnasium take, with room for ``seed + k``.
 MAX_SEED = 2**63 - 1
+#: The largest map an env argument may give (FrozenLake's ``desc``): 64 x 64 cells.
+MAX_MAP_CELLS = 64 * 64
 #: Seeds a person may type (an option, a form): episode k of a run then uses seed + k, far within range.
 MAX_USER_SEED = 2**32 - 1
 
@@ -264,6 +266,16 @@ def _check_reproducible(env_id: str, kwargs: dict[str, Any]) -> None:
     for key, value in kwargs.items():
         if isinstance(value, float) and not math.isfinite(value):
             raise EnvError(f"{env_id}'s {key} must be a finite number, got {value}")
+        # Some probabilities only act inside step() (Taxi's fickle passenger), where no table check sees them.
+        if key.endswith(("probability", "_rate")) and isinstance(value, (int, float)) and not 0 <= value <= 1:
+            raise EnvError(f"{env_id}'s {key} is a probability: between 0 and 1, got {_short(value)}")
+    desc = kwargs.get("desc")
+    if isinstance(desc, (list, tuple, str)):
+        rows = [desc] if isinstance(desc, str) else desc
+        cells = len(rows) * max((len(r) for r in rows if hasattr(r, "__len__")), default=0)
+        if cells > MAX_MAP_CELLS:
+            # gymnasium builds the whole transition table before anything else can be checked.
+            raise EnvError(f"{env_id}'s map has {cells:,} cells; at most {MAX_MAP_CELLS:,} (64 x 64)")
     if family_of(env_id) == "frozenlake" and "map_name" in kwargs and kwargs["map_name"] is None \
             and kwargs.get("desc") is None:
         raise EnvError(f"{env_id} with map_name=none draws a new random map each time it is made: "

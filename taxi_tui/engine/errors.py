@@ -1,9 +1,19 @@
 """The project's own errors: one line each, shown to the user as they are."""
 
 
+import signal
+
+#: Signals that end a program as Ctrl-C does: a kill, and the terminal going away.
+ENDING_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+
 class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised where the program is, so every ``finally`` runs as for Ctrl-C (the command
-    line prints one line and exits 143)."""
+    """SIGTERM or SIGHUP (the terminal closed), raised where the program is, so every ``finally``
+    runs as for Ctrl-C (the command line prints one line and exits 128 + the signal: 143, 129)."""
+
+    def __init__(self, signum: int = 15) -> None:
+        super().__init__(signum)
+        self.signum = signum
 
 
 class TaxiTuiError(Exception):

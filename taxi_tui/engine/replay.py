@@ -30,6 +30,7 @@ from taxi_tui.engine.evaluate import MAX_FIGURE, reached_goal
 from taxi_tui.engine.files import FileProblem, is_regular_file, read_bounded
 from taxi_tui.engine.saves import env_slug, list_files, saves_dir, slug
 from taxi_tui.engine.schema import Bool, Fields, Int, ListOf, Maybe, Num, SchemaError, Str, kind
+from taxi_tui.engine.storage import MAX_FILE_BYTES as MAX_QTABLE_BYTES
 from taxi_tui.engine.storage import QTable
 
 REPLAY_FORMAT = "taxi-tui-replay"
@@ -439,6 +440,10 @@ def _find_qtable(path: Path, driver: Driver | None, saves: Path | str | None) ->
         if driver.qtable_sha256 is None:
             return candidate
         try:
+            if candidate.stat().st_size > MAX_QTABLE_BYTES:
+                # No Q-table loads past this size, so it cannot be the recorded one: refused unread.
+                raise SchemaError(f"the Q-table {printable(candidate)} is over {MAX_QTABLE_BYTES:,} bytes, the "
+                                  "limit of a Q-table: it is not the one recorded")
             digest = file_sha256(candidate)
         except OSError:
             continue

@@ -22,7 +22,19 @@ SAVES_ENV_VAR = "TAXI_TUI_SAVES"
 
 def saves_dir(override: str | os.PathLike | None = None) -> Path:
     """The saves folder: ``override``, else ``$TAXI_TUI_SAVES``, else ``./saves`` (``~`` expanded)."""
-    return Path(override or os.environ.get(SAVES_ENV_VAR) or "saves").expanduser()
+    return expand_home(override or os.environ.get(SAVES_ENV_VAR) or "saves")
+
+
+def expand_home(path: str | os.PathLike) -> Path:
+    """``path`` with a leading ``~`` or ``~user`` expanded.
+
+    Raises:
+        SaveError: for a ``~user`` whose home is unknown (Path.expanduser raises RuntimeError).
+    """
+    try:
+        return Path(path).expanduser()
+    except RuntimeError:
+        raise SaveError(f"{printable(path)}: no such user's home folder") from None
 
 
 def timestamp() -> str:

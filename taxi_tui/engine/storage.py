@@ -210,6 +210,11 @@ def _unpack(data: bytes, fail) -> dict[str, np.ndarray]:
             odd = sorted({i.filename for i in infos} - MEMBERS)
             if odd:
                 raise fail(f"holds unexpected member(s) {printable(', '.join(odd))[:80]}")
+            if len(infos) != len({i.filename for i in infos}):
+                # Each copy would be read and parsed: thousands of them are minutes of work.
+                raise fail("holds the same member more than once")
+            if any(i.flag_bits & 0x1 for i in infos):
+                raise fail("holds an encrypted member (taxi-tui saves are never encrypted)")
             unpacked = sum(i.file_size for i in infos)
             if unpacked > MAX_UNPACKED_BYTES:
                 raise fail(f"would unpack to {unpacked:,} bytes, over the limit of {MAX_UNPACKED_BYTES:,}")
@@ -223,7 +228,7 @@ def _unpack(data: bytes, fail) -> dict[str, np.ndarray]:
         if "pickle" in str(exc).lower():
             raise fail("holds a pickled object; refusing to load it") from None
         raise fail("holds an array that is not numpy .npy data") from None
-    except (OSError, zipfile.BadZipFile, EOFError, zlib.error, NotImplementedError) as exc:
+    except (OSError, zipfile.BadZipFile, EOFError, zlib.error, NotImplementedError, RuntimeError) as exc:
         raise fail(f"unreadable: {printable(exc)[:120]}") from None
     return arrays
 

@@ -28,9 +28,10 @@ def run_label(table: QTable) -> str:
     """A short name for the legend: preset or the hyperparameters that tell runs apart."""
     train = table.meta.train
     if train is None:
-        return table.name[:24]
+        return printable(table.name)[:24]
     if train.preset:
-        return f"{train.preset} seed {train.seed}"
+        # From the file: escaped here, so the list, the legend and the table all show it as text.
+        return f"{printable(train.preset)[:24]} seed {train.seed}"
     return f"a{train.alpha.describe()} g{train.gamma.describe()} e{train.epsilon.describe()}"[:28]
 
 

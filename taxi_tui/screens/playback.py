@@ -7,7 +7,7 @@ drops steps instead of queueing them (:class:`~taxi_tui.engine.pacer.Pacer`).
 from __future__ import annotations
 
 import time
-from typing import Callable
+from typing import Callable, ClassVar
 
 from textual.binding import Binding
 from textual.reactive import reactive
@@ -17,6 +17,9 @@ from taxi_tui.engine.pacer import MAX_TICKS_PER_SECOND, Pacer, faster, slower
 from taxi_tui.screens.base import TaxiScreen
 
 SPEED = Binding.Group("Speed", compact=True)
+
+
+PLAYBACK_ACTIONS = frozenset({"toggle_play", "faster", "slower"})
 
 
 class PlaybackScreen(TaxiScreen):
@@ -35,6 +38,9 @@ class PlaybackScreen(TaxiScreen):
                 tooltip="Play slower (down to 1 step per second)."),
     ]
 
+    #: False for a screen with nothing to play (the quiz): its playback keys are hidden and do nothing.
+    PLAYS: ClassVar[bool] = True
+
     playing: reactive[bool] = reactive(False, init=False)
     speed: reactive[float] = reactive(5.0, init=False)
 
@@ -47,10 +53,15 @@ class PlaybackScreen(TaxiScreen):
 
     def play_steps(self, steps: int) -> int:
         """Take up to ``steps`` steps now; return how many were taken (0 ends playback)."""
-        raise NotImplementedError
+        return 0
 
     def can_play(self) -> bool:
         """Whether there is anything to play from here."""
+        return self.PLAYS
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action in PLAYBACK_ACTIONS:
+            return self.PLAYS
         return True
 
     def playback_changed(self) -> None:

@@ -47,6 +47,7 @@ class QuizScreen(BoardScreen):
     BINDINGS = [
         Binding("n", "next_question", "Next", tooltip="Another state, drawn at random."),
     ]
+    PLAYS = False
 
     def __init__(self, env, table: QTable, *, seed: int = 0) -> None:
         super().__init__()
@@ -104,7 +105,7 @@ class QuizScreen(BoardScreen):
         board = self.check_map(action)
         if board is not None:
             return board
-        return True
+        return super().check_action(action, parameters)
 
     # Answers.
     def take_action(self, action: int) -> None:

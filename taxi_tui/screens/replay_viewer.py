@@ -155,7 +155,7 @@ class ReplayViewer(BoardScreen):
             verdict.update(f"✖ Does not re-simulate: {printable(self.check.reason)}. Press x to go there.")
         verdict.set_class(self.check.matches, "-matches")
         verdict.set_class(not self.check.matches, "-differs")
-        created = r.created.replace("T", " ")[:16]
+        created = r.created[:10] + " " + r.created[11:16] if r.created[10:11] == "T" else r.created[:16]
         kwargs = " ".join(f"{k}={v}" for k, v in r.env.kwargs.items())
         self.query_one("#about", Static).update(Text(printable(
             f"{r.env.id} {kwargs}  ·  start state {r.start_state}  ·  recorded {created}  ·  taxi-tui {r.taxi_tui_version}"

@@ -23,7 +23,7 @@ REFUSED = {
     "inf-probability": (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=inf",
                          "--episodes", "5"], "finite"),
     "probability-5": (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=5",
-                       "--episodes", "5"], "distribution"),
+                       "--episodes", "5"], "between 0 and 1"),
     "random-map": (["eval", "--env", "FrozenLake-v1", "--env-arg", "map_name=none"], "random map"),
     "flag-maybe": (["train", "--env-arg", "is_rainy=maybe", "--episodes", "5"], "true or false"),
     "episodes-1e10": (["train", "--episodes", "10000000000"], "episodes"),
@@ -41,6 +41,15 @@ REFUSED = {
     "out-folder": (["train", "--episodes", "5", "--out", "{tmp}"], "folder"),
     "pages-missing": (["lesson", "--pages", "{tmp}/none"], "not a folder"),
     "replay-missing": (["replay", "{tmp}/none.json"], "no such file"),
+    "eval-episodes-after-train": (["train", "--episodes", "5", "--eval-episodes", "10000000000"], "episodes"),
+    "bench-episodes": (["bench", "--episodes", "10000000000"], "episodes"),
+    "fickle-probability-5": (["train", "--env-arg", "fickle_passenger=true", "--env-arg", "fickle_probability=5",
+                              "--episodes", "5"], "between 0 and 1"),
+    "huge-map": (["train", "--env", "FrozenLake-v1", "--env-arg", "desc=" + ",".join(["F" * 100] * 100),
+                  "--episodes", "5"], "cells"),
+    "unknown-user-saves": (["train", "--episodes", "5", "--saves", "~nosuchuser-taxi/x"], "home"),
+    "unknown-user-path": (["policy", "--qtable", "~nosuchuser-taxi/x.npz"], "home"),
+    "unknown-user-replay": (["replay", "~nosuchuser-taxi/x.json"], "home"),
 }
 
 
@@ -48,7 +57,7 @@ REFUSED = {
 def test_refused_in_one_line_with_exit_2(capsys, tmp_path, name):
     args, word = REFUSED[name]
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
-    if args[0] != "search":  # search saves nothing
+    if args[0] not in ("search", "bench") and "--saves" not in args:  # those two save nothing
         args += ["--saves", str(tmp_path / "saves")]
     start = time.perf_counter()
     code, _, err = run_cli(capsys, *args)

@@ -10,6 +10,7 @@ import os
 import re
 import time
 import tracemalloc
+import warnings
 import zipfile
 
 import numpy as np
@@ -54,6 +55,37 @@ def with_field(data: dict, key: str, raw_json: str) -> str:
     return text.replace(f'"{key}": null', f'"{key}": {raw_json}', 1)
 
 
+def encrypted(path):
+    """``path`` with the zip "encrypted" bit set on every member (one bit: zipfile then raises)."""
+    data = bytearray(path.read_bytes())
+    for signature, offset in ((b"PK\x03\x04", 6), (b"PK\x01\x02", 8)):
+        at = data.find(signature)
+        while at >= 0:
+            data[at + offset] |= 1
+            at = data.find(signature, at + 4)
+    path.write_bytes(bytes(data))
+    return path
+
+
+def many_members(path, table, copies: int = 2000):
+    """A table with thousands of copies of one member: each would be read and parsed."""
+    with zipfile.ZipFile(path, "w") as archive, warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # zipfile warns of each duplicate name: that is the point
+        archive.writestr("q.npy", _npy_bytes(table.q))
+        archive.writestr("meta.npy", _npy_bytes(np.array(json.dumps(meta_of(table)))))
+        for _ in range(copies):
+            archive.writestr("steps.npy", _npy_bytes(np.zeros(1)))
+    return path
+
+
+def _npy_bytes(array) -> bytes:
+    import io
+
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()
+
+
 #: Broken Q-tables a folder might hold, by name: how to make each (given the folder and a good table).
 BROKEN_TABLES = {
     "not-a-zip": lambda d, t: (d / "qtable-not-a-zip.npz").write_text("hello"),
@@ -76,6 +108,8 @@ BROKEN_TABLES = {
     "dev-zero-link": lambda d, t: os.symlink("/dev/zero", d / "qtable-zero.npz"),
     "fifo": lambda d, t: os.mkfifo(d / "qtable-fifo.npz"),
     "folder": lambda d, t: (d / "qtable-folder.npz").mkdir(),
+    "encrypted-flag": lambda d, t: encrypted(write_table(d / "qtable-encrypted.npz", t.q, meta_of(t))),
+    "same-member-twice": lambda d, t: many_members(d / "qtable-twice.npz", t),
     "other-env": lambda d, t: write_table(d / "qtable-cliff.npz", np.zeros((48, 4)),
                                           meta_of(t, env={"id": "CliffWalking-v1", "kwargs": {}})),
 }
@@ -206,6 +240,34 @@ def test_a_replays_qtable_is_hashed_by_streaming_it(tmp_path, monkeypatch):
     monkeypatch.setattr(replay_module.hashlib, "sha256", Counting)
     assert replay_module.file_sha256(table) == real(b"\0" * (3 * 2**20)).hexdigest()
     assert len(chunks) >= 3 and max(chunks) <= 2**20
+
+
+def test_a_named_qtable_too_big_to_be_one_is_refused_unread(tmp_path, good_replay_json, monkeypatch):
+    """A replay naming a 20 GiB (sparse) file beside it: refused from its size, nothing hashed."""
+    from taxi_tui.engine import replay as replay_module
+
+    huge = tmp_path / "huge.npz"
+    with open(huge, "wb") as f:
+        f.truncate(20 * 2**30)
+    data = json.loads(json.dumps(good_replay_json))
+    data["drivers"][0].update(kind="q", qtable="huge.npz", qtable_sha256="0" * 64)
+    for step in data["steps"]:
+        step["driver"] = "q"
+    monkeypatch.setattr(replay_module, "file_sha256", lambda path: pytest.fail("hashed a file too big to be a table"))
+    with pytest.raises(ReplayError, match="limit of a Q-table"):
+        load_replay(write_replay(tmp_path / "replay.json", data), saves=tmp_path / "none")
+
+
+def test_a_replay_whose_map_is_too_big_to_build_is_refused_before_it_is_built(tmp_path, good_replay_json):
+    """A FrozenLake ``desc`` of 2000 x 2000 (4 million states) would take minutes and gigabytes."""
+    data = {**good_replay_json, "env": {"id": "FrozenLake-v1", "max_steps": 100,
+                                        "kwargs": {"desc": ["S" + "F" * 1999] + ["F" * 2000] * 1998 + ["F" * 1999 + "G"]}},
+            "steps": [], "start_state": 0,
+            "summary": {"timesteps": 0, "penalties": 0, "total_reward": 0.0, "delivered": False}}
+    start = time.perf_counter()
+    with pytest.raises(ReplayError, match="4,000,000 cells"):
+        load_replay(write_replay(tmp_path / "bomb.json", data))
+    assert time.perf_counter() - start < 10
 
 
 @pytest.mark.parametrize("change", [

@@ -75,7 +75,7 @@ async def test_a_storm_of_keys_is_dropped_not_queued_and_the_newest_is_served(is
 
 async def test_the_ways_out_are_never_dropped(isolated_saves):
     app = TaxiApp(PlaySettings(saves=isolated_saves))
-    async with app.run_test(size=SIZE) as pilot:
+    async with app.run_test(size=SIZE):
         for _ in range(50):
             key = events.Key("right", None)
             key.time -= 5.0
@@ -113,7 +113,8 @@ def alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the pool's processes")
-def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path):
+@pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
+def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path, signum, code):
     proc = subprocess.Popen([sys.executable, "-m", "taxi_tui", "search", "--alpha", "0.1,0.5,1", "--gamma", "0.6,0.9",
                              "--seeds", "40", "--episodes", "20000", "--workers", "2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -122,9 +123,9 @@ def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path
         time.sleep(0.1)
     children = children_of(proc.pid)
     assert len(children) >= 3, "the pool did not start"
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(signum)
     _, err = proc.communicate(timeout=30)
-    assert proc.returncode == 143 and err.strip() == "taxi-tui search: terminated", err
+    assert proc.returncode == code and err.strip() == "taxi-tui search: terminated", err  # no leak warnings
     deadline = time.monotonic() + 10
     while any(alive(pid) for pid in children) and time.monotonic() < deadline:
         time.sleep(0.1)
@@ -239,3 +240,39 @@ async def test_the_drive_screen_says_why_back_stops_at_the_bound(isolated_saves)
         await pilot.press("b")
         await pilot.pause()
         assert any("Step back reaches the last 10,000 steps" in n.message for n in app._notifications)
+
+
+#: Keys never pressed by the sweep below: the ways out (tested above).
+WAYS_OUT = {"q", "ctrl+q", "ctrl+c", "escape"}
+
+
+@pytest.mark.parametrize("screen", ["quiz", "compare", "curves", "play", "learn"])
+async def test_every_key_a_screen_binds_leaves_the_app_running(isolated_saves, optimal_qtable, screen):
+    """Each key of each screen, pressed once (the quiz once crashed on space, a playback key it
+    inherited with nothing to play)."""
+    from textual.screen import Screen
+
+    from taxi_tui.screens.base import merged_bindings
+    from taxi_tui.settings import LearnSettings, TeachSettings
+
+    if screen == "play":
+        settings = PlaySettings(saves=isolated_saves, qtable=optimal_qtable, driver="q")
+    elif screen == "learn":
+        from taxi_tui.engine.qlearning import preset
+
+        settings = LearnSettings(saves=isolated_saves, config=preset("tutorial"))
+    else:
+        settings = TeachSettings(saves=isolated_saves, screen=screen, qtable=optimal_qtable, episodes=2, seed=0)
+    app = TaxiApp(settings)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        home: Screen = app.screen
+        keys = sorted({key.strip() for b in merged_bindings(home) for key in b.key.split(",")} - WAYS_OUT)
+        assert keys
+        for key in keys:
+            await pilot.press(key)
+            await pilot.pause()
+            assert app.is_running and app.return_code is None, f"{key} ended the app"
+            while app.screen is not home and len(app.screen_stack) > 1:
+                app.pop_screen()
+                await pilot.pause()

@@ -150,3 +150,25 @@ def test_cli_errors_quote_what_they_were_given_escaped(capsys, tmp_path, name, c
     args = QUOTING[command](HOSTILE[name], tmp_path)
     code, _, err = run_cli(capsys, *args, "--saves", tmp_path / "saves")
     assert one_line_error(code, err), err
+
+
+@pytest.mark.parametrize("name", ["retitle", "clear", "c1-csi", "click", "close-tag"])
+async def test_a_runs_preset_is_text_in_the_curves_list_and_legend(tmp_path, name):
+    """The curves screen names runs by their preset, a string from the file."""
+    from dataclasses import replace
+
+    from taxi_tui.engine.qlearning import preset
+    from taxi_tui.engine.training import train_and_save
+    from taxi_tui.screens.curves import CurvesScreen
+
+    saves = tmp_path / "saves"
+    saves.mkdir()
+    train_and_save(replace(preset("tutorial", episodes=300, seed=0), preset=HOSTILE[name]), saves,
+                   trainer="step", eval_episodes=2)
+    app = TaxiApp(PlaySettings(saves=saves))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("g")
+        await wait_for(pilot, lambda: showing(app, CurvesScreen), "the curves screen")
+        await pilot.pause(0.3)
+        assert no_control(screen_text(app))
+        await app_survives(app, pilot)

@@ -106,7 +106,7 @@ def test_search_table(capsys):
         (["frobnicate"], "invalid choice"),
         (["train", "--out", "/proc/nope/x.npz", "--episodes", "5"], "cannot write"),
         (["train", "--env", "FrozenLake-v1", "--env-arg", "map_name=9x9"], "cannot make FrozenLake-v1"),
-        (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=5"], "not a distribution"),
+        (["train", "--env-arg", "is_rainy=true", "--env-arg", "rainy_probability=5"], "between 0 and 1"),
         (["train", "--env-arg", "is_rainy=maybe"], "must be true or false"),
         (["train", "--alpha-decay", "linear:0:nan"], "finite"),
         (["bench", "--seconds", "-1"], "--seconds"),

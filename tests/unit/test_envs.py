@@ -100,8 +100,12 @@ def test_bad_envs_are_one_line_errors(config, message):
 
 
 def test_tables_must_be_distributions():
-    with pytest.raises(EnvError, match="not a distribution"):
+    from taxi_tui.engine.envs import _check_table
+
+    with pytest.raises(EnvError, match="between 0 and 1"):  # refused before the env is made
         make_env(EnvConfig(kwargs={"is_rainy": True, "rainy_probability": 1.5}))
+    with pytest.raises(EnvError, match="not a distribution"):
+        _check_table(EnvConfig(), {0: {0: [(0.5, 0, -1.0, False)]}})
     make_env(EnvConfig(kwargs={"is_rainy": 1}))  # 1 and 0 are fine for a flag
 
 

@@ -12,8 +12,7 @@ from taxi_tui.engine.comparison import compare
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.learning import LearnSession
 from taxi_tui.engine.lesson import (
-    LIVE_KINDS, MAX_PAGE_BYTES, LessonError, Materials, compare_elsewhere, load_pages, page_session, parse_page,
-    prepare,
+    LIVE_KINDS, MAX_PAGE_BYTES, LessonError, Materials, compare_elsewhere, load_pages, page_session, prepare,
 )
 from taxi_tui.engine.session import DriveSession
 
