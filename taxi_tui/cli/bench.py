@@ -30,6 +30,9 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), default=100_000, metavar="N",
                         help="episodes for the compiled trainer (default 100000, as the tutorial)")
     parser.add_argument("--ui", action="store_true", help="also measure the app: start-up, key latency, playback")
+    parser.add_argument("--serve", action="store_true",
+                        help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve (needs "
+                             "taxi-tui[serve]; about two minutes)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.epilog = "example: taxi-tui bench --ui"
 
@@ -117,6 +120,11 @@ def run(args: argparse.Namespace) -> int:
 
         say("  the app: start-up, key-to-frame latency, playback at 60 steps/s ...")
         data["ui"] = measure_ui()
+    if args.serve:
+        from taxi_tui.cli.bench_serve import measure_serve
+
+        say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames ...")
+        data["serve"] = measure_serve()
     if args.json:
         print_json(data)
         return 0
@@ -135,4 +143,9 @@ def run(args: argparse.Namespace) -> int:
 
         for line in format_ui(data["ui"]):
             print(f"app: {line}")
+    if "serve" in data:
+        from taxi_tui.cli.bench_serve import format_serve
+
+        for line in format_serve(data["serve"]):
+            print(f"serve: {line}")
     return 0

@@ -203,7 +203,7 @@ def test_each_broken_table_is_a_one_line_save_error_quickly_and_in_little_memory
     (lambda p: os.mkfifo(p), "not a regular file (a FIFO)"),
     (lambda p: os.symlink("/dev/zero", p), "not a regular file (a device)"),
     (lambda p: (p.write_text("{}"), os.truncate(p, MAX_REPLAY_BYTES * 12)), "over the limit"),
-    (lambda p: p.write_text("[" * 100_000 + "]" * 100_000), ""),
+    (lambda p: p.write_text("[" * 100_000 + "]" * 100_000), "not a usable JSON file"),
     (lambda p: p.mkdir(), "folder"),
 ], ids=["fifo", "dev-zero", "200MB", "nested", "folder"])
 def test_a_replay_that_is_not_a_file_or_too_big_is_refused_at_once(tmp_path, make, problem):

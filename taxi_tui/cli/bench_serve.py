@@ -1,0 +1,216 @@
+"""``taxi-tui bench --serve``: a classroom's load on ``taxi-tui serve``, measured on loopback.
+
+A server is started on a free port (with a join code, as off loopback); for 1, 10 and 30 tabs at
+once, websocket clients connect as the page does, wait for their grid, then press keys in rounds,
+each at a random moment within half a second of the others (a class pressing together), and time
+each key to the first frame of the answer. Memory per session is read from /proc (RSS, and PSS,
+which shares the pages the processes have in common fairly). Everything is bounded: a round waits
+at most ``KEY_TIMEOUT`` for an answer, a start at most ``START_TIMEOUT``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import random
+import signal
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SESSIONS = (1, 10, 30)
+ROUNDS = 12
+START_TIMEOUT = 120.0
+KEY_TIMEOUT = 10.0
+#: Down and up, as xterm.js sends the arrow keys: the taxi moves and comes back, round after round.
+KEYS = ("\x1b[B", "\x1b[A")
+
+
+def free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _listening(port: int) -> bool:
+    with socket.socket() as probe:
+        return probe.connect_ex(("127.0.0.1", port)) == 0
+
+
+def children_of(pid: int) -> list[int]:
+    """Live processes whose parent is ``pid``."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                found.append(int(entry))
+    return found
+
+
+def memory_kb(pid: int) -> tuple[int, int]:
+    """(RSS, PSS) of ``pid`` in kB; PSS is 0 where the kernel does not say."""
+    rss = pss = 0
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                rss = int(line.split()[1])
+        for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
+            if line.startswith("Pss:"):
+                pss = int(line.split()[1])
+    except OSError:
+        pass
+    return rss, pss
+
+
+def percentile(values: list[float], share: float) -> float:
+    ordered = sorted(values)
+    return ordered[min(len(ordered) - 1, int(round(share * (len(ordered) - 1))))]
+
+
+class Client:
+    """One tab: a websocket, and the frames it has been sent."""
+
+    def __init__(self, ws) -> None:
+        self.ws = ws
+        self.seen = bytearray()
+
+    async def frame(self, timeout: float) -> bool:
+        """Wait for the next frame of the screen; whether one came in time."""
+        import aiohttp
+
+        deadline = time.monotonic() + timeout
+        while (left := deadline - time.monotonic()) > 0:
+            try:
+                message = await self.ws.receive(timeout=left)
+            except asyncio.TimeoutError:
+                return False
+            if message.type == aiohttp.WSMsgType.BINARY:
+                self.seen += message.data
+                return True
+            if message.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR):
+                return False
+        return False
+
+    async def quiet(self, seconds: float = 0.3) -> None:
+        """Read until no frame has come for ``seconds`` (the answer to the last key is complete)."""
+        while await self.frame(seconds):
+            pass
+
+    async def drawn(self) -> float | None:
+        """Seconds until the grid's panels are drawn, or None if they never were."""
+        start = time.monotonic()
+        while b"Timesteps" not in self.seen:
+            if time.monotonic() - start > START_TIMEOUT or not await self.frame(START_TIMEOUT):
+                return None
+        await self.quiet()
+        return time.monotonic() - start
+
+    async def key_to_frame(self, key: str, jitter: float) -> float | None:
+        await asyncio.sleep(jitter)
+        sent = time.perf_counter()
+        await self.ws.send_str(json.dumps(["stdin", key]))
+        if not await self.frame(KEY_TIMEOUT):
+            return None
+        latency = time.perf_counter() - sent
+        await self.quiet()
+        return latency
+
+
+async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid: int) -> dict:
+    import aiohttp
+
+    url = f"http://127.0.0.1:{port}/ws?width=120&height=40&code={code}"
+    rng = random.Random(sessions)
+    async with aiohttp.ClientSession() as http:
+        start = time.monotonic()
+        clients = [Client(await http.ws_connect(url, max_msg_size=0)) for _ in range(sessions)]
+        starts = await asyncio.gather(*(c.drawn() for c in clients))
+        all_drawn = time.monotonic() - start
+        apps = children_of(server_pid)
+        latencies: list[float] = []
+        missed = 0
+        for n in range(rounds):
+            got = await asyncio.gather(*(c.key_to_frame(KEYS[n % 2], rng.uniform(0, 0.5)) for c in clients))
+            latencies += [g for g in got if g is not None]
+            missed += sum(g is None for g in got)
+        memory = [memory_kb(pid) for pid in apps]
+        server_rss, _ = memory_kb(server_pid)
+        for client in clients:
+            await client.ws.close()
+        closed = time.monotonic()
+        while children_of(server_pid) and time.monotonic() - closed < 30:
+            await asyncio.sleep(0.1)
+        left = len(children_of(server_pid))
+    drawn = [s for s in starts if s is not None]
+    return {
+        "sessions": sessions, "app_processes": len(apps), "never_drawn": sessions - len(drawn),
+        "start_median_s": statistics.median(drawn) if drawn else None, "all_drawn_s": all_drawn,
+        "keys": len(latencies), "keys_unanswered": missed,
+        "latency_median_ms": 1000 * statistics.median(latencies) if latencies else None,
+        "latency_p95_ms": 1000 * percentile(latencies, 0.95) if latencies else None,
+        "latency_max_ms": 1000 * max(latencies) if latencies else None,
+        "rss_per_session_mb": statistics.mean(m[0] for m in memory) / 1024 if memory else None,
+        "pss_per_session_mb": statistics.mean(m[1] for m in memory) / 1024 if memory else None,
+        "server_rss_mb": server_rss / 1024, "processes_left_after_close": left,
+        "seconds_to_end_sessions": time.monotonic() - closed,
+    }
+
+
+def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS) -> dict:
+    """Start ``taxi-tui serve`` and measure each number of ``sessions`` in turn (see the module)."""
+    import secrets
+
+    port, code = free_port(), secrets.token_urlsafe(8)
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-serve-") as saves:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--saves", saves,
+             "--max-sessions", str(max(sessions)), "play", "--seed", "0"],
+            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+        )
+        try:
+            deadline = time.monotonic() + 60
+            while not _listening(port):
+                if server.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError(f"taxi-tui serve did not start: {server.stderr.read().decode()[-300:]}")
+                time.sleep(0.1)
+            runs = [asyncio.run(_measure(port, code, n, rounds, server.pid)) for n in sessions]
+        finally:
+            server.send_signal(signal.SIGTERM)
+            try:
+                server.wait(30)
+            except subprocess.TimeoutExpired:
+                server.kill()
+    return {"cores": os.cpu_count(), "rounds": rounds, "runs": runs}
+
+
+def format_serve(data: dict) -> list[str]:
+    lines = [f"{data['cores']} cores; each tab pressed {data['rounds']} keys, all tabs within 0.5 s of each other"]
+    lines.append(f"{'tabs':>5}{'drawn (median / all)':>24}{'key-to-frame median':>21}{'p95':>9}{'max':>9}"
+                 f"{'RSS/tab':>10}{'PSS/tab':>10}{'left':>6}")
+    for run in data["runs"]:
+        def ms(key: str) -> str:
+            return "-" if run[key] is None else f"{run[key]:.0f} ms"
+
+        drawn = f"{run['start_median_s']:.1f} / {run['all_drawn_s']:.1f} s" if run["start_median_s"] else "never"
+        lines.append(f"{run['sessions']:>5}{drawn:>24}{ms('latency_median_ms'):>21}{ms('latency_p95_ms'):>9}"
+                     f"{ms('latency_max_ms'):>9}{run['rss_per_session_mb']:>7.0f} MB{run['pss_per_session_mb']:>7.0f} MB"
+                     f"{run['processes_left_after_close']:>6}")
+        if run["keys_unanswered"] or run["never_drawn"]:
+            lines.append(f"      {run['keys_unanswered']} keys unanswered in {KEY_TIMEOUT:g} s, "
+                         f"{run['never_drawn']} tabs never drawn")
+    return lines
+
+
+if __name__ == "__main__":
+    result = measure_serve()
+    print(json.dumps(result, indent=2))
+    print("\n".join(format_serve(result)))

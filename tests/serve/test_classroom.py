@@ -1,0 +1,157 @@
+"""``taxi-tui serve`` as a classroom uses it, through real HTTP and websockets on loopback: the join
+code (403, and no app process, without it), the offline page, a process per tab that ends with the
+tab, saves in the server's folder, the bound on sessions, and a clean stop."""
+
+from __future__ import annotations
+
+import re
+import signal
+import time
+
+import aiohttp
+import pytest
+from conftest import CODE, Tab, alive, counter, wait_until
+
+from taxi_tui.engine.replay import load_replay
+
+#: Addresses of the page a browser would ask for.
+PAGES = ["/", "/static/js/textual.js", "/static/css/xterm.css", "/static/fonts/RobotoMono-Regular.ttf",
+         "/download/anything"]
+
+
+async def test_without_the_code_everything_is_refused_and_no_app_starts(classroom):
+    room = classroom()
+    async with aiohttp.ClientSession() as http:
+        for wrong in ("", "?code=wrong", "?code=" + CODE[:-1]):
+            for page in PAGES:
+                async with http.get(room.base + page + wrong) as response:
+                    assert response.status == 403, (page, wrong)
+                    assert "join code" in await response.text()
+            for code in ("", "nope"):
+                with pytest.raises(aiohttp.WSServerHandshakeError) as refused:
+                    await http.ws_connect(room.ws_url(code=code) if code else room.ws_url().split("&code=")[0])
+                assert refused.value.status == 403
+    time.sleep(0.5)
+    assert room.app_processes() == []
+
+
+async def test_the_page_takes_every_file_from_the_server_itself(classroom):
+    room = classroom()
+    # unsafe: keep cookies of an IP address, as a browser does
+    async with aiohttp.ClientSession(cookie_jar=aiohttp.CookieJar(unsafe=True)) as http:
+        async with http.get(f"{room.base}/?code={CODE}") as response:
+            assert response.status == 200
+            page = await response.text()
+        # Anything with a scheme or a protocol-relative address would leave the classroom.
+        outside = re.findall(r"(?:https?:)?//[\w.-]+\.[a-z]{2,}[^\s\"')]*", page)
+        assert outside == [], outside
+        assert "googleapis" not in page and "gstatic" not in page
+        local = re.findall(r"""(?:src|href)=["'](/[^"']+)["']|url\(["']?(/[^)"']+)""", page)
+        files = sorted({a or b for a, b in local})
+        assert any(f.endswith(".ttf") for f in files) and any(f.endswith(".js") for f in files), files
+        for path in files:  # the cookie the page set carries the code
+            async with http.get(room.base + path) as response:
+                assert response.status == 200, path
+    assert room.app_processes() == []
+
+
+async def test_each_tab_is_its_own_app_and_closing_it_ends_that_process(classroom):
+    room = classroom()
+    async with aiohttp.ClientSession() as http:
+        first = Tab(await http.ws_connect(room.ws_url()))
+        second = Tab(await http.ws_connect(room.ws_url()))
+        for tab in (first, second):
+            await tab.wait_for("Timesteps")
+        apps = room.app_processes()
+        assert len(apps) == 2
+        await first.press("p")  # an illegal pickup: -10, a penalty
+        await first.pump(10, lambda: counter(first, "Penalties") == "1")
+        assert counter(first, "Penalties") == "1" and counter(first, "Reward (last)") == "-10"
+        await second.pump(1)
+        assert counter(second, "Penalties") == "0" and counter(second, "Timesteps") == "0"
+        await first.press("\x1b[B")  # the down arrow, as xterm.js sends it
+        await first.pump(10, lambda: counter(first, "Timesteps") == "2")
+        assert counter(first, "Timesteps") == "2"
+
+        await first.ws.close()
+        wait_until(lambda: len(room.app_processes()) == 1, 15, "the closed tab's app to end")
+        gone = [pid for pid in apps if not alive(pid)]
+        assert len(gone) == 1
+        await second.press("p")
+        await second.pump(10, lambda: counter(second, "Penalties") == "1")
+        assert counter(second, "Penalties") == "1"  # the other tab went on
+        await second.ws.close()
+    wait_until(lambda: room.app_processes() == [], 15, "the last app to end")
+
+
+async def test_a_save_from_a_browser_goes_to_the_servers_saves_folder(classroom):
+    room = classroom()
+    async with aiohttp.ClientSession() as http:
+        tab = Tab(await http.ws_connect(room.ws_url()))
+        await tab.wait_for("Timesteps")
+        for key in ("\x1b[B", "\x1b[A", "p"):
+            await tab.press(key, settle=0.3)
+        await tab.press("\x13")  # ctrl+s
+        await tab.pump(10, lambda: any(room.saves.glob("replay-*.json")))
+        await tab.ws.close()
+    (saved,) = room.saves.glob("replay-*.json")
+    replay = load_replay(saved, saves=room.saves)
+    assert len(replay.steps) == 3 and replay.steps[-1].reward == -10
+    assert list(room.cwd.iterdir()) == []  # nothing written where the server was started
+    assert not list(room.saves.glob("*.tmp*"))
+
+
+async def test_sessions_beyond_the_bound_are_refused_and_the_others_go_on(classroom):
+    room = classroom("--max-sessions", "1")
+    async with aiohttp.ClientSession() as http:
+        tab = Tab(await http.ws_connect(room.ws_url()))
+        await tab.wait_for("Timesteps")
+        with pytest.raises(aiohttp.WSServerHandshakeError) as refused:
+            await http.ws_connect(room.ws_url())
+        assert refused.value.status == 503
+        await tab.press("p")
+        await tab.pump(10, lambda: counter(tab, "Penalties") == "1")
+        assert counter(tab, "Penalties") == "1"
+        assert len(room.app_processes()) == 1
+        await tab.ws.close()
+
+
+async def test_odd_messages_end_only_their_own_session(classroom):
+    room = classroom()
+    async with aiohttp.ClientSession() as http:
+        good = Tab(await http.ws_connect(room.ws_url()))
+        await good.wait_for("Timesteps")
+        for junk in ("not json", '["stdin"]', '{"a": 1}', '["resize", {"width": "x"}]', "[1, 2, 3]"):
+            bad = Tab(await http.ws_connect(room.ws_url()))
+            await bad.ws.send_str(junk)
+            await bad.pump(3)
+            await bad.ws.close()
+        await good.press("p")
+        await good.pump(10, lambda: counter(good, "Penalties") == "1")
+        assert counter(good, "Penalties") == "1"
+        await good.ws.close()
+    wait_until(lambda: room.app_processes() == [], 20, "every app to end")
+
+
+async def test_stopping_the_server_stops_every_session(classroom):
+    room = classroom()
+    async with aiohttp.ClientSession() as http:
+        tabs = [Tab(await http.ws_connect(room.ws_url())) for _ in range(2)]
+        for tab in tabs:
+            await tab.wait_for("Timesteps")
+        apps = room.app_processes()
+        assert len(apps) == 2
+        room.process.send_signal(signal.SIGTERM)
+        start = time.monotonic()
+        for tab in tabs:
+            await tab.pump(20, lambda: tab.closed)
+        room.process.wait(30)
+    assert time.monotonic() - start < 25
+    wait_until(lambda: not any(map(alive, apps)), 15, "the apps to end with the server")
+    assert "Traceback" not in room.process.stderr.read()
+
+
+def test_the_banner_says_where_and_with_which_code(classroom):
+    room = classroom()
+    assert room.banner[0] == f"taxi-tui classroom: open http://127.0.0.1:{room.port}/?code={CODE}"
+    assert CODE in room.banner[1] and "this machine only" in room.banner[2]
