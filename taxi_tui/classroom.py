@@ -98,6 +98,8 @@ class ClassroomServer(Server):
         if not self.allowed(request):
             return web.Response(status=403, text="taxi-tui: this classroom needs its join code (ask the teacher "
                                                  "for the address with ?code=...).\n")
+        if request.path.startswith("/static") and request.path.endswith("/"):
+            raise web.HTTPNotFound()  # textual-serve lists its static folders; a classroom has no use for it
         response = await handler(request)
         if self.code is not None and request.query.get("code"):
             response.set_cookie(self.cookie, self.code, httponly=True, samesite="Strict")

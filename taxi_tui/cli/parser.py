@@ -48,6 +48,10 @@ def with_default_command(argv: list[str]) -> list[str]:
     """``taxi-tui --state 328`` means ``taxi-tui play --state 328``: play is the default command."""
     if argv and argv[0].startswith("-") and argv[0].split("=")[0] not in TOP_LEVEL_OPTIONS:
         return ["play", *argv]
+    if argv[:1] == ["serve"]:
+        from taxi_tui.cli.serve import with_default_session
+
+        return ["serve", *with_default_session(argv[1:])]
     return argv
 
 

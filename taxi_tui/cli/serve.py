@@ -13,6 +13,23 @@ from taxi_tui.cli.common import add_saves_option, bounded_int
 #: The commands a classroom can be served (the interactive ones).
 SERVED = ("play", "watch", "learn", "lesson", "compare", "quiz", "curves")
 CODE = re.compile(r"[A-Za-z0-9_-]{4,64}")
+#: serve's own options that take a value (the rest of the line belongs to the served command).
+VALUED = ("--host", "--port", "--public-url", "--code", "--max-sessions", "--saves")
+
+
+def with_default_session(args: list[str]) -> list[str]:
+    """``serve --seed 3`` means ``serve play --seed 3``: play's options without the word, as for
+    ``taxi-tui`` alone."""
+    i = 0
+    while i < len(args):
+        name, has_value, _ = args[i].partition("=")
+        if name in VALUED:
+            i += 1 if has_value else 2
+        elif name.startswith("-") and name not in ("-h", "--help"):
+            return [*args[:i], "play", *args[i:]]
+        else:
+            break
+    return args
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -47,6 +64,10 @@ def child_argv(command: str, args: list[str], saves) -> list[str]:
 
     if any(a == "--saves" or a.startswith("--saves=") for a in args):
         raise TaxiTuiError("give --saves before the command: every session uses the server's saves folder")
+    misplaced = [a.partition("=")[0] for a in args if a.partition("=")[0] in VALUED]
+    if misplaced:
+        raise TaxiTuiError(f"give serve's own {misplaced[0]} before the command ({command}): after it, "
+                           "options are the command's")
     said = io.StringIO()
     try:
         with contextlib.redirect_stderr(said), contextlib.redirect_stdout(io.StringIO()):

@@ -52,6 +52,9 @@ async def test_the_page_takes_every_file_from_the_server_itself(classroom):
         for path in files:  # the cookie the page set carries the code
             async with http.get(room.base + path) as response:
                 assert response.status == 200, path
+        for folder in ("/static/", "/static/js/", "/static/fonts/"):  # files, not listings
+            async with http.get(room.base + folder) as response:
+                assert response.status == 404, folder
     assert room.app_processes() == []
 
 

@@ -111,3 +111,24 @@ def test_the_load_benchmark_answers_every_key_and_leaves_nothing(tmp_path):
     assert run["keys"] == 4 and run["keys_unanswered"] == 0
     assert run["processes_left_after_close"] == 0 and run["rss_per_session_mb"] > 10
     assert any(line.split()[0] == "2" for line in format_serve(data)[2:])
+
+
+@pytest.mark.parametrize("given, meant", [
+    (["--seed", "3"], ["play", "--seed", "3"]),
+    (["--port", "9000", "--state", "328"], ["--port", "9000", "play", "--state", "328"]),
+    (["--code=abcd", "--saves", "d", "--seed", "1"], ["--code=abcd", "--saves", "d", "play", "--seed", "1"]),
+    (["watch", "--agent", "q"], ["watch", "--agent", "q"]),
+    (["--port", "9000"], ["--port", "9000"]),
+    (["--help"], ["--help"]),
+])
+def test_plays_options_work_without_the_word_play(given, meant):
+    from taxi_tui.cli.parser import build_parser, with_default_command
+
+    assert with_default_command(["serve", *given]) == ["serve", *meant]
+    if "--help" not in given:
+        build_parser().parse_args(["serve", *meant])
+
+
+def test_serves_own_options_after_the_command_are_said_to_be_misplaced(tmp_path):
+    with pytest.raises(TaxiTuiError, match="--port before the command"):
+        child_argv("play", ["--seed", "3", "--port", "8111"], tmp_path)
