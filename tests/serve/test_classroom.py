@@ -87,21 +87,26 @@ async def test_each_tab_is_its_own_app_and_closing_it_ends_that_process(classroo
     wait_until(lambda: room.app_processes() == [], 15, "the last app to end")
 
 
-async def test_a_save_from_a_browser_goes_to_the_servers_saves_folder(classroom):
-    room = classroom()
+async def test_saves_from_browsers_go_to_the_servers_saves_folder_under_unique_names(classroom):
+    room = classroom(command=("play", "--seed", "0"))  # both tabs drive the same episode
     async with aiohttp.ClientSession() as http:
-        tab = Tab(await http.ws_connect(room.ws_url()))
-        await tab.wait_for("Timesteps")
-        for key in ("\x1b[B", "\x1b[A", "p"):
-            await tab.press(key, settle=0.3)
-        await tab.press("\x13")  # ctrl+s
-        await tab.pump(10, lambda: any(room.saves.glob("replay-*.json")))
-        await tab.ws.close()
-    (saved,) = room.saves.glob("replay-*.json")
-    replay = load_replay(saved, saves=room.saves)
-    assert len(replay.steps) == 3 and replay.steps[-1].reward == -10
+        tabs = [Tab(await http.ws_connect(room.ws_url())) for _ in range(2)]
+        for tab in tabs:
+            await tab.wait_for("Timesteps")
+            for key in ("\x1b[B", "\x1b[A", "p"):
+                await tab.press(key, settle=0.3)
+        for tab in tabs:  # ctrl+s in both, within the same second: one name each
+            await tab.ws.send_str('["stdin", "\\u0013"]')
+        await tabs[0].pump(10, lambda: len(list(room.saves.glob("replay-*.json"))) == 2)
+        for tab in tabs:
+            await tab.ws.close()
+    saved = sorted(room.saves.glob("replay-*.json"))
+    assert len(saved) == 2
+    for path in saved:
+        replay = load_replay(path, saves=room.saves)
+        assert len(replay.steps) == 3 and replay.steps[-1].reward == -10 and replay.seed == 0
     assert list(room.cwd.iterdir()) == []  # nothing written where the server was started
-    assert not list(room.saves.glob("*.tmp*"))
+    assert [p.name for p in room.saves.iterdir() if not p.name.startswith("replay-")] == []  # no temporary files
 
 
 async def test_sessions_beyond_the_bound_are_refused_and_the_others_go_on(classroom):
