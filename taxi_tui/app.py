@@ -22,7 +22,7 @@ from textual.binding import Binding
 from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
-from taxi_tui.engine.errors import ENDING_SIGNALS, TaxiTuiError, Terminated, printable
+from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
 from taxi_tui.engine.learning import LearnSession
 from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
@@ -85,7 +85,7 @@ class TaxiApp(App[int]):
         if not self.is_headless and threading.current_thread() is threading.main_thread():
             try:
                 loop = asyncio.get_running_loop()
-                for signum in ENDING_SIGNALS:
+                for signum in ending_signals():
                     loop.add_signal_handler(signum, self._on_ending_signal, signum)
             except (NotImplementedError, RuntimeError, ValueError):
                 pass  # no signal handlers on this platform's loop: the command line's handler stays

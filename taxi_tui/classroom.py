@@ -19,10 +19,13 @@ import asyncio
 import hmac
 import ipaddress
 import logging
+import os
 import secrets
 import shlex
+import signal
 import socket
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from aiohttp import web
 from textual_serve.app_service import AppService
@@ -60,6 +63,26 @@ def new_code() -> str:
     return secrets.token_urlsafe(6)
 
 
+class Session(AppService):
+    """One tab's app: in a process session of its own, so the teacher's Ctrl+C reaches only the
+    server, and stopping it stops every process the app started (the lesson's and the search's
+    workers); and sized within reason however the page asks."""
+
+    async def _open_app_process(self, width: int = 80, height: int = 24) -> asyncio.subprocess.Process:
+        # textual-serve's own, with start_new_session (pinned textual-serve < 2).
+        self._process = process = await asyncio.create_subprocess_shell(
+            self.command, stdin=asyncio.subprocess.PIPE, stdout=asyncio.subprocess.PIPE,
+            stderr=asyncio.subprocess.PIPE, env=self._build_environment(width=width, height=height),
+            start_new_session=True,
+        )
+        assert process.stdin is not None
+        self._stdin = process.stdin
+        return process
+
+    async def set_terminal_size(self, width, height) -> None:
+        await super().set_terminal_size(_size(width, 80), _size(height, 24))
+
+
 class ClassroomServer(Server):
     """textual-serve's server with the offline page, a join code and bounded, cleaned-up sessions.
 
@@ -79,11 +102,12 @@ class ClassroomServer(Server):
         self.cookie = COOKIE.format(port=port)
         self.max_sessions = max_sessions
         self.sessions: set[AppService] = set()
+        self.open_sessions = 0  # counted from the handshake on, so a burst of them cannot pass the bound
 
     @property
     def join_url(self) -> str:
         """The address to open: with the code in it, when there is one."""
-        return self.public_url + ("/?code=" + self.code if self.code else "/")
+        return self.public_url.rstrip("/") + ("/?code=" + self.code if self.code else "/")
 
     # The code.
     def allowed(self, request: web.Request) -> bool:
@@ -93,13 +117,24 @@ class ClassroomServer(Server):
         given = request.query.get("code") or request.cookies.get(self.cookie) or ""
         return hmac.compare_digest(given.encode(), self.code.encode())
 
+    def same_origin(self, request: web.Request) -> bool:
+        """Whether the websocket comes from this server's own page (browsers always say; other
+        clients may not say at all)."""
+        origin = request.headers.get("Origin")
+        if origin is None:
+            return True
+        return urlsplit(origin).netloc in {request.host, urlsplit(self.public_url).netloc}
+
     @web.middleware
     async def guard(self, request: web.Request, handler) -> web.StreamResponse:
         if not self.allowed(request):
             return web.Response(status=403, text="taxi-tui: this classroom needs its join code (ask the teacher "
                                                  "for the address with ?code=...).\n")
-        if request.path.startswith("/static") and request.path.endswith("/"):
+        if request.path.startswith("/static") and "." not in request.path.rsplit("/", 1)[-1]:
             raise web.HTTPNotFound()  # textual-serve lists its static folders; a classroom has no use for it
+        if request.path == "/ws" and not self.same_origin(request):
+            # Another site's page in a student's browser must not open sessions (the cookie would go along).
+            return web.Response(status=403, text="taxi-tui: a websocket from another site\n")
         response = await handler(request)
         if self.code is not None and request.query.get("code"):
             response.set_cookie(self.cookie, self.code, httponly=True, samesite="Strict")
@@ -120,15 +155,22 @@ class ClassroomServer(Server):
     # Sessions.
     async def handle_websocket(self, request: web.Request) -> web.WebSocketResponse:
         """One browser tab: its own app process, stopped (and if need be killed) when the tab closes."""
-        if len(self.sessions) >= self.max_sessions:
+        if self.open_sessions >= self.max_sessions:
             raise web.HTTPServiceUnavailable(text=f"taxi-tui: {self.max_sessions} sessions at once is the limit\n")
+        self.open_sessions += 1
+        try:
+            return await self._session(request)
+        finally:
+            self.open_sessions -= 1
+
+    async def _session(self, request: web.Request) -> web.WebSocketResponse:
         websocket = web.WebSocketResponse(heartbeat=15)
         width = _size(request.query.get("width"), 80)
         height = _size(request.query.get("height"), 24)
         service: AppService | None = None
         try:
             await websocket.prepare(request)
-            service = AppService(self.command, write_bytes=websocket.send_bytes, write_str=websocket.send_str,
+            service = Session(self.command, write_bytes=websocket.send_bytes, write_str=websocket.send_str,
                                  close=websocket.close, download_manager=self.download_manager, debug=self.debug)
             self.sessions.add(service)
             await service.start(width, height)
@@ -139,8 +181,10 @@ class ClassroomServer(Server):
             log.warning("session ended: %s", error)
         finally:
             if service is not None:
-                await stop_session(service)
-                self.sessions.discard(service)
+                try:
+                    await stop_session(service)
+                finally:
+                    self.sessions.discard(service)
         return websocket
 
     async def _process_messages(self, websocket: web.WebSocketResponse, app_service: AppService) -> None:
@@ -151,24 +195,35 @@ class ClassroomServer(Server):
             log.warning("odd message from a tab, session closed: %s", error)
 
 
-def _size(text: str | None, default: int) -> int:
+def _size(text: object, default: int) -> int:
     """A terminal size from the page: a whole number within reason."""
     try:
         value = int(text or default)
-    except ValueError:
+    except (TypeError, ValueError, OverflowError):
         return default
     return min(max(value, 10), 500)
 
 
 async def stop_session(service: AppService, seconds: float = STOP_SECONDS) -> None:
-    """Ask the session's app to quit; kill its process if it has not within ``seconds``."""
+    """Ask the session's app to quit; kill its process group if it has not within ``seconds``
+    (and whatever the app left running in the group either way)."""
     process = service._process
     try:
         await asyncio.wait_for(service.stop(), seconds)
-    except (asyncio.TimeoutError, ConnectionError, RuntimeError, OSError):
+    except Exception as error:  # noqa: BLE001 - whatever the app did, its processes must end
+        if not isinstance(error, asyncio.TimeoutError):
+            log.warning("a session did not stop cleanly: %s", error)
+    finally:
+        if process is not None:
+            await _end_group(process, seconds)
+
+
+async def _end_group(process: asyncio.subprocess.Process, seconds: float) -> None:
+    try:
+        os.killpg(process.pid, signal.SIGKILL)  # the app is its group's leader (start_new_session)
+    except (ProcessLookupError, PermissionError):
         pass
-    if process is not None and process.returncode is None:
-        process.kill()
+    if process.returncode is None:
         try:
             await asyncio.wait_for(process.wait(), seconds)
         except asyncio.TimeoutError:
@@ -183,6 +238,8 @@ def describe(server: ClassroomServer) -> list[str]:
     if not is_loopback(server.host):
         lines.append(f"listening on {server.host}: anyone on this network with the code can join. "
                      "No TLS: put it behind a reverse proxy beyond a classroom network.")
+    elif not is_loopback(urlsplit(server.public_url).hostname or ""):
+        lines.append(f"listening on this machine for {server.public_url} (a reverse proxy in front of it)")
     else:
         lines.append("listening on this machine only (--host to open it to the classroom)")
     lines.append("each browser tab gets its own app; Ctrl+C stops the server")

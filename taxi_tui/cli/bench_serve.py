@@ -170,17 +170,19 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS) ->
     import secrets
 
     port, code = free_port(), secrets.token_urlsafe(8)
-    with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-serve-") as saves:
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-serve-") as saves, \
+            tempfile.TemporaryFile() as errors:  # a file, not a pipe: nobody reads it while the bench runs
         server = subprocess.Popen(
             [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--saves", saves,
              "--max-sessions", str(max(sessions)), "play", "--seed", "0"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+            stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True,
         )
         try:
             deadline = time.monotonic() + 60
             while not _listening(port):
                 if server.poll() is not None or time.monotonic() > deadline:
-                    raise RuntimeError(f"taxi-tui serve did not start: {server.stderr.read().decode()[-300:]}")
+                    errors.seek(0)
+                    raise RuntimeError(f"taxi-tui serve did not start: {errors.read().decode()[-300:]}")
                 time.sleep(0.1)
             runs = [asyncio.run(_measure(port, code, n, rounds, server.pid)) for n in sessions]
         finally:
@@ -188,8 +190,13 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS) ->
             try:
                 server.wait(30)
             except subprocess.TimeoutExpired:
-                server.kill()
+                os.killpg(server.pid, signal.SIGKILL)
+                server.wait(10)
     return {"cores": os.cpu_count(), "rounds": rounds, "runs": runs}
+
+
+def mb(value: float | None) -> str:
+    return "-" if value is None else f"{value:.0f} MB"
 
 
 def format_serve(data: dict) -> list[str]:
@@ -202,7 +209,7 @@ def format_serve(data: dict) -> list[str]:
 
         drawn = f"{run['start_median_s']:.1f} / {run['all_drawn_s']:.1f} s" if run["start_median_s"] else "never"
         lines.append(f"{run['sessions']:>5}{drawn:>24}{ms('latency_median_ms'):>21}{ms('latency_p95_ms'):>9}"
-                     f"{ms('latency_max_ms'):>9}{run['rss_per_session_mb']:>7.0f} MB{run['pss_per_session_mb']:>7.0f} MB"
+                     f"{ms('latency_max_ms'):>9}{mb(run['rss_per_session_mb']):>10}{mb(run['pss_per_session_mb']):>10}"
                      f"{run['processes_left_after_close']:>6}")
         if run["keys_unanswered"] or run["never_drawn"]:
             lines.append(f"      {run['keys_unanswered']} keys unanswered in {KEY_TIMEOUT:g} s, "

@@ -10,7 +10,7 @@ import sys
 from typing import NoReturn
 
 from taxi_tui import __version__
-from taxi_tui.engine.errors import ENDING_SIGNALS, TaxiTuiError, Terminated, printable
+from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
 
 #: Subcommand name -> (module under taxi_tui.cli, one-line help). Modules import lazily, so
 #: ``taxi-tui --help`` and the app's start stay fast.
@@ -48,10 +48,11 @@ def with_default_command(argv: list[str]) -> list[str]:
     """``taxi-tui --state 328`` means ``taxi-tui play --state 328``: play is the default command."""
     if argv and argv[0].startswith("-") and argv[0].split("=")[0] not in TOP_LEVEL_OPTIONS:
         return ["play", *argv]
-    if argv[:1] == ["serve"]:
-        from taxi_tui.cli.serve import with_default_session
-
-        return ["serve", *with_default_session(argv[1:])]
+    if argv and argv[0] in COMMANDS:
+        # A command may fill in its own default (serve: the command each tab runs).
+        fill = getattr(_module(COMMANDS[argv[0]][0]), "with_defaults", None)
+        if fill is not None:
+            return [argv[0], *fill(argv[1:])]
     return argv
 
 
@@ -82,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
     if args.command is None:
         args = build_parser().parse_args(["play"])
     module, _ = COMMANDS[args.command]
-    previous = {signum: signal.signal(signum, _terminate) for signum in ENDING_SIGNALS}
+    previous = {signum: signal.signal(signum, _terminate) for signum in ending_signals()}
     try:
         return int(_module(module).run(args) or 0)
     except TaxiTuiError as exc:

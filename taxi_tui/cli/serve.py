@@ -7,6 +7,7 @@ import contextlib
 import io
 import re
 import sys
+from urllib.parse import urlsplit
 
 from taxi_tui.cli.common import add_saves_option, bounded_int
 
@@ -17,7 +18,7 @@ CODE = re.compile(r"[A-Za-z0-9_-]{4,64}")
 VALUED = ("--host", "--port", "--public-url", "--code", "--max-sessions", "--saves")
 
 
-def with_default_session(args: list[str]) -> list[str]:
+def with_defaults(args: list[str]) -> list[str]:
     """``serve --seed 3`` means ``serve play --seed 3``: play's options without the word, as for
     ``taxi-tui`` alone."""
     i = 0
@@ -96,13 +97,13 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.saves import saves_dir
 
     try:
-        from taxi_tui.classroom import ClassroomServer, describe, is_loopback
+        from taxi_tui.classroom import ClassroomServer, describe
     except ImportError as exc:
         raise TaxiTuiError(f"serving needs textual-serve ({exc.name} is missing): pip install 'taxi-tui[serve]'") \
             from None
     saves = saves_dir(args.saves).resolve()
     argv = child_argv(args.served, args.args, saves)
-    loopback = is_loopback(args.host)
+    loopback = only_this_machine(args.host, args.public_url)
     server = ClassroomServer(argv, host=args.host, port=args.port, code=join_code(args, loopback),
                              public_url=args.public_url or default_url(args.host, args.port),
                              title=f"taxi-tui {args.served}", max_sessions=args.max_sessions)
@@ -113,6 +114,14 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise TaxiTuiError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     return 0
+
+
+def only_this_machine(host: str, public_url: str | None) -> bool:
+    """Whether only this machine can reach the server. Behind a reverse proxy the host is loopback but
+    the students are not: the address they open decides too."""
+    from taxi_tui.classroom import is_loopback
+
+    return is_loopback(host) and (public_url is None or is_loopback(urlsplit(public_url).hostname or ""))
 
 
 def default_url(host: str, port: int) -> str:

@@ -267,7 +267,8 @@ def _check_reproducible(env_id: str, kwargs: dict[str, Any]) -> None:
         if isinstance(value, float) and not math.isfinite(value):
             raise EnvError(f"{env_id}'s {key} must be a finite number, got {value}")
         # Some probabilities only act inside step() (Taxi's fickle passenger), where no table check sees them.
-        if key.endswith(("probability", "_rate")) and isinstance(value, (int, float)) and not 0 <= value <= 1:
+        if key.endswith(("probability", "_rate")) and (isinstance(value, bool) or not isinstance(value, (int, float))
+                                                       or not 0 <= value <= 1):
             raise EnvError(f"{env_id}'s {key} is a probability: between 0 and 1, got {_short(value)}")
     desc = kwargs.get("desc")
     if isinstance(desc, (list, tuple, str)):

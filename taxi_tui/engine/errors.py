@@ -3,8 +3,11 @@
 
 import signal
 
-#: Signals that end a program as Ctrl-C does: a kill, and the terminal going away.
-ENDING_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
+def ending_signals() -> tuple[int, ...]:
+    """Signals that end a program as Ctrl-C does: a kill, and the terminal going away (unless it is
+    ignored, as under ``nohup``: then it stays ignored)."""
+    return tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
+                 if hasattr(signal, name) and signal.getsignal(getattr(signal, name)) is not signal.SIG_IGN)
 
 
 class Terminated(KeyboardInterrupt):

@@ -1,51 +1,8 @@
-"""What the hardening tests share: hostile strings, a good table and replay to spoil, and the CLI
-run in this process (its exit code, stdout and stderr; a traceback fails the test by itself)."""
+"""The hardening tests' fixtures: a good table and a good replay to copy and spoil."""
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
-import numpy as np
 import pytest
-
-from taxi_tui.__main__ import main
-
-#: Text a file or a name might carry to do more than be shown: Textual and Rich markup (an action
-#: on click, a lone closing tag that crashed the parser), terminal escapes (retitle, clear, a C1
-#: CSI), a right-to-left override, a newline.
-HOSTILE = {
-    "click": "[@click=app.screenshot('x.svg','/tmp')]CLICKME[/]",
-    "close-tag": "[/]",
-    "bold": "[b]bold[/b]",
-    "link": "[link=file:///etc/passwd]x[/link]",
-    "retitle": "\x1b]0;pwned\x07",
-    "clear": "\x1b[2J\x1b[H",
-    "c1-csi": "\x9b31m",
-    "rtl": "\u202eevil",
-    "newline": "one\ntwo",
-}
-
-
-def no_control(text: str) -> bool:
-    """Whether ``text`` holds no control character (what reaches a terminal must not)."""
-    return not any(ord(c) < 0x20 and c not in "\n\t" or 0x7f <= ord(c) < 0xa0 or c == "\u202e" for c in text)
-
-
-def run_cli(capsys, *args: str) -> tuple[int, str, str]:
-    """``taxi-tui ARGS`` in this process: (exit code, stdout, stderr)."""
-    try:
-        code = main([str(a) for a in args])
-    except SystemExit as exc:  # argparse's errors
-        code = exc.code
-    out = capsys.readouterr()
-    return code, out.out, out.err
-
-
-def one_line_error(code: int, err: str) -> bool:
-    """The CLI's promise for bad input: exit 2, one line on stderr, no traceback."""
-    lines = [line for line in err.splitlines() if line.strip()]
-    return code == 2 and len(lines) == 1 and "Traceback" not in err and no_control(err)
 
 
 @pytest.fixture(scope="session")
@@ -68,16 +25,3 @@ def good_replay_json(tmp_path_factory):
     from taxi_tui.engine.replay import replay_from_episode, replay_to_json
 
     return replay_to_json(replay_from_episode(session.episode, "random", agent_seed=5))
-
-
-def write_replay(path: Path, data: dict) -> Path:
-    path.write_text(json.dumps(data), encoding="utf-8")
-    return path
-
-
-def write_table(path: Path, q: np.ndarray, meta: dict | str) -> Path:
-    """A Q-table file written by hand (``meta`` as it is, or its JSON text; not checked), as a
-    hostile sender would."""
-    with open(path, "wb") as f:
-        np.savez(f, q=q, meta=np.array(meta if isinstance(meta, str) else json.dumps(meta)))
-    return path

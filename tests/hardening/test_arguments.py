@@ -9,7 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import one_line_error, run_cli
+from hostile import one_line_error, run_cli
 
 #: (arguments, a word the one-line error must hold).
 REFUSED = {
@@ -45,6 +45,8 @@ REFUSED = {
     "bench-episodes": (["bench", "--episodes", "10000000000"], "episodes"),
     "fickle-probability-5": (["train", "--env-arg", "fickle_passenger=true", "--env-arg", "fickle_probability=5",
                               "--episodes", "5"], "between 0 and 1"),
+    "fickle-probability-text": (["train", "--env-arg", "fickle_passenger=true", "--env-arg", "fickle_probability=abc",
+                                 "--episodes", "5"], "between 0 and 1"),
     "huge-map": (["train", "--env", "FrozenLake-v1", "--env-arg", "desc=" + ",".join(["F" * 100] * 100),
                   "--episodes", "5"], "cells"),
     "unknown-user-saves": (["train", "--episodes", "5", "--saves", "~nosuchuser-taxi/x"], "home"),

@@ -15,7 +15,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from conftest import no_control, run_cli, write_replay, write_table
+from hostile import no_control, run_cli, write_replay, write_table
 from helpers import wait_for
 
 from taxi_tui.app import TaxiApp

@@ -132,6 +132,21 @@ def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path
     assert not any(alive(pid) for pid in children)
 
 
+def test_under_nohup_sighup_stays_ignored(tmp_path):
+    """``nohup taxi-tui train ...`` must outlive the terminal: an ignored SIGHUP is left ignored."""
+    proc = subprocess.Popen([sys.executable, "-m", "taxi_tui", "train", "--episodes", "2000000", "--trainer", "step",
+                             "--quiet", "--out", str(tmp_path / "t.npz")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
+    time.sleep(2)  # into the training loop
+    proc.send_signal(signal.SIGHUP)
+    time.sleep(1.5)
+    assert proc.poll() is None, "SIGHUP ended a command run under nohup"
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 143, err
+
+
 @pytest.mark.skipif(not hasattr(os, "openpty"), reason="no pseudo-terminals here")
 def test_sigterm_to_the_app_restores_the_terminal(tmp_path):
     import fcntl

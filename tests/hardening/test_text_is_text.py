@@ -7,7 +7,7 @@ from __future__ import annotations
 import os
 
 import pytest
-from conftest import HOSTILE, no_control, one_line_error, run_cli, write_replay, write_table
+from hostile import HOSTILE, no_control, one_line_error, run_cli, write_replay, write_table
 from helpers import wait_for
 
 from taxi_tui.app import TaxiApp

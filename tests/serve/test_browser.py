@@ -11,7 +11,7 @@ from pathlib import Path
 from urllib.parse import parse_qs, urlparse
 
 import pytest
-from conftest import CODE, HEIGHT, WIDTH, Tab, counter, wait_until
+from served import CODE, HEIGHT, WIDTH, Tab, counter, wait_until
 
 
 def chromium() -> str | None:

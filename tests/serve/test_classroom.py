@@ -4,13 +4,14 @@ tab, saves in the server's folder, the bound on sessions, and a clean stop."""
 
 from __future__ import annotations
 
+import asyncio
 import re
 import signal
 import time
 
 import aiohttp
 import pytest
-from conftest import CODE, Tab, alive, counter, wait_until
+from served import CODE, Tab, alive, children_of, counter, wait_until
 
 from taxi_tui.engine.replay import load_replay
 
@@ -129,16 +130,40 @@ async def test_odd_messages_end_only_their_own_session(classroom):
     async with aiohttp.ClientSession() as http:
         good = Tab(await http.ws_connect(room.ws_url()))
         await good.wait_for("Timesteps")
-        for junk in ("not json", '["stdin"]', '{"a": 1}', '["resize", {"width": "x"}]', "[1, 2, 3]"):
+        (app,) = room.app_processes()
+        for junk in ("not json", '["stdin"]', '{"a": 1}', '["resize", {"width": "x"}]', "[1, 2, 3]",
+                     '["resize", {"width": 100000, "height": 100000}]'):
             bad = Tab(await http.ws_connect(room.ws_url()))
             await bad.ws.send_str(junk)
             await bad.pump(3)
             await bad.ws.close()
+        await good.pump(1)
+        wait_until(lambda: room.app_processes() == [app], 30, "the odd sessions' apps to end")
         await good.press("p")
-        await good.pump(10, lambda: counter(good, "Penalties") == "1")
-        assert counter(good, "Penalties") == "1"
+        await good.pump(20, lambda: counter(good, "Penalties") == "1")
+        assert counter(good, "Penalties") == "1", good.text
         await good.ws.close()
     wait_until(lambda: room.app_processes() == [], 20, "every app to end")
+
+
+def test_a_page_of_another_site_cannot_open_a_session(classroom):
+    """A websocket from another site's page (which a browser would send with the cookie) is
+    refused; the server's own page is not."""
+    room = classroom()
+
+    async def connect(origin: str):
+        async with aiohttp.ClientSession() as http:
+            try:
+                ws = await http.ws_connect(room.ws_url(), headers={"Origin": origin})
+            except aiohttp.WSServerHandshakeError as refused:
+                return refused.status
+            await ws.close()
+            return 101
+
+    assert asyncio.run(connect("http://evil.example")) == 403
+    assert asyncio.run(connect(f"http://127.0.0.1:{room.port}.evil.example")) == 403
+    assert asyncio.run(connect(room.base)) == 101
+    wait_until(lambda: room.app_processes() == [], 20, "the app to end")
 
 
 async def test_stopping_the_server_stops_every_session(classroom):
@@ -163,3 +188,16 @@ def test_the_banner_says_where_and_with_which_code(classroom):
     room = classroom()
     assert room.banner[0] == f"taxi-tui classroom: open http://127.0.0.1:{room.port}/?code={CODE}"
     assert CODE in room.banner[1] and "this machine only" in room.banner[2]
+
+
+async def test_closing_a_lesson_tab_ends_the_processes_its_app_started(classroom):
+    """The lesson plays the tutorial's comparison in a process of its own: it ends with the tab too."""
+    room = classroom(command=("lesson",))
+    async with aiohttp.ClientSession() as http:
+        tab = Tab(await http.ws_connect(room.ws_url()))
+        await tab.wait_for("Page 1 of 11", seconds=60)
+        (app,) = room.app_processes()
+        wait_until(lambda: children_of(app), 30, "the lesson's own process to start")
+        family = [app, *children_of(app)]
+        await tab.ws.close()
+    wait_until(lambda: not any(map(alive, family)), 20, "the app and what it started to end")

@@ -10,7 +10,7 @@ import pytest
 
 from taxi_tui.__main__ import main
 from taxi_tui.classroom import ClassroomServer, describe, is_loopback, new_code
-from taxi_tui.cli.serve import child_argv, default_url, join_code
+from taxi_tui.cli.serve import child_argv, default_url, join_code, only_this_machine
 from taxi_tui.engine.errors import TaxiTuiError
 
 
@@ -132,3 +132,10 @@ def test_plays_options_work_without_the_word_play(given, meant):
 def test_serves_own_options_after_the_command_are_said_to_be_misplaced(tmp_path):
     with pytest.raises(TaxiTuiError, match="--port before the command"):
         child_argv("play", ["--seed", "3", "--port", "8111"], tmp_path)
+
+
+def test_behind_a_reverse_proxy_the_students_address_decides_who_can_join():
+    assert only_this_machine("127.0.0.1", None)
+    assert only_this_machine("127.0.0.1", "http://localhost:8000")
+    assert not only_this_machine("127.0.0.1", "https://class.example.org")  # so a code is made
+    assert not only_this_machine("0.0.0.0", None)

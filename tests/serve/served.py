@@ -1,0 +1,121 @@
+"""What the classroom tests share: ``taxi-tui serve`` on a free loopback port with a join code, its
+app processes counted from /proc, and tabs as websocket clients that keep a screen (pyte).
+(Not in conftest.py: two test folders' ``from conftest import`` would meet in one module name.)"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import aiohttp
+import pyte
+
+from taxi_tui.cli.bench_serve import children_of, free_port  # noqa: F401 - the tests use both
+
+CODE = "class-code-42"
+WIDTH, HEIGHT = 120, 40
+
+
+def wait_until(predicate, seconds: float, what: str) -> None:
+    deadline = time.monotonic() + seconds
+    while not predicate():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"waited {seconds} s for {what}")
+        time.sleep(0.1)
+
+
+@dataclass
+class Classroom:
+    """One running ``taxi-tui serve``."""
+
+    process: subprocess.Popen
+    port: int
+    code: str | None
+    saves: Path
+    cwd: Path
+    banner: list[str] = field(default_factory=list)
+
+    @property
+    def base(self) -> str:
+        return f"http://127.0.0.1:{self.port}"
+
+    def ws_url(self, code: str | None = None, width: int = WIDTH, height: int = HEIGHT) -> str:
+        code = self.code if code is None else code
+        return f"{self.base}/ws?width={width}&height={height}" + (f"&code={code}" if code else "")
+
+    def app_processes(self) -> list[int]:
+        return children_of(self.process.pid)
+
+    def stop(self) -> int:
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            try:
+                self.process.wait(30)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait(10)
+        return self.process.returncode
+
+
+def alive(pid: int) -> bool:
+    """Whether ``pid`` is a live process (a zombie is not)."""
+    try:
+        with open(f"/proc/{pid}/stat") as handle:
+            return handle.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+class Tab:
+    """A browser tab as the page is: a websocket to /ws, keys sent as the page sends them, the
+    screen kept by a terminal emulator."""
+
+    def __init__(self, ws: aiohttp.ClientWebSocketResponse, width: int = WIDTH, height: int = HEIGHT) -> None:
+        self.ws = ws
+        self.screen = pyte.Screen(width, height)
+        self.stream = pyte.ByteStream(self.screen)
+        self.closed = False
+
+    @property
+    def text(self) -> str:
+        return "\n".join(self.screen.display)
+
+    def line_with(self, label: str) -> str:
+        return next((line for line in self.screen.display if label in line), "")
+
+    async def pump(self, seconds: float, until=None) -> bool:
+        """Read frames for up to ``seconds``, or until ``until()`` holds; whether it held."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            if until is not None and until():
+                return True
+            try:
+                message = await self.ws.receive(timeout=max(0.05, min(0.5, deadline - time.monotonic())))
+            except asyncio.TimeoutError:
+                continue
+            if message.type == aiohttp.WSMsgType.BINARY:
+                self.stream.feed(message.data)
+            elif message.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR):
+                self.closed = True
+                break
+        return until is not None and until()
+
+    async def wait_for(self, text: str, seconds: float = 30) -> None:
+        if not await self.pump(seconds, lambda: text in self.text):
+            raise AssertionError(f"{text!r} never appeared; the screen:\n{self.text}")
+
+    async def press(self, data: str, settle: float = 1.0) -> None:
+        await self.ws.send_str(json.dumps(["stdin", data]))
+        await self.pump(settle)
+
+
+def counter(tab: Tab, label: str) -> str:
+    """The value after ``label`` in the stats panel (``Timesteps       3`` -> ``3``)."""
+    line = tab.line_with(label)
+    after = line.split(label, 1)[1] if label in line else ""
+    return after.replace("│", " ").split()[0] if after.split() else ""
