@@ -27,6 +27,10 @@ SESSIONS = (1, 10, 30)
 ROUNDS = 12
 START_TIMEOUT = 120.0
 KEY_TIMEOUT = 10.0
+#: How keys are pressed: all tabs within half a second of each other (a class pressing together),
+#: then within three seconds (a class at its own pace, still faster than people read): (spread in
+#: seconds, share of the rounds).
+PACES = {"together": (0.5, 1.0), "own_pace": (3.0, 0.5)}
 #: Down and up, as xterm.js sends the arrow keys: the taxi moves and comes back, round after round.
 KEYS = ("\x1b[B", "\x1b[A")
 
@@ -69,6 +73,14 @@ def memory_kb(pid: int) -> tuple[int, int]:
     except OSError:
         pass
     return rss, pss
+
+
+def _figures(times: list[float]) -> dict[str, float | None]:
+    """Median, p95 and max of ``times`` (seconds) in milliseconds."""
+    if not times:
+        return {"median_ms": None, "p95_ms": None, "max_ms": None}
+    return {"median_ms": 1000 * statistics.median(times), "p95_ms": 1000 * percentile(times, 0.95),
+            "max_ms": 1000 * max(times)}
 
 
 def percentile(values: list[float], share: float) -> float:
@@ -136,12 +148,13 @@ async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid:
         starts = await asyncio.gather(*(c.drawn() for c in clients))
         all_drawn = time.monotonic() - start
         apps = children_of(server_pid)
-        latencies: list[float] = []
+        latencies: dict[str, list[float]] = {name: [] for name in PACES}
         missed = 0
-        for n in range(rounds):
-            got = await asyncio.gather(*(c.key_to_frame(KEYS[n % 2], rng.uniform(0, 0.5)) for c in clients))
-            latencies += [g for g in got if g is not None]
-            missed += sum(g is None for g in got)
+        for name, (spread, share) in PACES.items():
+            for n in range(max(1, int(rounds * share))):
+                got = await asyncio.gather(*(c.key_to_frame(KEYS[n % 2], rng.uniform(0, spread)) for c in clients))
+                latencies[name] += [g for g in got if g is not None]
+                missed += sum(g is None for g in got)
         memory = [memory_kb(pid) for pid in apps]
         server_rss, _ = memory_kb(server_pid)
         for client in clients:
@@ -154,10 +167,8 @@ async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid:
     return {
         "sessions": sessions, "app_processes": len(apps), "never_drawn": sessions - len(drawn),
         "start_median_s": statistics.median(drawn) if drawn else None, "all_drawn_s": all_drawn,
-        "keys": len(latencies), "keys_unanswered": missed,
-        "latency_median_ms": 1000 * statistics.median(latencies) if latencies else None,
-        "latency_p95_ms": 1000 * percentile(latencies, 0.95) if latencies else None,
-        "latency_max_ms": 1000 * max(latencies) if latencies else None,
+        "keys": sum(map(len, latencies.values())), "keys_unanswered": missed,
+        **{f"{name}_{key}": value for name, times in latencies.items() for key, value in _figures(times).items()},
         "rss_per_session_mb": statistics.mean(m[0] for m in memory) / 1024 if memory else None,
         "pss_per_session_mb": statistics.mean(m[1] for m in memory) / 1024 if memory else None,
         "server_rss_mb": server_rss / 1024, "processes_left_after_close": left,
@@ -200,16 +211,19 @@ def mb(value: float | None) -> str:
 
 
 def format_serve(data: dict) -> list[str]:
-    lines = [f"{data['cores']} cores; each tab pressed {data['rounds']} keys, all tabs within 0.5 s of each other"]
-    lines.append(f"{'tabs':>5}{'drawn (median / all)':>24}{'key-to-frame median':>21}{'p95':>9}{'max':>9}"
-                 f"{'RSS/tab':>10}{'PSS/tab':>10}{'left':>6}")
+    rounds = data["rounds"]
+    lines = [f"{data['cores']} cores; each tab pressed {rounds} keys with all tabs within 0.5 s of each other "
+             f"(together), then {rounds // 2} within 3 s (own pace); key to frame, median / p95 / max in ms"]
+    lines.append(f"{'tabs':>5}{'drawn (median / all)':>23}{'together':>18}{'own pace':>18}{'RSS/tab':>9}{'PSS/tab':>9}"
+                 f"{'left':>6}")
     for run in data["runs"]:
-        def ms(key: str) -> str:
-            return "-" if run[key] is None else f"{run[key]:.0f} ms"
+        def ms(pace: str) -> str:
+            figures = [run[f"{pace}_{key}"] for key in ("median_ms", "p95_ms", "max_ms")]
+            return "-" if None in figures else " / ".join(f"{f:.0f}" for f in figures)
 
         drawn = f"{run['start_median_s']:.1f} / {run['all_drawn_s']:.1f} s" if run["start_median_s"] else "never"
-        lines.append(f"{run['sessions']:>5}{drawn:>24}{ms('latency_median_ms'):>21}{ms('latency_p95_ms'):>9}"
-                     f"{ms('latency_max_ms'):>9}{mb(run['rss_per_session_mb']):>10}{mb(run['pss_per_session_mb']):>10}"
+        lines.append(f"{run['sessions']:>5}{drawn:>23}{ms('together'):>18}{ms('own_pace'):>18}"
+                     f"{mb(run['rss_per_session_mb']):>9}{mb(run['pss_per_session_mb']):>9}"
                      f"{run['processes_left_after_close']:>6}")
         if run["keys_unanswered"] or run["never_drawn"]:
             lines.append(f"      {run['keys_unanswered']} keys unanswered in {KEY_TIMEOUT:g} s, "

@@ -108,7 +108,7 @@ def test_the_load_benchmark_answers_every_key_and_leaves_nothing(tmp_path):
     data = measure_serve(sessions=(2,), rounds=2)
     (run,) = data["runs"]
     assert run["app_processes"] == 2 and run["never_drawn"] == 0
-    assert run["keys"] == 4 and run["keys_unanswered"] == 0
+    assert run["keys"] == 2 * (2 + 1) and run["keys_unanswered"] == 0  # two rounds together, one at own pace
     assert run["processes_left_after_close"] == 0 and run["rss_per_session_mb"] > 10
     assert any(line.split()[0] == "2" for line in format_serve(data)[2:])
 
