@@ -1,11 +1,16 @@
-"""What the tests share: the standard terminal size, bounded waiting, and a fake clock.
+"""What the tests share: the standard terminal size, bounded waiting, a fake clock, and a command
+in a pseudo-terminal.
 
 Imported as ``from helpers import ...`` (pytest puts ``tests/`` on the path for its conftest).
 """
 
 from __future__ import annotations
 
+import os
+import select
+import subprocess
 import time
+from pathlib import Path
 from typing import Callable
 
 #: The terminal size of the Pilot tests and snapshots (the app's comfortable size).
@@ -39,3 +44,50 @@ def viewer_app(replay, check, saves, speed: float = 5.0):
     from taxi_tui.settings import ReplaySettings
 
     return TaxiApp(ReplaySettings(saves=saves, replay=replay, check=check, speed=speed))
+
+
+class Pty:
+    """``argv`` in a pseudo-terminal of ``size`` (columns, rows), as a terminal runs it, in a session
+    of its own; :meth:`read` gathers what it has written so far. Close it (or use ``with``).
+
+    Args:
+        saves: the saves folder it gets (``TAXI_TUI_SAVES``).
+    """
+
+    def __init__(self, argv: list[str], saves: Path, size: tuple[int, int] = SIZE) -> None:
+        import fcntl
+        import struct
+        import termios
+
+        self.master, slave = os.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", size[1], size[0], 0, 0))
+        # COLUMNS and LINES (set by some test runners) would override the terminal's real size.
+        env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
+        env.update(TERM="xterm-256color", TAXI_TUI_SAVES=str(saves))
+        self.proc = subprocess.Popen(argv, stdin=slave, stdout=slave, stderr=slave, env=env, start_new_session=True)
+        os.close(slave)
+        self.seen = bytearray()
+
+    def read(self, wait: float = 0.1) -> bytes:
+        """Everything written so far, after reading what comes within ``wait`` seconds of each chunk."""
+        while select.select([self.master], [], [], wait)[0]:
+            try:
+                chunk = os.read(self.master, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            self.seen.extend(chunk)
+        return bytes(self.seen)
+
+    def close(self) -> None:
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        os.close(self.master)
+
+    def __enter__(self) -> "Pty":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()

@@ -21,7 +21,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
+
+from taxi_tui.engine.procfs import children_of, memory_kb
 
 SESSIONS = (1, 10, 30)
 ROUNDS = 12
@@ -46,35 +47,6 @@ def _listening(port: int) -> bool:
         return probe.connect_ex(("127.0.0.1", port)) == 0
 
 
-def children_of(pid: int) -> list[int]:
-    """Live processes whose parent is ``pid``."""
-    found = []
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid and fields[0] != "Z":
-                found.append(int(entry))
-    return found
-
-
-def memory_kb(pid: int) -> tuple[int, int]:
-    """(RSS, PSS) of ``pid`` in kB; PSS is 0 where the kernel does not say."""
-    rss = pss = 0
-    try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("VmRSS:"):
-                rss = int(line.split()[1])
-        for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
-            if line.startswith("Pss:"):
-                pss = int(line.split()[1])
-    except OSError:
-        pass
-    return rss, pss
-
-
 def _figures(times: list[float]) -> dict[str, float | None]:
     """Median, p95 and max of ``times`` (seconds) in milliseconds."""
     if not times:
@@ -94,22 +66,31 @@ class Client:
     def __init__(self, ws) -> None:
         self.ws = ws
         self.seen = bytearray()
+        self.closed = False
+
+    def received(self, data: bytes) -> None:
+        """A frame of the screen (the terminal's bytes)."""
+        self.seen += data
+
+    async def send_key(self, key: str) -> None:
+        """Send ``key`` as the page sends what is typed."""
+        await self.ws.send_str(json.dumps(["stdin", key]))
 
     async def frame(self, timeout: float) -> bool:
-        """Wait for the next frame of the screen; whether one came in time."""
+        """Wait for the next frame of the screen; whether one came in time (False once closed)."""
         import aiohttp
 
         deadline = time.monotonic() + timeout
-        while (left := deadline - time.monotonic()) > 0:
+        while not self.closed and (left := deadline - time.monotonic()) > 0:
             try:
                 message = await self.ws.receive(timeout=left)
             except asyncio.TimeoutError:
                 return False
             if message.type == aiohttp.WSMsgType.BINARY:
-                self.seen += message.data
+                self.received(message.data)
                 return True
             if message.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR):
-                return False
+                self.closed = True
         return False
 
     async def quiet(self, seconds: float = 0.3) -> None:
@@ -129,7 +110,7 @@ class Client:
     async def key_to_frame(self, key: str, jitter: float) -> float | None:
         await asyncio.sleep(jitter)
         sent = time.perf_counter()
-        await self.ws.send_str(json.dumps(["stdin", key]))
+        await self.send_key(key)
         if not await self.frame(KEY_TIMEOUT):
             return None
         latency = time.perf_counter() - sent

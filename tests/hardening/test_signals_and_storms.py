@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import asyncio
 import os
-import select
 import signal
 import subprocess
 import sys
@@ -15,12 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import wait_for
+from helpers import Pty, wait_for
 from textual import events
 
 from taxi_tui.app import TaxiApp
 from taxi_tui.engine.envs import EnvConfig
 from taxi_tui.engine.episode import MAX_BACK, MAX_STEPS
+from taxi_tui.engine.procfs import alive, children_of
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.storage import QTable, TableMeta
 from taxi_tui.settings import PlaySettings
@@ -90,28 +90,6 @@ async def test_the_ways_out_are_never_dropped(isolated_saves):
     assert app.return_code == 0  # q was served, however late
 
 
-def children_of(pid: int) -> set[int]:
-    """Processes whose parent is ``pid`` (from /proc)."""
-    found = set()
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:
-                continue
-            if int(fields[1]) == pid:
-                found.add(int(entry.name))
-    return found
-
-
-def alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
-
-
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the pool's processes")
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
 def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path, signum, code):
@@ -149,47 +127,18 @@ def test_under_nohup_sighup_stays_ignored(tmp_path):
 
 @pytest.mark.skipif(not hasattr(os, "openpty"), reason="no pseudo-terminals here")
 def test_sigterm_to_the_app_restores_the_terminal(tmp_path):
-    import fcntl
-    import struct
-    import termios
-
-    master, slave = os.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-    env = {**{k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}, "TERM": "xterm-256color",
-           "TAXI_TUI_SAVES": str(tmp_path)}
-    proc = subprocess.Popen([sys.executable, "-m", "taxi_tui", "play"], stdin=slave, stdout=slave, stderr=slave,
-                            env=env, start_new_session=True)
-    os.close(slave)
-    seen = bytearray()
-
-    def read(wait: float = 0.1) -> bytes:
-        while select.select([master], [], [], wait)[0]:
-            try:
-                chunk = os.read(master, 65536)
-            except OSError:
-                break
-            if not chunk:
-                break
-            seen.extend(chunk)
-        return bytes(seen)
-
-    try:
+    with Pty([sys.executable, "-m", "taxi_tui", "play"], tmp_path) as pty:
         deadline = time.monotonic() + 30
-        while b"Timesteps" not in read() and time.monotonic() < deadline:
+        while b"Timesteps" not in pty.read() and time.monotonic() < deadline:
             pass
-        assert b"\x1b[?1049h" in seen and b"\x1b[?1000h" in seen  # alternate screen and mouse on
-        started = len(seen)
-        proc.send_signal(signal.SIGTERM)
-        proc.wait(timeout=15)
-        tail = read(0.5)[started:]
-        assert proc.returncode == 143
+        assert b"\x1b[?1049h" in pty.seen and b"\x1b[?1000h" in pty.seen  # alternate screen and mouse on
+        started = len(pty.seen)
+        pty.proc.send_signal(signal.SIGTERM)
+        pty.proc.wait(timeout=15)
+        tail = pty.read(0.5)[started:]
+        assert pty.proc.returncode == 143
         assert b"\x1b[?1049l" in tail and b"\x1b[?1000l" in tail  # both off again
         assert b"terminated" in tail and b"Traceback" not in tail
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        os.close(master)
 
 
 async def test_the_train_form_refuses_what_cannot_fit_at_the_field(isolated_saves):

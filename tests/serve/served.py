@@ -4,8 +4,6 @@ app processes counted from /proc, and tabs as websocket clients that keep a scre
 
 from __future__ import annotations
 
-import asyncio
-import json
 import signal
 import subprocess
 import time
@@ -15,7 +13,8 @@ from pathlib import Path
 import aiohttp
 import pyte
 
-from taxi_tui.cli.bench_serve import children_of, free_port  # noqa: F401 - the tests use both
+from taxi_tui.cli.bench_serve import Client, free_port  # noqa: F401 - conftest uses free_port
+from taxi_tui.engine.procfs import alive, children_of  # noqa: F401 - the tests use both
 
 CODE = "class-code-42"
 WIDTH, HEIGHT = 120, 40
@@ -62,24 +61,17 @@ class Classroom:
         return self.process.returncode
 
 
-def alive(pid: int) -> bool:
-    """Whether ``pid`` is a live process (a zombie is not)."""
-    try:
-        with open(f"/proc/{pid}/stat") as handle:
-            return handle.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
-class Tab:
+class Tab(Client):
     """A browser tab as the page is: a websocket to /ws, keys sent as the page sends them, the
     screen kept by a terminal emulator."""
 
     def __init__(self, ws: aiohttp.ClientWebSocketResponse, width: int = WIDTH, height: int = HEIGHT) -> None:
-        self.ws = ws
+        super().__init__(ws)
         self.screen = pyte.Screen(width, height)
         self.stream = pyte.ByteStream(self.screen)
-        self.closed = False
+
+    def received(self, data: bytes) -> None:
+        self.stream.feed(data)
 
     @property
     def text(self) -> str:
@@ -91,18 +83,10 @@ class Tab:
     async def pump(self, seconds: float, until=None) -> bool:
         """Read frames for up to ``seconds``, or until ``until()`` holds; whether it held."""
         deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
+        while not self.closed and (left := deadline - time.monotonic()) > 0:
             if until is not None and until():
                 return True
-            try:
-                message = await self.ws.receive(timeout=max(0.05, min(0.5, deadline - time.monotonic())))
-            except asyncio.TimeoutError:
-                continue
-            if message.type == aiohttp.WSMsgType.BINARY:
-                self.stream.feed(message.data)
-            elif message.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR):
-                self.closed = True
-                break
+            await self.frame(min(0.5, left))
         return until is not None and until()
 
     async def wait_for(self, text: str, seconds: float = 30) -> None:
@@ -110,7 +94,7 @@ class Tab:
             raise AssertionError(f"{text!r} never appeared; the screen:\n{self.text}")
 
     async def press(self, data: str, settle: float = 1.0) -> None:
-        await self.ws.send_str(json.dumps(["stdin", data]))
+        await self.send_key(data)
         await self.pump(settle)
 
 

@@ -52,8 +52,8 @@ class Frames(Tab):
         ws.on("framereceived", self.received)
 
     def received(self, payload) -> None:
-        if isinstance(payload, bytes):
-            self.stream.feed(payload)
+        if isinstance(payload, bytes):  # the page's own messages to it are text
+            super().received(payload)
 
 
 def test_a_student_drives_the_taxi_in_chromium_offline(classroom, browser, tmp_path):

@@ -16,6 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers import Pty
 
 ANSI = re.compile(rb"\x1b\[[0-9;?<>=]*[ -/]*[@-~]|\x1b[()][A-Za-z0-9]|\x1b[=>]|\x1b\][^\x07]*\x07")
 
@@ -70,39 +71,12 @@ def test_command_in_tmux_draws_the_grid_and_panels(tmp_path):
 
 @pytest.mark.skipif(not hasattr(os, "openpty"), reason="no pseudo-terminals here")
 def test_command_in_a_pty_draws_and_quits(tmp_path):
-    import fcntl
-    import select
-    import struct
-    import termios
+    with Pty([taxi_tui_command(), "play", "--state", "328", "--seed", "0"], tmp_path) as pty:
+        def read() -> str:
+            return ANSI.sub(b"", pty.read(0.05)).decode("utf-8", "replace")
 
-    master, slave = os.openpty()
-    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-    env = {k: v for k, v in os.environ.items() if k not in ("COLUMNS", "LINES")}
-    env.update(TERM="xterm-256color", TAXI_TUI_SAVES=str(tmp_path))
-    proc = subprocess.Popen([taxi_tui_command(), "play", "--state", "328", "--seed", "0"],
-                            stdin=slave, stdout=slave, stderr=slave, env=env, start_new_session=True)
-    os.close(slave)
-    seen = bytearray()
-
-    def read() -> str:
-        while select.select([master], [], [], 0.05)[0]:
-            try:
-                chunk = os.read(master, 65536)
-            except OSError:
-                break
-            if not chunk:
-                break
-            seen.extend(chunk)
-        return ANSI.sub(b"", bytes(seen)).decode("utf-8", "replace")
-
-    try:
         text = wait_until(read, lambda s: "Timesteps" in s and "State 328" in s and "┏" in s)
         assert "Penalties" in text and "P[328]" in text
-        os.write(master, b"q")
-        proc.wait(timeout=15)
-        assert proc.returncode == 0
-    finally:
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        os.close(master)
+        os.write(pty.master, b"q")
+        pty.proc.wait(timeout=15)
+        assert pty.proc.returncode == 0
