@@ -45,7 +45,33 @@ def thinned(x: np.ndarray, y: np.ndarray, points: int = MAX_POINTS) -> tuple[lis
     return [float(x[p].mean()) for p in parts], [float(y[p].mean()) for p in parts]
 
 
-class CurvesPlot(PlotextPlot):
+class MeasurePlot(PlotextPlot):
+    """A plot of one measure at a time (``measure``): a click shows the next one. Subclasses draw
+    (``_draw``) and say what comes next (``next_measure``)."""
+
+    def __init__(self, *, optimum: float | None = None, id: str | None = None, classes: str | None = None) -> None:
+        super().__init__(id=id, classes=classes)
+        self.optimum = optimum
+
+    def on_mount(self) -> None:
+        super().on_mount()
+        # Not mounted yet while on_mount runs (_draw would skip): draw once it is.
+        self.call_after_refresh(self._draw)
+
+    def watch_measure(self) -> None:
+        self._draw()
+
+    def on_click(self) -> None:
+        self.next_measure()
+
+    def next_measure(self) -> None:
+        raise NotImplementedError
+
+    def _draw(self) -> None:
+        raise NotImplementedError
+
+
+class CurvesPlot(MeasurePlot):
     """One measure of a run's curves. Feed it ``curves``; ``measure`` picks which one is drawn."""
 
     DEFAULT_CSS = """
@@ -57,28 +83,16 @@ class CurvesPlot(PlotextPlot):
 
     def __init__(self, *, optimum: float | None = None, penalty_name: str = "penalties", measure: str = "returns",
                  id: str | None = None, classes: str | None = None) -> None:
-        super().__init__(id=id, classes=classes)
-        self.optimum = optimum
+        super().__init__(optimum=optimum, id=id, classes=classes)
         self.penalty_name = penalty_name
         self.set_reactive(CurvesPlot.measure, measure)
 
-    def on_mount(self) -> None:
-        super().on_mount()
-        # Not mounted yet while on_mount runs (_draw would skip): draw once it is.
-        self.call_after_refresh(self._draw)
-
     def watch_curves(self) -> None:
-        self._draw()
-
-    def watch_measure(self) -> None:
         self._draw()
 
     def next_measure(self) -> None:
         """Show the next measure (return, steps, penalties, greedy return)."""
         self.measure = MEASURES[(MEASURES.index(self.measure) + 1) % len(MEASURES)]
-
-    def on_click(self) -> None:
-        self.next_measure()
 
     def _colour(self, variable: str) -> tuple[int, int, int]:
         return Color.parse(self.app.theme_variables[variable]).rgb
@@ -130,7 +144,7 @@ class CurvesPlot(PlotextPlot):
 RUN_COLOURS = ("accent", "success", "primary", "error", "secondary", "warning")
 
 
-class RunsPlot(PlotextPlot):
+class RunsPlot(MeasurePlot):
     """Several runs on one plot, each in its colour (:meth:`colours_of`): their greedy return (exact)
     or their training return (a moving average). Feed it ``runs`` (pairs of a label and the run's
     curves). The legend is the screen's: a table of the runs, each name in its colour (inside the
@@ -143,27 +157,12 @@ class RunsPlot(PlotextPlot):
     runs: reactive[tuple[tuple[str, Curves], ...]] = reactive(tuple, always_update=True, repaint=False)
     measure: reactive[str] = reactive("greedy", repaint=False)
 
-    def __init__(self, *, optimum: float | None = None, id: str | None = None, classes: str | None = None) -> None:
-        super().__init__(id=id, classes=classes)
-        self.optimum = optimum
-
-    def on_mount(self) -> None:
-        super().on_mount()
-        # Not mounted yet while on_mount runs (_draw would skip): draw once it is.
-        self.call_after_refresh(self._draw)
-
     def watch_runs(self) -> None:
-        self._draw()
-
-    def watch_measure(self) -> None:
         self._draw()
 
     def next_measure(self) -> None:
         """Switch between the greedy return and the training return."""
         self.measure = "returns" if self.measure == "greedy" else "greedy"
-
-    def on_click(self) -> None:
-        self.next_measure()
 
     def on_resize(self) -> None:
         self._draw()
