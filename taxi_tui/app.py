@@ -23,8 +23,8 @@ from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
 from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
 from taxi_tui.screens.base import merged_bindings
@@ -176,8 +176,8 @@ class TaxiApp(App[int]):
         """
         if path is None:
             return
-        from taxi_tui.engine.replay import load_replay, resimulate
-        from taxi_tui.engine.storage import load_qtable
+        from taxi_tui.engine.files.replay import load_replay, resimulate
+        from taxi_tui.engine.files.storage import load_qtable
 
         try:
             if path.suffix == ".npz":

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from textual.message import Message
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.files.storage import QTable
 
 
 class QTableOpened(Message):

@@ -11,14 +11,14 @@ from pathlib import Path
 
 from textual.screen import Screen
 
-from taxi_tui.engine.envs import EnvConfig, make_env, space_sizes
+from taxi_tui.engine.rl.envs import EnvConfig, make_env, space_sizes
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.lesson import Page, load_pages
-from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.saves import pick_qtable
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.teaching.lesson import Page, load_pages
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.files.saves import pick_qtable
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.files.storage import QTable
 from taxi_tui.messages import ScreenRequested
 
 

@@ -9,10 +9,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.qlearning import TrainConfig
-from taxi_tui.engine.replay import Replay, ReplayCheck
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.qlearning import TrainConfig
+from taxi_tui.engine.files.replay import Replay, ReplayCheck
+from taxi_tui.engine.files.storage import QTable
 
 
 @dataclass(frozen=True)
@@ -64,7 +64,7 @@ class LearnSettings(Settings):
 class TeachSettings(Settings):
     """``taxi-tui lesson``, ``compare``, ``curves`` and ``quiz``: a teaching screen first.
 
-    ``screen`` names it; ``pages`` are the lesson's (:class:`taxi_tui.engine.lesson.Page`), ``qtable``
+    ``screen`` names it; ``pages`` are the lesson's (:class:`taxi_tui.engine.teaching.lesson.Page`), ``qtable``
     the table the comparison and the quiz use, ``chosen`` the tables the curves start with.
     """
 

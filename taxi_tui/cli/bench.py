@@ -12,14 +12,14 @@ import time
 
 from taxi_tui.cli.common import bounded_int, float_in
 from taxi_tui.cli.output import print_json
-from taxi_tui.engine.qlearning import MAX_EPISODES
+from taxi_tui.engine.rl.qlearning import MAX_EPISODES
 
 _COMPILE_PROBE = """
 import json, time
 t0 = time.perf_counter()
 import numba
 t1 = time.perf_counter()
-from taxi_tui.engine.bulk import warm_up
+from taxi_tui.engine.rl.bulk import warm_up
 print(json.dumps({"import_numba": t1 - t0, "compile": warm_up()}))
 """
 
@@ -81,8 +81,8 @@ def tutorial_loop(seconds: float, alpha: float = 0.1, gamma: float = 0.6, epsilo
 
 def bulk_run(episodes: int, repeats: int = 3) -> dict:
     """The compiled trainer on the tutorial preset; the median of ``repeats`` runs (each is short)."""
-    from taxi_tui.engine.bulk import train_bulk, warm_up
-    from taxi_tui.engine.qlearning import preset
+    from taxi_tui.engine.rl.bulk import train_bulk, warm_up
+    from taxi_tui.engine.rl.qlearning import preset
 
     warm_up()
     runs = sorted((train_bulk(preset("tutorial", episodes=episodes, seed=0)) for _ in range(repeats)),

@@ -5,7 +5,7 @@ once, websocket clients connect as the page does, wait for their grid, then pres
 each at a random moment within half a second of the others (a class pressing together), and time
 each key to the first frame of the answer. Memory per session is read from /proc (RSS, and PSS,
 which shares the pages the processes have in common fairly). Everything is bounded: a round waits
-at most ``KEY_TIMEOUT`` for an answer, a start at most ``START_TIMEOUT``.
+at most ``KEY_TIMEOUT`` for an answer, a start at most ``START_TIMEOUT`` (see :mod:`taxi_tui.probes.tab_client`).
 """
 
 from __future__ import annotations
@@ -22,24 +22,17 @@ import sys
 import tempfile
 import time
 
-from taxi_tui.engine.procfs import children_of, memory_kb
+from taxi_tui.probes.procfs import children_of, memory_kb
+from taxi_tui.probes.tab_client import KEY_TIMEOUT, Client, free_port
 
 SESSIONS = (1, 10, 30)
 ROUNDS = 12
-START_TIMEOUT = 120.0
-KEY_TIMEOUT = 10.0
 #: How keys are pressed: all tabs within half a second of each other (a class pressing together),
 #: then within three seconds (a class at its own pace, still faster than people read): (spread in
 #: seconds, share of the rounds).
 PACES = {"together": (0.5, 1.0), "own_pace": (3.0, 0.5)}
 #: Down and up, as xterm.js sends the arrow keys: the taxi moves and comes back, round after round.
 KEYS = ("\x1b[B", "\x1b[A")
-
-
-def free_port() -> int:
-    with socket.socket() as probe:
-        probe.bind(("127.0.0.1", 0))
-        return probe.getsockname()[1]
 
 
 def _listening(port: int) -> bool:
@@ -58,64 +51,6 @@ def _figures(times: list[float]) -> dict[str, float | None]:
 def percentile(values: list[float], share: float) -> float:
     ordered = sorted(values)
     return ordered[min(len(ordered) - 1, int(round(share * (len(ordered) - 1))))]
-
-
-class Client:
-    """One tab: a websocket, and the frames it has been sent."""
-
-    def __init__(self, ws) -> None:
-        self.ws = ws
-        self.seen = bytearray()
-        self.closed = False
-
-    def received(self, data: bytes) -> None:
-        """A frame of the screen (the terminal's bytes)."""
-        self.seen += data
-
-    async def send_key(self, key: str) -> None:
-        """Send ``key`` as the page sends what is typed."""
-        await self.ws.send_str(json.dumps(["stdin", key]))
-
-    async def frame(self, timeout: float) -> bool:
-        """Wait for the next frame of the screen; whether one came in time (False once closed)."""
-        import aiohttp
-
-        deadline = time.monotonic() + timeout
-        while not self.closed and (left := deadline - time.monotonic()) > 0:
-            try:
-                message = await self.ws.receive(timeout=left)
-            except asyncio.TimeoutError:
-                return False
-            if message.type == aiohttp.WSMsgType.BINARY:
-                self.received(message.data)
-                return True
-            if message.type in (aiohttp.WSMsgType.CLOSE, aiohttp.WSMsgType.CLOSED, aiohttp.WSMsgType.ERROR):
-                self.closed = True
-        return False
-
-    async def quiet(self, seconds: float = 0.3) -> None:
-        """Read until no frame has come for ``seconds`` (the answer to the last key is complete)."""
-        while await self.frame(seconds):
-            pass
-
-    async def drawn(self) -> float | None:
-        """Seconds until the grid's panels are drawn, or None if they never were."""
-        start = time.monotonic()
-        while b"Timesteps" not in self.seen:
-            if time.monotonic() - start > START_TIMEOUT or not await self.frame(START_TIMEOUT):
-                return None
-        await self.quiet()
-        return time.monotonic() - start
-
-    async def key_to_frame(self, key: str, jitter: float) -> float | None:
-        await asyncio.sleep(jitter)
-        sent = time.perf_counter()
-        await self.send_key(key)
-        if not await self.frame(KEY_TIMEOUT):
-            return None
-        latency = time.perf_counter() - sent
-        await self.quiet()
-        return latency
 
 
 async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid: int) -> dict:

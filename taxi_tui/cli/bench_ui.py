@@ -264,7 +264,7 @@ async def _playback(saves: Path, speed: float, seconds: float, key_seconds: floa
 async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str, Any]:
     """The Learn screen at ``speed`` updates per second with the policy map on (the tutorial's settings)."""
     from taxi_tui.app import TaxiApp
-    from taxi_tui.engine.qlearning import preset
+    from taxi_tui.engine.rl.qlearning import preset
     from taxi_tui.settings import LearnSettings
 
     app = TaxiApp(LearnSettings(saves=saves, config=preset("tutorial", seed=0), speed=speed))
@@ -290,7 +290,7 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[s
     second after the page before it was shown (the lesson builds the next page meanwhile), then
     again after going back; the slowest page of each round is named."""
     from taxi_tui.app import TaxiApp
-    from taxi_tui.engine.lesson import load_pages
+    from taxi_tui.engine.teaching.lesson import load_pages
     from taxi_tui.screens.lesson import LessonScreen
     from taxi_tui.settings import PlaySettings
 
@@ -321,7 +321,7 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[s
 
 def lesson_pages(saves: Path) -> list[dict[str, Any]]:
     """Page-to-page times of the lesson at 80x24 and on a projector-sized 200x55."""
-    from taxi_tui.engine.lesson import Materials, prepare
+    from taxi_tui.engine.teaching.lesson import Materials, prepare
 
     materials = Materials()
     prepare(materials)

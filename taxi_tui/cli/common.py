@@ -7,9 +7,9 @@ import math
 from pathlib import Path
 from typing import Callable
 
-from taxi_tui.engine.envs import DEFAULT_ENV_ID, MAX_USER_SEED, EnvConfig, parse_env_args
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, MAX_USER_SEED, EnvConfig, parse_env_args
 from taxi_tui.engine.errors import EnvError
-from taxi_tui.engine.rewards import RewardError, parse_reward_args, reward_help
+from taxi_tui.engine.rl.rewards import RewardError, parse_reward_args, reward_help
 
 
 def non_negative_int(text: str) -> int:
@@ -124,7 +124,7 @@ def env_config(args: argparse.Namespace) -> EnvConfig:
 
 
 def path_arg(text: str) -> Path:
-    from taxi_tui.engine.saves import expand_home
+    from taxi_tui.engine.files.saves import expand_home
     from taxi_tui.engine.errors import TaxiTuiError
 
     try:

@@ -22,7 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.qtables import find_or_train_qtable
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.settings import TeachSettings
 
     config = env_config(args)

@@ -17,10 +17,10 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from taxi_tui.engine.envs import space_sizes
+    from taxi_tui.engine.rl.envs import space_sizes
     from taxi_tui.engine.errors import TaxiTuiError
-    from taxi_tui.engine.saves import saves_dir
-    from taxi_tui.engine.storage import load_qtable
+    from taxi_tui.engine.files.saves import saves_dir
+    from taxi_tui.engine.files.storage import load_qtable
     from taxi_tui.screens.curves import MAX_RUNS
     from taxi_tui.settings import TeachSettings
 

@@ -24,8 +24,8 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 def comparison(args: argparse.Namespace) -> dict:
     """Evaluate the random agent (unbounded and time-limited) and the greedy Q-agent."""
     from taxi_tui.cli.qtables import find_or_train_qtable
-    from taxi_tui.engine.comparison import compare
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.teaching.comparison import compare
+    from taxi_tui.engine.files.saves import saves_dir
 
     config = env_config(args)
     table = find_or_train_qtable(args.qtable, config, saves_dir(args.saves), seed=0, quiet=args.json)

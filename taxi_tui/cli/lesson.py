@@ -18,8 +18,8 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from taxi_tui.engine.lesson import LessonError, load_pages
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.teaching.lesson import LessonError, load_pages
+    from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.settings import TeachSettings
 
     pages = load_pages(args.pages)

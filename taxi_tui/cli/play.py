@@ -14,8 +14,8 @@ from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, float_in, non_negative_int,
     path_arg, unit_float,
 )
-from taxi_tui.engine.agents import AGENTS
-from taxi_tui.engine.envs import MAX_TIME_LIMIT
+from taxi_tui.engine.rl.agents import AGENTS
+from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -52,8 +52,8 @@ def settings_from_args(args: argparse.Namespace):
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
     from taxi_tui.cli.qtables import find_qtable, report
-    from taxi_tui.engine.envs import decode_state, make_env, space_sizes
-    from taxi_tui.engine.saves import pick_qtable, saves_dir
+    from taxi_tui.engine.rl.envs import decode_state, make_env, space_sizes
+    from taxi_tui.engine.files.saves import pick_qtable, saves_dir
     from taxi_tui.settings import PlaySettings
 
     config = env_config(args)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from taxi_tui.cli.common import add_env_options, add_saves_option, env_config, path_arg
-from taxi_tui.engine.policy import PASSENGER_PLACES
+from taxi_tui.engine.rl.policy import PASSENGER_PLACES
 
 DESTINATIONS = PASSENGER_PLACES[:4]
 
@@ -32,12 +32,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.output import print_json
     from taxi_tui.cli.qtables import find_qtable
-    from taxi_tui.engine.envs import make_env
+    from taxi_tui.engine.rl.envs import make_env
     from taxi_tui.engine.errors import TaxiTuiError, printable
-    from taxi_tui.engine.evaluate import value_iteration
-    from taxi_tui.engine.model import compile_model
-    from taxi_tui.engine.policy import END, FRESH, disagreements, policy_slice, slice_lines
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.rl.evaluate import value_iteration
+    from taxi_tui.engine.rl.model import compile_model
+    from taxi_tui.engine.rl.policy import END, FRESH, disagreements, policy_slice, slice_lines
+    from taxi_tui.engine.files.saves import saves_dir
 
     config = env_config(args)
     env = make_env(config)

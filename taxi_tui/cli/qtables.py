@@ -9,10 +9,10 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from taxi_tui.engine.envs import EnvConfig, space_sizes
+from taxi_tui.engine.rl.envs import EnvConfig, space_sizes
 from taxi_tui.engine.errors import SaveError, printable
-from taxi_tui.engine.saves import Pick, describe_table, folder_problem, pick_qtable
-from taxi_tui.engine.storage import QTable, load_qtable
+from taxi_tui.engine.files.saves import Pick, describe_table, folder_problem, pick_qtable
+from taxi_tui.engine.files.storage import QTable, load_qtable
 
 
 def say(message: str) -> None:
@@ -54,7 +54,7 @@ def find_or_train_qtable(path: Path | None, config: EnvConfig, saves: Path, seed
     found = find_qtable(path, config, saves, quiet)
     if found is not None:
         return found
-    from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
+    from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
     from taxi_tui.engine.training import train_and_save
 
     if not quiet:

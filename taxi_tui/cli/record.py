@@ -12,9 +12,9 @@ from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, non_negative_int, path_arg,
     unit_float,
 )
-from taxi_tui.engine.agents import AGENTS
-from taxi_tui.engine.envs import MAX_TIME_LIMIT
-from taxi_tui.engine.replay import MAX_STEPS
+from taxi_tui.engine.rl.agents import AGENTS
+from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT
+from taxi_tui.engine.files.replay import MAX_STEPS
 
 #: With ``--max-steps 0`` a greedy agent may circle forever; stop where a replay ends (a random
 #: Taxi run averages about 2,800 steps), so a file stays a few megabytes at most.
@@ -44,12 +44,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.qtables import find_or_train_qtable
-    from taxi_tui.engine.agents import make_agent
-    from taxi_tui.engine.episode import Episode
-    from taxi_tui.engine.envs import make_env
+    from taxi_tui.engine.rl.agents import make_agent
+    from taxi_tui.engine.rl.episode import Episode
+    from taxi_tui.engine.rl.envs import make_env
     from taxi_tui.engine.errors import printable
-    from taxi_tui.engine.replay import replay_from_episode, save_replay
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.files.replay import replay_from_episode, save_replay
+    from taxi_tui.engine.files.saves import saves_dir
 
     config = env_config(args)
     saves = saves_dir(args.saves)

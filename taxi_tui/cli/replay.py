@@ -17,8 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.errors import printable
-    from taxi_tui.engine.replay import load_replay, resimulate
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.files.replay import load_replay, resimulate
+    from taxi_tui.engine.files.saves import saves_dir
 
     # Load before any screen starts, so a bad file is one line on stderr and exit 2.
     saves = saves_dir(args.saves)

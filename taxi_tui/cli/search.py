@@ -7,7 +7,7 @@ import argparse
 from taxi_tui.cli.common import add_env_options, bounded_int, env_config, positive_int, seed_arg
 from taxi_tui.engine import fields
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.qlearning import MAX_EPISODES
+from taxi_tui.engine.rl.qlearning import MAX_EPISODES
 
 
 def float_list(text: str) -> tuple[float, ...]:
@@ -54,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.output import print_json, print_table, progress
-    from taxi_tui.engine.search import SearchSpace, run_search
+    from taxi_tui.engine.rl.search import SearchSpace, run_search
     from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
 
     space = SearchSpace(

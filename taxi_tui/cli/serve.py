@@ -94,7 +94,7 @@ def join_code(args: argparse.Namespace, loopback: bool) -> str | None:
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.errors import TaxiTuiError
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.files.saves import saves_dir
 
     try:
         from taxi_tui.classroom import ClassroomServer, describe

@@ -16,14 +16,14 @@ from taxi_tui.cli.common import (
     path_arg,
     unit_float,
 )
-from taxi_tui.engine.qlearning import (
+from taxi_tui.engine.rl.qlearning import (
     DEFAULT_PRESET,
     MAX_EPISODES,
     PRESETS,
     TrainConfig,
     preset,
 )
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.rl.schedules import Schedule
 
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
 
@@ -79,7 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def refuse_bad_target(path) -> None:
     """A device or a FIFO as ``--out`` is refused before training, not after it."""
-    from taxi_tui.engine.atomic import NotAFileTarget, check_target
+    from taxi_tui.engine.files.atomic import NotAFileTarget, check_target
     from taxi_tui.engine.errors import SaveError, printable
 
     try:
@@ -91,7 +91,7 @@ def refuse_bad_target(path) -> None:
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.output import print_pairs, progress
     from taxi_tui.engine.errors import printable
-    from taxi_tui.engine.saves import saves_dir
+    from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.engine.tables import summary_rows, summary_title
     from taxi_tui.engine.training import pick_trainer, train_and_save
 

@@ -6,12 +6,12 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
-from taxi_tui.engine.rewards import REWARDS, RewardError, check_rewards, parse_reward_text
-from taxi_tui.engine.schedules import Schedule
-from taxi_tui.engine.search import SearchSpace
+from taxi_tui.engine.rl.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
+from taxi_tui.engine.rl.rewards import REWARDS, RewardError, check_rewards, parse_reward_text
+from taxi_tui.engine.rl.schedules import Schedule
+from taxi_tui.engine.rl.search import SearchSpace
 
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
 CUSTOM = "custom"

@@ -9,11 +9,11 @@ from __future__ import annotations
 import copy
 from dataclasses import dataclass
 
-from taxi_tui.engine.agents import DRIVERS, QTABLE_DRIVERS, Agent, make_agent
-from taxi_tui.engine.envs import EnvConfig, action_names, make_env
-from taxi_tui.engine.episode import Episode, StepRecord
+from taxi_tui.engine.rl.agents import DRIVERS, QTABLE_DRIVERS, Agent, make_agent
+from taxi_tui.engine.rl.envs import EnvConfig, action_names, make_env
+from taxi_tui.engine.rl.episode import Episode, StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.files.storage import QTable
 
 
 @dataclass(frozen=True)

@@ -7,11 +7,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from taxi_tui.engine.envs import describe_env
-from taxi_tui.engine.evaluate import Summary
+from taxi_tui.engine.rl.envs import describe_env
+from taxi_tui.engine.rl.evaluate import Summary
 
 if TYPE_CHECKING:  # the search module (process pools) and the pipeline are not needed to format them
-    from taxi_tui.engine.search import SearchRow
+    from taxi_tui.engine.rl.search import SearchRow
     from taxi_tui.engine.training import TrainedTable
 
 #: Columns of a ranked search row: (title, width, right-aligned).

@@ -10,13 +10,13 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from taxi_tui import __version__
-from taxi_tui.engine.envs import is_exact_table
+from taxi_tui.engine.rl.envs import is_exact_table
 from taxi_tui.engine.errors import SaveError, TaxiTuiError
-from taxi_tui.engine.evaluate import Summary, summarise
-from taxi_tui.engine.model import Model
-from taxi_tui.engine.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, TrainResult
-from taxi_tui.engine.saves import qtable_path
-from taxi_tui.engine.storage import QTable, TableMeta, save_qtable
+from taxi_tui.engine.rl.evaluate import Summary, summarise
+from taxi_tui.engine.rl.model import Model
+from taxi_tui.engine.rl.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, TrainResult
+from taxi_tui.engine.files.saves import qtable_path
+from taxi_tui.engine.files.storage import QTable, TableMeta, save_qtable
 
 TRAINERS = ("auto", "bulk", "step")
 #: Greedy evaluation episodes after training (the summary every saved table carries).
@@ -50,7 +50,7 @@ def train(
     the greedy policy's exact return is measured that many times along the run."""
     every = greedy_every(config, greedy_points) if is_exact_table(config.env) else 0
     if pick_trainer(config, trainer) == "bulk":
-        from taxi_tui.engine.bulk import train_bulk  # imports numba: only when a bulk run starts
+        from taxi_tui.engine.rl.bulk import train_bulk  # imports numba: only when a bulk run starts
 
         return train_bulk(config, on_progress, should_stop, greedy_every=every)
     return StepLearner(config).train(on_progress, should_stop, greedy_every=every)

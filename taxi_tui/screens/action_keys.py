@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from textual.binding import Binding
 
-from taxi_tui.engine.grid_map import DIRECTIONS
+from taxi_tui.engine.rl.grid_map import DIRECTIONS
 
 MOVE = Binding.Group("Move")
 ACTION = Binding.Group("Action", compact=True)

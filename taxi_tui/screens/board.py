@@ -18,12 +18,12 @@ from textual import on
 from textual.binding import Binding
 from textual.reactive import reactive
 
-from taxi_tui.engine.envs import (
+from taxi_tui.engine.rl.envs import (
     TAXI_IN_TAXI, TAXI_LOCATIONS, EnvConfig, action_names, decode_state, encode_state, family_of, grid_shape,
 )
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.model import compile_model
-from taxi_tui.engine.policy import PASSENGER_PLACES, disagreements, policy_slice, terminal_states, value_bins
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.rl.policy import PASSENGER_PLACES, disagreements, policy_slice, terminal_states, value_bins
 from taxi_tui.screens.action_keys import direction_action
 from taxi_tui.screens.playback import PlaybackScreen
 from taxi_tui.widgets.map_layer import MapView

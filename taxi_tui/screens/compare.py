@@ -15,12 +15,12 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Footer, Header, Static
 
-from taxi_tui.engine.comparison import SideBySide
-from taxi_tui.engine.envs import decode_state
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.grid_map import GridMap
-from taxi_tui.engine.model import compile_model
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.teaching.comparison import SideBySide
+from taxi_tui.engine.rl.envs import decode_state
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.grid_map import GridMap
+from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.screens.playback import PlaybackScreen
 from taxi_tui.widgets.panel import signed

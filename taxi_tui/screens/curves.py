@@ -14,10 +14,10 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import DataTable, Footer, Header, SelectionList, Static
 
-from taxi_tui.engine.envs import EnvConfig, describe_env
+from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
-from taxi_tui.engine.saves import list_qtables
-from taxi_tui.engine.storage import QTable, load_qtable
+from taxi_tui.engine.files.saves import list_qtables
+from taxi_tui.engine.files.storage import QTable, load_qtable
 from taxi_tui.widgets.curves_plot import RunsPlot
 
 MAX_RUNS = 4

@@ -15,13 +15,13 @@ from textual.binding import Binding, BindingsMap
 from textual.widgets import Footer, Header, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
-from taxi_tui.engine.agents import DRIVER_LABELS, QTABLE_DRIVERS
-from taxi_tui.engine.envs import shape_of
-from taxi_tui.engine.episode import MAX_BACK, StepRecord, Tally
+from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
+from taxi_tui.engine.rl.envs import shape_of
+from taxi_tui.engine.rl.episode import MAX_BACK, StepRecord, Tally
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.engine.storage import QTable, qtable_mismatch
+from taxi_tui.engine.files.storage import QTable, qtable_mismatch
 from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
 from taxi_tui.screens.action_keys import action_bindings
 from taxi_tui.screens.board import BoardScreen
@@ -368,7 +368,7 @@ class DriveScreen(BoardScreen):
         self._save_replay(auto=False)
 
     def _save_replay(self, auto: bool) -> None:
-        from taxi_tui.engine.replay import replay_from_episode, save_replay
+        from taxi_tui.engine.files.replay import replay_from_episode, save_replay
 
         s = self.session
         if auto and s.index in self._recorded:
@@ -446,7 +446,7 @@ class DriveScreen(BoardScreen):
 
     @work(thread=True, exclusive=True, group="train", exit_on_error=False)
     def _train_on_the_spot(self) -> None:
-        from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
+        from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
         from taxi_tui.engine.training import NotSaved, train_and_save
 
         worker = get_current_worker()
@@ -478,7 +478,7 @@ class DriveScreen(BoardScreen):
         self.notify(f"Training failed: {message}", severity="error")
 
     def _trained(self, qtable: QTable, note: str) -> None:
-        from taxi_tui.engine.saves import describe_table
+        from taxi_tui.engine.files.saves import describe_table
 
         self._training = False
         self.session.set_qtable(qtable)

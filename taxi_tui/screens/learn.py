@@ -1,6 +1,6 @@
 """The Learn screen: Q-learning on the grid, one update per ``env.step``, every number shown.
 
-The screen owns a :class:`~taxi_tui.engine.learning.LearnSession`; the panels show each update with
+The screen owns a :class:`~taxi_tui.engine.rl.learning.LearnSession`; the panels show each update with
 its numbers, the Q-values of the state just updated (the changed cell highlighted), the schedules'
 values now and the cells visited, and the curves grow as episodes finish. ``k`` runs N more whole
 episodes with the compiled trainer from exactly where the step-wise learner stands.
@@ -17,14 +17,14 @@ from textual.containers import Horizontal
 from textual.widgets import Footer, Header, Input, Label, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
-from taxi_tui.engine.envs import PENALTY_NAMES, action_names, family_of
+from taxi_tui.engine.rl.envs import PENALTY_NAMES, action_names, family_of
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
-from taxi_tui.engine.rewards import RewardError, reward_text
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.learning import LearnSession, save_learned
-from taxi_tui.engine.model import compile_model
-from taxi_tui.engine.saves import describe_table
+from taxi_tui.engine.rl.rewards import RewardError, reward_text
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.learning import LearnSession, save_learned
+from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.files.saves import describe_table
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView

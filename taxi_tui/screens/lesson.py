@@ -1,6 +1,6 @@
 """The guided lesson: pages of text, each beside a live board doing what the page describes.
 
-A page (a Markdown file, see :mod:`taxi_tui.engine.lesson`) names what its board does: drive, edit
+A page (a Markdown file, see :mod:`taxi_tui.engine.teaching.lesson`) names what its board does: drive, edit
 the state, read the reward table, watch the random agent, learn update by update, watch the map
 fill in, train, compare, tune, reach the optimum. PageDown and PageUp (what a presentation clicker
 sends) and the buttons turn pages; every board keeps its state, so going back finds it as it was.
@@ -27,11 +27,11 @@ from textual.timer import Timer
 from textual.widget import MountError
 from textual.worker import Worker, WorkerState, get_current_worker
 
-from taxi_tui.engine.envs import TAXI_IN_TAXI, EnvConfig, make_env
-from taxi_tui.engine.episode import Tally
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, EnvConfig, make_env
+from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.lesson import (
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.teaching.lesson import (
     DRIVE_KINDS, HUMAN_KINDS, LEARN_KINDS, Materials, Page, optimum_table, page_config, page_session, prepare,
 )
 from taxi_tui.engine.session import DriveSession

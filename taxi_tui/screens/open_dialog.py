@@ -19,11 +19,11 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import DataTable, Static
 
-from taxi_tui.engine.envs import describe_env
+from taxi_tui.engine.rl.envs import describe_env
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.replay import list_replays
-from taxi_tui.engine.saves import list_qtables, modified
-from taxi_tui.engine.storage import QTable, load_qtable
+from taxi_tui.engine.files.replay import list_replays
+from taxi_tui.engine.files.saves import list_qtables, modified
+from taxi_tui.engine.files.storage import QTable, load_qtable
 
 COLUMNS = ("Kind", "Env", "Driver / training", "Steps", "Penalties", "Reward", "Saved", "File")
 

@@ -12,12 +12,12 @@ from textual.binding import Binding, BindingsMap
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Footer, Header, Static
 
-from taxi_tui.engine.envs import action_mask, action_names, decode_state, encoding, family_of
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.grid_map import GridMap
-from taxi_tui.engine.model import compile_model
-from taxi_tui.engine.quiz import Answer, Quiz
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding, family_of
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.grid_map import GridMap
+from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.teaching.quiz import Answer, Quiz
+from taxi_tui.engine.files.storage import QTable
 from taxi_tui.screens.action_keys import action_bindings
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.q_values import QValues

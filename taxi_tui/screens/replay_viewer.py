@@ -16,12 +16,12 @@ from textual.containers import Horizontal
 from textual.reactive import reactive
 from textual.widgets import Footer, Header, Static
 
-from taxi_tui.engine.agents import DRIVER_LABELS
-from taxi_tui.engine.envs import make_env, shape_of
-from taxi_tui.engine.episode import Tally
+from taxi_tui.engine.rl.agents import DRIVER_LABELS
+from taxi_tui.engine.rl.envs import make_env, shape_of
+from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.errors import SaveError, printable
-from taxi_tui.engine.replay import Replay, ReplayCheck
-from taxi_tui.engine.storage import QTable, load_qtable
+from taxi_tui.engine.files.replay import Replay, ReplayCheck
+from taxi_tui.engine.files.storage import QTable, load_qtable
 from taxi_tui.screens.base import merged_bindings
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.banner import EpisodeBanner
@@ -43,7 +43,7 @@ class ReplayViewer(BoardScreen):
 
     Args:
         replay: the loaded replay.
-        check: its re-simulation (see :func:`taxi_tui.engine.replay.resimulate`).
+        check: its re-simulation (see :func:`taxi_tui.engine.files.replay.resimulate`).
         speed: playback speed in steps per second.
     """
 

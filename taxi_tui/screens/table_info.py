@@ -11,9 +11,9 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
-from taxi_tui.engine.envs import describe_env
+from taxi_tui.engine.rl.envs import describe_env
 from taxi_tui.engine.errors import printable
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.tables import evaluation_rows
 from taxi_tui.widgets.curves_plot import CurvesPlot
 

@@ -12,8 +12,8 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.widgets import Footer, Header, TabbedContent, TabPane
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.files.storage import QTable
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.search_panel import SearchPanel
 from taxi_tui.widgets.train_panel import TrainPanel

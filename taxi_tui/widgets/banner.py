@@ -6,8 +6,8 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.envs import PENALTY_NAMES
-from taxi_tui.engine.episode import StepRecord
+from taxi_tui.engine.rl.envs import PENALTY_NAMES
+from taxi_tui.engine.rl.episode import StepRecord
 from taxi_tui.widgets.panel import signed
 
 

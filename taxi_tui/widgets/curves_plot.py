@@ -13,7 +13,7 @@ from textual.color import Color
 from textual.reactive import reactive
 from textual_plotext import PlotextPlot
 
-from taxi_tui.engine.qlearning import Curves
+from taxi_tui.engine.rl.qlearning import Curves
 
 MEASURES = ("returns", "steps", "penalties", "greedy")
 TITLES = {"returns": "return per episode", "steps": "steps per episode", "penalties": "{penalties} per episode",

@@ -16,11 +16,11 @@ from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.envs import GridState, TaxiState, action_mask, action_names, decode_state, encoding, family_of
-from taxi_tui.engine.episode import StepRecord, Tally
+from taxi_tui.engine.rl.envs import GridState, TaxiState, action_mask, action_names, decode_state, encoding, family_of
+from taxi_tui.engine.rl.episode import StepRecord, Tally
 from taxi_tui.engine.errors import printable
 from taxi_tui.widgets.banner import EpisodeBanner
-from taxi_tui.engine.grid_map import DIRECTIONS, GridMap
+from taxi_tui.engine.rl.grid_map import DIRECTIONS, GridMap
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.map_layer import MapView
 from taxi_tui.widgets.map_legend import MapLegend

@@ -7,7 +7,7 @@ import textwrap
 from textual.content import Content
 from textual.reactive import reactive
 
-from taxi_tui.engine.qlearning import Update
+from taxi_tui.engine.rl.qlearning import Update
 from taxi_tui.widgets.panel import Panel, signed
 
 
@@ -36,7 +36,7 @@ def choice(u: Update) -> str:
 class UpdatePanel(Panel):
     """The last few updates, newest first, each with the numbers put into the update rule.
 
-    Feed it ``updates`` (oldest first, as :class:`~taxi_tui.engine.learning.LearnSession` keeps them).
+    Feed it ``updates`` (oldest first, as :class:`~taxi_tui.engine.rl.learning.LearnSession` keeps them).
     """
 
     TITLE = "Updates (newest first)"

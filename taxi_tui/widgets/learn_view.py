@@ -1,7 +1,7 @@
 """The grid and the learning panels together, fed one :class:`LearnFrame` at a time.
 
 The Learn screen and the lesson's learning pages both show a ``LearnView``; they own the
-:class:`~taxi_tui.engine.learning.LearnSession` and build frames with :meth:`LearnFrame.of`.
+:class:`~taxi_tui.engine.rl.learning.LearnSession` and build frames with :meth:`LearnFrame.of`.
 """
 
 from __future__ import annotations
@@ -14,10 +14,10 @@ from textual.containers import Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.envs import PENALTY_NAMES, GridState, TaxiState, action_mask, action_names, decode_state, family_of
-from taxi_tui.engine.grid_map import GridMap
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.qlearning import Update
+from taxi_tui.engine.rl.envs import PENALTY_NAMES, GridState, TaxiState, action_mask, action_names, decode_state, family_of
+from taxi_tui.engine.rl.grid_map import GridMap
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.rl.qlearning import Update
 from taxi_tui.widgets.learn_panels import LearnStats, UpdatePanel
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.map_layer import MapView

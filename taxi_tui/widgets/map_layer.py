@@ -13,7 +13,7 @@ from typing import Callable
 import numpy as np
 from rich.style import Style
 
-from taxi_tui.engine.policy import PolicySlice
+from taxi_tui.engine.rl.policy import PolicySlice
 from taxi_tui.widgets.canvas import Canvas
 
 #: The value scale's component classes, lowest to highest (theme variables $taxi-heat-0 .. 4).

@@ -16,11 +16,11 @@ from textual.message import Message
 from textual.widgets import Button, DataTable, Input, Label, ProgressBar, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.fields import SEARCH_FIELDS, build_space
-from taxi_tui.engine.qlearning import TrainConfig
-from taxi_tui.engine.search import SearchRow, SearchSpace
+from taxi_tui.engine.rl.qlearning import TrainConfig
+from taxi_tui.engine.rl.search import SearchRow, SearchSpace
 from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
 from taxi_tui.widgets.threads import deliver
 
@@ -126,7 +126,7 @@ class SearchPanel(Vertical):
 
     @work(thread=True, exclusive=True, group="search", exit_on_error=False)
     def _search(self, space: SearchSpace, workers: int | None, run: int) -> None:
-        from taxi_tui.engine.search import run_search
+        from taxi_tui.engine.rl.search import run_search
 
         worker = get_current_worker()
 

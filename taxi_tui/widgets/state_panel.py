@@ -5,7 +5,7 @@ from __future__ import annotations
 from textual.content import Content
 from textual.reactive import reactive
 
-from taxi_tui.engine.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, GridState, TaxiState
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, GridState, TaxiState
 from taxi_tui.widgets.panel import Panel
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 from textual.content import Content
 from textual.reactive import reactive
 
-from taxi_tui.engine.envs import PENALTY_NAMES
-from taxi_tui.engine.episode import StepRecord, Tally
+from taxi_tui.engine.rl.envs import PENALTY_NAMES
+from taxi_tui.engine.rl.episode import StepRecord, Tally
 from taxi_tui.widgets.panel import Panel, signed
 
 

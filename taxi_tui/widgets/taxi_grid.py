@@ -18,8 +18,8 @@ from textual.reactive import reactive
 from textual.strip import Strip
 from textual.widget import Widget
 
-from taxi_tui.engine.envs import TAXI_IN_TAXI, GridState, TaxiState
-from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, GridState, TaxiState
+from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.widgets.canvas import Canvas
 from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView, cell_signature, draw_cell
 

@@ -11,14 +11,14 @@ from textual.containers import Grid, Vertical
 from textual.validation import Integer, Number, ValidationResult, Validator
 from textual.widgets import Input, Label, Select, Static
 
-from taxi_tui.engine.envs import MAX_USER_SEED, EnvConfig
+from taxi_tui.engine.rl.envs import MAX_USER_SEED, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import (
     CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, rewards_field, schedule_spec,
 )
-from taxi_tui.engine.rewards import RewardError, reward_text
-from taxi_tui.engine.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.rl.rewards import RewardError, reward_text
+from taxi_tui.engine.rl.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
+from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.training import TRAINERS
 
 

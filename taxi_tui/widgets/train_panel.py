@@ -19,12 +19,12 @@ from textual.message import Message
 from textual.widgets import Button, ProgressBar, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.model import env_model
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.fields import FormError
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, Progress, TrainConfig, preset
+from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, Progress, TrainConfig, preset
 from taxi_tui.engine.tables import summary_rows, summary_title
 from taxi_tui.engine.training import NotSaved, TrainedTable
 from taxi_tui.widgets.curves_plot import CurvesPlot

@@ -14,7 +14,7 @@ def good_table(optimal_qtable):
 @pytest.fixture(scope="session")
 def good_replay_json(tmp_path_factory):
     """A valid replay's JSON (a random agent's short episode), to copy and spoil."""
-    from taxi_tui.engine.envs import EnvConfig
+    from taxi_tui.engine.rl.envs import EnvConfig
     from taxi_tui.engine.session import DriveSession
 
     session = DriveSession(EnvConfig(), 5, driver="random")
@@ -22,6 +22,6 @@ def good_replay_json(tmp_path_factory):
         if session.episode.done:
             break
         session.agent_step()
-    from taxi_tui.engine.replay import replay_from_episode, replay_to_json
+    from taxi_tui.engine.files.replay import replay_from_episode, replay_to_json
 
     return replay_to_json(replay_from_episode(session.episode, "random", agent_seed=5))

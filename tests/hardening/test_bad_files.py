@@ -20,8 +20,8 @@ from helpers import wait_for
 
 from taxi_tui.app import TaxiApp
 from taxi_tui.engine.errors import ReplayError, SaveError
-from taxi_tui.engine.replay import MAX_REPLAY_BYTES, load_replay
-from taxi_tui.engine.storage import MAX_FILE_BYTES, QTABLE_FORMAT, QTABLE_VERSION, load_qtable
+from taxi_tui.engine.files.replay import MAX_REPLAY_BYTES, load_replay
+from taxi_tui.engine.files.storage import MAX_FILE_BYTES, QTABLE_FORMAT, QTABLE_VERSION, load_qtable
 from taxi_tui.screens.open_dialog import OpenDialog
 from taxi_tui.settings import PlaySettings
 
@@ -156,7 +156,7 @@ def test_commands_that_pick_a_table_skip_broken_files_in_one_line_each(capsys, h
 
 def test_play_and_watch_pick_the_good_table_the_same_way(hostile_saves):
     from taxi_tui.cli.qtables import find_qtable
-    from taxi_tui.engine.envs import EnvConfig
+    from taxi_tui.engine.rl.envs import EnvConfig
 
     table = find_qtable(None, EnvConfig(), hostile_saves, quiet=True)
     assert table is not None and table.path.name == "qtable-good.npz"
@@ -219,7 +219,7 @@ def test_a_replays_qtable_is_hashed_by_streaming_it(tmp_path, monkeypatch):
     """The Q-table a replay names is hashed in chunks: never read whole, whatever its size."""
     import hashlib
 
-    from taxi_tui.engine import replay as replay_module
+    from taxi_tui.engine.files import replay as replay_module
 
     table = tmp_path / "qtable-big.npz"
     table.write_bytes(b"\0" * (3 * 2**20))
@@ -244,7 +244,7 @@ def test_a_replays_qtable_is_hashed_by_streaming_it(tmp_path, monkeypatch):
 
 def test_a_named_qtable_too_big_to_be_one_is_refused_unread(tmp_path, good_replay_json, monkeypatch):
     """A replay naming a 20 GiB (sparse) file beside it: refused from its size, nothing hashed."""
-    from taxi_tui.engine import replay as replay_module
+    from taxi_tui.engine.files import replay as replay_module
 
     huge = tmp_path / "huge.npz"
     with open(huge, "wb") as f:

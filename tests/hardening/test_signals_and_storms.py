@@ -18,11 +18,11 @@ from helpers import Pty, wait_for
 from textual import events
 
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.episode import MAX_BACK, MAX_STEPS
-from taxi_tui.engine.procfs import alive, children_of
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.episode import MAX_BACK, MAX_STEPS
+from taxi_tui.probes.procfs import alive, children_of
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.engine.storage import QTable, TableMeta
+from taxi_tui.engine.files.storage import QTable, TableMeta
 from taxi_tui.settings import PlaySettings
 
 SIZE = (120, 40)
@@ -222,7 +222,7 @@ async def test_every_key_a_screen_binds_leaves_the_app_running(isolated_saves, o
     if screen == "play":
         settings = PlaySettings(saves=isolated_saves, qtable=optimal_qtable, driver="q")
     elif screen == "learn":
-        from taxi_tui.engine.qlearning import preset
+        from taxi_tui.engine.rl.qlearning import preset
 
         settings = LearnSettings(saves=isolated_saves, config=preset("tutorial"))
     else:

@@ -80,7 +80,7 @@ async def test_a_tables_meta_and_file_name_are_shown_as_text(tmp_path, good_tabl
     saves.mkdir()
     meta = {**good_table.meta.to_json(), "format": "taxi-tui-qtable", "format_version": 2,
             "created": payload[:64], "taxi_tui_version": payload[:64]}
-    from taxi_tui.engine.storage import QTABLE_VERSION, load_qtable
+    from taxi_tui.engine.files.storage import QTABLE_VERSION, load_qtable
 
     meta["format_version"] = QTABLE_VERSION
     path = write_table(saves / f"qtable-{file_safe(payload)}.npz", good_table.q, meta)
@@ -157,7 +157,7 @@ async def test_a_runs_preset_is_text_in_the_curves_list_and_legend(tmp_path, nam
     """The curves screen names runs by their preset, a string from the file."""
     from dataclasses import replace
 
-    from taxi_tui.engine.qlearning import preset
+    from taxi_tui.engine.rl.qlearning import preset
     from taxi_tui.engine.training import train_and_save
     from taxi_tui.screens.curves import CurvesScreen
 

@@ -13,8 +13,8 @@ from pathlib import Path
 import aiohttp
 import pyte
 
-from taxi_tui.cli.bench_serve import Client, free_port  # noqa: F401 - conftest uses free_port
-from taxi_tui.engine.procfs import alive, children_of  # noqa: F401 - the tests use both
+from taxi_tui.probes.tab_client import Client, free_port  # noqa: F401 - conftest uses free_port
+from taxi_tui.probes.procfs import alive, children_of  # noqa: F401 - the tests use both
 
 CODE = "class-code-42"
 WIDTH, HEIGHT = 120, 40

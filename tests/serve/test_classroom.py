@@ -13,7 +13,7 @@ import aiohttp
 import pytest
 from served import CODE, Tab, alive, children_of, counter, wait_until
 
-from taxi_tui.engine.replay import load_replay
+from taxi_tui.engine.files.replay import load_replay
 
 #: Addresses of the page a browser would ask for.
 PAGES = ["/", "/static/js/textual.js", "/static/css/xterm.css", "/static/fonts/RobotoMono-Regular.ttf",

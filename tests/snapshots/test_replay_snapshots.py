@@ -7,13 +7,13 @@ from pathlib import Path
 
 from helpers import viewer_app
 
-from taxi_tui.engine.agents import GreedyAgent, make_agent
-from taxi_tui.engine.envs import EnvConfig, make_env
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.model import compile_model
-from taxi_tui.engine.replay import load_replay, replay_from_episode, resimulate, save_replay
-from taxi_tui.engine.storage import load_qtable, save_qtable
+from taxi_tui.engine.rl.agents import GreedyAgent, make_agent
+from taxi_tui.engine.rl.envs import EnvConfig, make_env
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.files.replay import load_replay, replay_from_episode, resimulate, save_replay
+from taxi_tui.engine.files.storage import load_qtable, save_qtable
 
 
 SIZE = (130, 42)

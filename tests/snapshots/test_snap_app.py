@@ -11,7 +11,7 @@ import pytest
 from helpers import SIZE
 
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.settings import PlaySettings
 
 #: From the tutorial's state 328 (taxi row 3, col 1; passenger at Y): to Y, pick up, one step north.

@@ -5,7 +5,7 @@ from __future__ import annotations
 from helpers import SIZE, wait_for
 
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine.qlearning import preset
+from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.settings import LearnSettings, PlaySettings
 
 

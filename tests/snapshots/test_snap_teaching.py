@@ -8,11 +8,11 @@ from dataclasses import replace
 from helpers import SIZE, FakeClock
 
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine.comparison import SideBySide
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.lesson import load_pages
-from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.teaching.comparison import SideBySide
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.teaching.lesson import load_pages
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.training import train_and_save
 from taxi_tui.screens.compare import CompareScreen
 from taxi_tui.screens.lesson import LessonScreen

@@ -14,7 +14,8 @@ from helpers import SIZE, wait_for
 from textual.widgets import Input
 
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine import bulk, saves
+from taxi_tui.engine.rl import bulk
+from taxi_tui.engine.files import saves
 from taxi_tui.settings import PlaySettings
 from taxi_tui.widgets.train_panel import TrainPanel
 

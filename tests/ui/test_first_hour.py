@@ -11,9 +11,9 @@ from helpers import SIZE, wait_for
 from rich.console import Console
 from textual.widgets import DataTable, Select, Static
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.replay import replay_from_episode, resimulate, save_replay
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.files.replay import replay_from_episode, resimulate, save_replay
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.screens.help import HelpScreen, key_table
 from taxi_tui.screens.train import TrainScreen
@@ -77,7 +77,7 @@ async def test_a_running_search_cancels_within_a_second_and_leaves_no_worker(mak
 
 
 async def test_a_search_that_fails_says_so_on_the_screen(make_app, monkeypatch):
-    from taxi_tui.engine import search
+    from taxi_tui.engine.rl import search
     from taxi_tui.engine.errors import TaxiTuiError
 
     def broken(*args, **kwargs):
@@ -208,7 +208,7 @@ async def test_frozen_lake_says_when_the_agent_slipped(make_app):
 
 
 async def test_the_open_dialog_tells_tables_apart(make_app, isolated_saves):
-    from taxi_tui.engine.qlearning import preset
+    from taxi_tui.engine.rl.qlearning import preset
     from taxi_tui.engine.training import train_and_save
 
     first = train_and_save(preset("fast", seed=0, episodes=100), isolated_saves).path

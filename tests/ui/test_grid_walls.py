@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from textual.app import App, ComposeResult
 
-from taxi_tui.engine.envs import EnvConfig, make_env
-from taxi_tui.engine.grid_map import GridMap
+from taxi_tui.engine.rl.envs import EnvConfig, make_env
+from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.theme import variables
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 

@@ -6,9 +6,9 @@ import numpy as np
 from helpers import SIZE, FakeClock, wait_for
 
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine.envs import EnvConfig, encode_state, make_env
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.qlearning import preset
+from taxi_tui.engine.rl.envs import EnvConfig, encode_state, make_env
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.learn import LearnScreen
 from taxi_tui.settings import LearnSettings

@@ -7,9 +7,9 @@ import pytest
 from helpers import FakeClock, wait_for
 from textual.widgets import Markdown, Static
 
-from taxi_tui.engine.envs import decode_state
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.lesson import Materials, load_pages
+from taxi_tui.engine.rl.envs import decode_state
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.teaching.lesson import Materials, load_pages
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.screens.drive import DriveScreen

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from helpers import SIZE, viewer_app
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.replay import replay_from_episode, resimulate, save_replay
-from taxi_tui.engine.evaluate import Summary
-from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.storage import TableMeta, save_qtable
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.files.replay import replay_from_episode, resimulate, save_replay
+from taxi_tui.engine.rl.evaluate import Summary
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.files.storage import TableMeta, save_qtable
 from taxi_tui.screens.open_dialog import OpenDialog, saved_files
 from taxi_tui.screens.replay_viewer import ReplayViewer
 from textual.widgets import DataTable

@@ -8,10 +8,10 @@ from dataclasses import replace
 import pytest
 from helpers import SIZE, FakeClock, viewer_app
 
-from taxi_tui.engine.agents import GreedyAgent, make_agent
-from taxi_tui.engine.envs import EnvConfig, decode_state
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.replay import load_replay, replay_from_episode, resimulate, save_replay
+from taxi_tui.engine.rl.agents import GreedyAgent, make_agent
+from taxi_tui.engine.rl.envs import EnvConfig, decode_state
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.files.replay import load_replay, replay_from_episode, resimulate, save_replay
 from taxi_tui.screens.replay_viewer import ReplayViewer
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.q_values import QValues

@@ -12,11 +12,11 @@ from textual.widgets import DataTable, SelectionList
 
 from taxi_tui.__main__ import main
 from taxi_tui.app import TaxiApp
-from taxi_tui.engine.comparison import SideBySide
-from taxi_tui.engine.envs import EnvConfig, make_env
-from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.schedules import Schedule
-from taxi_tui.engine.storage import load_qtable
+from taxi_tui.engine.teaching.comparison import SideBySide
+from taxi_tui.engine.rl.envs import EnvConfig, make_env
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.rl.schedules import Schedule
+from taxi_tui.engine.files.storage import load_qtable
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.engine.training import train_and_save
 from taxi_tui.screens.compare import CompareScreen

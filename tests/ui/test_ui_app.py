@@ -9,7 +9,7 @@ from rich.console import Console
 
 from helpers import SIZE
 
-from taxi_tui.engine.envs import EnvConfig, GridState
+from taxi_tui.engine.rl.envs import EnvConfig, GridState
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen, key_table
 from taxi_tui.widgets.taxi_grid import TaxiGrid

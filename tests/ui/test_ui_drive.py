@@ -6,7 +6,7 @@ import re
 
 from helpers import SIZE
 
-from taxi_tui.engine.envs import TaxiState
+from taxi_tui.engine.rl.envs import TaxiState
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.stats import StatsPanel
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -99,7 +99,7 @@ async def test_back_restores_state_and_counters_exactly(make_app):
 
 
 async def test_next_episode_follows_the_seeded_sequence(make_app):
-    from taxi_tui.engine.episode import Episode
+    from taxi_tui.engine.rl.episode import Episode
 
     app = make_app(start_state=328, seed=7)
     async with app.run_test(size=SIZE) as pilot:

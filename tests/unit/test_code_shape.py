@@ -9,7 +9,7 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2] / "taxi_tui"
 #: The compiled inner loop is one function on purpose: numba compiles it as a whole.
-LONG_ALLOWED = {("engine/kernel.py", "run_episodes")}
+LONG_ALLOWED = {("engine/rl/kernel.py", "run_episodes")}
 MAX_FUNCTION_LINES = 60
 
 
@@ -87,3 +87,16 @@ def test_screens_and_widgets_hold_no_hex_colours():
                 if re.search(r"#[0-9a-fA-F]{6}\b|#[0-9a-fA-F]{3}\b", line):
                     found.append(f"{path.relative_to(PACKAGE)}:{number}")
     assert not found, found
+
+
+def test_the_engine_top_level_holds_at_most_a_dozen_modules():
+    top = [p.name for p in (PACKAGE / "engine").glob("*.py") if p.name != "__init__.py"]
+    assert len(top) <= 12, sorted(top)
+
+
+def test_the_engine_holds_no_process_probes_and_test_helpers_import_no_cli_module():
+    """The benchmark's /proc and websocket probes live in taxi_tui.probes, which the tests' helpers share."""
+    assert not (PACKAGE / "engine" / "procfs.py").exists()
+    helpers = [p for p in (PACKAGE.parent / "tests").rglob("*.py") if not p.name.startswith("test_")]
+    users = [p.name for p in helpers if re.search(r"^\s*(from|import) taxi_tui\.cli", p.read_text(), re.M)]
+    assert not users, users

@@ -2,7 +2,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from taxi_tui.engine.envs import (
+from taxi_tui.engine.rl.envs import (
     EnvConfig, GridState, TaxiState, action_mask, action_names, decode_state, describe_state, encode_state,
     is_exact_table, make_env, parse_env_args, start_states,
 )
@@ -100,7 +100,7 @@ def test_bad_envs_are_one_line_errors(config, message):
 
 
 def test_tables_must_be_distributions():
-    from taxi_tui.engine.envs import _check_table
+    from taxi_tui.engine.rl.envs import _check_table
 
     with pytest.raises(EnvError, match="between 0 and 1"):  # refused before the env is made
         make_env(EnvConfig(kwargs={"is_rainy": True, "rainy_probability": 1.5}))

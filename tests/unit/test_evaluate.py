@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from taxi_tui.engine.agents import GreedyAgent, RandomAgent, agent_rng
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.evaluate import Summary, evaluate, greedy_sweep, optimality, summarise, value_iteration
-from taxi_tui.engine.model import env_model
-from taxi_tui.engine.qlearning import preset
+from taxi_tui.engine.rl.agents import GreedyAgent, RandomAgent, agent_rng
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.evaluate import Summary, evaluate, greedy_sweep, optimality, summarise, value_iteration
+from taxi_tui.engine.rl.model import env_model
+from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.engine.training import train
 
 

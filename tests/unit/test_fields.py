@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import FormError, build_config, build_space, float_list, schedule_spec
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, MAX_EPISODES, Curves, preset
+from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, MAX_EPISODES, Curves, preset
 
 
 def fields_of(config) -> dict[str, str]:

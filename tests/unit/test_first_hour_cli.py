@@ -10,11 +10,11 @@ from dataclasses import replace
 import pytest
 
 from taxi_tui.cli.parser import with_default_command
-from taxi_tui.engine.envs import EnvConfig, action_mask, make_env
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.replay import load_replay, replay_from_episode, save_replay
-from taxi_tui.engine.saves import pick_qtable
+from taxi_tui.engine.rl.envs import EnvConfig, action_mask, make_env
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.files.replay import load_replay, replay_from_episode, save_replay
+from taxi_tui.engine.files.saves import pick_qtable
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.training import train_and_save
 from taxi_tui.widgets.q_values import bar

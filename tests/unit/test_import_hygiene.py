@@ -18,7 +18,10 @@ def imported_after(code: str) -> set[str]:
 
 
 #: Every engine module but the two that exist to run numba.
-PURE = sorted(p.stem for p in ENGINE.glob("*.py") if p.stem not in ("__init__", "kernel", "bulk"))
+PURE = sorted(
+    ".".join(p.relative_to(ENGINE).with_suffix("").parts)
+    for p in ENGINE.rglob("*.py") if p.stem not in ("__init__", "kernel", "bulk")
+)
 
 
 @pytest.mark.parametrize(
@@ -34,14 +37,14 @@ def test_engine_imports_neither_ui_nor_numba(code):
 
 
 def test_no_engine_source_imports_textual_or_rich():
-    for path in ENGINE.glob("*.py"):
+    for path in ENGINE.rglob("*.py"):
         for line in path.read_text().splitlines():
             stripped = line.strip()
             assert not stripped.startswith(("import textual", "from textual", "import rich", "from rich")), path
 
 
 def test_only_the_kernel_imports_numba():
-    users = [p.name for p in ENGINE.glob("*.py") if "import numba" in p.read_text()]
+    users = [p.name for p in ENGINE.rglob("*.py") if "import numba" in p.read_text()]
     assert users == ["kernel.py"]
 
 

@@ -7,8 +7,8 @@ import sys
 PROBE = """
 import os
 real_access = os.access
-os.access = lambda path, mode, **kw: False if str(path).endswith("engine") else real_access(path, mode, **kw)
-import taxi_tui.engine.kernel
+os.access = lambda path, mode, **kw: False if str(path).endswith(("engine", "rl")) else real_access(path, mode, **kw)
+import taxi_tui.engine.rl.kernel
 print(os.environ["NUMBA_CACHE_DIR"])
 """
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from taxi_tui.engine.envs import EnvConfig, encode_state, make_env
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.qlearning import preset
+from taxi_tui.engine.rl.envs import EnvConfig, encode_state, make_env
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.rl.qlearning import preset
 
 
 def test_the_first_updates_are_the_tutorials_formula_by_hand():
@@ -62,8 +62,8 @@ def test_the_editor_puts_the_agent_where_it_is_told_and_learning_goes_on_from_th
 
 
 def test_changed_rewards_reach_the_env_the_model_and_the_optimum():
-    from taxi_tui.engine.evaluate import value_iteration
-    from taxi_tui.engine.model import env_model
+    from taxi_tui.engine.rl.evaluate import value_iteration
+    from taxi_tui.engine.rl.model import env_model
 
     plain = value_iteration(env_model(EnvConfig()), 200)
     free = value_iteration(env_model(EnvConfig(rewards={"step": 0.0})), 200)

@@ -8,10 +8,10 @@ import os
 import numpy as np
 import pytest
 
-from taxi_tui.engine.comparison import compare
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.lesson import (
+from taxi_tui.engine.teaching.comparison import compare
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.teaching.lesson import (
     LIVE_KINDS, MAX_PAGE_BYTES, LessonError, Materials, compare_elsewhere, load_pages, page_session, prepare,
 )
 from taxi_tui.engine.session import DriveSession

@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 from gymnasium.envs.toy_text.utils import categorical_sample
 
-from taxi_tui.engine.envs import EnvConfig, make_env
-from taxi_tui.engine.model import compile_model
+from taxi_tui.engine.rl.envs import EnvConfig, make_env
+from taxi_tui.engine.rl.model import compile_model
 
 CONFIGS = [
     EnvConfig(),

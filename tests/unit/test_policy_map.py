@@ -10,11 +10,11 @@ import sys
 import numpy as np
 import pytest
 
-from taxi_tui.engine.envs import EnvConfig, encode_state, make_env
+from taxi_tui.engine.rl.envs import EnvConfig, encode_state, make_env
 from taxi_tui.engine.errors import EnvError
-from taxi_tui.engine.evaluate import value_iteration
-from taxi_tui.engine.model import compile_model, env_model
-from taxi_tui.engine.policy import disagreements, policy_slice, slice_lines, terminal_states
+from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.model import compile_model, env_model
+from taxi_tui.engine.rl.policy import disagreements, policy_slice, slice_lines, terminal_states
 
 CLI = [sys.executable, "-m", "taxi_tui"]
 

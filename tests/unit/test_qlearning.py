@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
-from taxi_tui.engine.agents import choose_action
-from taxi_tui.engine.bulk import train_bulk
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.agents import choose_action
+from taxi_tui.engine.rl.bulk import train_bulk
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.qlearning import PRESETS, StepLearner, TrainConfig, preset, q_update
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.rl.qlearning import PRESETS, StepLearner, TrainConfig, preset, q_update
+from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.training import pick_trainer, train
 
 

@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from taxi_tui.__main__ import main
-from taxi_tui.engine.replay import load_replay, resimulate
+from taxi_tui.engine.files.replay import load_replay, resimulate
 
 
 def record(tmp_path: Path, *extra: str) -> list[Path]:

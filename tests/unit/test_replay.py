@@ -8,15 +8,15 @@ from pathlib import Path
 
 import pytest
 
-from taxi_tui.engine.agents import make_agent
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, preset
-from taxi_tui.engine.replay import (
+from taxi_tui.engine.rl.agents import make_agent
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
+from taxi_tui.engine.files.replay import (
     REPLAY_FORMAT, REPLAY_VERSION, ReplayStep, list_replays, load_replay, replay_from_episode, resimulate,
     save_replay,
 )
-from taxi_tui.engine.storage import load_qtable
+from taxi_tui.engine.files.storage import load_qtable
 from taxi_tui.engine.training import train_and_save
 
 #: From the tutorial's state 328: a bump into the wall west, an illegal pickup, then the delivery.

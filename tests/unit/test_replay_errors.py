@@ -10,11 +10,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.episode import Episode
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.episode import Episode
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError
-from taxi_tui.engine.replay import Replay, dumps_replay, load_replay, replay_from_episode, resimulate
-from taxi_tui.engine.storage import QTable, save_qtable
+from taxi_tui.engine.files.replay import Replay, dumps_replay, load_replay, replay_from_episode, resimulate
+from taxi_tui.engine.files.storage import QTable, save_qtable
 
 ACTIONS_328 = [1, 3, 0, 0, 4, 1, 1, 1, 1, 5]
 
@@ -281,7 +281,7 @@ def test_any_truncation(tmp_path, cut):
 
 
 def test_an_unwritable_folder_is_a_clear_error(tmp_path):
-    from taxi_tui.engine.replay import save_replay
+    from taxi_tui.engine.files.replay import save_replay
 
     (tmp_path / "file").write_text("")
     episode = Episode(EnvConfig(), seed=0)

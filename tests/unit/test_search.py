@@ -1,5 +1,5 @@
-from taxi_tui.engine.envs import EnvConfig
-from taxi_tui.engine.search import SearchSpace, rank, run_search
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.search import SearchSpace, rank, run_search
 
 
 def test_grid_covers_every_combination():

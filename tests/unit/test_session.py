@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from taxi_tui.engine.agents import DRIVERS
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.agents import DRIVERS
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.session import DriveSession
 

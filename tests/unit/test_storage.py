@@ -5,11 +5,11 @@ import zipfile
 import numpy as np
 import pytest
 
-from taxi_tui.engine.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import SaveError
-from taxi_tui.engine.qlearning import preset
-from taxi_tui.engine.saves import list_qtables, pick_qtable, saves_dir
-from taxi_tui.engine.storage import QTABLE_FORMAT, QTABLE_VERSION, load_qtable, save_qtable
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.files.saves import list_qtables, pick_qtable, saves_dir
+from taxi_tui.engine.files.storage import QTABLE_FORMAT, QTABLE_VERSION, load_qtable, save_qtable
 from taxi_tui.engine.training import train, train_and_save
 
 META = {"env": {"id": "Taxi-v4", "kwargs": {}}}
@@ -181,7 +181,7 @@ def test_picking_a_table_skips_other_envs_and_broken_files(tmp_path):
 
 
 def test_a_write_that_must_not_overwrite_leaves_the_old_file(tmp_path):
-    from taxi_tui.engine.atomic import NameTaken, write_text_atomic
+    from taxi_tui.engine.files.atomic import NameTaken, write_text_atomic
 
     path = write_text_atomic(tmp_path / "a.txt", "first")
     with pytest.raises(NameTaken):

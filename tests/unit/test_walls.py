@@ -6,8 +6,8 @@ from __future__ import annotations
 
 import pytest
 
-from taxi_tui.engine.envs import EnvConfig, action_names, decode_state, make_env, shape_of
-from taxi_tui.engine.grid_map import DIRECTIONS, GridMap
+from taxi_tui.engine.rl.envs import EnvConfig, action_names, decode_state, make_env, shape_of
+from taxi_tui.engine.rl.grid_map import DIRECTIONS, GridMap
 
 MAPS = [
     EnvConfig(),

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from taxi_tui.engine.policy import TIE, terminal_states
+from taxi_tui.engine.rl.policy import TIE, terminal_states
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from taxi_tui.engine.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, action_names, family_of, grid_shape, shape_of
-from taxi_tui.engine.grid_map import DIRECTIONS
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, action_names, family_of, grid_shape, shape_of
+from taxi_tui.engine.rl.grid_map import DIRECTIONS
 
 #: How a greedy move is drawn, by direction; pickup and dropoff by letter.
 ARROWS = {"south": "↓", "north": "↑", "east": "→", "west": "←"}

@@ -1,7 +1,7 @@
 """Watching Q-learning learn: the step-wise learner, what it has learned so far, and skipping ahead.
 
 :class:`LearnSession` is the Learn screen's model (no Textual): one update per ``env.step``
-through :class:`~taxi_tui.engine.qlearning.StepLearner`, the curves of the episodes done, which
+through :class:`~taxi_tui.engine.rl.qlearning.StepLearner`, the curves of the episodes done, which
 Q-cells have been updated, and :meth:`LearnSession.skip`, which runs whole episodes with the
 compiled trainer *from where the step-wise learner stands* (the same table and the same two random
 streams), so skipping ahead and watching give the same table, bit for bit.
@@ -17,12 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from taxi_tui import __version__
-from taxi_tui.engine.envs import decode_state, encode_state, is_exact_table, make_env, penalty_reward, shape_of
+from taxi_tui.engine.rl.envs import decode_state, encode_state, is_exact_table, make_env, penalty_reward, shape_of
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.evaluate import summarise
-from taxi_tui.engine.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, Update
-from taxi_tui.engine.saves import qtable_path
-from taxi_tui.engine.storage import QTable, TableMeta, save_qtable
+from taxi_tui.engine.rl.evaluate import summarise
+from taxi_tui.engine.rl.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, Update
+from taxi_tui.engine.files.saves import qtable_path
+from taxi_tui.engine.files.storage import QTable, TableMeta, save_qtable
 
 #: How many of the last updates the Learn screen keeps for its update panel.
 RECENT = 8
@@ -165,8 +165,8 @@ class LearnSession:
                        run.cancelled)
 
     def _skip_compiled(self, count: int, on_progress, should_stop) -> Skipped:
-        from taxi_tui.engine.bulk import run_compiled  # numba: only when a skip starts
-        from taxi_tui.engine.model import compile_model
+        from taxi_tui.engine.rl.bulk import run_compiled  # numba: only when a skip starts
+        from taxi_tui.engine.rl.model import compile_model
 
         learner = self.learner
         if learner._model is None:
@@ -229,7 +229,7 @@ class LearnSession:
 def save_learned(session: LearnSession, folder: Path, path: Path | None = None) -> QTable:
     """Save what ``session`` has learned so far, with its curves and a summary, like a trained table.
 
-    Returns the saved :class:`~taxi_tui.engine.storage.QTable`.
+    Returns the saved :class:`~taxi_tui.engine.files.storage.QTable`.
 
     Raises:
         SaveError: when the file cannot be written.

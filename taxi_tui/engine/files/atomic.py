@@ -8,7 +8,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
 
-from taxi_tui.engine.files import file_kind
+from taxi_tui.engine.files.reading import file_kind
 
 
 class NameTaken(FileExistsError):

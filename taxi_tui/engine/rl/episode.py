@@ -18,7 +18,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from taxi_tui.engine.envs import (
+from taxi_tui.engine.rl.envs import (
     EnvConfig, action_mask, intended_moves, make_env, penalty_reward, set_state, shape_of,
 )
 from taxi_tui.engine.errors import TaxiTuiError

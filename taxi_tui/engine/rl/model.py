@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import gymnasium as gym
 import numpy as np
 
-from taxi_tui.engine.envs import EnvConfig, make_env, shape_of
+from taxi_tui.engine.rl.envs import EnvConfig, make_env, shape_of
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,8 +18,8 @@ import gymnasium as gym
 import numpy as np
 
 from taxi_tui.engine.errors import EnvError
-from taxi_tui.engine.rewards import PENALTY_NAME, RewardError, apply_rewards, check_rewards, reward_of
-from taxi_tui.engine.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
+from taxi_tui.engine.rl.rewards import PENALTY_NAME, RewardError, apply_rewards, check_rewards, reward_of
+from taxi_tui.engine.files.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
 
 DEFAULT_ENV_ID = "Taxi-v4"
 
@@ -116,7 +116,7 @@ def parse_env_args(pairs: list[str] | None) -> dict[str, Any]:
 @dataclass(frozen=True)
 class EnvConfig:
     """Which environment to make: a gymnasium id, its keyword arguments, a time limit, and the
-    rewards a teacher changed (by name, see :mod:`taxi_tui.engine.rewards`).
+    rewards a teacher changed (by name, see :mod:`taxi_tui.engine.rl.rewards`).
 
     ``max_steps`` None means the env's registered limit (or ``FALLBACK_MAX_STEPS``).
     """

@@ -13,10 +13,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from taxi_tui.engine.agents import GreedyAgent
-from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward
-from taxi_tui.engine.model import Model, env_model
-from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError
+from taxi_tui.engine.rl.agents import GreedyAgent
+from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward
+from taxi_tui.engine.rl.model import Model, env_model
+from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError
 
 #: The seed of the greedy evaluation every trained table gets (apart from the training seeds).
 SUMMARY_SEED = 10_000

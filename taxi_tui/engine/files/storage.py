@@ -16,13 +16,13 @@ from typing import Any
 import numpy as np
 
 from taxi_tui import __version__
-from taxi_tui.engine.atomic import NameTaken, write_atomic
-from taxi_tui.engine.envs import ENV_SPEC, EnvConfig, describe_env
+from taxi_tui.engine.files.atomic import NameTaken, write_atomic
+from taxi_tui.engine.rl.envs import ENV_SPEC, EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, TaxiTuiError, printable
-from taxi_tui.engine.evaluate import MAX_FIGURE, SUMMARY_SPEC, Summary
-from taxi_tui.engine.files import FileProblem, read_bounded
-from taxi_tui.engine.qlearning import MAX_EPISODES, TRAIN_SPEC, Curves, TrainConfig
-from taxi_tui.engine.schema import Bool, Fields, Int, Maybe, Num, SchemaError, Str
+from taxi_tui.engine.rl.evaluate import MAX_FIGURE, SUMMARY_SPEC, Summary
+from taxi_tui.engine.files.reading import FileProblem, read_bounded
+from taxi_tui.engine.rl.qlearning import MAX_EPISODES, TRAIN_SPEC, Curves, TrainConfig
+from taxi_tui.engine.files.schema import Bool, Fields, Int, Maybe, Num, SchemaError, Str
 
 QTABLE_FORMAT = "taxi-tui-qtable"
 QTABLE_VERSION = 1

@@ -11,14 +11,14 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from taxi_tui.engine.agents import GreedyAgent
-from taxi_tui.engine.envs import EnvConfig, penalty_reward
+from taxi_tui.engine.rl.agents import GreedyAgent
+from taxi_tui.engine.rl.envs import EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, value_iteration
-from taxi_tui.engine.model import env_model
-from taxi_tui.engine.processes import in_processes
-from taxi_tui.engine.qlearning import StopFn, TrainConfig
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.rl.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, value_iteration
+from taxi_tui.engine.rl.model import env_model
+from taxi_tui.engine.jobs import in_processes
+from taxi_tui.engine.rl.qlearning import StopFn, TrainConfig
+from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.training import train
 
 #: The most runs (grid points x seeds) one search may ask for: a few hours of work at most.

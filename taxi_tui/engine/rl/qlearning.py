@@ -14,13 +14,13 @@ from typing import Any, Callable
 
 import numpy as np
 
-from taxi_tui.engine.agents import agent_rng, choose_action
-from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, is_exact_table, make_env, penalty_reward, shape_of
-from taxi_tui.engine.evaluate import greedy_return
-from taxi_tui.engine.model import Model, compile_model
+from taxi_tui.engine.rl.agents import agent_rng, choose_action
+from taxi_tui.engine.rl.envs import ENV_SPEC, MAX_SEED, EnvConfig, is_exact_table, make_env, penalty_reward, shape_of
+from taxi_tui.engine.rl.evaluate import greedy_return
+from taxi_tui.engine.rl.model import Model, compile_model
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.schedules import SCHEDULE_SPEC, Schedule
-from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError, Str
+from taxi_tui.engine.rl.schedules import SCHEDULE_SPEC, Schedule
+from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError, Str
 
 #: The longest run a config may ask for (20 times the tutorial's): its curves and schedules stay
 #: within about 100 MB.

@@ -12,10 +12,10 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from taxi_tui.engine.envs import EnvConfig, describe_env
+from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
-from taxi_tui.engine.files import describe_os_error
-from taxi_tui.engine.storage import QTABLE_SUFFIX, QTable, load_qtable
+from taxi_tui.engine.files.reading import describe_os_error
+from taxi_tui.engine.files.storage import QTABLE_SUFFIX, QTable, load_qtable
 
 SAVES_ENV_VAR = "TAXI_TUI_SAVES"
 

@@ -8,14 +8,14 @@ from typing import Any
 
 import numpy as np
 
-from taxi_tui.engine.agents import GreedyAgent, RandomAgent, agent_rng
-from taxi_tui.engine.envs import EnvConfig, make_env, penalty_reward, shape_of
-from taxi_tui.engine.episode import Episode
-from taxi_tui.engine.evaluate import (
+from taxi_tui.engine.rl.agents import GreedyAgent, RandomAgent, agent_rng
+from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward, shape_of
+from taxi_tui.engine.rl.episode import Episode
+from taxi_tui.engine.rl.evaluate import (
     EvalResult, Optimality, Optimum, evaluate, optimality, reached_goal, value_iteration,
 )
-from taxi_tui.engine.model import env_model
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.rl.model import env_model
+from taxi_tui.engine.files.storage import QTable
 
 
 @dataclass(frozen=True, eq=False)
@@ -69,7 +69,7 @@ def compare(config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 
 
 @dataclass
 class _Tally:
-    """Per-episode results of one agent, as :func:`~taxi_tui.engine.evaluate.evaluate` keeps them."""
+    """Per-episode results of one agent, as :func:`~taxi_tui.engine.rl.evaluate.evaluate` keeps them."""
 
     steps: list[int] = field(default_factory=list)
     returns: list[float] = field(default_factory=list)

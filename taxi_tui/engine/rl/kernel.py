@@ -1,6 +1,6 @@
 """The compiled inner loop of the bulk trainer; the only module that imports numba.
 
-It replays exactly what :class:`~taxi_tui.engine.qlearning.StepLearner` does through
+It replays exactly what :class:`~taxi_tui.engine.rl.qlearning.StepLearner` does through
 ``env.step``, on the compiled model. numba draws from the very ``np.random.Generator`` objects it
 is given (the env's and the agent's), one uniform per reset and per step from the env's, one per
 step from the agent's, just as ``reset``/``step`` and ``choose_action`` do: both trainers give the

@@ -1,6 +1,6 @@
 """The bulk trainer: the same learning as the step-wise learner, compiled, over the model.
 
-numba is imported (through :mod:`taxi_tui.engine.kernel`) only when a bulk run starts.
+numba is imported (through :mod:`taxi_tui.engine.rl.kernel`) only when a bulk run starts.
 """
 
 from __future__ import annotations
@@ -11,12 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from taxi_tui.engine.agents import agent_rng
-from taxi_tui.engine.envs import EnvConfig, is_exact_table, penalty_reward
+from taxi_tui.engine.rl.agents import agent_rng
+from taxi_tui.engine.rl.envs import EnvConfig, is_exact_table, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.model import Model, env_model
-from taxi_tui.engine.evaluate import greedy_return
-from taxi_tui.engine.qlearning import (
+from taxi_tui.engine.rl.model import Model, env_model
+from taxi_tui.engine.rl.evaluate import greedy_return
+from taxi_tui.engine.rl.qlearning import (
     MAX_HORIZON, PROGRESS_INTERVAL, Curves, Progress, ProgressFn, StopFn, TrainConfig, TrainResult,
 )
 
@@ -41,7 +41,7 @@ class _Kernel:
     """The compiled kernel bound to one run's arrays: ``run(ep, end)`` trains those episodes."""
 
     def __init__(self, model: Model, q: np.ndarray, config: TrainConfig, env_rng, agent, last: int) -> None:
-        from taxi_tui.engine.kernel import run_episodes  # numba: only when a compiled run starts
+        from taxi_tui.engine.rl.kernel import run_episodes  # numba: only when a compiled run starts
 
         self.fn, self.model, self.q, self.env_rng, self.agent = run_episodes, model, q, env_rng, agent
         # 0 means no time limit; the kernel counts steps, so give it a bound it never reaches.

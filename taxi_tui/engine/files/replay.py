@@ -3,7 +3,7 @@
 A replay holds what is needed to play the episode again (env id and kwargs, seed, start state,
 the actions) and what the episode gave (rewards, next states, flags), so :func:`resimulate` can
 check the second against the first. The drivers' own randomness never came from the env's
-generator (see :mod:`taxi_tui.engine.agents`), so the env's seed alone reproduces every step.
+generator (see :mod:`taxi_tui.engine.rl.agents`), so the env's seed alone reproduces every step.
 
 Version 2 records who drove each step (you, the random agent, a Q-agent ...); version 1 files,
 which name one driver for the whole episode, still load.
@@ -20,18 +20,18 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from taxi_tui import __version__
-from taxi_tui.engine.agents import DRIVERS, QTABLE_DRIVERS
-from taxi_tui.engine.atomic import NameTaken, write_text_atomic
-from taxi_tui.engine.envs import ENV_SPEC, MAX_SEED, EnvConfig, penalty_reward, space_sizes
-from taxi_tui.engine.episode import MAX_STEPS as MAX_EPISODE_STEPS
-from taxi_tui.engine.episode import Episode, Rules, StepRecord, Tally, next_record
+from taxi_tui.engine.rl.agents import DRIVERS, QTABLE_DRIVERS
+from taxi_tui.engine.files.atomic import NameTaken, write_text_atomic
+from taxi_tui.engine.rl.envs import ENV_SPEC, MAX_SEED, EnvConfig, penalty_reward, space_sizes
+from taxi_tui.engine.rl.episode import MAX_STEPS as MAX_EPISODE_STEPS
+from taxi_tui.engine.rl.episode import Episode, Rules, StepRecord, Tally, next_record
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError, printable
-from taxi_tui.engine.evaluate import MAX_FIGURE, reached_goal
-from taxi_tui.engine.files import FileProblem, is_regular_file, read_bounded
-from taxi_tui.engine.saves import env_slug, list_files, saves_dir, slug
-from taxi_tui.engine.schema import Bool, Fields, Int, ListOf, Maybe, Num, SchemaError, Str, kind
-from taxi_tui.engine.storage import MAX_FILE_BYTES as MAX_QTABLE_BYTES
-from taxi_tui.engine.storage import QTable
+from taxi_tui.engine.rl.evaluate import MAX_FIGURE, reached_goal
+from taxi_tui.engine.files.reading import FileProblem, is_regular_file, read_bounded
+from taxi_tui.engine.files.saves import env_slug, list_files, saves_dir, slug
+from taxi_tui.engine.files.schema import Bool, Fields, Int, ListOf, Maybe, Num, SchemaError, Str, kind
+from taxi_tui.engine.files.storage import MAX_FILE_BYTES as MAX_QTABLE_BYTES
+from taxi_tui.engine.files.storage import QTable
 
 REPLAY_FORMAT = "taxi-tui-replay"
 REPLAY_VERSION = 2

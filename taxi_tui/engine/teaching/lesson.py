@@ -23,19 +23,19 @@ import numpy as np
 from importlib import resources
 from pathlib import Path
 
-from taxi_tui.engine.comparison import compare
-from taxi_tui.engine.envs import DEFAULT_ENV_ID, EnvConfig, make_env
+from taxi_tui.engine.teaching.comparison import compare
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig, make_env
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.evaluate import Optimum, value_iteration
-from taxi_tui.engine.files import FileProblem, read_bounded
-from taxi_tui.engine.learning import LearnSession
-from taxi_tui.engine.model import compile_model
-from taxi_tui.engine.processes import in_processes
-from taxi_tui.engine.qlearning import DEFAULT_PRESET, TrainResult, preset
-from taxi_tui.engine.saves import list_files
-from taxi_tui.engine.schedules import Schedule
+from taxi_tui.engine.rl.evaluate import Optimum, value_iteration
+from taxi_tui.engine.files.reading import FileProblem, read_bounded
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.jobs import in_processes
+from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainResult, preset
+from taxi_tui.engine.files.saves import list_files
+from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.engine.storage import QTable, TableMeta
+from taxi_tui.engine.files.storage import QTable, TableMeta
 from taxi_tui.engine.training import GREEDY_POINTS, train, training_meta
 
 #: What a page's live board can do: drive it, edit its state, watch an agent, learn, train ...

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import gymnasium as gym
 
-from taxi_tui.engine.envs import family_of, grid_shape
+from taxi_tui.engine.rl.envs import family_of, grid_shape
 
 #: Direction of each action name, for showing which wall a move bumped into.
 DIRECTIONS = {

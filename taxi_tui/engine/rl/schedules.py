@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.schema import Fields, Int, Maybe, Num, SchemaError, Spec, Str
+from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError, Spec, Str
 
 KINDS = ("constant", "linear", "exp")
 
