@@ -16,7 +16,6 @@ from pathlib import Path
 
 from textual import events
 from textual._time import get_time
-from textual.actions import parse
 from textual.app import App, SystemCommand
 from textual.binding import Binding
 from textual.notifications import Notification, Notify
@@ -27,7 +26,7 @@ from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
-from taxi_tui.screens.base import merged_bindings
+from taxi_tui.screens.base import help_bindings
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
 from taxi_tui.screens.learn import LearnScreen
@@ -37,6 +36,7 @@ from taxi_tui.screens.table_info import TableInfo
 from taxi_tui.screens.train import TrainScreen
 from taxi_tui.settings import LearnSettings, PlaySettings, ReplaySettings, Settings, TeachSettings
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
+from taxi_tui.widgets.bindings import FRAMEWORK_ACTIONS
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
 MIN_TOAST_SECONDS = 0.5
@@ -156,9 +156,7 @@ class TaxiApp(App[int]):
         screen = self.screen
         if isinstance(screen, HelpScreen):
             return
-        own = getattr(screen, "help_bindings", None)
-        bindings = own() if own is not None else [(b, "") for b in merged_bindings(screen)]
-        bindings += [(b, "") for b in merged_bindings(self)]
+        bindings = help_bindings(screen)
         session = getattr(screen, "session", None)
         family = session.config.family if session is not None else getattr(getattr(screen, "env", None), "family", "")
         text = getattr(screen, "help_text", lambda: "")()
@@ -249,19 +247,22 @@ class TaxiApp(App[int]):
         self.theme = THEMES[(index + 1) % len(THEMES)]
 
     def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
-        """Textual's own commands (without the ones the keys below repeat), then one per key
-        binding of the current screen and of the app."""
-        ours = {b.description for b in merged_bindings(self)}
+        """Textual's own commands (without the ones the keys below repeat), then one per key that
+        can act now (the screen's ``active_bindings``: the focused Board's, the screen's, the app's)."""
+        active = [a for a in screen.active_bindings.values()
+                  if a.enabled and not a.binding.system and a.binding.action not in FRAMEWORK_ACTIONS]
+        ours = {a.binding.description for a in active if a.node is self}
         for command in super().get_system_commands(screen):
             if command.title not in ours:
                 yield command
-        for node in (screen, self):
-            for binding in merged_bindings(node):
-                _, name, params = parse(binding.action)
-                if node.check_action(name, params) is not True:
-                    continue
-                key = binding.key_display or self.get_key_display(binding)
-                yield SystemCommand(
-                    f"{binding.description} ({key})", binding.tooltip or binding.description,
-                    partial(node.run_action, binding.action),
-                )
+        # One command per action and node: where a subclass binds an action its base binds too (the
+        # app's q for Textual's ctrl+q quit), the subclass's binding is listed, in the base's place.
+        chosen = {}
+        for a in active:
+            chosen[id(a.node), a.binding.action] = a
+        for a in chosen.values():
+            key = a.binding.key_display or self.get_key_display(a.binding)
+            yield SystemCommand(
+                f"{a.binding.description} ({key})", a.binding.tooltip or a.binding.description,
+                partial(a.node.run_action, a.binding.action),
+            )

@@ -1,38 +1,54 @@
-"""The base of every full screen: merged bindings for help and palette, and keys that explain
-themselves when they cannot act."""
+"""The base of every full screen: the keys help and the palette list, and keys that explain
+themselves when they cannot act. Everything here reads Textual's public API: the screen's
+``active_bindings``, the ``BINDINGS`` classes declare, the focused widget's ancestors."""
 
 from __future__ import annotations
 
 from textual import events
-from textual.actions import parse
 from textual.binding import Binding
+from textual.dom import DOMNode
 from textual.screen import Screen
 
-
-#: Textual's own bindings on every screen and app (focus moves, copy, ctrl+c): not ours to list.
-FRAMEWORK_ACTIONS = {"app.focus_next", "app.focus_previous", "screen.copy_text", "help_quit"}
+from taxi_tui.widgets.bindings import FRAMEWORK_ACTIONS, declared_bindings, key_reason
 
 
-def merged_bindings(node) -> list[Binding]:
-    """The node's bindings merged along its class hierarchy (and any it added), one per action.
+def focus_chain(screen: Screen) -> list[DOMNode]:
+    """The nodes whose keys act on ``screen`` now, the focused widget first, the screen last."""
+    focused = screen.focused
+    if focused is None:
+        return [screen]
+    return [node for node in focused.ancestors_with_self if node is screen or screen in node.ancestors]
 
-    Where a subclass binds an action its base binds too (the app's ``q`` for quit), the subclass's
-    binding is the one listed, in the place of the first.
-    """
-    found: dict[str, Binding] = {}
-    for _key, binding in node._bindings:
-        if not binding.system and binding.action not in FRAMEWORK_ACTIONS:
-            found[binding.action] = binding
-    return list(found.values())
+
+def merged_bindings(node: DOMNode) -> list[Binding]:
+    """The bindings of ``node``, one per action; for a screen, those of every node its keys reach
+    now (the focused Board's and the screen's own), the focused widget's first."""
+    nodes = focus_chain(node) if isinstance(node, Screen) else [node]
+    return [binding for n in nodes for binding in declared_bindings(type(n))]
+
+
+def help_bindings(screen: Screen) -> list[tuple[Binding, str]]:
+    """(binding, when it applies) for the help screen: the keys active now, as the footer has them
+    (``active_bindings``), then the ones switched off here, so that every key is listed once."""
+    listed: dict[tuple[int, str], tuple[Binding, str]] = {}
+
+    def add(node: DOMNode, binding: Binding, again: bool) -> None:
+        # again: a later binding of the same action on the same node is a subclass's, and wins.
+        if binding.system or binding.action in FRAMEWORK_ACTIONS or (not again and (id(node), binding.action) in listed):
+            return
+        context = getattr(node, "binding_context", None)
+        listed[id(node), binding.action] = (binding, context(binding.action) if context else "")
+
+    for active in screen.active_bindings.values():
+        add(active.node, active.binding, True)
+    for node in [*focus_chain(screen), screen.app]:
+        for binding in declared_bindings(type(node)):
+            add(node, binding, False)
+    return list(listed.values())
 
 
 class TaxiScreen(Screen):
-    """A screen whose help and palette list every binding it has, inherited ones included, and
-    whose disabled keys say why they do nothing (see :meth:`why_not`)."""
-
-    def help_bindings(self) -> list[tuple[Binding, str]]:
-        """(binding, when it applies) for every key the help screen lists for this screen."""
-        return [(b, self.binding_context(b.action)) for b in merged_bindings(self)]
+    """A screen whose disabled keys say why they do nothing (see :meth:`why_not`)."""
 
     def binding_context(self, action: str) -> str:
         """When a binding applies, for the help screen ("" when always)."""
@@ -46,16 +62,22 @@ class TaxiScreen(Screen):
         """Why ``action`` cannot run now, in a few words (None: say nothing)."""
         return None
 
+    @property
+    def stacked(self) -> bool:
+        """Whether this screen was opened over another (escape goes back to it)."""
+        stack = self.app.screen_stack
+        return bool(stack) and stack[0] is not self
+
     def on_key(self, event: events.Key) -> None:
+        if self.focused is None and self.AUTO_FOCUS:
+            # Nothing has focus (the app had none when the screen opened, or the focused widget went):
+            # the key still reaches the Board, since bindings are looked up after this handler.
+            target = next((w for w in self.query(self.AUTO_FOCUS) if w.focusable), None)
+            if target is not None:
+                self.set_focus(target, scroll_visible=False)
         # Bindings are checked after the key has bubbled up to the app: here the screen can tell
-        # that the key's action is switched off, and say why instead of doing nothing.
-        # A key may have several bindings (escape leaves the editor, else closes): only when none
-        # of them can act does the first say why.
-        reasons = []
-        for binding in self._bindings.key_to_bindings.get(event.key, ()):
-            _, name, params = parse(binding.action)
-            if self.check_action(name, params) is True:
-                return
-            reasons.append(self.why_not(name, params))
-        if reasons and reasons[0]:
-            self.notify(reasons[0], timeout=2)
+        # that none of the key's bindings can act, and say why instead of doing nothing. (A Board
+        # explains its own keys the same way.)
+        reason = key_reason(self, event.key, start=self.focused)
+        if reason:
+            self.notify(reason, timeout=2)

@@ -24,7 +24,7 @@ from taxi_tui.engine.rl.envs import (
 from taxi_tui.engine.rl.evaluate import value_iteration
 from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.rl.policy import PASSENGER_PLACES, disagreements, policy_slice, terminal_states, value_bins
-from taxi_tui.screens.action_keys import direction_action
+from taxi_tui.widgets.board_keys import direction_action
 from taxi_tui.screens.playback import PlaybackScreen
 from taxi_tui.widgets.map_layer import MapView
 from taxi_tui.widgets.taxi_grid import TaxiGrid

@@ -1,7 +1,9 @@
 """The drive screen: a human or an agent at the wheel, every number live.
 
-The screen owns the engine objects (through :class:`~taxi_tui.engine.session.DriveSession`); the
-widgets only show the frames it builds. Playback comes from :class:`PlaybackScreen`.
+The screen is a :class:`~taxi_tui.widgets.board.Board` over the drive session
+(:class:`~taxi_tui.engine.session.DriveSession`) and its panels: the Board plays, steps, steps back,
+draws the map and edits the state; the screen shows its frames and adds the drive's own keys
+(drivers, episodes, the time limit, replays, tables).
 """
 
 from __future__ import annotations
@@ -9,25 +11,26 @@ from __future__ import annotations
 from dataclasses import replace
 from pathlib import Path
 
-from textual import on, work
+from textual import on
 from textual.app import ComposeResult
-from textual.binding import Binding, BindingsMap
+from textual.binding import Binding
 from textual.widgets import Footer, Header, Static
-from textual.worker import Worker, WorkerState, get_current_worker
 
+from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.files.storage import QTable, qtable_mismatch
 from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
-from taxi_tui.engine.rl.episode import MAX_BACK, StepRecord, Tally
-from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.engine.files.storage import QTable, qtable_mismatch
-from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
-from taxi_tui.screens.action_keys import action_bindings
-from taxi_tui.screens.board import BoardScreen
+from taxi_tui.messages import QTableOpened, ScreenRequested, TableInfoRequested
+from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.widgets.board import Board
+from taxi_tui.widgets.board_sources import DriveSource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import minimum_size
+from taxi_tui.widgets.train_runner import TrainRunner
 
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
@@ -51,18 +54,12 @@ HELP = {
                     "are numbered row * 12 + column.",
 }
 
-HUMAN_ONLY = {"move", "pickup", "dropoff", "take"}
-AGENT_ONLY = {"toggle_play", "advance", "faster", "slower"}
-
-
-class DriveScreen(BoardScreen):
+class DriveScreen(TaxiScreen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
-    CLOSE_QUITS = False
+    AUTO_FOCUS = "Board"
 
     BINDINGS = [
-        Binding("n", "advance", "Step", tooltip="Let the agent take one step."),
-        Binding("b", "back", "Back", tooltip="Step back through the episode's history, counters and all."),
         Binding("m", "switch_driver", "Driver", tooltip="Switch who drives: you, random, Q-agent, epsilon-greedy."),
         Binding("r", "next_episode", "Next", tooltip="Start the next episode of the seeded sequence."),
         Binding("l", "toggle_limit", "Limit", tooltip="Turn the time limit off (run to the end, as the tutorial) or on."),
@@ -79,6 +76,7 @@ class DriveScreen(BoardScreen):
                 tooltip="Saved runs of this env compared by their learning curves."),
         Binding("z", "open_screen('quiz')", "Quiz", show=False,
                 tooltip="What would the agent do? Guess the trained agent's action, then see its Q-values."),
+        Binding("escape", "close", "Close", tooltip="Close this screen and go back."),
     ]
 
     def __init__(
@@ -92,18 +90,16 @@ class DriveScreen(BoardScreen):
         qtable_note: str = "",
         clock=None,
     ) -> None:
-        super().__init__(speed=speed, clock=clock)
+        super().__init__()
         self.session = session
         self.qtable_note = qtable_note
         self.record = record
         self.autoplay = autoplay
         self.train_if_missing = train_if_missing
+        self._speed, self._clock = speed, clock
         self._recorded: set[int] = set()
         self._training = False
         self._keys_shown: tuple | None = None
-        # The env's own actions come first, so the footer starts with the moves.
-        self._bindings = BindingsMap.merge(
-            [BindingsMap(action_bindings(session.names, session.config.family)), self._bindings])
         grid = minimum_size(GridMap.from_env(session.env))
         self.min_size = (max(MIN_WIDTH, grid.width + PANELS_WIDTH + 2), max(MIN_HEIGHT, grid.height + 9))
 
@@ -112,11 +108,17 @@ class DriveScreen(BoardScreen):
         """The app's saves folder (where replays and tables trained on the spot go)."""
         return self.app.saves
 
+    @property
+    def board(self) -> Board:
+        return self.query_one(Board)
+
     def compose(self) -> ComposeResult:
         yield Header()
         yield StatusBar(id="status")
-        yield Dashboard(self.session.env, self._frame(), id="dashboard")
+        with Board(DriveSource(self.session), speed=self._speed, clock=self._clock):
+            yield Dashboard(self.session.env, self._frame(), id="dashboard")
         yield Static(id="too-small", markup=False)
+        yield TrainRunner()
         yield Footer(compact=True, show_command_palette=False)
 
     def on_mount(self) -> None:
@@ -128,79 +130,66 @@ class DriveScreen(BoardScreen):
         if self.session.needs_qtable():
             self.start_training()
         elif self.autoplay and self.session.driver != "human":
-            self.playing = True
+            self.board.playing = True
 
-    def _frame(self) -> BoardFrame:
+    def _frame(self, edited: int | None = None) -> BoardFrame:
         s, ep = self.session, self.session.episode
-        if self.editing and self.edit_parts is not None:
-            frame = BoardFrame.of(s.env, self.edited_state(), Tally(), None, s.episode_number, s.q)
-            return replace(frame, editing=True)
+        if edited is not None:
+            return replace(BoardFrame.of(s.env, edited, Tally(), None, s.episode_number, s.q), editing=True)
         return BoardFrame.of(s.env, ep.state, ep.tally, ep.last, s.episode_number, s.q)
-
-    def board_env(self):
-        return self.session.env
-
-    def board_config(self):
-        return self.session.config
-
-    def board_table(self):
-        table = self.session.qtable
-        if table is None:
-            return None, None
-        train = table.meta.train
-        return table.q, None if train is None else train.q_init
-
-    def board_state(self) -> int:
-        return self.session.episode.state
-
-    def board_changed(self) -> None:
-        if self.is_mounted:
-            self._show()
-
-    def map_shown(self, view) -> None:
-        self.query_one(Dashboard).show_map_legend(view)
-
-    def apply_state(self, state: int) -> None:
-        """Start the episode again from ``state`` (the editor), the same seed, the start set by hand."""
-        try:
-            self.session.start_at(state)
-        except TaxiTuiError as exc:
-            self.notify(str(exc), severity="error")
-            return
-        self.notify(f"The episode starts again from state {state}.", timeout=2)
-        self._show()
 
     def _show(self) -> None:
         """Show the current frame everywhere, and the keys that make sense now."""
-        self.query_one(Dashboard).frame = self._frame()
+        board = self.board
+        self.query_one(Dashboard).frame = self._frame(board.edited_state)
         self._show_status()
         self._refresh_keys()
-        if self.map_on:
-            self.show_map()
+
+    def _changed(self) -> None:
+        """The session changed here, not through the Board: its map follows, then the panels."""
+        self.board.show_map()
+        self._show()
 
     def _refresh_keys(self) -> None:
         """Refresh the footer only when what ``check_action`` answers may have changed.
 
         Refreshing rebuilds the footer's widgets: doing it on every step would cost more than the step.
         """
-        s = self.session
-        key = (s.driver, s.episode.done, s.episode.can_back, s.index, self.playing, self.editing, self.map_on)
+        s, board = self.session, self.board
+        key = (s.driver, s.episode.done, s.episode.can_back, s.index, board.playing, board.editing, board.map_on,
+               s.qtable is None)
         if key != self._keys_shown:
             self._keys_shown = key
             self.refresh_bindings()
 
-    def playback_changed(self) -> None:
-        if self.is_mounted:
-            self._show_status()
-            self._refresh_keys()
+    @on(Board.Stepped)
+    def _stepped(self, event: Board.Stepped) -> None:
+        if event.ended and self.record:
+            self._save_replay(auto=True)
+        self._show()
+
+    @on(Board.SteppedBack)
+    @on(Board.StateEdited)
+    @on(Board.StatePut)
+    def _board_moved(self) -> None:
+        self._show()
+
+    @on(Board.PlaybackChanged)
+    def _playback_changed(self) -> None:
+        self._show_status()
+        self._refresh_keys()
+
+    @on(Board.MapChanged)
+    def _map_changed(self, event: Board.MapChanged) -> None:
+        self.query_one(Dashboard).show_map_legend(event.view)
 
     def _show_status(self, note: str | None = None) -> None:
-        s = self.session
+        s, board = self.session, self.board
         bar = self.query_one(StatusBar)
         bar.driver = DRIVER_LABELS[s.driver] + (f", epsilon {s.epsilon:g}" if s.driver == "epsilon" else "")
         bar.agent = s.driver != "human"
-        bar.playing = self.playing
-        bar.speed = self.speed
+        bar.playing = board.playing
+        bar.speed = board.speed
         bar.limit = s.time_limit
         bar.limit_note = "the app's own" if s.time_limit and not s.config.has_registered_limit() else ""
         bar.seed = s.seed + s.index
@@ -233,107 +222,23 @@ class DriveScreen(BoardScreen):
     def help_text(self) -> str:
         return HELP.get(self.session.config.family, "")
 
-    def binding_context(self, action: str) -> str:
-        name = action.split("(")[0]
-        if name in HUMAN_ONLY:
-            return "when you drive"
-        if name in AGENT_ONLY:
-            return "when an agent drives"
-        return ""
-
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        s = self.session
-        board = self.check_map(action)
-        if board is not None:
-            return board
-        if self.editing:
-            return action in {"move", "pickup", "dropoff"} or action not in HUMAN_ONLY | AGENT_ONLY
-        human = s.driver == "human"
-        if action in HUMAN_ONLY and not human or action in AGENT_ONLY and human:
-            return False
-        if action in HUMAN_ONLY | {"toggle_play", "advance"} and s.episode.done:
+        if action == "table_info" and self.session.qtable is None:
             return None
-        if action == "back" and not s.episode.can_back:
-            return None
-        if action == "table_info" and s.qtable is None:
-            return None
+        if action == "close":
+            return self.stacked
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
-        s = self.session
-        if action in AGENT_ONLY and s.driver == "human":
-            return "You are driving: m hands the wheel to an agent, then space plays it."
-        if action in HUMAN_ONLY and s.driver != "human":
-            return f"The {DRIVER_LABELS[s.driver]} is driving: m until it is you, or space to play it."
-        if s.episode.done and action in HUMAN_ONLY | {"toggle_play", "advance"}:
-            return "The episode is over: r starts the next one, b steps back."
-        if action == "back" and s.episode.history:
-            return (f"Step back reaches the last {MAX_BACK:,} steps (memory stays bounded); this episode "
-                    f"has {len(s.episode.history):,}.")
-        if action == "back":
-            return "Nothing to undo: this is the episode's first state."
         if action == "table_info":
             return "No Q-table yet: ctrl+t trains one, o opens a saved one."
         return None
 
-    def take_action(self, action: int) -> None:
-        """You drive: exactly one ``env.step``."""
-        if self.session.driver != "human" or self.session.episode.done:
-            return
-        try:
-            record = self.session.step(action)
-        except TaxiTuiError as exc:
-            self.notify(str(exc), severity="error")
-            return
-        self._after_steps(record)
-
-    def _after_steps(self, record: StepRecord | None) -> None:
-        if record is not None and (record.terminated or record.truncated):
-            self.playing = False
-            if self.record:
-                self._save_replay(auto=True)
-        self._show()
-
-    def can_play(self) -> bool:
-        s = self.session
-        return s.driver != "human" and not s.needs_qtable() and not s.episode.done
-
-    def play_steps(self, steps: int) -> int:
-        record, taken = None, 0
-        try:
-            for _ in range(steps):
-                if self.session.episode.done:
-                    break
-                record = self.session.agent_step()
-                taken += 1
-                if record.terminated or record.truncated:
-                    break
-        except TaxiTuiError as exc:
-            self.playing = False
-            self.notify(str(exc), severity="error")
-        if taken:
-            self._after_steps(record)
-        return taken
-
-    def action_toggle_play(self) -> None:
-        """Play or pause the agent."""
-        if self.session.needs_qtable():
-            self.notify("The Q-table is still being trained.")
-            return
-        super().action_toggle_play()
-
-    def action_advance(self) -> None:
-        """The agent takes one step (pausing playback)."""
-        if not self.can_play():
-            return
-        self.playing = False
-        self.play_steps(1)
-
-    def action_back(self) -> None:
-        """Undo the last step, whoever took it."""
-        self.playing = False
-        if self.session.back():
-            self._show()
+    def action_close(self) -> None:
+        """Close this screen, back to the one below."""
+        self.board.playing = False
+        if self.stacked:
+            self.dismiss()
 
     def action_switch_driver(self) -> None:
         """Hand the wheel to the next driver; the episode goes on."""
@@ -341,20 +246,20 @@ class DriveScreen(BoardScreen):
 
     def _set_driver(self, driver: str) -> None:
         s = self.session
-        self.playing = False
+        self.board.playing = False
         s.set_driver(driver)
         self.notify(f"Now driving: {DRIVER_LABELS[driver]}", timeout=2)
         if s.needs_qtable():
             self.start_training()
-        self._show()
+        self._changed()
 
     def action_next_episode(self) -> None:
         """Start the next episode of the seeded sequence (saving this one first with --record)."""
-        self.playing = False
+        self.board.playing = False
         if self.record and self.session.episode.history:
             self._save_replay(auto=True)
         self.session.next_episode()
-        self._show()
+        self._changed()
 
     def action_toggle_limit(self) -> None:
         s = self.session
@@ -409,83 +314,62 @@ class DriveScreen(BoardScreen):
             raise TaxiTuiError(f"{qtable.name}: {problem}")
         s.set_qtable(qtable)
         self.notify(f"Using {qtable.name}", title="Q-table", timeout=3)
-        self._show()
-
-    def action_train(self) -> None:
-        """Open the Train screen for this env; its table comes back as :class:`QTableOpened`."""
-        self.playing = False
-        self.post_message(TrainRequested(self.session.config))
+        self._changed()
 
     def action_table_info(self) -> None:
         """Show the Q-table's header, summary and learning curves."""
         if self.session.qtable is not None:
             self.post_message(TableInfoRequested(self.session.qtable))
 
-    def action_open_screen(self, name: str) -> None:
-        """Ask the app for a teaching screen for this env (with this screen's table, if any)."""
-        self.playing = False
-        self.post_message(ScreenRequested(name, self.session.config, table=self.session.qtable))
+    def action_train(self) -> None:
+        """Open the Train screen for this env; its table comes back as :class:`QTableOpened`."""
+        self.action_open_screen("train")
 
     def action_learn(self) -> None:
         """Open the Learn screen for this env (from an empty table)."""
-        self.playing = False
-        self.post_message(LearnRequested(self.session.config))
+        self.action_open_screen("learn")
+
+    def action_open_screen(self, name: str) -> None:
+        """Ask the app for another screen for this env (with this screen's table, if any)."""
+        self.board.playing = False
+        self.post_message(ScreenRequested(name, self.session.config, table=self.session.qtable))
 
     def start_training(self) -> None:
         """Train a table with the default preset on the spot, for a Q-agent asked to drive."""
+        from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
+
         if self._training:
             return
         if not self.train_if_missing:
             self.notify("No Q-table for this env: run taxi-tui train first.", severity="warning")
             return
         self._training = True
-        self.notify(f"No Q-table for {self.session.config.id} in {self.saves}: training one now (default preset).",
+        s = self.session
+        self.notify(f"No Q-table for {s.config.id} in {self.saves}: training one now (default preset).",
                     title="Q-agent", timeout=4)
         self._show_status(note="training 0%")
-        self._train_on_the_spot()
+        self.query_one(TrainRunner).start(preset(DEFAULT_PRESET, env=s.config, seed=s.seed), self.saves)
 
-    @work(thread=True, exclusive=True, group="train", exit_on_error=False)
-    def _train_on_the_spot(self) -> None:
-        from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
-        from taxi_tui.engine.training import NotSaved, train_and_save
+    @on(TrainRunner.Progressed)
+    def _training_progressed(self, event: TrainRunner.Progressed) -> None:
+        self._show_status(f"training {event.progress.fraction:.0%}")
 
-        worker = get_current_worker()
-        s = self.session
-        note = ""
-        try:
-            trained = train_and_save(
-                preset(DEFAULT_PRESET, env=s.config, seed=s.seed), self.saves,
-                on_progress=lambda p: self.app.call_from_thread(self._show_status, f"training {p.fraction:.0%}"),
-                should_stop=lambda: worker.is_cancelled,
-            )
-        except NotSaved as exc:
-            trained, note = exc.trained, f" (not saved: {exc})"
-        except TaxiTuiError as exc:
-            self.app.call_from_thread(self._training_failed, str(exc))
-            return
-        if not worker.is_cancelled:
-            self.app.call_from_thread(self._trained, trained.table, note)
-
-    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
-        # A worker that died of something unexpected must say so, not leave "training 0%" forever.
-        if event.state == WorkerState.ERROR and event.worker.group == "train":
-            error = event.worker.error
-            self._training_failed(f"{type(error).__name__}: {error}")
-
-    def _training_failed(self, message: str) -> None:
+    @on(TrainRunner.Failed)
+    def _training_failed(self, event: TrainRunner.Failed) -> None:
         self._training = False
         self._show_status(note="")
-        self.notify(f"Training failed: {message}", severity="error")
+        self.notify(f"Training failed: {event.message}", severity="error")
 
-    def _trained(self, qtable: QTable, note: str) -> None:
+    @on(TrainRunner.Trained)
+    def _trained(self, event: TrainRunner.Trained) -> None:
         from taxi_tui.engine.files.saves import describe_table
 
+        note = f" (not saved: {event.problem})" if event.problem else ""
         self._training = False
-        self.session.set_qtable(qtable)
-        self.notify(f"Trained {describe_table(qtable)}{note}", title="Q-agent", timeout=6,
+        self.session.set_qtable(event.trained.table)
+        self.notify(f"Trained {describe_table(event.trained.table)}{note}", title="Q-agent", timeout=6,
                     severity="warning" if note else "information")
         self._show_status(note="")
-        self._show()
+        self._changed()
         if self.autoplay and self.session.driver != "human":
-            self.playing = True
-
+            self.board.playing = True

@@ -18,7 +18,7 @@ from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.teaching.quiz import Answer, Quiz
 from taxi_tui.engine.files.storage import QTable
-from taxi_tui.screens.action_keys import action_bindings
+from taxi_tui.widgets.board_keys import action_bindings
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.state_panel import StatePanel

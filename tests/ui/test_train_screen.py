@@ -80,9 +80,9 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         assert app.screen is drive and drive.session.qtable.path == saved[0]
         np.testing.assert_array_equal(drive.session.qtable.q, run.result.q)
         # "Drive with it": the Q-agent has the wheel, paused, ready to play.
-        assert drive.session.driver == "q" and not drive.playing
+        assert drive.session.driver == "q" and not drive.board.playing
         await pilot.press("space")
-        assert drive.playing
+        assert drive.board.playing
 
 
 async def test_choosing_a_preset_refills_the_form(make_app):

@@ -10,6 +10,7 @@ from rich.console import Console
 from helpers import SIZE
 
 from taxi_tui.engine.rl.envs import EnvConfig, GridState
+from taxi_tui.screens.base import merged_bindings
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen, key_table
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -57,9 +58,9 @@ async def test_keys_that_do_not_apply_are_hidden(make_app):
     app = make_app(driver="random")
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
-        assert screen.check_action("move", ("south",)) is False
-        assert screen.check_action("toggle_play", ()) is True
-        assert screen.check_action("back", ()) is None  # nothing to undo yet: shown dimmed
+        assert screen.board.check_action("move", ("south",)) is False
+        assert screen.board.check_action("toggle_play", ()) is True
+        assert screen.board.check_action("back", ()) is None  # nothing to undo yet: shown dimmed
         await pilot.press("down")
         assert screen.session.episode.tally.timesteps == 0
 
@@ -95,7 +96,8 @@ async def test_frozen_lake_8x8_drives_with_arrows(make_app):
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
         # FrozenLake has four actions and no pickup: no p, d, 4 or 5 key.
-        assert not any(k in screen._bindings.key_to_bindings for k in ("p", "d", "4", "5"))
+        keys = {k.strip() for b in merged_bindings(screen) for k in b.key.split(",")}
+        assert not any(k in keys for k in ("p", "d", "4", "5"))
         await pilot.press("right", "down")
         grid = screen.query_one(TaxiGrid)
         assert grid.position == GridState(1, 1)

@@ -16,22 +16,22 @@ async def test_random_agent_steps_plays_and_pauses(make_app):
     async with app.run_test(size=SIZE) as pilot:
         screen, episode = app.screen, app.screen.session.episode
         clock = FakeClock()
-        screen.clock = clock
+        screen.board.clock = clock
         await pilot.press("n")
-        assert episode.tally.timesteps == 1 and not screen.playing
+        assert episode.tally.timesteps == 1 and not screen.board.playing
         await pilot.press("space")
-        assert screen.playing
+        assert screen.board.playing
         clock.advance(0.25)
-        screen.tick()
+        screen.board.tick()
         assert episode.tally.timesteps == 1 + 4  # one tick takes at most a burst: 4 steps at 60/s
         clock.advance(0.02)
-        screen.tick()
+        screen.board.tick()
         assert episode.tally.timesteps == 6  # then one step per tick again, no backlog
         await pilot.press("space")
-        assert not screen.playing
+        assert not screen.board.playing
         frozen = episode.tally.timesteps
         clock.advance(1.0)
-        screen.tick()
+        screen.board.tick()
         assert episode.tally.timesteps == frozen
 
 
@@ -40,13 +40,13 @@ async def test_speed_keys_walk_the_speed_ladder(make_app):
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
         await pilot.press("plus")
-        assert screen.speed == 10
+        assert screen.board.speed == 10
         for _ in range(len(SPEEDS)):
             await pilot.press("plus")
-        assert screen.speed == SPEEDS[-1] and screen.steps_per_tick() > 1
+        assert screen.board.speed == SPEEDS[-1] and screen.board.steps_per_tick() > 1
         for _ in range(len(SPEEDS) + 1):
             await pilot.press("minus")
-        assert screen.speed == SPEEDS[0]
+        assert screen.board.speed == SPEEDS[0]
         assert "1 step/s" in screen.query_one(StatusBar).render().plain
 
 

@@ -11,6 +11,29 @@ from textual.binding import Binding
 
 from taxi_tui.engine.rl.grid_map import DIRECTIONS
 
+SPEED = Binding.Group("Speed", compact=True)
+MAP = Binding.Group("Map", compact=True)
+
+#: Every Board's own keys, after the env's and before ``n`` and ``b`` (the footer's order).
+BOARD_KEYS = [
+    Binding("space", "toggle_play", "Play", tooltip="Start or pause playback."),
+    Binding("plus,equals_sign", "faster", "Faster", group=SPEED, key_display="+",
+            tooltip="Play faster (up to 1000 steps per second)."),
+    Binding("minus", "slower", "Slower", group=SPEED, key_display="-",
+            tooltip="Play slower (down to 1 step per second)."),
+    Binding("v", "toggle_map", "Map", tooltip="Show or hide the policy and value map of the whole table."),
+    Binding("comma", "map_passenger", "Passenger", group=MAP, key_display=",",
+            tooltip="Map: the next passenger place (R, G, Y, B, in the taxi)."),
+    Binding("full_stop", "map_destination", "Destination", group=MAP, key_display=".",
+            tooltip="Map: the next destination (R, G, Y, B)."),
+    Binding("V", "map_source", "Learned/optimal", group=MAP, key_display="V",
+            tooltip="Map: the learned table, the exact optimum, or the learned one with * where they differ."),
+    Binding("e", "edit_state", "Edit state",
+            tooltip="State editor: arrows move the taxi, p and d choose passenger and destination, enter goes."),
+    Binding("enter", "edit_apply", "Put it there", show=False, tooltip="State editor: go to the state shown."),
+    Binding("escape", "edit_cancel", "Leave editor", show=False, tooltip="Leave the state editor."),
+]
+
 MOVE = Binding.Group("Move")
 ACTION = Binding.Group("Action", compact=True)
 ARROWS = {"south": "down", "north": "up", "east": "right", "west": "left"}
