@@ -28,23 +28,14 @@ def merged_bindings(node: DOMNode) -> list[Binding]:
 
 
 def help_bindings(screen: Screen) -> list[tuple[Binding, str]]:
-    """(binding, when it applies) for the help screen: the keys active now, as the footer has them
-    (``active_bindings``), then the ones switched off here, so that every key is listed once."""
-    listed: dict[tuple[int, str], tuple[Binding, str]] = {}
-
-    def add(node: DOMNode, binding: Binding, again: bool) -> None:
-        # again: a later binding of the same action on the same node is a subclass's, and wins.
-        if binding.system or binding.action in FRAMEWORK_ACTIONS or (not again and (id(node), binding.action) in listed):
-            return
-        context = getattr(node, "binding_context", None)
-        listed[id(node), binding.action] = (binding, context(binding.action) if context else "")
-
-    for active in screen.active_bindings.values():
-        add(active.node, active.binding, True)
+    """(binding, when it applies) for every key the help screen lists: those of every node the
+    screen's keys reach now (the focused Board's first, as its ``active_bindings`` has them), then
+    the app's, switched-off keys included."""
+    listed = []
     for node in [*focus_chain(screen), screen.app]:
-        for binding in declared_bindings(type(node)):
-            add(node, binding, False)
-    return list(listed.values())
+        context = getattr(node, "binding_context", None)
+        listed += [(b, context(b.action) if context else "") for b in declared_bindings(type(node))]
+    return listed
 
 
 class TaxiScreen(Screen):

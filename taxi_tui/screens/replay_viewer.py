@@ -1,8 +1,9 @@
 """The replay viewer: a recorded episode on the same grid and panels, scrubbed both ways.
 
 The screen owns the replay, its re-simulation check, the env (for the map, masks and ``P``) and
-the Q-table when it is still there; the dashboard and the timeline only show what it computes for
-the current position. Playback comes from :class:`PlaybackScreen`.
+the Q-table when it is still there. It is a :class:`~taxi_tui.widgets.board.Board` over a replay
+cursor (:class:`~taxi_tui.engine.files.replay_cursor.ReplayCursor`: playback, ``n``/``b``, the map)
+with the dashboard and the timeline in it; the screen adds the jumps (home, end, the difference).
 """
 
 from __future__ import annotations
@@ -13,7 +14,6 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.reactive import reactive
 from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.rl.agents import DRIVER_LABELS
@@ -21,10 +21,12 @@ from taxi_tui.engine.rl.envs import make_env, shape_of
 from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.replay import Replay, ReplayCheck
+from taxi_tui.engine.files.replay_cursor import ReplayCursor
 from taxi_tui.engine.files.storage import QTable, load_qtable
-from taxi_tui.screens.base import merged_bindings
-from taxi_tui.screens.board import BoardScreen
+from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.banner import EpisodeBanner
+from taxi_tui.widgets.board import Board
+from taxi_tui.widgets.board_sources import ReplaySource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.timeline import Timeline
@@ -38,7 +40,7 @@ HELP = (
 )
 
 
-class ReplayViewer(BoardScreen):
+class ReplayViewer(TaxiScreen):
     """Plays a replay forward and back; says on open whether it re-simulates.
 
     Args:
@@ -46,6 +48,10 @@ class ReplayViewer(BoardScreen):
         check: its re-simulation (see :func:`taxi_tui.engine.files.replay.resimulate`).
         speed: playback speed in steps per second.
     """
+
+    # Focused from the start, so left/right and page up/down move along it at once (the Board's
+    # keys work too: the timeline is inside the Board).
+    AUTO_FOCUS = "Timeline"
 
     DEFAULT_CSS = """
     ReplayViewer {
@@ -61,61 +67,43 @@ class ReplayViewer(BoardScreen):
     """
 
     BINDINGS = [
-        Binding("n", "step(1)", "Step", tooltip="One step forward."),
-        Binding("b", "step(-1)", "Back", tooltip="One step back."),
         Binding("home", "seek(0)", "Start", tooltip="Go to the start state."),
         Binding("end", "seek_end", "End", tooltip="Go to the last step."),
         Binding("x", "seek_divergence", "Difference", tooltip="Go to the first step that does not re-simulate."),
+        Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
     ]
 
-    position: reactive[int] = reactive(0, init=False)
-    #: A replay shows what was recorded: no state editor.
-    EDITABLE = False
-
     def __init__(self, replay: Replay, check: ReplayCheck, *, speed: float = 5.0, clock=None) -> None:
-        super().__init__(speed=speed, clock=clock)
+        super().__init__()
         self.replay = replay
         self.check = check
         self.env = make_env(replay.env)
-        self.records = replay.records()
-        self.states = replay.states
+        self.cursor = ReplayCursor(replay, check)
+        self.records = self.cursor.records
         self.qtable, self.qtable_problem = self._load_qtable()
+        self._speed, self._clock = speed, clock
+
+    @property
+    def board(self) -> Board:
+        return self.query_one(Board)
+
+    @property
+    def position(self) -> int:
+        """Where the viewer is: 0 is the start state, k is after k steps."""
+        return self.cursor.position
 
     @property
     def length(self) -> int:
         """The number of steps; positions run from 0 (the start state) to ``length``."""
-        return len(self.records)
+        return self.cursor.length
 
     @property
     def divergence(self) -> int | None:
         """The position right after the first step that does not re-simulate."""
-        first = self.check.first_divergence
-        return None if first is None else first + 1
+        return self.cursor.divergence
 
     def help_text(self) -> str:
         return HELP
-
-    def board_env(self):
-        return self.env
-
-    def board_config(self):
-        return self.replay.env
-
-    def board_table(self):
-        if self.qtable is None:
-            return None, None
-        train = self.qtable.meta.train
-        return self.qtable.q, None if train is None else train.q_init
-
-    def board_state(self) -> int:
-        return self.states[self.position]
-
-    def map_shown(self, view) -> None:
-        self.query_one(Dashboard).show_map_legend(view)
-
-    def help_bindings(self):
-        timeline = [(b, "on the timeline") for b in merged_bindings(self.query_one(Timeline))]
-        return super().help_bindings() + timeline
 
     def _load_qtable(self) -> tuple[QTable | None, str]:
         r = self.replay
@@ -133,10 +121,11 @@ class ReplayViewer(BoardScreen):
     def compose(self) -> ComposeResult:
         yield Header()
         yield StatusBar(id="status")
-        yield Dashboard(self.env, self.frame(0), id="dashboard")
-        with Horizontal(id="scrubber"):
-            yield Static(id="position", markup=False)
-            yield Timeline(self.length, id="timeline")
+        with Board(ReplaySource(self.cursor, self.env, self.qtable), speed=self._speed, clock=self._clock):
+            yield Dashboard(self.env, self.frame(0), id="dashboard")
+            with Horizontal(id="scrubber"):
+                yield Static(id="position", markup=False)
+                yield Timeline(self.length, id="timeline")
         yield Static(id="verdict", markup=False)
         yield Static(id="about", markup=False)
         yield Footer(compact=True)
@@ -166,15 +155,13 @@ class ReplayViewer(BoardScreen):
             dashboard.describe_q("", missing=self.qtable_problem)
         else:
             dashboard.describe_q(self.qtable.name)
-        # Focused from the start, so left/right and page up/down move along it at once.
-        timeline.focus()
         self._show()
 
     def frame(self, position: int) -> BoardFrame:
         """What the dashboard shows after ``position`` steps of the file."""
         last = self.records[position - 1] if position else None
         return BoardFrame.of(
-            self.env, self.states[position], last.tally if last else Tally(), last, 1,
+            self.env, self.cursor.states[position], last.tally if last else Tally(), last, 1,
             None if self.qtable is None else self.qtable.q,
         )
 
@@ -193,18 +180,23 @@ class ReplayViewer(BoardScreen):
         bar = self.query_one(StatusBar)
         bar.driver = self._driver_at(p)
         bar.agent = True
-        bar.playing = self.playing
-        bar.speed = self.speed
+        board = self.board
+        bar.playing = board.playing
+        bar.speed = board.speed
         bar.limit = self.replay.env.time_limit()
         bar.seed = self.replay.seed
         bar.note = self._note(p)
         self.refresh_bindings()
-        if self.map_on:
-            self.show_map()
 
-    def playback_changed(self) -> None:
-        if self.is_mounted:
-            self._show()
+    @on(Board.Stepped)
+    @on(Board.SteppedBack)
+    @on(Board.PlaybackChanged)
+    def _board_changed(self) -> None:
+        self._show()
+
+    @on(Board.MapChanged)
+    def _map_changed(self, event: Board.MapChanged) -> None:
+        self.query_one(Dashboard).show_map_legend(event.view)
 
     def _note(self, p: int) -> str:
         d = self.divergence
@@ -214,68 +206,41 @@ class ReplayViewer(BoardScreen):
             return f"✖ step {p} differs here"
         return f"✖ differs from step {d}" if p > d else f"✖ differs at step {d}"
 
-    def watch_position(self) -> None:
+    def seek(self, position: int) -> None:
+        """Show ``position`` (clamped to 0..length), pausing playback."""
+        self.board.playing = False
+        self.cursor.seek(position)
+        self.board.show_map()
         self._show()
 
-    def seek(self, position: int) -> None:
-        """Show ``position`` (clamped to 0..length)."""
-        self.position = max(0, min(self.length, int(position)))
-
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        board = self.check_map(action)
-        if board is not None:
-            return board
         if action == "seek_divergence" and self.divergence is None:
             return False
-        if action == "step" and parameters:
-            step = int(parameters[0])
-            if (step > 0 and self.position >= self.length) or (step < 0 and self.position <= 0):
-                return None
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
-        if action == "step" and parameters:
-            return "That is the end of the replay: home goes back to the start." if int(parameters[0]) > 0 \
-                else "That is the start of the replay."
         if action == "seek_divergence":
             return "Every step re-simulates: there is no difference to go to."
         return None
 
-    def action_step(self, steps: int) -> None:
-        """Move ``steps`` steps (negative: back), pausing playback."""
-        self.playing = False
-        self.seek(self.position + int(steps))
-
     def action_seek(self, position: int) -> None:
-        self.playing = False
         self.seek(position)
 
     def action_seek_end(self) -> None:
-        self.playing = False
         self.seek(self.length)
 
     def action_seek_divergence(self) -> None:
         if self.divergence is not None:
-            self.playing = False
             self.seek(self.divergence)
+
+    def action_close(self) -> None:
+        """Close the viewer: back to the screen below, or quit when it is the only one."""
+        self.board.playing = False
+        if self.stacked:
+            self.dismiss()
+        else:
+            self.app.exit(0)
 
     @on(Timeline.Scrubbed)
     def scrubbed(self, event: Timeline.Scrubbed) -> None:
-        self.playing = False
         self.seek(event.position)
-
-    def can_play(self) -> bool:
-        return self.position < self.length
-
-    def action_toggle_play(self) -> None:
-        """Play or pause; playing at the end starts again from the start."""
-        if not self.playing and self.position >= self.length:
-            self.seek(0)
-        super().action_toggle_play()
-
-    def play_steps(self, steps: int) -> int:
-        steps = min(steps, self.length - self.position)
-        if steps:
-            self.seek(self.position + steps)
-        return steps
-

@@ -132,29 +132,29 @@ async def test_play_runs_to_the_end(random_replay, isolated_saves):
     async with app.run_test(size=SIZE) as pilot:
         screen = viewer(app)
         clock = FakeClock()
-        screen.clock = clock  # the timer still ticks, but only the fake clock says steps are due
+        screen.board.clock = clock  # the timer still ticks, but only the fake clock says steps are due
         await pilot.press("space")
-        assert screen.playing and screen.position == 0
+        assert screen.board.playing and screen.position == 0
         clock.advance(0.1)
-        screen.tick()
+        screen.board.tick()
         assert screen.position == 3  # 30 steps per second for a tenth of a second
         await pilot.press("b")  # a step pauses playback
-        assert not screen.playing and screen.position == 2
+        assert not screen.board.playing and screen.position == 2
         # Up to 1000 steps per second (several steps per tick), then play on to the end.
         await pilot.press(*["plus"] * 5, "space")
-        assert screen.speed == 1000 and screen.steps_per_tick() > 1
+        assert screen.board.speed == 1000 and screen.board.steps_per_tick() > 1
         for _ in range(100):  # bounded: 200 steps at about 17 a tick
-            if not screen.playing:
+            if not screen.board.playing:
                 break
             clock.advance(1 / 60)
-            screen.tick()
-        assert screen.position == screen.length and not screen.playing
+            screen.board.tick()
+        assert screen.position == screen.length and not screen.board.playing
         await pilot.pause()
         assert shown_tally(app) == random_replay.records()[-1].tally
         await pilot.press(*["minus"] * 5, "space")  # at the end, play starts again from the start
-        assert screen.playing and screen.position == 0
+        assert screen.board.playing and screen.position == 0
         await pilot.press("space")
-        assert not screen.playing
+        assert not screen.board.playing
 
 
 async def test_speed_keys(q_replay, isolated_saves):
@@ -162,9 +162,9 @@ async def test_speed_keys(q_replay, isolated_saves):
     async with app.run_test(size=SIZE) as pilot:
         screen = viewer(app)
         await pilot.press("plus", "plus")
-        assert screen.speed == 20
+        assert screen.board.speed == 20
         await pilot.press("minus")
-        assert screen.speed == 10
+        assert screen.board.speed == 10
         assert screen.query_one(StatusBar).speed == 10
 
 
