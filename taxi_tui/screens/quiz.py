@@ -1,25 +1,30 @@
 """The quiz: "what would the agent do here?". A state on the grid; the student presses the action
 they think the trained agent takes; the real table answers, beside the exact optimum, and a score
 is kept. ``n`` asks another state; ``e`` (or a click) chooses one.
+
+The screen is a :class:`~taxi_tui.widgets.board.Board` without playback over the quiz (the action
+keys are the guesses, the map and the editor are the Board's) beside the answer panels.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from rich.text import Text
+from textual import on
 from textual.app import ComposeResult
-from textual.binding import Binding, BindingsMap
+from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Footer, Header, Static
 
-from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding, family_of
+from taxi_tui.engine.files.storage import QTable
+from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding
 from taxi_tui.engine.rl.evaluate import value_iteration
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.teaching.quiz import Answer, Quiz
-from taxi_tui.engine.files.storage import QTable
-from taxi_tui.widgets.board_keys import action_bindings
-from taxi_tui.screens.board import BoardScreen
+from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.widgets.board import Board
+from taxi_tui.widgets.board_sources import QuizSource
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.state_panel import StatePanel
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -27,8 +32,10 @@ from taxi_tui.widgets.taxi_grid import TaxiGrid
 ASK = "Which action does the trained agent take here? Press its key (the arrows, p, d, or its number)."
 
 
-class QuizScreen(BoardScreen):
+class QuizScreen(TaxiScreen):
     """Questions on ``table`` over its env's states."""
+
+    AUTO_FOCUS = "Board"
 
     DEFAULT_CSS = """
     QuizScreen {
@@ -46,8 +53,8 @@ class QuizScreen(BoardScreen):
 
     BINDINGS = [
         Binding("n", "next_question", "Next", tooltip="Another state, drawn at random."),
+        Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
     ]
-    PLAYS = False
 
     def __init__(self, env, table: QTable, *, seed: int = 0) -> None:
         super().__init__()
@@ -55,45 +62,28 @@ class QuizScreen(BoardScreen):
         self.names = action_names(env)
         self.optimum_q_values = value_iteration(compile_model(env), table.env.time_limit()).q
         self.quiz = Quiz(env, table.q, self.optimum_q_values, np.random.default_rng(seed))
-        self.last: Answer | None = None
-        family = family_of(env.spec.id if env.spec else "")
-        self._bindings = BindingsMap.merge([BindingsMap(action_bindings(self.names, family)), self._bindings])
+        self.source = QuizSource(self.quiz, env, table, self.optimum_q_values)
 
-    # The board.
-    def board_env(self):
-        return self.env
+    @property
+    def board(self) -> Board:
+        return self.query_one(Board)
 
-    def board_config(self):
-        return self.table.env
-
-    def board_table(self):
-        return self.table.q, None
-
-    def board_state(self) -> int:
-        return self.quiz.state
-
-    def optimum_q(self):
-        return self.optimum_q_values
-
-    def board_changed(self) -> None:
-        if self.is_mounted:
-            self._show()
-
-    def apply_state(self, state: int) -> None:
-        self.quiz.ask(state)
-        self.last = None
-        self._show()
+    @property
+    def last(self) -> Answer | None:
+        """The answer to the question shown (None: not answered yet)."""
+        return self.source.last
 
     def compose(self) -> ComposeResult:
         yield Header()
-        with Horizontal(id="quiz-body"):
-            with Vertical(id="quiz-grid-column"):
-                yield TaxiGrid(GridMap.from_env(self.env), decode_state(self.env, self.quiz.state), id="grid")
-            with Vertical(id="quiz-side"):
-                yield StatePanel(self.names, id="state")
-                yield QValues(self.names, id="q-values")
-                yield Static(id="quiz-verdict", markup=False)
-                yield Static(id="quiz-score", markup=False)
+        with Board(self.source):
+            with Horizontal(id="quiz-body"):
+                with Vertical(id="quiz-grid-column"):
+                    yield TaxiGrid(GridMap.from_env(self.env), decode_state(self.env, self.quiz.state), id="grid")
+                with Vertical(id="quiz-side"):
+                    yield StatePanel(self.names, id="state")
+                    yield QValues(self.names, id="q-values")
+                    yield Static(id="quiz-verdict", markup=False)
+                    yield Static(id="quiz-score", markup=False)
         yield Footer(compact=True)
 
     def on_mount(self) -> None:
@@ -101,34 +91,33 @@ class QuizScreen(BoardScreen):
         self.sub_title = self.table.name
         self._show()
 
-    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        board = self.check_map(action)
-        if board is not None:
-            return board
-        return super().check_action(action, parameters)
-
-    # Answers.
-    def take_action(self, action: int) -> None:
-        """The student's guess: the action they think the trained agent takes."""
-        if self.last is not None:
-            self.notify("Answered: n asks another state.", timeout=2)
-            return
-        self.last = self.quiz.answer(action)
+    @on(Board.Stepped)
+    @on(Board.StateEdited)
+    @on(Board.StatePut)
+    def _board_changed(self) -> None:
         self._show()
 
     def action_next_question(self) -> None:
-        self.quiz.draw()
-        self.last = None
+        self.source.next_question()
+        self.board.show_map()
         self._show()
+
+    def action_close(self) -> None:
+        """Close the quiz: back to the screen below, or quit when it is the only one."""
+        if self.stacked:
+            self.dismiss()
+        else:
+            self.app.exit(0)
 
     def _show(self) -> None:
         env = self.env
-        state = self.edited_state() if self.editing and self.edit_parts else self.quiz.state
+        board = self.board
+        state = board.edited_state if board.edited_state is not None else self.quiz.state
         self.query_one(TaxiGrid).position = decode_state(env, state)
         panel = self.query_one(StatePanel)
         panel.state, panel.decoded = state, decode_state(env, state)
         panel.mask, panel.encoding = tuple(int(b) for b in action_mask(env, state)), encoding(env, state)
-        panel.editing = self.editing
+        panel.editing = board.editing
         q = self.query_one(QValues)
         verdict = self.query_one("#quiz-verdict", Static)
         answer = self.last
@@ -145,8 +134,6 @@ class QuizScreen(BoardScreen):
         self.query_one("#quiz-score", Static).update(
             f"Score: {right} of {asked}." + (f" The table's own choice was not optimal in {wrong_table} of them."
                                              if asked else "") + "  n: another state  e: choose one  v: the map")
-        if self.map_on:
-            self.show_map()
 
     def _verdict(self, a: Answer) -> str:
         names = self.names

@@ -23,7 +23,7 @@ def test_learn_after_a_skip_with_the_map_and_the_curves(snap_compare, isolated_s
         screen = pilot.app.screen
         screen.query_one("#skip-episodes").value = "3000"
         await pilot.press("k")
-        await wait_for(pilot, lambda: not screen._skipping, "the skip", timeout=60)
+        await wait_for(pilot, lambda: not screen.source.busy, "the skip", timeout=60)
         pilot.app.clear_notifications()
         await pilot.press("v", "n")
         await pilot.pause()

@@ -51,13 +51,13 @@ async def test_playing_is_paced_by_the_clock(isolated_saves):
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
         clock = FakeClock()
-        screen.clock = clock
+        screen.board.clock = clock
         await pilot.press("space")
         clock.advance(0.051)
-        screen.tick()
+        screen.board.tick()
         assert screen.session.learner.env_steps == 3  # 60 updates per second for 51 ms
         await pilot.press("space")
-        assert not screen.playing
+        assert not screen.board.playing
 
 
 async def test_skipping_ahead_equals_watching(isolated_saves):
@@ -67,7 +67,7 @@ async def test_skipping_ahead_equals_watching(isolated_saves):
         await pilot.press(*"nnnnn")
         screen.query_one("#skip-episodes").value = "30"
         await pilot.press("k")
-        await wait_for(pilot, lambda: not screen._skipping, "the skip", timeout=60)
+        await wait_for(pilot, lambda: not screen.source.busy, "the skip", timeout=60)
         watched = LearnSession(preset("tutorial", seed=0))
         while watched.episode < screen.session.episode:
             watched.step()
@@ -81,7 +81,7 @@ async def test_the_map_draws_argmax_of_each_cell_and_follows_the_slice_keys(isol
         screen = app.screen
         screen.query_one("#skip-episodes").value = "2000"
         await pilot.press("k")
-        await wait_for(pilot, lambda: not screen._skipping, "the skip", timeout=60)
+        await wait_for(pilot, lambda: not screen.source.busy, "the skip", timeout=60)
         await pilot.press("v")
         view = screen.query_one(TaxiGrid).policy
         assert view is not None
@@ -106,12 +106,12 @@ async def test_the_editor_numbers_states_as_encode_does(make_app):
         screen = app.screen
         await pilot.press("e", "up", "right", "p", "d")
         env = make_env(EnvConfig())
-        parts = screen.edit_parts
+        parts = screen.board.editor.parts
         state = encode_state(env, parts)
         text = panel_text(screen, "#state")
         assert f"State {state}" in text and f"(({parts[0]}*5 + {parts[1]})*5 + {parts[2]})*4 + {parts[3]}" in text
         await pilot.press("enter")
-        assert not screen.editing and screen.session.episode.state == state
+        assert not screen.board.editing and screen.session.episode.state == state
         assert screen.session.episode.start_forced and screen.session.episode.tally.timesteps == 0
         lay = screen.query_one(TaxiGrid).layout()
         await pilot.click(TaxiGrid, offset=(lay.left + 2, lay.top + 1))  # a click on the top-left cell: there
