@@ -4,25 +4,31 @@ through the same seeded episodes, while the tutorial's table fills in below as e
 When every episode is done the figures are ``taxi-tui eval --json``'s for the same seed, episodes
 and table (the same agents, the same draws). The random agent's long episodes are fast-forwarded
 past a few hundred shown steps, and the screen says so.
+
+Each side is a :class:`~taxi_tui.widgets.board.Board`; the random agent's Board owns the one timer
+and plays both sides together (its source steps the pair), the Q-agent's only shows its side.
 """
 
 from __future__ import annotations
 
 from rich.table import Table
 from rich.text import Text
+from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.containers import Horizontal, Vertical
+from textual.containers import Horizontal
 from textual.widgets import Footer, Header, Static
 
-from taxi_tui.engine.teaching.comparison import SideBySide
+from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import decode_state
 from taxi_tui.engine.rl.evaluate import value_iteration
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.rl.model import compile_model
-from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.tables import comparison_rows
-from taxi_tui.screens.playback import PlaybackScreen
+from taxi_tui.engine.teaching.comparison import SideBySide
+from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.widgets.board import Board
+from taxi_tui.widgets.board_sources import SideSource
 from taxi_tui.widgets.panel import signed
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
@@ -30,8 +36,10 @@ from taxi_tui.widgets.taxi_grid import TaxiGrid
 SHOWN_STEPS = 300
 
 
-class CompareScreen(PlaybackScreen):
+class CompareScreen(TaxiScreen):
     """Random agent against Q-agent, side by side, over ``episodes`` seeded episodes."""
+
+    AUTO_FOCUS = "#board-random"
 
     DEFAULT_CSS = """
     CompareScreen {
@@ -53,8 +61,10 @@ class CompareScreen(PlaybackScreen):
     ]
 
     def __init__(self, side: SideBySide, *, speed: float = 30.0, clock=None) -> None:
-        super().__init__(speed=speed, clock=clock)
+        super().__init__()
         self.side = side
+        self.sources = {"random": SideSource(side, "random", SHOWN_STEPS), "q": SideSource(side, "q")}
+        self._speed, self._clock = speed, clock
         env = side.env
         self.optimum = value_iteration(compile_model(env), side.config.time_limit())
         self.grid_map = GridMap.from_env(env)
@@ -69,7 +79,10 @@ class CompareScreen(PlaybackScreen):
         with Horizontal(id="boards"):
             for key, title in (("random", "Random agent (no time limit, as the tutorial ran it)"),
                                ("q", f"Q-agent (greedy): {self.side.qtable.name}")):
-                with Vertical(classes="side"):
+                board = Board(self.sources[key], speed=self._speed, clock=self._clock, id=f"board-{key}",
+                              classes="side")
+                board.can_focus = key == "random"  # the one that plays both: its keys are the pair's
+                with board:
                     yield Static(Text(title), classes="side-title")
                     yield TaxiGrid(self.grid_map, id=f"grid-{key}")
                     yield Static(id=f"stats-{key}", classes="side-stats", markup=False)
@@ -81,23 +94,19 @@ class CompareScreen(PlaybackScreen):
         self.title = "taxi-tui: the tutorial's comparison"
         self.sub_title = f"{self.side.config.id}, {self.side.episodes} episodes from seed {self.side.seed}"
         self._show()
-        self.playing = True
+        self.board.playing = True
 
-    def can_play(self) -> bool:
-        return not self.side.done
+    @property
+    def board(self) -> Board:
+        """The random agent's Board: it plays both sides."""
+        return self.query_one("#board-random", Board)
 
-    def play_steps(self, steps: int) -> int:
-        side = self.side
-        side.step(steps)
-        if side.q_episode.done and not side.random_episode.done and side.random_episode.tally.timesteps >= SHOWN_STEPS:
-            skipped = side.fast_forward()
-            self.note = (f"Episode {side.index + 1}: the random agent's last {skipped:,} steps were fast-forwarded "
-                         f"(it needed {side.random_episode.tally.timesteps:,} in all); {side.fast_forwarded:,} "
-                         "fast-forwarded so far.")
-        if side.episode_done:
-            side.next_episode()
+    @on(Board.Stepped)
+    def _stepped(self) -> None:
+        source = self.sources["random"]
+        if source.note:
+            self.note, source.note = source.note, ""
         self._show()
-        return steps
 
     def action_next_episode(self) -> None:
         """Both agents finish the current episode at once."""
@@ -112,12 +121,12 @@ class CompareScreen(PlaybackScreen):
 
     def action_finish(self) -> None:
         """Every remaining episode, at once."""
-        self.playing = False
+        self.board.playing = False
         self.side.run_to_end()
         self._show()
 
     def action_close(self) -> None:
-        self.playing = False
+        self.board.playing = False
         if len(self.app.screen_stack) > 1:
             self.dismiss()
         else:

@@ -231,8 +231,8 @@ class Board(Widget, can_focus=True):
         return played.taken
 
     def _stepped(self, played: Played) -> None:
-        if played.ended:
-            self.playing = False
+        # An ended episode stops playback only when the source has nothing more to play (a learner
+        # and the comparison go on to their next episode): tick() asks can_play.
         if played.taken:
             self.show_map()
             self.post_message(self.Stepped(self, played.taken, played.ended))

@@ -43,10 +43,10 @@ def test_comparison_mid_run(snap_compare, isolated_saves, optimal_qtable):
     async def play(pilot) -> None:
         screen = CompareScreen(SideBySide(EnvConfig(), optimal_qtable, 10, 0), clock=FakeClock())
         await pilot.app.push_screen(screen)
-        screen.playing = False
+        screen.board.playing = False
         screen.action_next_episode()
         screen.action_next_episode()
-        screen.play_steps(8)
+        screen.board.play(8)
         await pilot.pause()
 
     assert snap_compare(TaxiApp(PlaySettings(saves=isolated_saves)), terminal_size=SIZE, run_before=play)

@@ -42,7 +42,7 @@ async def test_the_comparison_ends_with_eval_jsons_figures(make_app, optimal_qta
         screen = CompareScreen(SideBySide(EnvConfig(), optimal_qtable, episodes, seed), speed=1000, clock=clock)
         await app.push_screen(screen)
         await pilot.pause()
-        assert screen.playing
+        assert screen.board.playing
         starts = []
         while not screen.side.done:
             if screen.side.random_episode.tally.timesteps == 0:
@@ -50,7 +50,7 @@ async def test_the_comparison_ends_with_eval_jsons_figures(make_app, optimal_qta
                 assert screen.side.random_episode.state == screen.side.q_episode.state
                 starts.append(screen.side.q_episode.state)
             clock.advance(0.1)
-            screen.tick()
+            screen.board.tick()
             await pilot.pause()
         random, q = screen.side.results()
         for key in ("reward_per_move", "mean_penalties", "mean_timesteps", "mean_return", "std_return",
@@ -70,9 +70,9 @@ async def test_the_random_agents_long_episodes_are_fast_forwarded_and_it_says_so
                                 speed=1000))
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
-        screen.playing = False
+        screen.board.playing = False
         # The Q-agent is done in a dozen steps; the random agent goes on until SHOWN_STEPS, then jumps.
-        screen.play_steps(400)
+        screen.board.play(400)
         await pilot.pause()
         assert screen.side.fast_forwarded > 0 or screen.side.index == 1
         note = str(screen.query_one("#compare-note").content)
