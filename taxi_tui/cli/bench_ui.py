@@ -182,15 +182,15 @@ async def _key_latency(saves: Path, keys: int) -> dict[str, Any]:
     return _stats_ms(samples)
 
 
-async def _speed_key_latency(app, clock: _FrameClock, screen, speed: float, seconds: float) -> list[float]:
+async def _speed_key_latency(app, clock: _FrameClock, board, speed: float, seconds: float) -> list[float]:
     """Key-to-frame times of + and - pressed while playback runs (speed -> next speed -> speed)."""
     latencies: list[float] = []
     until = time.perf_counter() + seconds
-    while time.perf_counter() < until and screen.can_play():
-        key, target = ("plus", None) if screen.speed == speed else ("minus", speed)
-        old = screen.speed
+    while time.perf_counter() < until and board.can_play():
+        key, target = ("plus", None) if board.speed == speed else ("minus", speed)
+        old = board.speed
         took = await _press_and_time(
-            app, clock, key, (lambda: screen.speed != old) if target is None else (lambda: screen.speed == target)
+            app, clock, key, (lambda: board.speed != old) if target is None else (lambda: board.speed == target)
         )
         if took is not None:
             latencies.append(took)
@@ -198,17 +198,17 @@ async def _speed_key_latency(app, clock: _FrameClock, screen, speed: float, seco
     return latencies
 
 
-async def _sample_playback(app, screen, speed: float, seconds: float, steps_done, next_episode) -> dict[str, Any]:
+async def _sample_playback(app, board, speed: float, seconds: float, steps_done, next_episode) -> dict[str, Any]:
     """Play for ``seconds``, sampling how far behind the clock playback is and the message queues."""
     queue_sizes: list[int] = []
     lag: list[float] = []
-    screen.playing = True
+    board.playing = True
     start = time.perf_counter()
     while (now := time.perf_counter()) - start < seconds:
-        if not screen.can_play():  # a run that ends: go on with the next episode
+        if not board.can_play():  # a run that ends: go on with the next episode
             next_episode()
-            screen.playing = True
-        queue_sizes.append(screen._message_queue.qsize() + app._message_queue.qsize())
+            board.playing = True
+        queue_sizes.append(board.screen._message_queue.qsize() + app._message_queue.qsize())
         lag.append((now - start) * speed - steps_done())
         await asyncio.sleep(0.01)
     third = max(1, len(lag) // 3)  # lag and queue_sizes are sampled together
@@ -244,11 +244,11 @@ async def _playback(saves: Path, speed: float, seconds: float, key_seconds: floa
             screen.action_next_episode()
 
         frames_before = clock.frames
-        sampled = await _sample_playback(app, screen, speed, seconds, steps_done, next_episode)
+        sampled = await _sample_playback(app, screen.board, speed, seconds, steps_done, next_episode)
         steps, frames, elapsed = steps_done(), clock.frames - frames_before, sampled.pop("seconds")
-        dropped = screen.dropped_steps
-        latencies = await _speed_key_latency(app, clock, screen, speed, key_seconds)
-        screen.playing = False
+        dropped = screen.board.dropped_steps
+        latencies = await _speed_key_latency(app, clock, screen.board, speed, key_seconds)
+        screen.board.playing = False
     return {
         "target_steps_per_s": speed,
         "seconds": round(elapsed, 2),
@@ -272,17 +272,17 @@ async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str
         clock = _FrameClock(app)
         await pilot.pause(0.2)
         screen = app.screen
-        screen.map_on = True
+        screen.board.map_on = True
         await pilot.pause(0.1)
         learner = screen.session.learner
         frames_before = clock.frames
-        sampled = await _sample_playback(app, screen, speed, seconds, lambda: learner.env_steps, lambda: None)
+        sampled = await _sample_playback(app, screen.board, speed, seconds, lambda: learner.env_steps, lambda: None)
         updates, frames, elapsed = learner.env_steps, clock.frames - frames_before, sampled.pop("seconds")
-        latencies = await _speed_key_latency(app, clock, screen, speed, 2.0)
-        screen.playing = False
+        latencies = await _speed_key_latency(app, clock, screen.board, speed, 2.0)
+        screen.board.playing = False
     return {"target_updates_per_s": speed, "seconds": round(elapsed, 2), "updates": updates,
             "achieved_updates_per_s": round(updates / elapsed, 1), "frames_per_s": round(frames / elapsed, 1),
-            **sampled, "dropped_updates": screen.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
+            **sampled, "dropped_updates": screen.board.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
 
 
 async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[str, Any]:

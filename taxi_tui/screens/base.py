@@ -9,7 +9,7 @@ from textual.binding import Binding
 from textual.dom import DOMNode
 from textual.screen import Screen
 
-from taxi_tui.widgets.bindings import FRAMEWORK_ACTIONS, declared_bindings, key_reason
+from taxi_tui.widgets.bindings import declared_bindings, key_reason
 
 
 def focus_chain(screen: Screen) -> list[DOMNode]:

@@ -54,6 +54,32 @@ HELP = {
                     "are numbered row * 12 + column.",
 }
 
+def q_description(s: DriveSession, training: bool) -> tuple[str, str | None]:
+    """What the Q-values panel says its values are (and why there are none): ``describe_q``'s arguments."""
+    if s.qtable is not None and s.episode.terminated:
+        # Learning never updates a state after the episode has ended: its values are the start values.
+        return "final state: never learned", None
+    if s.qtable is not None:
+        return ("what the agent would do here" if s.driver == "human" else s.qtable.name), None
+    return "", "Training a Q-table…" if training else (
+        f"No Q-table for {s.config.id} yet: ctrl+t trains one, o opens a saved one, and "
+        "handing the wheel to the Q-agent (m) trains one on the spot."
+    )
+
+
+def save_episode(s: DriveSession, saves: Path) -> Path:
+    """Save the session's episode as it stands as a replay in ``saves``; returns its path.
+
+    Raises:
+        TaxiTuiError: when it cannot be written.
+    """
+    from taxi_tui.engine.files.replay import replay_from_episode, save_replay
+
+    replay = replay_from_episode(s.episode, s.driver, s.qtable, drivers=s.drivers,
+                                 epsilon=s.epsilon if "epsilon" in s.drivers else None, agent_seed=s.agent_seed)
+    return save_replay(replay, saves)
+
+
 class DriveScreen(TaxiScreen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
@@ -64,8 +90,8 @@ class DriveScreen(TaxiScreen):
         Binding("r", "next_episode", "Next", tooltip="Start the next episode of the seeded sequence."),
         Binding("l", "toggle_limit", "Limit", tooltip="Turn the time limit off (run to the end, as the tutorial) or on."),
         Binding("ctrl+s", "save_replay", "Save", tooltip="Save the current episode as a replay file."),
-        Binding("ctrl+t", "train", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
-        Binding("ctrl+l", "learn", "Learn", tooltip="Watch Q-learning learn on this env, one update at a time."),
+        Binding("ctrl+t", "open_screen('train')", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
+        Binding("ctrl+l", "open_screen('learn')", "Learn", tooltip="Watch Q-learning learn on this env, one update at a time."),
         Binding("i", "table_info", "Table", tooltip="What the Q-table is and how it was learned (its curves)."),
         # Teaching: in the help and the palette, not the footer.
         Binding("h", "open_screen('lesson')", "Lesson", show=False,
@@ -195,17 +221,7 @@ class DriveScreen(TaxiScreen):
         bar.seed = s.seed + s.index
         if note is not None:
             bar.note = note
-        dashboard = self.query_one(Dashboard)
-        if s.qtable is not None and s.episode.terminated:
-            # Learning never updates a state after the episode has ended: its values are the start values.
-            dashboard.describe_q("final state: never learned")
-        elif s.qtable is not None:
-            dashboard.describe_q("what the agent would do here" if s.driver == "human" else s.qtable.name)
-        else:
-            dashboard.describe_q("", missing="Training a Q-table…" if self._training else (
-                f"No Q-table for {s.config.id} yet: ctrl+t trains one, o opens a saved one, and "
-                "handing the wheel to the Q-agent (m) trains one on the spot."
-            ))
+        self.query_one(Dashboard).describe_q(*q_description(s, self._training))
 
     def on_resize(self) -> None:
         width, height = self.size
@@ -273,17 +289,11 @@ class DriveScreen(TaxiScreen):
         self._save_replay(auto=False)
 
     def _save_replay(self, auto: bool) -> None:
-        from taxi_tui.engine.files.replay import replay_from_episode, save_replay
-
         s = self.session
         if auto and s.index in self._recorded:
             return
         try:
-            replay = replay_from_episode(
-                s.episode, s.driver, s.qtable, drivers=s.drivers,
-                epsilon=s.epsilon if "epsilon" in s.drivers else None, agent_seed=s.agent_seed,
-            )
-            path = save_replay(replay, self.saves)
+            path = save_episode(s, self.saves)
         except TaxiTuiError as exc:
             self.notify(str(exc), severity="error")
             return
@@ -321,16 +331,9 @@ class DriveScreen(TaxiScreen):
         if self.session.qtable is not None:
             self.post_message(TableInfoRequested(self.session.qtable))
 
-    def action_train(self) -> None:
-        """Open the Train screen for this env; its table comes back as :class:`QTableOpened`."""
-        self.action_open_screen("train")
-
-    def action_learn(self) -> None:
-        """Open the Learn screen for this env (from an empty table)."""
-        self.action_open_screen("learn")
-
     def action_open_screen(self, name: str) -> None:
-        """Ask the app for another screen for this env (with this screen's table, if any)."""
+        """Ask the app for another screen for this env (with this screen's table, if any); the Train
+        screen's table comes back as :class:`QTableOpened`."""
         self.board.playing = False
         self.post_message(ScreenRequested(name, self.session.config, table=self.session.qtable))
 

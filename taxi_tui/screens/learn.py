@@ -16,7 +16,7 @@ import time
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.widgets import Footer, Header, Input, Static
+from textual.widgets import Footer, Header, Input
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field

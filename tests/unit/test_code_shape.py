@@ -100,3 +100,40 @@ def test_the_engine_holds_no_process_probes_and_test_helpers_import_no_cli_modul
     helpers = [p for p in (PACKAGE.parent / "tests").rglob("*.py") if not p.name.startswith("test_")]
     users = [p.name for p in helpers if re.search(r"^\s*(from|import) taxi_tui\.cli", p.read_text(), re.M)]
     assert not users, users
+
+
+#: Until the lesson moves onto Boards (branch ``lesson``), these keep Textual's private bindings and
+#: their size: delete this set when it lands. (app.py: its key-storm filter still reads
+#: ``textual._time`` until the branch ``app`` gives it a public clock; taxi_grid.py: TaxiGrid's 391
+#: lines are still one class.) Remove each entry as its branch lands.
+NOT_YET_ON_BOARDS = {"screens/lesson.py", "screens/board.py", "screens/playback.py", "app.py",
+                     "widgets/taxi_grid.py"}
+MAX_SCREEN_LINES = 400
+MAX_CLASS_LINES = 300
+
+
+def test_nothing_uses_textuals_private_api():
+    found = []
+    for path in PACKAGE.rglob("*.py"):
+        rel = path.relative_to(PACKAGE).as_posix()
+        if rel in NOT_YET_ON_BOARDS:
+            continue
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            if "._bindings" in line or re.search(r"\bfrom textual\._|\bimport textual\._", line):
+                found.append(f"{rel}:{number}")
+    assert not found, found
+
+
+def test_no_screen_module_is_over_400_lines_and_no_class_over_300():
+    long = []
+    for path in PACKAGE.rglob("*.py"):
+        rel = path.relative_to(PACKAGE).as_posix()
+        if rel in NOT_YET_ON_BOARDS:
+            continue
+        text = path.read_text()
+        if rel.startswith("screens/") and len(text.splitlines()) > MAX_SCREEN_LINES:
+            long.append(f"{rel} ({len(text.splitlines())} lines)")
+        for node in ast.walk(ast.parse(text)):
+            if isinstance(node, ast.ClassDef) and node.end_lineno - node.lineno + 1 > MAX_CLASS_LINES:
+                long.append(f"{rel}:{node.lineno} class {node.name} ({node.end_lineno - node.lineno + 1} lines)")
+    assert not long, long
