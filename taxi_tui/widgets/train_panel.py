@@ -1,8 +1,9 @@
 """The Train tab: the form, a live progress line, and the run's summary, curves and file.
 
-The panel runs its own training in a thread worker through the engine's one pipeline
-(:func:`~taxi_tui.engine.training.train_and_save`) and posts :class:`TrainPanel.Trained` when a run
-ends (finished, cancelled, or trained but not saved), :class:`TrainPanel.Failed` when it cannot.
+The panel's :class:`~taxi_tui.widgets.train_runner.TrainRunner` runs the training through the
+engine's one pipeline (:func:`~taxi_tui.engine.training.train_and_save`); the panel shows its
+progress and posts :class:`TrainPanel.Trained` when a run ends (finished, cancelled, or trained but
+not saved), :class:`TrainPanel.Failed` when it cannot.
 """
 
 from __future__ import annotations
@@ -12,24 +13,21 @@ from pathlib import Path
 
 from rich.table import Table
 from rich.text import Text
-from textual import work
+from textual import on
 from textual.app import ComposeResult
 from textual.containers import Horizontal, VerticalScroll
 from textual.message import Message
 from textual.widgets import Button, ProgressBar, Static
-from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.rl.envs import EnvConfig
-from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import value_iteration
-from taxi_tui.engine.rl.model import env_model
+from taxi_tui.engine.errors import printable
 from taxi_tui.engine.fields import FormError
-from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, Progress, TrainConfig, preset
+from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainConfig, preset
 from taxi_tui.engine.tables import summary_rows, summary_title
-from taxi_tui.engine.training import NotSaved, TrainedTable
+from taxi_tui.engine.training import TrainedTable
 from taxi_tui.widgets.curves_plot import CurvesPlot
-from taxi_tui.widgets.threads import deliver
 from taxi_tui.widgets.train_form import TrainForm
+from taxi_tui.widgets.train_runner import TrainRunner
 
 
 def summary_table(trained: TrainedTable) -> Table:
@@ -76,8 +74,6 @@ class TrainPanel(Horizontal):
         self.env = env
         self.saves = Path(saves)
         self.trained: TrainedTable | None = None
-        self._worker: Worker | None = None
-        self._run = 0
         self._plotted = 0.0
 
     def compose(self) -> ComposeResult:
@@ -95,6 +91,7 @@ class TrainPanel(Horizontal):
             yield CurvesPlot(measure="greedy", id="train-greedy", classes="train-plot")
             yield CurvesPlot(measure="returns", id="train-curve", classes="train-plot")
             yield Static("", id="train-saved", markup=False)
+        yield TrainRunner()
 
     def on_resize(self) -> None:
         # Side by side needs the form's 58 columns and room for the curves; else one column.
@@ -107,7 +104,7 @@ class TrainPanel(Horizontal):
 
     @property
     def running(self) -> bool:
-        return self._worker is not None and self._worker.is_running
+        return self.query_one(TrainRunner).running
 
     def start(self) -> bool:
         """Read the form and train in a thread; False when the form has problems (they are shown)."""
@@ -119,7 +116,6 @@ class TrainPanel(Horizontal):
         except FormError as exc:
             self.notify(str(exc), title="Cannot train", severity="error")
             return False
-        self._run += 1
         self.trained = None
         self.query_one("#train-progress", ProgressBar).update(total=config.episodes, progress=0)
         self._live(f"Training {config.episodes:,} episodes (seed {config.seed}, {form.trainer} trainer)…")
@@ -128,13 +124,12 @@ class TrainPanel(Horizontal):
         for plot in self.query(CurvesPlot):
             plot.curves = None
         self._plotted = 0.0
-        self._worker = self._train(config, form.trainer, self._run)
+        self.query_one(TrainRunner).start(config, self.saves, trainer=form.trainer, optimum=True)
         self._sync()
         return True
 
     def cancel(self) -> None:
-        if self._worker is not None:
-            self._worker.cancel()
+        self.query_one(TrainRunner).cancel()
 
     def fill(self, config: TrainConfig) -> None:
         self.query_one(TrainForm).fill(config)
@@ -147,41 +142,17 @@ class TrainPanel(Horizontal):
         self.query_one("#train-cancel", Button).disabled = not self.running
         self.query_one("#train-drive", Button).disabled = self.trained is None or self.running
 
-    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
-        if event.state == WorkerState.ERROR:
-            # Not a project error (those are caught): still one line on screen, never silence.
-            error = event.worker.error
-            self._failed(f"{type(error).__name__}: {printable(error)[:200]}")
-            return
-        self._sync()
+    def on_worker_state_changed(self) -> None:
+        self._sync()  # the runner's worker started or ended: the buttons follow
 
-    @work(thread=True, exclusive=True, group="train-panel", exit_on_error=False)
-    def _train(self, config: TrainConfig, trainer: str, run: int) -> None:
-        from taxi_tui.engine.training import train_and_save
-
-        worker = get_current_worker()
-
-        def current() -> bool:
-            return run == self._run
-
-        problem = None
-        try:
-            optimum = value_iteration(env_model(config.env), config.env.time_limit() or 1000).mean_return
-            deliver(self, current, self._optimum, optimum)
-            trained = train_and_save(config, self.saves, trainer=trainer, should_stop=lambda: worker.is_cancelled,
-                                     on_progress=lambda p: deliver(self, current, self._progress, p))
-        except NotSaved as exc:
-            trained, problem = exc.trained, str(exc)
-        except TaxiTuiError as exc:
-            deliver(self, current, self._failed, str(exc))
-            return
-        deliver(self, current, self._trained, trained, problem)
-
-    def _optimum(self, value: float) -> None:
+    @on(TrainRunner.OptimumKnown)
+    def _optimum(self, event: TrainRunner.OptimumKnown) -> None:
         for plot in self.query(CurvesPlot):
-            plot.optimum = value
+            plot.optimum = event.value
 
-    def _progress(self, p: Progress) -> None:
+    @on(TrainRunner.Progressed)
+    def _progress(self, event: TrainRunner.Progressed) -> None:
+        p = event.progress
         self.query_one("#train-progress", ProgressBar).update(progress=p.episodes_done)
         now = time.monotonic()
         if p.curves is not None and now - self._plotted >= PLOT_EVERY:
@@ -190,6 +161,16 @@ class TrainPanel(Horizontal):
                 plot.curves = p.curves
         rate = per_second(p.env_steps / p.seconds) if p.seconds > 0 else "-"
         self._live(f"{p.episodes_done:,} / {p.episodes_total:,} episodes · {p.env_steps:,} env steps · {rate} steps/s")
+
+    @on(TrainRunner.Failed)
+    def _run_failed(self, event: TrainRunner.Failed) -> None:
+        event.stop()
+        self._failed(event.message)
+
+    @on(TrainRunner.Trained)
+    def _run_trained(self, event: TrainRunner.Trained) -> None:
+        event.stop()
+        self._trained(event.trained, event.problem)
 
     def _failed(self, message: str) -> None:
         self._live(f"Training failed: {message}")
