@@ -199,6 +199,17 @@ def optimum_table(config: EnvConfig) -> tuple[QTable, Optimum]:
 _OPTIMA: dict[str, tuple[QTable, Optimum]] = {}
 
 
+def optimum_text(config: EnvConfig) -> str:
+    """What the optimum page says beside its board: the exact optimum against gymnasium's threshold."""
+    import gymnasium as gym
+
+    _, optimum = optimum_table(config)
+    threshold = gym.spec(config.id).reward_threshold
+    steps = "" if optimum.mean_steps is None else f", {optimum.mean_steps:.2f} steps"
+    return (f"Exact optimum of {config.id}: mean return {optimum.mean_return:.2f}{steps} over its start "
+            f"states. gymnasium's reward threshold: {threshold}. The taxi drives the optimal policy.")
+
+
 def page_session(page: Page, table: QTable | None = None) -> DriveSession | LearnSession | None:
     """The engine object behind a page's board: a drive session (the agent's table ``table``, or
     the exact optimum on the optimum page), a learner, or None for the pages of figures.

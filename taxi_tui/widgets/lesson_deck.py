@@ -1,0 +1,197 @@
+"""The lesson's body: a deck of page texts beside a ``ContentSwitcher`` of their live sides.
+
+Each page's text and live side are mounted the first time it is shown (or, in the background, just
+before) and kept, so turning back to a page shows it at once, as it was. The deck owns what the
+lesson computes once for its pages (:class:`~taxi_tui.engine.teaching.lesson.Materials`): its worker
+prepares them, and a page that waited for them shows them as soon as they are there.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from dataclasses import dataclass
+from functools import partial
+
+from textual import work
+from textual.app import ComposeResult
+from textual.containers import Horizontal, VerticalScroll
+from textual.css.query import NoMatches
+from textual.message import Message
+from textual.timer import Timer
+from textual.widget import MountError
+from textual.widgets import ContentSwitcher, Markdown
+from textual.worker import Worker, WorkerState, get_current_worker
+
+from taxi_tui.engine.teaching.lesson import Materials, Page, prepare
+from taxi_tui.widgets.lesson_page import LivePage
+
+#: Seconds after a page is shown that the next one is built (in the background of the talk).
+PREBUILD_AFTER = 0.6
+#: What the materials hold, and the pages that wait for each.
+MATERIAL_KINDS = ("train", "compare", "hyper")
+
+
+def page_text(page: Page) -> str:
+    """A page's Markdown, control characters taken out (it is a teacher's file: text, not code)."""
+    return "".join(c for c in page.text if c in "\n\t" or c.isprintable())
+
+
+class LessonDeck(Horizontal):
+    """The pages' texts beside their live sides; :meth:`show` turns to a page."""
+
+    DEFAULT_CSS = """
+    LessonDeck {
+        height: 1fr;
+        #lesson-texts { width: 40%; min-width: 34; max-width: 76; height: 1fr; }
+        .lesson-text { height: 1fr; padding: 0 1 0 0; scrollbar-size-vertical: 1; }
+        .lesson-text Markdown { margin: 0; padding: 0 1; }
+        #live { width: 1fr; height: 1fr; }
+        .live { width: 1fr; height: 1fr; }
+        .lesson-note { height: auto; padding: 0 1; color: $text-muted; }
+        .lesson-figures { height: auto; padding: 0 1; }
+        .lesson-bars { height: auto; padding: 0 1; color: $text-accent; }
+        &.-small .lesson-bars { display: none; }
+        .lesson-curves { height: 1fr; min-height: 8; }
+        .live Dashboard StatsPanel, .live Dashboard StatePanel, .live Dashboard QValues,
+        .live Dashboard RewardTable { display: none; }
+        .live.-show-stats Dashboard StatsPanel { display: block; }
+        .live.-show-state Dashboard StatePanel { display: block; }
+        .live.-show-q Dashboard QValues { display: block; }
+        .live.-show-rewards Dashboard RewardTable { display: block; }
+        .live.-live-map UpdatePanel, .live.-live-map QValues { display: none; }
+        &.-small .live Dashboard { layout: vertical; }
+        &.-small .live Dashboard #grid-column { width: 1fr; height: 1fr; min-height: 9; }
+        &.-small .live Dashboard #panels { width: 1fr; height: auto; max-height: 12; }
+        &.-small .live Dashboard .panel-column { width: 1fr; }
+        &.-small .live LearnView { layout: vertical; }
+        &.-small .live LearnView #learn-left { height: 1fr; min-height: 11; }
+        &.-small .live LearnView #learn-right { width: 1fr; height: 1fr; }
+        &.-small .live.-live-train .lesson-curves { height: 9; min-height: 6; }
+        &.-small .live.-live-learn LearnStats { display: none; }
+        &.-small .live EpisodeBanner, &.-small .live GridLegend { display: none; }
+    }
+    """
+
+    @dataclass
+    class Prepared(Message):
+        """The materials gained ``name`` (``table``, ``comparison`` or ``hyper``); posted by the worker."""
+
+        name: str
+
+    @dataclass
+    class PageFilled(Message):
+        """Page ``index`` (0-based) now shows what it waited for."""
+
+        deck: LessonDeck
+        index: int
+
+    def __init__(self, pages: list[Page], materials: Materials, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.pages = pages
+        self.materials = materials
+        self._builds: dict[int, asyncio.Future] = {}
+        self._fill_lock = asyncio.Lock()
+        self._prebuild_timer: Timer | None = None
+
+    def compose(self) -> ComposeResult:
+        yield ContentSwitcher(id="lesson-texts")
+        yield ContentSwitcher(id="live")
+
+    def on_mount(self) -> None:
+        self._fit()
+        if not all(self.materials.ready_for(kind) for kind in MATERIAL_KINDS):
+            self.prepare_materials()
+
+    def on_unmount(self) -> None:
+        if self._prebuild_timer is not None:
+            self._prebuild_timer.stop()
+
+    @property
+    def small(self) -> bool:
+        return self.has_class("-small")
+
+    def on_resize(self) -> None:
+        if self._fit():
+            for live in self.query_one("#live", ContentSwitcher).query_children(LivePage):
+                live.fit(self.small)
+
+    def _fit(self) -> bool:
+        """Choose the small or large layout from the terminal's size; whether it changed."""
+        small = self.app.size.width < 150 or self.app.size.height < 40
+        changed = small != self.small
+        self.set_class(small, "-small")
+        return changed
+
+    def live(self, index: int) -> LivePage | None:
+        """Page ``index``'s live side (None before it is built)."""
+        # Not is_mounted: that is False while the screen's on_mount runs, and it shows the first page.
+        switchers = self.query("#live")
+        if not switchers:
+            return None
+        found = switchers.first().query_children(f"#live-{index}")
+        return found.first() if found else None
+
+    async def show(self, index: int) -> LivePage:
+        """Turn to page ``index`` (built the first time); the next one is built while it is read."""
+        self._fit()
+        await self._built(index)
+        self.query_one("#lesson-texts", ContentSwitcher).current = f"text-{index}"
+        self.query_one("#live", ContentSwitcher).current = f"live-{index}"
+        if self._prebuild_timer is not None:
+            self._prebuild_timer.stop()
+        self._prebuild_timer = self.set_timer(PREBUILD_AFTER, partial(self._prebuild, index + 1))
+        return self.live(index)
+
+    async def _built(self, index: int) -> None:
+        """Page ``index``'s text and live side, built once (a build under way is waited for, not repeated)."""
+        build = self._builds.get(index)
+        if build is None:
+            build = self._builds[index] = asyncio.ensure_future(self._build(index))
+        await asyncio.shield(build)
+
+    async def _prebuild(self, index: int) -> None:
+        if index >= len(self.pages) or not self.materials.ready_for(self.pages[index].live):
+            return
+        try:
+            await self._built(index)
+        except (MountError, NoMatches):
+            # The screen is closing (the app quits): the page will be built if it is ever shown.
+            self._builds.pop(index, None)
+
+    async def _build(self, index: int) -> None:
+        page = self.pages[index]
+        scroll = VerticalScroll(Markdown(page_text(page), open_links=False), id=f"text-{index}",
+                                classes="lesson-text", can_focus=False)
+        scroll.display = False
+        await self.query_one("#lesson-texts", ContentSwitcher).mount(scroll)
+        live = LivePage(page, index + 1, small=self.small, id=f"live-{index}")
+        live.display = False
+        await self.query_one("#live", ContentSwitcher).mount(live)
+        await self._fill(live)
+
+    async def _fill(self, live: LivePage) -> None:
+        # A page built in the background and the same page filled when its materials arrive may meet.
+        async with self._fill_lock:
+            await live.fill(self.materials)
+
+    @work(thread=True, exclusive=True, group="materials", exit_on_error=False)
+    def prepare_materials(self) -> None:
+        """Compute what the materials lack, in the background, page by page."""
+        worker = get_current_worker()
+        prepare(self.materials, on_ready=lambda name: self.post_message(self.Prepared(name)),
+                should_stop=lambda: worker.is_cancelled)
+
+    async def on_lesson_deck_prepared(self, event: Prepared) -> None:
+        for index, page in enumerate(self.pages):
+            live = self.live(index)
+            if live is not None and live.waiting and self.materials.ready_for(page.live):
+                await self._fill(live)
+                self.post_message(self.PageFilled(self, index))
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        if event.worker.group == "materials" and event.state == WorkerState.ERROR:
+            self.notify(f"The lesson could not prepare its figures: {event.worker.error}", severity="error")
+
+    def stop_preparing(self) -> None:
+        """Stop the materials' worker (its comparison process with it)."""
+        self.workers.cancel_group(self, "materials")

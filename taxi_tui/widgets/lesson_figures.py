@@ -1,0 +1,94 @@
+"""The lesson's pages of figures: the tutorial's evaluation (a table and bars) and the
+hyper-parameter runs (their curves and the return each ended with)."""
+
+from __future__ import annotations
+
+from rich import box
+from rich.table import Table
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Vertical
+from textual.widgets import Static
+
+from taxi_tui.engine.rl.qlearning import TrainResult
+from taxi_tui.engine.tables import comparison_rows
+from taxi_tui.widgets.curves_plot import RunsPlot
+
+#: The bars of the comparison page: (measure, its key, how it is written).
+BARS = (("steps per trip", "mean_timesteps", "{:,.2f}"), ("penalties per episode", "mean_penalties", "{:,.2f}"))
+BAR_WIDTH = 60
+
+
+def comparison_bars(figures: dict) -> Text:
+    """The tutorial's two telling measures as bars: the random agent's against the Q-agent's and the
+    optimum's (a sliver beside it: that is the lesson)."""
+    text = Text()
+    for title, key, fmt in BARS:
+        values = {"random agent": figures["random_unbounded"][key], "Q-agent": figures["q"][key],
+                  "optimum": 0.0 if key == "mean_penalties" else figures["optimum"].get(key)}
+        top = max(v for v in values.values() if v is not None) or 1.0
+        text.append(f"\n{title}\n", style="bold")
+        for name, value in values.items():
+            if value is not None:
+                bar = "█" * int(round(BAR_WIDTH * value / top)) or "▏"
+                text.append(f"  {name:<13}{bar} {fmt.format(value)}\n")
+    return text
+
+
+def comparison_table(figures: dict) -> Table:
+    """The comparison's figures (``Comparison.to_json()``) as the tutorial's table, row by row."""
+    table = Table(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
+                  title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
+    for head in ("measure", "random", "Q-agent", "optimum"):
+        table.add_column(head, justify="left" if head == "measure" else "right")
+    for row in comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True):
+        table.add_row(*row)
+    return table
+
+
+def hyper_table(runs: list[tuple[str, TrainResult]], colours: list[str]) -> Table:
+    """The runs, each in its colour on the plot, and the greedy return each ended with."""
+    table = Table(box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
+    table.add_column("run (its colour on the plot)")
+    table.add_column("greedy return at the end", justify="right")
+    for (label, run), colour in zip(runs, colours):
+        returns = run.curves.greedy_returns
+        table.add_row(Text(f"■ {label}", style=colour), f"{returns[-1]:.2f}" if len(returns) else "")
+    return table
+
+
+class ComparisonFigures(Vertical):
+    """The evaluation page: the random agent against the Q-agent, as a table and as bars."""
+
+    DEFAULT_CSS = """
+    ComparisonFigures { height: auto; }
+    """
+
+    def __init__(self, figures: dict, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.figures = figures
+
+    def compose(self) -> ComposeResult:
+        yield Static(comparison_table(self.figures), classes="lesson-figures")
+        yield Static(comparison_bars(self.figures), classes="lesson-bars")
+        yield Static("x plays both agents side by side, episode by episode.", classes="lesson-note")
+
+
+class HyperFigures(Vertical):
+    """The hyper-parameter page: the runs' curves on one plot, and the table of how each ended."""
+
+    DEFAULT_CSS = """
+    HyperFigures { height: 1fr; }
+    """
+
+    def __init__(self, runs: list[tuple[str, TrainResult]], optimum: float, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.runs = runs
+        self.optimum = optimum
+
+    def compose(self) -> ComposeResult:
+        plot = RunsPlot(optimum=self.optimum, classes="lesson-curves")
+        plot.runs = tuple((label, run.curves) for label, run in self.runs)
+        yield plot
+        colours = RunsPlot.colours_of(self.app.theme_variables, len(self.runs))
+        yield Static(hyper_table(self.runs, colours), classes="lesson-figures")
