@@ -11,6 +11,7 @@ from __future__ import annotations
 import asyncio
 from dataclasses import dataclass
 from functools import partial
+from typing import Callable
 
 from textual import work
 from textual.app import ComposeResult
@@ -85,10 +86,12 @@ class LessonDeck(Horizontal):
         deck: LessonDeck
         index: int
 
-    def __init__(self, pages: list[Page], materials: Materials, **kwargs) -> None:
+    def __init__(self, pages: list[Page], materials: Materials, *, clock: Callable[[], float] | None = None,
+                 **kwargs) -> None:
         super().__init__(**kwargs)
         self.pages = pages
         self.materials = materials
+        self.clock = clock
         self._builds: dict[int, asyncio.Future] = {}
         self._fill_lock = asyncio.Lock()
         self._prebuild_timer: Timer | None = None
@@ -164,7 +167,7 @@ class LessonDeck(Horizontal):
                                 classes="lesson-text", can_focus=False)
         scroll.display = False
         await self.query_one("#lesson-texts", ContentSwitcher).mount(scroll)
-        live = LivePage(page, index + 1, small=self.small, id=f"live-{index}")
+        live = LivePage(page, index + 1, small=self.small, clock=self.clock, id=f"live-{index}")
         live.display = False
         await self.query_one("#live", ContentSwitcher).mount(live)
         await self._fill(live)

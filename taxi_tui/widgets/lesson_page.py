@@ -1,21 +1,34 @@
-"""One lesson page's live side: its board (with a plot or the optimum's figures beside it), a page of
-figures, or a note saying what the page waits for until the lesson has prepared it."""
+"""One lesson page's live side: its Board (with a plot or the optimum's figures under it), a page of
+figures, or a note saying what the page waits for until the lesson has prepared it.
+
+The page owns its engine object (through its Board) and shows it: the Board plays, steps, draws the
+map and edits the state, and says so in messages; the page draws the frames on its panels.
+"""
 
 from __future__ import annotations
 
+import time
+from dataclasses import replace
+from typing import Callable
+
+from textual import on
+from textual.binding import Binding
 from textual.containers import Vertical
 from textual.widgets import Static
 
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, EnvConfig
+from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import (
-    DRIVE_KINDS, LEARN_KINDS, Materials, Page, optimum_table, optimum_text, page_session,
+    DRIVE_KINDS, HUMAN_KINDS, LEARN_KINDS, Materials, Page, optimum_table, optimum_text, page_session,
 )
+from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
+from taxi_tui.widgets.lesson_board import LessonBoard, LessonDriveSource, LessonLearnSource
 from taxi_tui.widgets.lesson_figures import ComparisonFigures, HyperFigures
 
 #: Which panels a board page shows: (on a small terminal, on a large one).
@@ -33,6 +46,8 @@ WAITING = {"train": "Training the tutorial's table (100,000 episodes, about a se
            "compare": "Playing the tutorial's 100 episodes with both agents (a few seconds)…",
            "hyper": "Training three runs to compare (about a second)…"}
 BROKEN = "This page's board could not be made (see the message)."
+#: The pages where an agent drives or learns on its own: they play as soon as they are shown.
+AGENT_KINDS = ("random", "train", "optimum", "next", "map")
 
 
 def optimum_return(config: EnvConfig) -> float:
@@ -47,18 +62,27 @@ def panel_classes(page: Page, small: bool) -> str:
 
 
 class LivePage(Vertical):
-    """Page number ``number``'s live side. It makes the page's engine object (a drive session or a learner)
-    once, when what it needs is ready, and keeps it: paging away and back finds it as it was."""
+    """Page number ``number``'s live side. It makes the page's engine object (a drive session or a
+    learner) once, when what it needs is ready, and keeps it in its Board: paging away and back finds
+    it as it was, map, speed and all."""
 
-    def __init__(self, page: Page, number: int, *, small: bool, **kwargs) -> None:
+    BINDINGS = [
+        Binding("r", "next_trip", "Next trip", tooltip="Start another trip."),
+        Binding("g", "plot_next", "Plot", tooltip="Plot the next measure."),
+    ]
+
+    def __init__(self, page: Page, number: int, *, small: bool, clock: Callable[[], float] | None = None,
+                 **kwargs) -> None:
         super().__init__(classes=panel_classes(page, small), **kwargs)
         self.page = page
         self.number = number
         self.small = small
+        self.clock = clock or time.monotonic
         self.session: DriveSession | LearnSession | None = None
         #: Whether the page still waits for the lesson's materials (its note says for what).
         self.waiting = True
         self._made = False
+        self._entered = False
 
     def fit(self, small: bool) -> None:
         """Show the panels of the small or the large layout."""
@@ -66,9 +90,10 @@ class LivePage(Vertical):
         self.set_classes(panel_classes(self.page, small))
 
     @property
-    def has_board(self) -> bool:
-        """Whether the page shows a live board (not figures, not a note)."""
-        return self.session is not None and not self.waiting
+    def board(self) -> LessonBoard | None:
+        """The page's board (None for a page of figures, or while it waits)."""
+        boards = self.query_children(LessonBoard)
+        return boards.first() if boards else None
 
     async def fill(self, materials: Materials) -> None:
         """Show what the page has from ``materials``: its board and figures, or what it waits for."""
@@ -84,25 +109,120 @@ class LivePage(Vertical):
         if self.waiting or (self.session is None and page.live in DRIVE_KINDS + LEARN_KINDS):
             await self.mount(Static(WAITING.get(page.live, BROKEN), classes="lesson-note", markup=False))
             return
-        await self.mount_all(self._widgets(materials))
+        if self.session is not None:
+            board = LessonBoard(self._source(), speed=page.speed, clock=self.clock)
+            await self.mount(board)
+            await board.mount(self._view())
+        await self.mount_all(self._figures(materials))
 
-    def _widgets(self, materials: Materials):
+    def _source(self) -> LessonDriveSource | LessonLearnSource:
+        if isinstance(self.session, LearnSession):
+            return LessonLearnSource(self.session, self.page.live)
+        return LessonDriveSource(self.session, self.page.live, self.clock)
+
+    def _view(self) -> Dashboard | LearnView:
+        session = self.session
+        if isinstance(session, LearnSession):
+            return LearnView(session.env, LearnFrame.of(session), optimum=optimum_return(session.config.env),
+                             updates_shown=1 if self.small else 4, classes="lesson-board")
+        return Dashboard(session.env, self._drive_frame(), classes="lesson-board")
+
+    def _figures(self, materials: Materials):
         page, session = self.page, self.session
-        if isinstance(session, DriveSession):
-            episode = session.episode
-            frame = BoardFrame.of(session.env, episode.state, episode.tally, episode.last, session.episode_number,
-                                  session.q)
-            yield Dashboard(session.env, frame, classes="lesson-board")
-            if page.live == "train":
-                plot = CurvesPlot(optimum=optimum_return(session.config), measure="greedy", classes="lesson-curves")
-                plot.curves = materials.table.curves
-                yield plot
-            if page.live == "optimum":
-                yield Static(optimum_text(session.config), classes="lesson-figures", markup=False)
-        elif isinstance(session, LearnSession):
-            yield LearnView(session.env, LearnFrame.of(session), optimum=optimum_return(session.config.env),
-                            updates_shown=1 if self.small else 4, classes="lesson-board")
+        if page.live == "train":
+            plot = CurvesPlot(optimum=optimum_return(session.config), measure="greedy", classes="lesson-curves")
+            plot.curves = materials.table.curves
+            yield plot
+        elif page.live == "optimum":
+            yield Static(optimum_text(session.config), classes="lesson-figures", markup=False)
         elif page.live == "compare":
             yield ComparisonFigures(materials.comparison)
         elif page.live == "hyper":
             yield HyperFigures(materials.hyper, optimum_return(EnvConfig()))
+
+    # Entering and leaving.
+    def enter(self) -> None:
+        """The page is shown: its board takes the keys, and an agent's page plays."""
+        board = self.board
+        if board is None:
+            # A page of figures takes the keys itself (g plots the next measure).
+            self.can_focus = True
+            self.focus()
+            return
+        if not self._entered:
+            self._entered = True
+            board.set_reactive(Board.map_on, self.page.map)
+            if self.page.live == "map":
+                # One slice throughout, the passenger in the taxi: the values spread back from the destination.
+                board.map.slice = (TAXI_IN_TAXI, 0)
+        board.focus()
+        self.show()
+        if self.page.live in AGENT_KINDS:
+            board.playing = board.source.can_play()
+
+    def leave(self) -> None:
+        """The page is turned: its board stops where it is."""
+        board = self.board
+        if board is not None:
+            board.playing = False
+            board.editing = False
+            if isinstance(board.source, LessonDriveSource):
+                board.source.hold = None
+
+    # Showing.
+    def _drive_frame(self, edited: int | None = None) -> BoardFrame:
+        session, episode = self.session, self.session.episode
+        if edited is not None:
+            return replace(BoardFrame.of(session.env, edited, Tally(), None, session.episode_number, session.q),
+                           editing=True)
+        return BoardFrame.of(session.env, episode.state, episode.tally, episode.last, session.episode_number,
+                             session.q)
+
+    def show(self) -> None:
+        """Show the session as it is now (it may have gone on elsewhere: explored full screen)."""
+        board = self.board
+        if board is None:
+            return
+        edited = board.edited_state
+        if isinstance(self.session, LearnSession):
+            for view in self.query(LearnView):
+                view.frame = LearnFrame.of(self.session, edited)
+        else:
+            for view in self.query(Dashboard):
+                view.frame = self._drive_frame(edited)
+        board.show_map()
+
+    @on(Board.Stepped)
+    @on(Board.SteppedBack)
+    @on(Board.StateEdited)
+    @on(Board.StatePut)
+    def _board_moved(self) -> None:
+        self.show()
+
+    @on(Board.MapChanged)
+    def _map_changed(self, event: Board.MapChanged) -> None:
+        for view in self.query(Dashboard):
+            view.show_map_legend(event.view)
+        for view in self.query(LearnView):
+            view.show_map(event.view)
+
+    # Keys.
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action == "next_trip":
+            return isinstance(self.session, DriveSession) and self.board is not None
+        if action == "plot_next":
+            return bool(self.query(".lesson-curves"))
+        return True
+
+    def action_next_trip(self) -> None:
+        """Another trip (the next episode of the page's seeded sequence)."""
+        board = self.board
+        board.source.next_trip()
+        self.show()
+        if self.page.live not in HUMAN_KINDS:
+            board.playing = True
+        self.screen.refresh_bindings()
+
+    def action_plot_next(self) -> None:
+        for plot in self.query(".lesson-curves"):
+            plot.next_measure()

@@ -35,10 +35,10 @@ def title(screen) -> str:
 
 async def play(screen, pilot, seconds: float = 1.0) -> None:
     """Let the page's board play ``seconds`` of its fake clock."""
-    clock = screen.clock
+    board = screen.board
     for _ in range(int(seconds * 10)):
-        clock.advance(0.1)
-        screen.tick()
+        board.clock.advance(0.1)
+        board.tick()
     await pilot.pause()
 
 
@@ -64,7 +64,7 @@ async def check_reward(screen, pilot):
 
 
 async def check_random(screen, pilot):
-    assert screen.playing
+    assert screen.board.playing
     await play(screen, pilot, 1.0)
     assert screen.session.episode.tally.timesteps > 100  # the page plays fast: 250 steps per second
 
@@ -86,7 +86,7 @@ async def check_train(screen, pilot):
 
 
 async def check_map(screen, pilot):
-    assert screen.map_on and live(screen).query_one(TaxiGrid).policy is not None
+    assert screen.board.map_on and live(screen).query_one(TaxiGrid).policy is not None
     await play(screen, pilot, 1.0)
     assert screen.session.episode >= 10  # whole episodes per step: 20 per second
 
