@@ -127,9 +127,6 @@ class LessonScreen(TaxiScreen):
         """Turn ``delta`` pages (the board of the page left keeps its state)."""
         index = min(max(self.index + delta, 0), len(self.pages) - 1)
         if index != self.index:
-            live = self._live()
-            if live is not None:
-                live.leave()
             self.index = index
             await self.show_page()
 

@@ -23,13 +23,13 @@ from taxi_tui.widgets.board_sources import AGENT_ACTIONS, ENV_ACTIONS, DriveSour
 
 #: Seconds an agent's finished trip stays on the board before the next one starts.
 HOLD_SECONDS = 2.0
-STEP = ("Step", "One step of the agent, or one Q-update.")
+STEP_KEY = ("Step", "One step of the agent, or one Q-update.")
 
 
 class LessonDriveSource(DriveSource):
     """A page's drive session: you drive it (``drive``, ``editor``, ``reward``) or an agent does."""
 
-    STEP = STEP
+    STEP = STEP_KEY
     BACK = None
 
     def __init__(self, session: DriveSession, kind: str, clock: Callable[[], float]) -> None:
@@ -94,7 +94,7 @@ class LessonDriveSource(DriveSource):
 class LessonLearnSource(LearnSource):
     """A page's learner: it learns as long as it plays (``map``: one whole episode per step)."""
 
-    STEP = STEP
+    STEP = STEP_KEY
 
     def __init__(self, session: LearnSession, kind: str) -> None:
         super().__init__(session, optimum_table(session.config.env)[0].q)
@@ -118,7 +118,7 @@ class LessonBoard(Board):
     and the editor. The speed keys work but stay out of the footer: a page's header sets its speed."""
 
     BINDINGS = [
-        Binding("n", "advance", STEP[0], tooltip=STEP[1]),
+        Binding("n", "advance", STEP_KEY[0], tooltip=STEP_KEY[1]),
         Binding("p", "pickup", "Pick", tooltip="Pick the passenger up (action 4); in the state editor, the next place."),
         Binding("d", "dropoff", "Drop", tooltip="Drop the passenger off (action 5); in the editor, the next destination."),
         *(Binding(key, f"move('{direction}')", direction.capitalize(), show=False, tooltip=f"Move {direction}.")

@@ -135,11 +135,16 @@ class LessonDeck(Horizontal):
         return found.first() if found else None
 
     async def show(self, index: int) -> LivePage:
-        """Turn to page ``index`` (built the first time); the next one is built while it is read."""
+        """Turn to page ``index`` (built the first time; the page left stops where it is); the next one
+        is built while it is read."""
         self._fit()
         await self._built(index)
+        lives = self.query_one("#live", ContentSwitcher)
+        left = lives.visible_content
+        if isinstance(left, LivePage) and left.id != f"live-{index}":
+            left.leave()
         self.query_one("#lesson-texts", ContentSwitcher).current = f"text-{index}"
-        self.query_one("#live", ContentSwitcher).current = f"live-{index}"
+        lives.current = f"live-{index}"
         if self._prebuild_timer is not None:
             self._prebuild_timer.stop()
         self._prebuild_timer = self.set_timer(PREBUILD_AFTER, partial(self._prebuild, index + 1))

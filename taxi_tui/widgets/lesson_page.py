@@ -81,8 +81,8 @@ class LivePage(Vertical):
         self.session: DriveSession | LearnSession | None = None
         #: Whether the page still waits for the lesson's materials (its note says for what).
         self.waiting = True
+        self.can_focus = False
         self._made = False
-        self._entered = False
 
     def fit(self, small: bool) -> None:
         """Show the panels of the small or the large layout."""
@@ -109,8 +109,14 @@ class LivePage(Vertical):
         if self.waiting or (self.session is None and page.live in DRIVE_KINDS + LEARN_KINDS):
             await self.mount(Static(WAITING.get(page.live, BROKEN), classes="lesson-note", markup=False))
             return
+        # A page of figures takes the keys itself (g plots the next measure); a board page's Board does.
+        self.can_focus = self.session is None
         if self.session is not None:
             board = LessonBoard(self._source(), speed=page.speed, clock=self.clock)
+            board.set_reactive(Board.map_on, page.map)
+            if page.live == "map":
+                # One slice throughout, the passenger in the taxi: the values spread back from the destination.
+                board.map.slice = (TAXI_IN_TAXI, 0)
             await self.mount(board)
             await board.mount(self._view())
         await self.mount_all(self._figures(materials))
@@ -145,16 +151,9 @@ class LivePage(Vertical):
         """The page is shown: its board takes the keys, and an agent's page plays."""
         board = self.board
         if board is None:
-            # A page of figures takes the keys itself (g plots the next measure).
-            self.can_focus = True
-            self.focus()
+            if self.can_focus:
+                self.focus()
             return
-        if not self._entered:
-            self._entered = True
-            board.set_reactive(Board.map_on, self.page.map)
-            if self.page.live == "map":
-                # One slice throughout, the passenger in the taxi: the values spread back from the destination.
-                board.map.slice = (TAXI_IN_TAXI, 0)
         board.focus()
         self.show()
         if self.page.live in AGENT_KINDS:
