@@ -24,7 +24,7 @@ from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import (
     DRIVE_KINDS, HUMAN_KINDS, LEARN_KINDS, Materials, Page, optimum_table, optimum_text, page_session,
 )
-from taxi_tui.widgets.board import Board
+from taxi_tui.widgets.board import Board, BoardMessage
 from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
@@ -81,7 +81,6 @@ class LivePage(Vertical):
         self.session: DriveSession | LearnSession | None = None
         #: Whether the page still waits for the lesson's materials (its note says for what).
         self.waiting = True
-        self.can_focus = False
         self._made = False
 
     def fit(self, small: bool) -> None:
@@ -106,11 +105,11 @@ class LivePage(Vertical):
             except TaxiTuiError as exc:
                 self.notify(f"Page {self.number}: {exc}", title="Lesson", severity="error")
         await self.remove_children()
+        # A page without a board takes the keys itself (g plots the next measure); a board page's Board does.
+        self.can_focus = self.session is None
         if self.waiting or (self.session is None and page.live in DRIVE_KINDS + LEARN_KINDS):
             await self.mount(Static(WAITING.get(page.live, BROKEN), classes="lesson-note", markup=False))
             return
-        # A page of figures takes the keys itself (g plots the next measure); a board page's Board does.
-        self.can_focus = self.session is None
         if self.session is not None:
             board = LessonBoard(self._source(), speed=page.speed, clock=self.clock)
             board.set_reactive(Board.map_on, page.map)
@@ -151,8 +150,7 @@ class LivePage(Vertical):
         """The page is shown: its board takes the keys, and an agent's page plays."""
         board = self.board
         if board is None:
-            if self.can_focus:
-                self.focus()
+            self.focus()
             return
         board.focus()
         self.show()
@@ -178,10 +176,13 @@ class LivePage(Vertical):
                              session.q)
 
     def show(self) -> None:
-        """Show the session as it is now (it may have gone on elsewhere: explored full screen)."""
+        """Show the session as it is now, map and all (it may have gone on elsewhere: explored full screen)."""
         board = self.board
-        if board is None:
-            return
+        if board is not None:
+            self._draw(board)
+            board.show_map()
+
+    def _draw(self, board: LessonBoard) -> None:
         edited = board.edited_state
         if isinstance(self.session, LearnSession):
             for view in self.query(LearnView):
@@ -189,14 +190,14 @@ class LivePage(Vertical):
         else:
             for view in self.query(Dashboard):
                 view.frame = self._drive_frame(edited)
-        board.show_map()
 
     @on(Board.Stepped)
     @on(Board.SteppedBack)
     @on(Board.StateEdited)
     @on(Board.StatePut)
-    def _board_moved(self) -> None:
-        self.show()
+    def _board_moved(self, event: BoardMessage) -> None:
+        # The Board has drawn its map already: the panels follow.
+        self._draw(event.board)
 
     @on(Board.MapChanged)
     def _map_changed(self, event: Board.MapChanged) -> None:

@@ -42,15 +42,21 @@ async def play(screen, pilot, seconds: float = 1.0) -> None:
     await pilot.pause()
 
 
+async def press(pilot, *keys: str) -> None:
+    """Press ``keys`` and let the page's panels follow: its Board says what it did in a message."""
+    await pilot.press(*keys)
+    await pilot.pause()
+
+
 async def check_drive(screen, pilot):
-    await pilot.press("right")
+    await press(pilot, "right")
     assert screen.session.episode.tally.timesteps == 1
     assert live(screen).query_one(StatsPanel).tally.timesteps == 1
 
 
 async def check_editor(screen, pilot):
     before = screen.session.episode.state
-    await pilot.press("e", "up", "enter")
+    await press(pilot, "e", "up", "enter")
     state = screen.session.episode.state
     assert state != before and decode_state(screen.session.env, state).row == decode_state(
         screen.session.env, before).row - 1
@@ -58,7 +64,7 @@ async def check_editor(screen, pilot):
 
 
 async def check_reward(screen, pilot):
-    await pilot.press("down")
+    await press(pilot, "down")
     table = live(screen).query_one(RewardTable)
     assert table.state == screen.session.episode.state == 428  # south of 328, as the page says
 
@@ -70,7 +76,7 @@ async def check_random(screen, pilot):
 
 
 async def check_learn(screen, pilot):
-    await pilot.press("n", "n", "n")
+    await press(pilot, "n", "n", "n")
     assert screen.session.t == 3
     panel = live(screen).query_one(UpdatePanel)
     assert len(panel.updates) == 3 and "Q(" in panel.render().plain
