@@ -102,12 +102,10 @@ def test_the_engine_holds_no_process_probes_and_test_helpers_import_no_cli_modul
     assert not users, users
 
 
-#: Until the lesson moves onto Boards (branch ``lesson``), these keep Textual's private bindings and
-#: their size: delete this set when it lands. (app.py: its key-storm filter still reads
-#: ``textual._time`` until the branch ``app`` gives it a public clock; taxi_grid.py: TaxiGrid's 391
-#: lines are still one class.) Remove each entry as its branch lands.
-NOT_YET_ON_BOARDS = {"screens/lesson.py", "screens/board.py", "screens/playback.py", "app.py",
-                     "widgets/taxi_grid.py"}
+#: Modules not yet in shape: app.py's key-storm filter still reads ``textual._time`` until the branch
+#: ``app`` gives it a public clock; taxi_grid.py: TaxiGrid's 391 lines are still one class. Remove each
+#: entry as its branch lands.
+NOT_YET_ON_BOARDS = {"app.py", "widgets/taxi_grid.py"}
 MAX_SCREEN_LINES = 400
 MAX_CLASS_LINES = 300
 
