@@ -35,22 +35,28 @@ def title(screen) -> str:
 
 async def play(screen, pilot, seconds: float = 1.0) -> None:
     """Let the page's board play ``seconds`` of its fake clock."""
-    clock = screen.clock
+    board = screen.board
     for _ in range(int(seconds * 10)):
-        clock.advance(0.1)
-        screen.tick()
+        board.clock.advance(0.1)
+        board.tick()
+    await pilot.pause()
+
+
+async def press(pilot, *keys: str) -> None:
+    """Press ``keys`` and let the page's panels follow: its Board says what it did in a message."""
+    await pilot.press(*keys)
     await pilot.pause()
 
 
 async def check_drive(screen, pilot):
-    await pilot.press("right")
+    await press(pilot, "right")
     assert screen.session.episode.tally.timesteps == 1
     assert live(screen).query_one(StatsPanel).tally.timesteps == 1
 
 
 async def check_editor(screen, pilot):
     before = screen.session.episode.state
-    await pilot.press("e", "up", "enter")
+    await press(pilot, "e", "up", "enter")
     state = screen.session.episode.state
     assert state != before and decode_state(screen.session.env, state).row == decode_state(
         screen.session.env, before).row - 1
@@ -58,19 +64,19 @@ async def check_editor(screen, pilot):
 
 
 async def check_reward(screen, pilot):
-    await pilot.press("down")
+    await press(pilot, "down")
     table = live(screen).query_one(RewardTable)
     assert table.state == screen.session.episode.state == 428  # south of 328, as the page says
 
 
 async def check_random(screen, pilot):
-    assert screen.playing
+    assert screen.board.playing
     await play(screen, pilot, 1.0)
     assert screen.session.episode.tally.timesteps > 100  # the page plays fast: 250 steps per second
 
 
 async def check_learn(screen, pilot):
-    await pilot.press("n", "n", "n")
+    await press(pilot, "n", "n", "n")
     assert screen.session.t == 3
     panel = live(screen).query_one(UpdatePanel)
     assert len(panel.updates) == 3 and "Q(" in panel.render().plain
@@ -86,7 +92,7 @@ async def check_train(screen, pilot):
 
 
 async def check_map(screen, pilot):
-    assert screen.map_on and live(screen).query_one(TaxiGrid).policy is not None
+    assert screen.board.map_on and live(screen).query_one(TaxiGrid).policy is not None
     await play(screen, pilot, 1.0)
     assert screen.session.episode >= 10  # whole episodes per step: 20 per second
 
