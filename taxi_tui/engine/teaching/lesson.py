@@ -30,7 +30,7 @@ from taxi_tui.engine.rl.evaluate import Optimum, value_iteration
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.rl.model import compile_model
-from taxi_tui.engine.jobs import in_processes
+from taxi_tui.engine.jobs import in_a_process
 from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainResult, preset
 from taxi_tui.engine.files.saves import list_files
 from taxi_tui.engine.rl.schedules import Schedule
@@ -271,4 +271,4 @@ def compare_elsewhere(config: EnvConfig, table: QTable, should_stop=None, episod
     """``compare(...).to_json()`` in a process of its own (the random agent's quarter of a million
     ``env.step`` calls would hold the GIL and slow the app); None when stopped first."""
     job = (config.to_json(), table.q.tolist(), episodes, seed)
-    return next(iter(in_processes(_comparison_json, [job], 1, should_stop)), None)
+    return in_a_process(_comparison_json, job, should_stop)
