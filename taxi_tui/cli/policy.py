@@ -34,8 +34,7 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.qtables import find_qtable
     from taxi_tui.engine.rl.envs import make_env
     from taxi_tui.engine.errors import TaxiTuiError, printable
-    from taxi_tui.engine.rl.evaluate import value_iteration
-    from taxi_tui.engine.rl.model import compile_model
+    from taxi_tui.engine.rl.evaluate import optimum
     from taxi_tui.engine.rl.policy import END, FRESH, disagreements, policy_slice, slice_lines
     from taxi_tui.engine.files.saves import saves_dir
 
@@ -44,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
     if args.passenger == args.destination:
         raise TaxiTuiError("the passenger waits at the destination in no state an episode is in: choose another")
     passenger, destination = PASSENGER_PLACES.index(args.passenger), DESTINATIONS.index(args.destination)
-    optimal = policy_slice(env, value_iteration(compile_model(env), config.time_limit()).q, passenger, destination)
+    optimal = policy_slice(env, optimum(config).q, passenger, destination)
     table = None if args.optimal else find_qtable(args.qtable, config, saves_dir(args.saves), quiet=args.json)
     if not args.optimal and table is None:
         raise TaxiTuiError(f"no Q-table for {config.id} in the saves folder: train one, give --qtable, or use --optimal")

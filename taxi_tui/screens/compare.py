@@ -17,9 +17,8 @@ from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.teaching.comparison import SideBySide
 from taxi_tui.engine.rl.envs import decode_state
-from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.grid_map import GridMap
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.screens.playback import PlaybackScreen
@@ -56,7 +55,7 @@ class CompareScreen(PlaybackScreen):
         super().__init__(speed=speed, clock=clock)
         self.side = side
         env = side.env
-        self.optimum = value_iteration(compile_model(env), side.config.time_limit())
+        self.optimum = optimum(side.config)
         self.grid_map = GridMap.from_env(env)
         self.note = ""
 

@@ -21,9 +21,8 @@ from taxi_tui.engine.rl.envs import PENALTY_NAMES, action_names, family_of
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
-from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.files.saves import describe_table
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.curves_plot import CurvesPlot
@@ -84,7 +83,7 @@ class LearnScreen(BoardScreen):
         env = session.env
         self.family_name = family_of(env.spec.id if env.spec else "")
         self.names = action_names(env)
-        self.optimum = value_iteration(compile_model(env), session.config.env.time_limit() or 1000)
+        self.optimum = optimum(session.config.env)
         self._plotted = 0.0
         self._skipping = False
 
@@ -252,7 +251,7 @@ class LearnScreen(BoardScreen):
         except (RewardError, TaxiTuiError) as exc:
             self.notify(str(exc), title="Rewards", severity="error")
             return
-        self.optimum = value_iteration(compile_model(self.session.env), self.session.config.env.time_limit() or 1000)
+        self.optimum = optimum(self.session.config.env)
         self.query_one(LearnView).set_optimum(self.optimum.mean_return)
         self.query_one(CurvesPlot).optimum = self.optimum.mean_return
         self._optimum_q = None

@@ -13,9 +13,8 @@ from textual.containers import Horizontal, Vertical
 from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding, family_of
-from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.grid_map import GridMap
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.teaching.quiz import Answer, Quiz
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.screens.action_keys import action_bindings
@@ -53,7 +52,7 @@ class QuizScreen(BoardScreen):
         super().__init__()
         self.env, self.table = env, table
         self.names = action_names(env)
-        self.optimum_q_values = value_iteration(compile_model(env), table.env.time_limit()).q
+        self.optimum_q_values = optimum(table.env).q
         self.quiz = Quiz(env, table.q, self.optimum_q_values, np.random.default_rng(seed))
         self.last: Answer | None = None
         family = family_of(env.spec.id if env.spec else "")

@@ -21,8 +21,7 @@ from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import value_iteration
-from taxi_tui.engine.rl.model import env_model
+from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.fields import FormError
 from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, Progress, TrainConfig, preset
 from taxi_tui.engine.tables import summary_rows, summary_title
@@ -166,8 +165,8 @@ class TrainPanel(Horizontal):
 
         problem = None
         try:
-            optimum = value_iteration(env_model(config.env), config.env.time_limit() or 1000).mean_return
-            deliver(self, current, self._optimum, optimum)
+            best = optimum(config.env).mean_return
+            deliver(self, current, self._optimum, best)
             trained = train_and_save(config, self.saves, trainer=trainer, should_stop=lambda: worker.is_cancelled,
                                      on_progress=lambda p: deliver(self, current, self._progress, p))
         except NotSaved as exc:

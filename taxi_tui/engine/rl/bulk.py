@@ -17,7 +17,7 @@ from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.rl.evaluate import greedy_return
 from taxi_tui.engine.rl.qlearning import (
-    MAX_HORIZON, PROGRESS_INTERVAL, Curves, Progress, ProgressFn, StopFn, TrainConfig, TrainResult,
+    PROGRESS_INTERVAL, Curves, Progress, ProgressFn, StopFn, TrainConfig, TrainResult,
 )
 
 
@@ -83,7 +83,7 @@ def run_compiled(
     t0 = time.perf_counter()
     kernel.run(first, first)
     compile_seconds = time.perf_counter() - t0
-    horizon = config.env.time_limit() or MAX_HORIZON
+    horizon = config.env.horizon()
     marks: list[tuple[int, float]] = []
     start = last_report = time.perf_counter()
     ep, env_steps, chunk, cancelled, measuring = first, 0, 64, False, 0.0

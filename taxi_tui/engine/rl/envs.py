@@ -10,7 +10,7 @@ import inspect
 import json
 import math
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from typing import Any, NamedTuple
 
@@ -49,6 +49,10 @@ TAXI_IN_TAXI = 4
 FALLBACK_MAX_STEPS = 500
 #: The longest time limit a file or an option may ask for.
 MAX_TIME_LIMIT = 1_000_000
+#: How far planning (value iteration, a greedy policy's exact return) looks ahead when episodes
+#: have no time limit. Planning stops sooner, once the values stop changing: on Taxi after about
+#: 20 sweeps, when every optimal episode has ended.
+NO_LIMIT_HORIZON = 10_000
 #: Seeds that files and options may hold: what numpy and gymnasium take, with room for ``seed + k``.
 MAX_SEED = 2**63 - 1
 #: The largest map an env argument may give (FrozenLake's ``desc``): 64 x 64 cells.
@@ -118,13 +122,36 @@ class EnvConfig:
     """Which environment to make: a gymnasium id, its keyword arguments, a time limit, and the
     rewards a teacher changed (by name, see :mod:`taxi_tui.engine.rl.rewards`).
 
-    ``max_steps`` None means the env's registered limit (or ``FALLBACK_MAX_STEPS``).
+    ``max_steps`` None means the env's registered limit (or ``FALLBACK_MAX_STEPS``), 0 none (the
+    tutorial's unbounded run). The config is the one owner of the time limit, as gymnasium's
+    ``TimeLimit`` wrapper is (Taxi's own ``step`` never truncates): :meth:`time_limit` says where
+    episodes are truncated, :meth:`horizon` how far planning looks ahead.
+
+    Configs are hashable (by their fields), so results computed from one can be cached.
+
+    Raises:
+        EnvError: for a time limit that is not a whole number within 0..``MAX_TIME_LIMIT``.
     """
 
     id: str = DEFAULT_ENV_ID
     kwargs: dict[str, Any] = field(default_factory=dict)
     max_steps: int | None = None
     rewards: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        steps = self.max_steps
+        if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer))
+                                  or not 0 <= steps <= MAX_TIME_LIMIT):
+            raise EnvError(f"the time limit must be a whole number of steps within 0..{MAX_TIME_LIMIT:,} "
+                           f"(0: none), got {_short(steps)}")
+
+    def __hash__(self) -> int:
+        # kwargs may hold lists (a FrozenLake map): hash their canonical JSON.
+        return hash(json.dumps([self.id, self.kwargs, self.max_steps, self.rewards], sort_keys=True, default=repr))
+
+    def with_time_limit(self, max_steps: int | None) -> EnvConfig:
+        """This env with another time limit (None: the env's own, 0: none)."""
+        return replace(self, max_steps=max_steps)
 
     def same_env(self, other: EnvConfig) -> bool:
         """Whether ``other`` is the same env: id, arguments and rewards (the time limit aside)."""
@@ -143,6 +170,11 @@ class EnvConfig:
         except gym.error.Error as exc:
             raise EnvError(f"unknown environment {self.id!r}: {exc}") from None
         return registered or FALLBACK_MAX_STEPS
+
+    def horizon(self) -> int:
+        """How many steps planning looks ahead: the time limit, or ``NO_LIMIT_HORIZON`` when there
+        is none. Never 0: value iteration needs at least one step."""
+        return self.time_limit() or NO_LIMIT_HORIZON
 
     def has_registered_limit(self) -> bool:
         """Whether gymnasium registers a time limit for this env (CliffWalking has none)."""

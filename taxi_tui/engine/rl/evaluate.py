@@ -16,6 +16,7 @@ import numpy as np
 from taxi_tui.engine.rl.agents import GreedyAgent
 from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward
 from taxi_tui.engine.rl.model import Model, env_model
+from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError
 
 #: The seed of the greedy evaluation every trained table gets (apart from the training seeds).
@@ -174,8 +175,37 @@ def _backup(model: Model, values: np.ndarray) -> np.ndarray:
     return np.sum(model.probs * (model.rewards + cont), axis=2)
 
 
+def optimum(config: EnvConfig) -> Optimum:
+    """The exact optimum of ``config``'s env over its horizon (:meth:`EnvConfig.horizon`): the one
+    place every caller gets it from. Computed once per config; its arrays are read-only, since
+    every caller shares them.
+
+    Raises:
+        EnvError: for an env that cannot be made.
+    """
+    return _optimum(config)
+
+
+@lru_cache(maxsize=32)
+def _optimum(config: EnvConfig) -> Optimum:
+    best = value_iteration(env_model(config), config.horizon())
+    best.values.setflags(write=False)
+    best.q.setflags(write=False)
+    return best
+
+
+def _check_horizon(horizon: int) -> None:
+    if horizon < 1:
+        raise TaxiTuiError(f"a horizon of {horizon} steps plans nothing: give at least 1 (EnvConfig.horizon)")
+
+
 def value_iteration(model: Model, horizon: int) -> Optimum:
-    """Finite-horizon, undiscounted value iteration: exact for a time limit of ``horizon`` steps."""
+    """Finite-horizon, undiscounted value iteration: exact for a time limit of ``horizon`` steps.
+
+    Raises:
+        TaxiTuiError: for a horizon below 1.
+    """
+    _check_horizon(horizon)
     values = np.zeros(model.n_states)
     q = np.zeros((model.n_states, model.n_actions))
     for _ in range(horizon):
@@ -200,7 +230,11 @@ def greedy_return(model: Model, q: np.ndarray, horizon: int) -> float:
 
     Cheap enough (a few milliseconds on Taxi) to draw as a learning curve while training runs:
     the curve that shows learning even when the agent's own moves are mostly random.
+
+    Raises:
+        TaxiTuiError: for a horizon below 1.
     """
+    _check_horizon(horizon)
     states = np.arange(model.n_states)
     policy = np.argmax(q, axis=1)
     nxt, probs = model.next_states[states, policy], model.probs[states, policy]
@@ -233,7 +267,12 @@ class Sweep:
 def greedy_sweep(
     model: Model, q: np.ndarray, horizon: int, starts: np.ndarray | None = None, penalty: float | None = None
 ) -> Sweep:
-    """Follow ``argmax q`` (first best on ties) from every start state for at most ``horizon`` steps."""
+    """Follow ``argmax q`` (first best on ties) from every start state for at most ``horizon`` steps.
+
+    Raises:
+        TaxiTuiError: for a horizon below 1.
+    """
+    _check_horizon(horizon)
     if starts is None:
         starts = np.flatnonzero(model.initial > 0)
     policy = np.argmax(q, axis=1)
@@ -396,13 +435,13 @@ def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Mode
     """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality."""
     model = model or env_model(config)
     greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q")
-    optimum = value_iteration(model, config.time_limit())
-    opt = optimality(model, q, optimum, penalty_reward(config))
+    best = optimum(config)
+    opt = optimality(model, q, best, penalty_reward(config))
     return Summary(
         eval_episodes=episodes, reward_per_move=greedy.reward_per_move, mean_timesteps=greedy.mean_steps,
         mean_penalties=greedy.mean_penalties, mean_return=greedy.mean_return, std_return=greedy.std_return,
-        success_rate=greedy.success_rate, optimum_return=optimum.mean_return,
-        optimum_timesteps=optimum.mean_steps, horizon=optimum.horizon,
+        success_rate=greedy.success_rate, optimum_return=best.mean_return,
+        optimum_timesteps=best.mean_steps, horizon=best.horizon,
         optimal_starts=None if opt is None else opt.optimal_starts,
         total_starts=None if opt is None else opt.total_starts,
         sweep_return=None if opt is None else opt.mean_return,

@@ -27,8 +27,6 @@ from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError, S
 MAX_EPISODES = 2_000_000
 #: Initial Q-values beyond this are no start values these envs can use, and cannot be shown sanely.
 MAX_Q_INIT = 1e6
-#: The horizon of the greedy policy's evaluation when a run has no time limit.
-MAX_HORIZON = 10_000
 
 
 @dataclass(frozen=True)
@@ -292,7 +290,7 @@ class StepLearner:
             return None
         if self._model is None:
             self._model = compile_model(self.env)
-        value = greedy_return(self._model, self.q, self.config.env.time_limit() or MAX_HORIZON)
+        value = greedy_return(self._model, self.q, self.config.env.horizon())
         if self.greedy_episodes and self.greedy_episodes[-1] == self.episode:
             self.greedy_returns[-1] = value
         else:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import itertools
-import json
 import os
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
@@ -14,8 +13,8 @@ import numpy as np
 from taxi_tui.engine.rl.agents import GreedyAgent
 from taxi_tui.engine.rl.envs import EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, value_iteration
-from taxi_tui.engine.rl.model import env_model
+from taxi_tui.engine.rl.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, optimum
+from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.jobs import in_processes
 from taxi_tui.engine.rl.qlearning import StopFn, TrainConfig
 from taxi_tui.engine.rl.schedules import Schedule
@@ -102,10 +101,9 @@ class SearchRow:
 
 
 @lru_cache(maxsize=8)
-def _model_and_optimum(env_json: str):
-    config = EnvConfig.from_json(json.loads(env_json))
-    model = env_model(config)
-    return model, value_iteration(model, config.time_limit())
+def _model(config: EnvConfig) -> Model:
+    """A worker's compiled model of an env, made once for all the runs it is handed."""
+    return env_model(config)
 
 
 def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
@@ -113,12 +111,12 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     config = TrainConfig.from_json(config_json)
     result = train(config)
     env = config.env
-    model, optimum = _model_and_optimum(json.dumps(env.to_json(), sort_keys=True))
+    model, best = _model(env), optimum(env)
     penalty = penalty_reward(env)
     if model.deterministic:
         # Every start state once: exact, and cheaper than sampling.
-        sweep = greedy_sweep(model, result.q, optimum.horizon, penalty=penalty)
-        opt = optimality(model, result.q, optimum, penalty)
+        sweep = greedy_sweep(model, result.q, best.horizon, penalty=penalty)
+        opt = optimality(model, result.q, best, penalty)
         rpm, pens, steps = sweep.reward_per_move, float(sweep.penalties.mean()), float(sweep.steps.mean())
         share = opt.share
     else:

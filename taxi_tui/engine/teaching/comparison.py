@@ -12,7 +12,7 @@ from taxi_tui.engine.rl.agents import GreedyAgent, RandomAgent, agent_rng
 from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward, shape_of
 from taxi_tui.engine.rl.episode import Episode
 from taxi_tui.engine.rl.evaluate import (
-    EvalResult, Optimality, Optimum, evaluate, optimality, reached_goal, value_iteration,
+    EvalResult, Optimality, Optimum, evaluate, optimality, optimum, reached_goal,
 )
 from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.files.storage import QTable
@@ -56,14 +56,14 @@ def compare(config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 
     ``seed .. seed + episodes - 1``."""
     model = env_model(config)
     random_agent = random_agent_factory(model.n_actions)
-    optimum = value_iteration(model, config.time_limit())
+    best = optimum(config)
     return Comparison(
         config=config, episodes=episodes, seed=seed, qtable=qtable,
         random_unbounded=evaluate(config, random_agent, episodes, seed, unbounded=True, name="random"),
         random=evaluate(config, random_agent, episodes, seed, name="random"),
         q=evaluate(config, lambda _s: GreedyAgent(qtable.q), episodes, seed, name="q"),
-        optimum=optimum,
-        optimality=optimality(model, qtable.q, optimum, penalty_reward(config)),
+        optimum=best,
+        optimality=optimality(model, qtable.q, best, penalty_reward(config)),
     )
 
 

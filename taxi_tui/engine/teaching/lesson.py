@@ -16,20 +16,19 @@ teacher's own, and a broken file is refused with one line naming it and what is 
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from importlib import resources
 from pathlib import Path
 
 from taxi_tui.engine.teaching.comparison import compare
-from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig, make_env
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import Optimum, value_iteration
+from taxi_tui.engine.rl.evaluate import Optimum, optimum
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 from taxi_tui.engine.rl.learning import LearnSession
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.jobs import in_a_process
 from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainResult, preset
 from taxi_tui.engine.files.saves import list_files
@@ -186,17 +185,12 @@ def page_config(page: Page) -> EnvConfig:
     return EnvConfig(id=page.env)
 
 
+@lru_cache(maxsize=16)
 def optimum_table(config: EnvConfig) -> tuple[QTable, Optimum]:
-    """The exact optimum (value iteration over the env's time limit) as a table an agent can follow
-    (computed once per env: several pages show it)."""
-    key = json.dumps(config.to_json(), sort_keys=True)
-    if key not in _OPTIMA:
-        optimum = value_iteration(compile_model(make_env(config)), config.time_limit())
-        _OPTIMA[key] = (QTable(optimum.q, TableMeta(env=config)), optimum)
-    return _OPTIMA[key]
-
-
-_OPTIMA: dict[str, tuple[QTable, Optimum]] = {}
+    """The exact optimum (:func:`~taxi_tui.engine.rl.evaluate.optimum`) as a table an agent can
+    follow (one per env: several pages show it)."""
+    best = optimum(config)
+    return QTable(best.q, TableMeta(env=config)), best
 
 
 def page_session(page: Page, table: QTable | None = None) -> DriveSession | LearnSession | None:
