@@ -27,7 +27,7 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.files.storage import load_qtable
     from taxi_tui.settings import LearnSettings
 
-    config = config_from_args(args).with_seed()
+    config = config_from_args(args)
     qtable = None
     if args.qtable is not None:
         qtable = load_qtable(args.qtable, expect_env=config.env, shape=space_sizes(config.env))

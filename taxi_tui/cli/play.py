@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 
-import numpy as np
 
 from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, float_in, non_negative_int,
@@ -52,7 +51,7 @@ def settings_from_args(args: argparse.Namespace):
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
     from taxi_tui.cli.qtables import find_qtable, report
-    from taxi_tui.engine.rl.envs import decode_state, make_env, space_sizes
+    from taxi_tui.engine.rl.envs import decode_state, fresh_seed, make_env, space_sizes
     from taxi_tui.engine.files.saves import pick_qtable, saves_dir
     from taxi_tui.settings import PlaySettings
 
@@ -67,7 +66,7 @@ def settings_from_args(args: argparse.Namespace):
     if pick is not None:
         report(pick, config)
     watching = args.command == "watch"
-    seed = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
+    seed = fresh_seed() if args.seed is None else args.seed
     return PlaySettings(
         env=config,
         seed=seed,

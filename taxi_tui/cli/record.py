@@ -6,7 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
 
 from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, non_negative_int, path_arg,
@@ -46,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.qtables import find_or_train_qtable
     from taxi_tui.engine.rl.agents import make_agent
     from taxi_tui.engine.rl.episode import Episode
-    from taxi_tui.engine.rl.envs import make_env
+    from taxi_tui.engine.rl.envs import fresh_seed, make_env
     from taxi_tui.engine.errors import printable
     from taxi_tui.engine.files.replay import replay_from_episode, save_replay
     from taxi_tui.engine.files.saves import saves_dir
@@ -57,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     env = make_env(config)
     qtable = None if args.agent == "random" else find_or_train_qtable(args.qtable, config, saves, args.seed)
     # Episode k of the run uses seed S + k, so every file re-simulates from its own seed.
-    base = int(np.random.SeedSequence().entropy % 2**31) if args.seed is None else args.seed
+    base = fresh_seed() if args.seed is None else args.seed
     for k in range(args.episodes):
         seed = base + k
         episode = Episode(config, seed, args.state, args.max_steps, env=env)

@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.tables import summary_rows, summary_title
     from taxi_tui.engine.training import pick_trainer, train_and_save
 
-    config = config_from_args(args).with_seed()
+    config = config_from_args(args)
     if args.out is not None:
         refuse_bad_target(args.out)
     trainer = pick_trainer(config, args.trainer)

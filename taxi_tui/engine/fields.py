@@ -4,7 +4,8 @@ as the command line (a preset with the given values replacing its own). No widge
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from typing import Any, Callable
 
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
@@ -98,19 +99,6 @@ def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> Tr
     return config
 
 
-#: Search field id -> (label, default), as ``taxi-tui search`` defaults them.
-SEARCH_FIELDS = {
-    "s-alpha": ("alpha", "0.1,0.5,1"),
-    "s-gamma": ("gamma", "0.6,0.9,0.99"),
-    "s-epsilon": ("epsilon", "0.1"),
-    "s-epsilon-decay": ("epsilon schedules", "constant"),
-    "s-q-init": ("initial Q", "0"),
-    "s-episodes": ("episodes", "3000"),
-    "s-seeds": ("seeds", "3"),
-    "s-workers": ("workers", ""),
-}
-
-
 def float_list(label: str, text: str) -> tuple[float, ...]:
     """Comma-separated numbers (``0.1,0.5,1``).
 
@@ -123,6 +111,18 @@ def float_list(label: str, text: str) -> tuple[float, ...]:
         raise TaxiTuiError(f"{label}: expected comma-separated numbers, got {text!r}") from None
     if not values:
         raise TaxiTuiError(f"{label}: expected at least one number")
+    return values
+
+
+def spec_list(label: str, text: str) -> tuple[str, ...]:
+    """Comma-separated schedules (``constant,linear:0``), each checked when the grid is made.
+
+    Raises:
+        TaxiTuiError: naming ``label`` when the text holds none.
+    """
+    values = tuple(x.strip() for x in text.split(",") if x.strip())
+    if not values:
+        raise TaxiTuiError(f"{label}: expected at least one schedule")
     return values
 
 
@@ -141,19 +141,89 @@ def count(label: str, text: str) -> int:
     return value
 
 
+def episodes_count(label: str, text: str) -> int:
+    """A number of training episodes: 1 to ``MAX_EPISODES``.
+
+    Raises:
+        TaxiTuiError: naming ``label`` when the text is no such number.
+    """
+    value = count(label, text)
+    if value > MAX_EPISODES:
+        raise TaxiTuiError(f"{label}: must be within 1..{MAX_EPISODES:,}, got {value:,}")
+    return value
+
+
+def count_or_none(label: str, text: str) -> int | None:
+    """A whole number of at least 1, or nothing (None: the default, e.g. all cores)."""
+    return count(label, text) if text.strip() else None
+
+
+@dataclass(frozen=True)
+class SearchField:
+    """One setting of the grid search, as the form's input and as ``taxi-tui search``'s option:
+    both show the same default and parse the text with the same function."""
+
+    label: str
+    #: As typed; drawn from :class:`SearchSpace`'s own defaults, the one copy of them.
+    default: str
+    parse: Callable[[str, str], Any]
+    flag: str
+    metavar: str
+    help: str
+
+    def read(self, text: str) -> Any:
+        """The value of ``text``.
+
+        Raises:
+            TaxiTuiError: naming the field's label.
+        """
+        return self.parse(self.label, text)
+
+
+def _numbers(values: tuple[float, ...]) -> str:
+    return ",".join(f"{v:g}" for v in values)
+
+
+_GRID = SearchSpace()
+
+#: The grid search's settings by form field id, in the order the form shows them.
+SEARCH_TABLE: dict[str, SearchField] = {
+    "s-alpha": SearchField("alpha", _numbers(_GRID.alphas), float_list, "--alpha", "LIST",
+                           "learning rates, comma-separated"),
+    "s-gamma": SearchField("gamma", _numbers(_GRID.gammas), float_list, "--gamma", "LIST", "discount factors"),
+    "s-epsilon": SearchField("epsilon", _numbers(_GRID.epsilons), float_list, "--epsilon", "LIST",
+                             "exploration rates"),
+    "s-epsilon-decay": SearchField("epsilon schedules", ",".join(_GRID.epsilon_decays), spec_list,
+                                   "--epsilon-decay", "LIST", "epsilon schedules, e.g. constant,linear:0"),
+    "s-q-init": SearchField("initial Q", _numbers(_GRID.q_inits), float_list, "--q-init", "LIST",
+                            "initial Q values"),
+    "s-episodes": SearchField("episodes", str(_GRID.episodes), episodes_count, "--episodes", "N",
+                              "training episodes per run"),
+    "s-seeds": SearchField("seeds", str(_GRID.seeds), count, "--seeds", "K", "seeds per configuration"),
+    "s-workers": SearchField("workers", "", count_or_none, "--workers", "N", "processes"),
+}
+
+#: Settings that only ``taxi-tui search`` takes (the form keeps to constant alpha).
+SEARCH_OPTION_ONLY: dict[str, SearchField] = {
+    "alpha-decay": SearchField("alpha schedules", ",".join(_GRID.alpha_decays), spec_list, "--alpha-decay", "LIST",
+                               "alpha schedules, e.g. constant,exp:0.999:0.1"),
+}
+
+#: Search field id -> (label, default): what the form shows.
+SEARCH_FIELDS = {key: (field.label, field.default) for key, field in SEARCH_TABLE.items()}
+
+
 def build_space(env: EnvConfig, values: dict[str, str]) -> tuple[SearchSpace, int | None]:
     """The grid and the number of worker processes (None: all cores) the fields describe.
 
     Raises:
         TaxiTuiError: for a field that does not parse, or a grid point the config refuses.
     """
-    specs = tuple(x.strip() for x in values["s-epsilon-decay"].split(",") if x.strip()) or ("constant",)
+    read = {key: field.read(values[key]) for key, field in SEARCH_TABLE.items()}
     space = SearchSpace(
-        env=env, episodes=count("episodes", values["s-episodes"]),
-        alphas=float_list("alpha", values["s-alpha"]), gammas=float_list("gamma", values["s-gamma"]),
-        epsilons=float_list("epsilon", values["s-epsilon"]), epsilon_decays=specs,
-        q_inits=float_list("initial Q", values["s-q-init"]), seeds=count("seeds", values["s-seeds"]),
+        env=env, episodes=read["s-episodes"], alphas=read["s-alpha"], gammas=read["s-gamma"],
+        epsilons=read["s-epsilon"], epsilon_decays=read["s-epsilon-decay"], q_inits=read["s-q-init"],
+        seeds=read["s-seeds"],
     )
     space.configs()  # every grid point is checked before any process starts
-    workers = count("workers", values["s-workers"]) if values["s-workers"].strip() else None
-    return space, workers
+    return space, read["s-workers"]

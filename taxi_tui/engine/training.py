@@ -10,10 +10,10 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from taxi_tui import __version__
-from taxi_tui.engine.rl.envs import is_exact_table
+from taxi_tui.engine.rl.envs import is_exact_table, make_env
 from taxi_tui.engine.errors import SaveError, TaxiTuiError
 from taxi_tui.engine.rl.evaluate import Summary, summarise
-from taxi_tui.engine.rl.model import Model
+from taxi_tui.engine.rl.model import Model, compile_model
 from taxi_tui.engine.rl.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, TrainResult
 from taxi_tui.engine.files.saves import qtable_path
 from taxi_tui.engine.files.storage import QTable, TableMeta, save_qtable
@@ -45,15 +45,18 @@ def train(
     on_progress: ProgressFn | None = None,
     should_stop: StopFn | None = None,
     greedy_points: int = 0,
+    model: Model | None = None,
 ) -> TrainResult:
     """Train a Q-table with the chosen trainer (see :func:`pick_trainer`); with ``greedy_points``,
-    the greedy policy's exact return is measured that many times along the run."""
+    the greedy policy's exact return is measured that many times along the run (on ``model``,
+    ``config``'s compiled model, when the caller has it). A config without a seed gets a fresh
+    one: the result's config has it."""
     every = greedy_every(config, greedy_points) if is_exact_table(config.env) else 0
     if pick_trainer(config, trainer) == "bulk":
         from taxi_tui.engine.rl.bulk import train_bulk  # imports numba: only when a bulk run starts
 
-        return train_bulk(config, on_progress, should_stop, greedy_every=every)
-    return StepLearner(config).train(on_progress, should_stop, greedy_every=every)
+        return train_bulk(config, on_progress, should_stop, model=model, greedy_every=every)
+    return StepLearner(config, model=model).train(on_progress, should_stop, greedy_every=every)
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,16 +117,24 @@ def train_and_save(
 
     The file goes to ``path`` when given (replacing it), else to a new name in ``folder``. A
     cancelled run (``should_stop``) is evaluated and saved too, marked as cancelled in its header
-    and its name. With ``eval_episodes`` 0 the table is saved without a summary.
+    and its name. With ``eval_episodes`` 0 the table is saved without a summary. The env is made
+    once and its model compiled once (or ``model`` used): training, evaluation and the optimum
+    share them.
 
     Raises:
         TaxiTuiError: when the config cannot train or the table cannot be evaluated (nothing saved).
         NotSaved: when only the writing failed; it carries the trained table.
     """
-    config = config.with_seed()
-    result = train(config, trainer=trainer, on_progress=on_progress, should_stop=should_stop,
-                   greedy_points=GREEDY_POINTS)
-    summary = summarise(config.env, result.q, eval_episodes, model) if eval_episodes else None
+    pick_trainer(config, trainer)  # an unknown trainer is refused before the env is made
+    env = make_env(config.env)
+    try:
+        model = model or compile_model(env)
+        result = train(config, trainer=trainer, on_progress=on_progress, should_stop=should_stop,
+                       greedy_points=GREEDY_POINTS, model=model)
+        summary = summarise(config.env, result.q, eval_episodes, model, env) if eval_episodes else None
+    finally:
+        env.close()
+    config = result.config  # with the seed the trainer drew, when it was given none
     meta = training_meta(result, summary)
     table = QTable(result.q, meta, None, result.curves)
     label = (config.preset or "custom") + ("-cancelled" if result.cancelled else "")

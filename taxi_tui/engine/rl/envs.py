@@ -59,6 +59,14 @@ MAX_SEED = 2**63 - 1
 MAX_MAP_CELLS = 64 * 64
 #: Seeds a person may type (an option, a form): episode k of a run then uses seed + k, far within range.
 MAX_USER_SEED = 2**32 - 1
+#: Seeds drawn for a run that was given none: small enough to read and to type again.
+FRESH_SEEDS = 2**31
+
+
+def fresh_seed() -> int:
+    """A new random seed (from the OS's entropy), for a run that was given none: the one place
+    seeds are drawn, so a run's seed is always one a person could have typed."""
+    return int(np.random.SeedSequence().entropy % FRESH_SEEDS)
 
 
 class TaxiState(NamedTuple):

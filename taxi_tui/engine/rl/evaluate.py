@@ -7,6 +7,8 @@ sweep use the compiled model, which equals ``P``.
 from __future__ import annotations
 
 import json
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any, Callable
@@ -88,15 +90,18 @@ def evaluate(
     seed: int = 0,
     unbounded: bool = False,
     name: str = "agent",
+    env: Any = None,
 ) -> EvalResult:
     """Run ``episodes`` episodes of ``make_agent(seed)`` through ``env.step``.
 
     An episode succeeds when it ends at the goal (see :func:`goal_states`) within the limit.
 
     Episode ``k`` resets with seed ``seed + k``. With ``unbounded`` the env has no time limit
-    (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps.
+    (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps. ``env`` is
+    an env already made by ``make_env(config, unbounded=unbounded)`` to use (the caller closes it).
     """
-    env = make_env(config, unbounded=unbounded)
+    own = env is None
+    env = make_env(config, unbounded=unbounded) if own else env
     limit = UNBOUNDED_CAP if unbounded else config.time_limit()
     penalty = penalty_reward(config)
     goals = goal_states(config)
@@ -117,7 +122,8 @@ def evaluate(
                 break
         steps[k], returns[k], penalties[k] = t, total, pen
         successes[k] = bool(terminated) and (goals is None or int(state) in goals)
-    env.close()
+    if own:
+        env.close()
     return EvalResult(name, episodes, seed, unbounded, steps, returns, penalties, successes)
 
 
@@ -175,22 +181,37 @@ def _backup(model: Model, values: np.ndarray) -> np.ndarray:
     return np.sum(model.probs * (model.rewards + cont), axis=2)
 
 
-def optimum(config: EnvConfig) -> Optimum:
+#: How many optima :func:`optimum` keeps (a Taxi one is about 30 kB).
+OPTIMA_KEPT = 32
+_optima: OrderedDict[EnvConfig, Optimum] = OrderedDict()
+_optima_lock = threading.Lock()
+
+
+def optimum(config: EnvConfig, model: Model | None = None) -> Optimum:
     """The exact optimum of ``config``'s env over its horizon (:meth:`EnvConfig.horizon`): the one
-    place every caller gets it from. Computed once per config; its arrays are read-only, since
-    every caller shares them.
+    place every caller gets it from. Computed once per config (the last ``OPTIMA_KEPT`` are kept);
+    its arrays are read-only, since every caller shares them.
+
+    Args:
+        config: the env.
+        model: ``config``'s compiled model, when the caller has it (it is not compiled again then).
 
     Raises:
         EnvError: for an env that cannot be made.
     """
-    return _optimum(config)
-
-
-@lru_cache(maxsize=32)
-def _optimum(config: EnvConfig) -> Optimum:
-    best = value_iteration(env_model(config), config.horizon())
+    with _optima_lock:
+        best = _optima.get(config)
+        if best is not None:
+            _optima.move_to_end(config)
+            return best
+    # Solved outside the lock: two threads asking at once for a new env both solve it, neither waits.
+    best = value_iteration(model or env_model(config), config.horizon())
     best.values.setflags(write=False)
     best.q.setflags(write=False)
+    with _optima_lock:
+        _optima[config] = best
+        while len(_optima) > OPTIMA_KEPT:
+            _optima.popitem(last=False)
     return best
 
 
@@ -431,11 +452,13 @@ SUMMARY_SPEC = Fields(
 )
 
 
-def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Model | None = None) -> Summary:
-    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality."""
+def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Model | None = None,
+              env: Any = None) -> Summary:
+    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality
+    (on ``config``'s ``model`` and made ``env`` when the caller has them)."""
     model = model or env_model(config)
-    greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q")
-    best = optimum(config)
+    greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q", env=env)
+    best = optimum(config, model)
     opt = optimality(model, q, best, penalty_reward(config))
     return Summary(
         eval_episodes=episodes, reward_per_move=greedy.reward_per_move, mean_timesteps=greedy.mean_steps,

@@ -15,7 +15,9 @@ from typing import Any, Callable
 import numpy as np
 
 from taxi_tui.engine.rl.agents import agent_rng, choose_action
-from taxi_tui.engine.rl.envs import ENV_SPEC, MAX_SEED, EnvConfig, is_exact_table, make_env, penalty_reward, shape_of
+from taxi_tui.engine.rl.envs import (
+    ENV_SPEC, MAX_SEED, EnvConfig, fresh_seed, is_exact_table, make_env, penalty_reward, shape_of,
+)
 from taxi_tui.engine.rl.evaluate import greedy_return
 from taxi_tui.engine.rl.model import Model, compile_model
 from taxi_tui.engine.errors import TaxiTuiError
@@ -56,10 +58,14 @@ class TrainConfig:
             raise TaxiTuiError(f"seed must be within 0..{MAX_SEED}, got {self.seed}")
 
     def with_seed(self) -> TrainConfig:
-        """This config with a concrete seed (a fresh random one when it has none)."""
+        """This config with a concrete seed (a fresh random one when it has none).
+
+        The trainers apply it (so a result's config always has its seed); a caller applies it first
+        only to show the seed before the run starts.
+        """
         if self.seed is not None:
             return self
-        return replace(self, seed=int(np.random.SeedSequence().entropy % 2**31))
+        return replace(self, seed=fresh_seed())
 
     def schedule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(alphas, gammas, epsilons), one value per episode, shared by both trainers."""
@@ -262,7 +268,7 @@ PROGRESS_INTERVAL = 0.1
 class StepLearner:
     """Learns one ``env.step`` at a time and reports each update; works on any discrete env."""
 
-    def __init__(self, config: TrainConfig, q: np.ndarray | None = None) -> None:
+    def __init__(self, config: TrainConfig, q: np.ndarray | None = None, model: Model | None = None) -> None:
         self.config = config.with_seed()
         self.env = make_env(self.config.env)
         n_s, n_a = shape_of(self.env)
@@ -281,7 +287,8 @@ class StepLearner:
         self.penalties: list[int] = []
         self.greedy_episodes: list[int] = []
         self.greedy_returns: list[float] = []
-        self._model: Model | None = None
+        #: The compiled model the greedy policy is measured on (compiled when first needed).
+        self._model = model
 
     def measure_greedy(self) -> float | None:
         """Record the greedy policy's exact expected return after the episodes so far (None where

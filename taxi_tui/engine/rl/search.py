@@ -111,7 +111,8 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     config = TrainConfig.from_json(config_json)
     result = train(config)
     env = config.env
-    model, best = _model(env), optimum(env)
+    model = _model(env)
+    best = optimum(env, model)
     penalty = penalty_reward(env)
     if model.deterministic:
         # Every start state once: exact, and cheaper than sampling.

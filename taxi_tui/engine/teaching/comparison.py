@@ -56,7 +56,7 @@ def compare(config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 
     ``seed .. seed + episodes - 1``."""
     model = env_model(config)
     random_agent = random_agent_factory(model.n_actions)
-    best = optimum(config)
+    best = optimum(config, model)
     return Comparison(
         config=config, episodes=episodes, seed=seed, qtable=qtable,
         random_unbounded=evaluate(config, random_agent, episodes, seed, unbounded=True, name="random"),
