@@ -18,7 +18,8 @@ from taxi_tui.engine import fields
 from taxi_tui.engine.errors import EnvError, TaxiTuiError
 from taxi_tui.engine.rl import qlearning
 from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT, NO_LIMIT_HORIZON, EnvConfig
-from taxi_tui.engine.rl.evaluate import greedy_return, greedy_sweep, optimum, value_iteration
+from taxi_tui.engine.rl.agents import GreedyAgent
+from taxi_tui.engine.rl.evaluate import evaluate, greedy_return, greedy_sweep, optimum, value_iteration
 from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.rl.qlearning import TrainConfig, preset
 from taxi_tui.engine.rl.search import SearchSpace
@@ -60,6 +61,12 @@ def test_an_env_without_a_time_limit_has_an_optimum():
     # Every optimal Taxi episode ends within a few steps: the limit changes nothing.
     assert unbounded.mean_return == pytest.approx(bounded.mean_return)
     assert np.array_equal(unbounded.q, bounded.q)
+
+
+def test_a_config_without_a_time_limit_evaluates_whole_episodes():
+    q = optimum(EnvConfig()).q
+    free = evaluate(EnvConfig(max_steps=0), lambda _s: GreedyAgent(q), 5, seed=0)
+    assert free.success_rate == 1.0 and free.mean_steps > 0  # it ran no step at all before
 
 
 def test_the_optimum_is_computed_once_per_config_and_read_only():

@@ -102,7 +102,8 @@ def evaluate(
     """
     own = env is None
     env = make_env(config, unbounded=unbounded) if own else env
-    limit = UNBOUNDED_CAP if unbounded else config.time_limit()
+    # No limit (``unbounded``, or a config whose limit is 0) still stops at the cap.
+    limit = (0 if unbounded else config.time_limit()) or UNBOUNDED_CAP
     penalty = penalty_reward(config)
     goals = goal_states(config)
     agent = make_agent(seed)

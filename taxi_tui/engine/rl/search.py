@@ -109,9 +109,9 @@ def _model(config: EnvConfig) -> Model:
 def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     """Train one (config, seed) and score its greedy policy; runs in a worker process."""
     config = TrainConfig.from_json(config_json)
-    result = train(config)
     env = config.env
     model = _model(env)
+    result = train(config, model=model)
     best = optimum(env, model)
     penalty = penalty_reward(env)
     if model.deterministic:
