@@ -22,9 +22,8 @@ from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
 from taxi_tui.engine.files.saves import describe_table
 from taxi_tui.engine.rl.envs import PENALTY_NAMES, action_names, family_of
-from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
@@ -83,7 +82,7 @@ class LearnScreen(TaxiScreen):
         env = session.env
         self.family_name = family_of(env.spec.id if env.spec else "")
         self.names = action_names(env)
-        self.optimum = value_iteration(compile_model(env), session.config.env.time_limit() or 1000)
+        self.optimum = optimum(session.config.env)
         self.source = LearnSource(session, self.optimum.q)
         self._speed, self._clock = speed, clock
         self._plotted = 0.0
@@ -207,7 +206,7 @@ class LearnScreen(TaxiScreen):
         except (RewardError, TaxiTuiError) as exc:
             self.notify(str(exc), title="Rewards", severity="error")
             return
-        self.optimum = value_iteration(compile_model(self.session.env), self.session.config.env.time_limit() or 1000)
+        self.optimum = optimum(self.session.config.env)
         self.source.optimum = self.optimum.q
         self.board.map.forget_optimum()
         self.query_one(LearnView).set_optimum(self.optimum.mean_return)

@@ -18,9 +18,8 @@ from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding
-from taxi_tui.engine.rl.evaluate import value_iteration
+from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.grid_map import GridMap
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.teaching.quiz import Answer, Quiz
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
@@ -60,7 +59,7 @@ class QuizScreen(TaxiScreen):
         super().__init__()
         self.env, self.table = env, table
         self.names = action_names(env)
-        self.optimum_q_values = value_iteration(compile_model(env), table.env.time_limit()).q
+        self.optimum_q_values = optimum(table.env).q
         self.quiz = Quiz(env, table.q, self.optimum_q_values, np.random.default_rng(seed))
         self.source = QuizSource(self.quiz, env, table, self.optimum_q_values)
 

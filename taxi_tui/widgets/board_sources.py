@@ -17,8 +17,7 @@ import numpy as np
 from taxi_tui.engine.rl.agents import DRIVER_LABELS
 from taxi_tui.engine.rl.envs import EnvConfig, action_names, family_of
 from taxi_tui.engine.rl.episode import MAX_BACK
-from taxi_tui.engine.rl.evaluate import value_iteration
-from taxi_tui.engine.rl.model import compile_model
+from taxi_tui.engine.rl.evaluate import optimum
 
 #: The env's own action keys (arrows, p, d, digits).
 ENV_ACTIONS = frozenset({"move", "pickup", "dropoff", "take"})
@@ -71,7 +70,7 @@ class BoardSource:
 
     def optimum_q(self) -> np.ndarray:
         """The exact optimal Q (value iteration over the env's time limit)."""
-        return value_iteration(compile_model(self.env), self.config.time_limit() or 1000).q
+        return optimum(self.config).q
 
     def can_play(self) -> bool:
         return False

@@ -88,15 +88,14 @@ class TrainRunner(Widget):
 
     @work(thread=True, exclusive=True, group="train-runner", exit_on_error=False)
     def _train(self, config: TrainConfig, saves: Path, trainer: str, optimum: bool, run: int) -> None:
-        from taxi_tui.engine.rl.evaluate import value_iteration
-        from taxi_tui.engine.rl.model import env_model
+        from taxi_tui.engine.rl.evaluate import optimum
         from taxi_tui.engine.training import NotSaved, train_and_save
 
         worker = get_current_worker()
         problem = None
         try:
             if optimum:
-                value = value_iteration(env_model(config.env), config.env.time_limit() or 1000).mean_return
+                value = optimum(config.env).mean_return
                 self._post(self.OptimumKnown(self, run, value))
             trained = train_and_save(config, saves, trainer=trainer, should_stop=lambda: worker.is_cancelled,
                                      on_progress=lambda p: self._post(self.Progressed(self, run, p)))

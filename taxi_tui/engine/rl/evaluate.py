@@ -7,6 +7,8 @@ sweep use the compiled model, which equals ``P``.
 from __future__ import annotations
 
 import json
+import threading
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any, Callable
@@ -16,6 +18,7 @@ import numpy as np
 from taxi_tui.engine.rl.agents import GreedyAgent
 from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward
 from taxi_tui.engine.rl.model import Model, env_model
+from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError
 
 #: The seed of the greedy evaluation every trained table gets (apart from the training seeds).
@@ -87,16 +90,20 @@ def evaluate(
     seed: int = 0,
     unbounded: bool = False,
     name: str = "agent",
+    env: Any = None,
 ) -> EvalResult:
     """Run ``episodes`` episodes of ``make_agent(seed)`` through ``env.step``.
 
     An episode succeeds when it ends at the goal (see :func:`goal_states`) within the limit.
 
     Episode ``k`` resets with seed ``seed + k``. With ``unbounded`` the env has no time limit
-    (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps.
+    (``env.unwrapped``, as the tutorial's ``.env``), capped at ``UNBOUNDED_CAP`` steps. ``env`` is
+    an env already made by ``make_env(config, unbounded=unbounded)`` to use (the caller closes it).
     """
-    env = make_env(config, unbounded=unbounded)
-    limit = UNBOUNDED_CAP if unbounded else config.time_limit()
+    own = env is None
+    env = make_env(config, unbounded=unbounded) if own else env
+    # No limit (``unbounded``, or a config whose limit is 0) still stops at the cap.
+    limit = (0 if unbounded else config.time_limit()) or UNBOUNDED_CAP
     penalty = penalty_reward(config)
     goals = goal_states(config)
     agent = make_agent(seed)
@@ -116,7 +123,8 @@ def evaluate(
                 break
         steps[k], returns[k], penalties[k] = t, total, pen
         successes[k] = bool(terminated) and (goals is None or int(state) in goals)
-    env.close()
+    if own:
+        env.close()
     return EvalResult(name, episodes, seed, unbounded, steps, returns, penalties, successes)
 
 
@@ -174,8 +182,52 @@ def _backup(model: Model, values: np.ndarray) -> np.ndarray:
     return np.sum(model.probs * (model.rewards + cont), axis=2)
 
 
+#: How many optima :func:`optimum` keeps (a Taxi one is about 30 kB).
+OPTIMA_KEPT = 32
+_optima: OrderedDict[EnvConfig, Optimum] = OrderedDict()
+_optima_lock = threading.Lock()
+
+
+def optimum(config: EnvConfig, model: Model | None = None) -> Optimum:
+    """The exact optimum of ``config``'s env over its horizon (:meth:`EnvConfig.horizon`): the one
+    place every caller gets it from. Computed once per config (the last ``OPTIMA_KEPT`` are kept);
+    its arrays are read-only, since every caller shares them.
+
+    Args:
+        config: the env.
+        model: ``config``'s compiled model, when the caller has it (it is not compiled again then).
+
+    Raises:
+        EnvError: for an env that cannot be made.
+    """
+    with _optima_lock:
+        best = _optima.get(config)
+        if best is not None:
+            _optima.move_to_end(config)
+            return best
+    # Solved outside the lock: two threads asking at once for a new env both solve it, neither waits.
+    best = value_iteration(model or env_model(config), config.horizon())
+    best.values.setflags(write=False)
+    best.q.setflags(write=False)
+    with _optima_lock:
+        _optima[config] = best
+        while len(_optima) > OPTIMA_KEPT:
+            _optima.popitem(last=False)
+    return best
+
+
+def _check_horizon(horizon: int) -> None:
+    if horizon < 1:
+        raise TaxiTuiError(f"a horizon of {horizon} steps plans nothing: give at least 1 (EnvConfig.horizon)")
+
+
 def value_iteration(model: Model, horizon: int) -> Optimum:
-    """Finite-horizon, undiscounted value iteration: exact for a time limit of ``horizon`` steps."""
+    """Finite-horizon, undiscounted value iteration: exact for a time limit of ``horizon`` steps.
+
+    Raises:
+        TaxiTuiError: for a horizon below 1.
+    """
+    _check_horizon(horizon)
     values = np.zeros(model.n_states)
     q = np.zeros((model.n_states, model.n_actions))
     for _ in range(horizon):
@@ -200,7 +252,11 @@ def greedy_return(model: Model, q: np.ndarray, horizon: int) -> float:
 
     Cheap enough (a few milliseconds on Taxi) to draw as a learning curve while training runs:
     the curve that shows learning even when the agent's own moves are mostly random.
+
+    Raises:
+        TaxiTuiError: for a horizon below 1.
     """
+    _check_horizon(horizon)
     states = np.arange(model.n_states)
     policy = np.argmax(q, axis=1)
     nxt, probs = model.next_states[states, policy], model.probs[states, policy]
@@ -233,7 +289,12 @@ class Sweep:
 def greedy_sweep(
     model: Model, q: np.ndarray, horizon: int, starts: np.ndarray | None = None, penalty: float | None = None
 ) -> Sweep:
-    """Follow ``argmax q`` (first best on ties) from every start state for at most ``horizon`` steps."""
+    """Follow ``argmax q`` (first best on ties) from every start state for at most ``horizon`` steps.
+
+    Raises:
+        TaxiTuiError: for a horizon below 1.
+    """
+    _check_horizon(horizon)
     if starts is None:
         starts = np.flatnonzero(model.initial > 0)
     policy = np.argmax(q, axis=1)
@@ -392,17 +453,19 @@ SUMMARY_SPEC = Fields(
 )
 
 
-def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Model | None = None) -> Summary:
-    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality."""
+def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Model | None = None,
+              env: Any = None) -> Summary:
+    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality
+    (on ``config``'s ``model`` and made ``env`` when the caller has them)."""
     model = model or env_model(config)
-    greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q")
-    optimum = value_iteration(model, config.time_limit())
-    opt = optimality(model, q, optimum, penalty_reward(config))
+    greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q", env=env)
+    best = optimum(config, model)
+    opt = optimality(model, q, best, penalty_reward(config))
     return Summary(
         eval_episodes=episodes, reward_per_move=greedy.reward_per_move, mean_timesteps=greedy.mean_steps,
         mean_penalties=greedy.mean_penalties, mean_return=greedy.mean_return, std_return=greedy.std_return,
-        success_rate=greedy.success_rate, optimum_return=optimum.mean_return,
-        optimum_timesteps=optimum.mean_steps, horizon=optimum.horizon,
+        success_rate=greedy.success_rate, optimum_return=best.mean_return,
+        optimum_timesteps=best.mean_steps, horizon=best.horizon,
         optimal_starts=None if opt is None else opt.optimal_starts,
         total_starts=None if opt is None else opt.total_starts,
         sweep_return=None if opt is None else opt.mean_return,

@@ -15,7 +15,9 @@ from typing import Any, Callable
 import numpy as np
 
 from taxi_tui.engine.rl.agents import agent_rng, choose_action
-from taxi_tui.engine.rl.envs import ENV_SPEC, MAX_SEED, EnvConfig, is_exact_table, make_env, penalty_reward, shape_of
+from taxi_tui.engine.rl.envs import (
+    ENV_SPEC, MAX_SEED, EnvConfig, fresh_seed, is_exact_table, make_env, penalty_reward, shape_of,
+)
 from taxi_tui.engine.rl.evaluate import greedy_return
 from taxi_tui.engine.rl.model import Model, compile_model
 from taxi_tui.engine.errors import TaxiTuiError
@@ -27,8 +29,6 @@ from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError, S
 MAX_EPISODES = 2_000_000
 #: Initial Q-values beyond this are no start values these envs can use, and cannot be shown sanely.
 MAX_Q_INIT = 1e6
-#: The horizon of the greedy policy's evaluation when a run has no time limit.
-MAX_HORIZON = 10_000
 
 
 @dataclass(frozen=True)
@@ -58,10 +58,14 @@ class TrainConfig:
             raise TaxiTuiError(f"seed must be within 0..{MAX_SEED}, got {self.seed}")
 
     def with_seed(self) -> TrainConfig:
-        """This config with a concrete seed (a fresh random one when it has none)."""
+        """This config with a concrete seed (a fresh random one when it has none).
+
+        The trainers apply it (so a result's config always has its seed); a caller applies it first
+        only to show the seed before the run starts.
+        """
         if self.seed is not None:
             return self
-        return replace(self, seed=int(np.random.SeedSequence().entropy % 2**31))
+        return replace(self, seed=fresh_seed())
 
     def schedule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(alphas, gammas, epsilons), one value per episode, shared by both trainers."""
@@ -264,7 +268,7 @@ PROGRESS_INTERVAL = 0.1
 class StepLearner:
     """Learns one ``env.step`` at a time and reports each update; works on any discrete env."""
 
-    def __init__(self, config: TrainConfig, q: np.ndarray | None = None) -> None:
+    def __init__(self, config: TrainConfig, q: np.ndarray | None = None, model: Model | None = None) -> None:
         self.config = config.with_seed()
         self.env = make_env(self.config.env)
         n_s, n_a = shape_of(self.env)
@@ -283,7 +287,8 @@ class StepLearner:
         self.penalties: list[int] = []
         self.greedy_episodes: list[int] = []
         self.greedy_returns: list[float] = []
-        self._model: Model | None = None
+        #: The compiled model the greedy policy is measured on (compiled when first needed).
+        self._model = model
 
     def measure_greedy(self) -> float | None:
         """Record the greedy policy's exact expected return after the episodes so far (None where
@@ -292,7 +297,7 @@ class StepLearner:
             return None
         if self._model is None:
             self._model = compile_model(self.env)
-        value = greedy_return(self._model, self.q, self.config.env.time_limit() or MAX_HORIZON)
+        value = greedy_return(self._model, self.q, self.config.env.horizon())
         if self.greedy_episodes and self.greedy_episodes[-1] == self.episode:
             self.greedy_returns[-1] = value
         else:

@@ -16,21 +16,20 @@ teacher's own, and a broken file is refused with one line naming it and what is 
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from importlib import resources
 from pathlib import Path
 
 from taxi_tui.engine.teaching.comparison import compare
-from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig, make_env
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import Optimum, value_iteration
+from taxi_tui.engine.rl.evaluate import Optimum, optimum
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 from taxi_tui.engine.rl.learning import LearnSession
-from taxi_tui.engine.rl.model import compile_model
-from taxi_tui.engine.jobs import in_processes
+from taxi_tui.engine.jobs import in_a_process
 from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainResult, preset
 from taxi_tui.engine.files.saves import list_files
 from taxi_tui.engine.rl.schedules import Schedule
@@ -186,17 +185,12 @@ def page_config(page: Page) -> EnvConfig:
     return EnvConfig(id=page.env)
 
 
+@lru_cache(maxsize=16)
 def optimum_table(config: EnvConfig) -> tuple[QTable, Optimum]:
-    """The exact optimum (value iteration over the env's time limit) as a table an agent can follow
-    (computed once per env: several pages show it)."""
-    key = json.dumps(config.to_json(), sort_keys=True)
-    if key not in _OPTIMA:
-        optimum = value_iteration(compile_model(make_env(config)), config.time_limit())
-        _OPTIMA[key] = (QTable(optimum.q, TableMeta(env=config)), optimum)
-    return _OPTIMA[key]
-
-
-_OPTIMA: dict[str, tuple[QTable, Optimum]] = {}
+    """The exact optimum (:func:`~taxi_tui.engine.rl.evaluate.optimum`) as a table an agent can
+    follow (one per env: several pages show it)."""
+    best = optimum(config)
+    return QTable(best.q, TableMeta(env=config)), best
 
 
 def optimum_text(config: EnvConfig) -> str:
@@ -282,4 +276,4 @@ def compare_elsewhere(config: EnvConfig, table: QTable, should_stop=None, episod
     """``compare(...).to_json()`` in a process of its own (the random agent's quarter of a million
     ``env.step`` calls would hold the GIL and slow the app); None when stopped first."""
     job = (config.to_json(), table.q.tolist(), episodes, seed)
-    return next(iter(in_processes(_comparison_json, [job], 1, should_stop)), None)
+    return in_a_process(_comparison_json, job, should_stop)
