@@ -1,8 +1,10 @@
 """The App: its settings (the saves folder), the first screen, opening files, pushing screens,
 the command palette, themes and notifications.
 
-Screens never import each other: they reach the app through actions (``open``, ``help``) and
-messages (:mod:`taxi_tui.messages`), and the app pushes the screen that answers.
+Screens never import each other: they reach the app through actions (``open``, ``help``) and one
+message (:class:`~taxi_tui.messages.ScreenRequested`); the app has the screen made by the one
+factory (:mod:`taxi_tui.screens.factory`) and pushes it. Only what the first screen needs is
+imported here: the factory imports each screen when it is first made.
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from functools import partial
 from pathlib import Path
 
 from textual import events
-from textual._time import get_time
 from textual.actions import parse
 from textual.app import App, SystemCommand
 from textual.binding import Binding
@@ -23,28 +24,16 @@ from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
 from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
-from taxi_tui.engine.rl.learning import LearnSession
-from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
-from taxi_tui.engine.session import DriveSession
-from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
+from taxi_tui.key_filter import KeyStormFilter
+from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import merged_bindings
-from taxi_tui.screens.drive import DriveScreen
+from taxi_tui.screens.factory import first_screen, make_screen
 from taxi_tui.screens.help import HelpScreen
-from taxi_tui.screens.learn import LearnScreen
-from taxi_tui.screens.open_dialog import OpenDialog
-from taxi_tui.screens.replay_viewer import ReplayViewer
-from taxi_tui.screens.table_info import TableInfo
-from taxi_tui.screens.train import TrainScreen
-from taxi_tui.settings import LearnSettings, PlaySettings, ReplaySettings, Settings, TeachSettings
+from taxi_tui.settings import PlaySettings, ReplaySettings, Settings
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
 MIN_TOAST_SECONDS = 0.5
-#: A key that waited longer than this for its turn, with newer keys behind it, is dropped: after a
-#: storm of keys the app answers the newest within a second instead of working off a backlog.
-STALE_KEY_SECONDS = 0.5
-#: Keys never dropped, however late: the ways out.
-NEVER_DROPPED = frozenset({"q", "escape", "ctrl+c", "ctrl+q"})
 
 
 class _Toast(Notification):
@@ -73,9 +62,7 @@ class TaxiApp(App[int]):
         super().__init__()
         self.settings = settings or PlaySettings()
         self.register_theme(HIGH_CONTRAST)
-        #: When the newest key was posted (by the driver's thread), and how many stale keys were dropped.
-        self._newest_key = 0.0
-        self.dropped_keys = 0
+        self.key_filter = KeyStormFilter()
 
     def on_mount(self) -> None:
         # SIGTERM raised inside the event loop would kill whichever task it lands in (and asyncio
@@ -100,15 +87,18 @@ class TaxiApp(App[int]):
             raise Terminated(self._terminated)
         return result
 
+    @property
+    def dropped_keys(self) -> int:
+        """How many stale keys the storm filter dropped."""
+        return self.key_filter.dropped
+
     def post_message(self, message) -> bool:
         if isinstance(message, events.Key):
-            self._newest_key = max(self._newest_key, message.time)
+            self.key_filter.posted(message)
         return super().post_message(message)
 
     async def on_event(self, event: events.Event) -> None:
-        if (isinstance(event, events.Key) and not event.is_forwarded and event.key not in NEVER_DROPPED
-                and self._newest_key > event.time and get_time() - event.time > STALE_KEY_SECONDS):
-            self.dropped_keys += 1
+        if isinstance(event, events.Key) and self.key_filter.drops(event):
             return
         await super().on_event(event)
 
@@ -121,19 +111,7 @@ class TaxiApp(App[int]):
         return variables(self.current_theme.dark)
 
     def get_default_screen(self) -> Screen:
-        s = self.settings
-        if isinstance(s, ReplaySettings) and s.replay is not None and s.check is not None:
-            return ReplayViewer(s.replay, s.check, speed=s.speed)
-        if isinstance(s, LearnSettings):
-            return self.learn_screen(s.config or preset(DEFAULT_PRESET), s.qtable, s.speed, s.autoplay)
-        if isinstance(s, TeachSettings):
-            return self.teaching_screen(s)
-        if not isinstance(s, PlaySettings):
-            s = PlaySettings(saves=s.saves)
-        session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
-                               driver=s.driver, qtable=s.qtable, epsilon=s.epsilon)
-        return DriveScreen(session, speed=s.speed, autoplay=s.autoplay, record=s.record,
-                           train_if_missing=s.train_if_missing, qtable_note=s.qtable_note)
+        return first_screen(self.settings)
 
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:
@@ -166,8 +144,10 @@ class TaxiApp(App[int]):
 
     def action_open(self) -> None:
         """List the replays and Q-tables in the saves folder and open the chosen one."""
+        from taxi_tui.screens.open_dialog import OpenDialog
+
         if not isinstance(self.screen, (OpenDialog, HelpScreen)):
-            self.push_screen(OpenDialog(self.saves), self.open_path)
+            self.push_screen(make_screen("open", self.settings), self.open_path)
 
     def open_path(self, path: Path | None) -> None:
         """Open ``path``: a replay in the viewer, a Q-table for the current screen.
@@ -185,63 +165,41 @@ class TaxiApp(App[int]):
                 return
             replay = load_replay(path, saves=self.saves)
             check = resimulate(replay)
+            viewer = make_screen("replay", ReplaySettings(saves=self.saves, replay=replay, check=check))
         except TaxiTuiError as exc:
             self.notify(str(exc), title="Cannot open", severity="error", timeout=8)
             return
-        self.push_screen(ReplayViewer(replay, check))
+        self.push_screen(viewer)
 
     def on_qtable_opened(self, event: QTableOpened) -> None:
-        """A table reached the app: the screen it was opened on cannot drive with it."""
-        self.notify(f"{event.table.name} is a Q-table: open it from the drive screen to drive with it.")
+        """A table reached the app: the screen it was opened on cannot drive with it.
 
-    def on_train_requested(self, event: TrainRequested) -> None:
-        """Push the Train screen; the table it trains goes back to the screen that asked."""
-        requester = self.screen
-
-        def trained(table) -> None:
-            if table is not None:
-                requester.post_message(QTableOpened(table, drive=True))
-
-        self.push_screen(TrainScreen(event.env), trained)
-
-    def learn_screen(self, config, qtable=None, speed: float = 5.0, autoplay: bool = False) -> LearnScreen:
-        """The Learn screen for ``config`` (from ``qtable`` when given, else from the config's start value)."""
-        return LearnScreen(LearnSession(config, None if qtable is None else qtable.q), speed=speed, autoplay=autoplay)
-
-    def on_learn_requested(self, event: LearnRequested) -> None:
-        """Push the Learn screen for the asking screen's env, with the tutorial's settings."""
-        try:
-            screen = self.learn_screen(preset("tutorial", env=event.env))
-        except TaxiTuiError as exc:
-            self.notify(str(exc), title="Cannot learn", severity="error")
-            return
-        self.push_screen(screen)
-
-    def teaching_screen(self, s: TeachSettings) -> Screen:
-        """The first screen of ``taxi-tui lesson``, ``compare``, ``curves`` or ``quiz``."""
-        from taxi_tui import openers
-
-        if s.screen == "lesson":
-            return openers.lesson(list(s.pages) or None, s.start)
-        if s.screen == "compare":
-            return openers.comparison(s.env, s.qtable, s.episodes, s.seed, s.speed)
-        if s.screen == "curves":
-            return openers.curves(s.env, self.saves, s.chosen)
-        return openers.quiz(s.qtable, s.seed)
+        A table handed back (``drive``) to a screen that does not drive is already saved: no word.
+        """
+        if not event.drive:
+            self.notify(f"{event.table.name} is a Q-table: open it from the drive screen to drive with it.")
 
     def on_screen_requested(self, event: ScreenRequested) -> None:
-        """Push the screen a screen asked for by name; one it cannot have becomes a notification."""
-        from taxi_tui import openers
+        """Push the screen a screen asked for; one it cannot have becomes a notification.
 
+        A table the pushed screen is dismissed with (the Train screen's) goes back to the screen
+        that asked, as :class:`QTableOpened` with ``drive`` set.
+        """
         try:
-            screen = openers.requested(event, self.saves)
+            screen = make_screen(event.name, Settings(saves=self.saves), env=event.env, session=event.session,
+                                 table=event.table)
         except TaxiTuiError as exc:
             self.notify(str(exc), title="Cannot open", severity="error", timeout=6)
             return
-        self.push_screen(screen)
+        from taxi_tui.engine.files.storage import QTable
 
-    def on_table_info_requested(self, event: TableInfoRequested) -> None:
-        self.push_screen(TableInfo(event.table))
+        requester = self.screen
+
+        def handed_back(result: object) -> None:
+            if isinstance(result, QTable):
+                requester.post_message(QTableOpened(result, drive=True))
+
+        self.push_screen(screen, handed_back)
 
     def action_toggle_theme(self) -> None:
         """The next theme: dark, light, high contrast."""

@@ -8,11 +8,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.envs import EnvConfig
-from taxi_tui.engine.rl.qlearning import TrainConfig
-from taxi_tui.engine.files.replay import Replay, ReplayCheck
-from taxi_tui.engine.files.storage import QTable
+
+if TYPE_CHECKING:  # only named in annotations: the drive screen starts without the replay format
+    from taxi_tui.engine.files.replay import Replay, ReplayCheck
+    from taxi_tui.engine.files.storage import QTable
+    from taxi_tui.engine.rl.qlearning import TrainConfig
 
 
 @dataclass(frozen=True)

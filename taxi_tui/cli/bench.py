@@ -116,10 +116,10 @@ def run(args: argparse.Namespace) -> int:
     ratio = bulk["steps_per_second"] / tutorial["steps_per_second"]
     data = {"tutorial_loop": tutorial, "bulk": bulk, "ratio": ratio, "compile": compiled}
     if args.ui:
-        from taxi_tui.cli.bench_ui import measure_ui
+        from taxi_tui.cli.bench_ui import STARTUPS, measure_ui
 
         say("  the app: start-up, key-to-frame latency, playback at 60 steps/s ...")
-        data["ui"] = measure_ui()
+        data["ui"] = measure_ui(startups=STARTUPS)
     if args.serve:
         from taxi_tui.cli.bench_serve import measure_serve
 

@@ -20,13 +20,26 @@ import time
 from pathlib import Path
 from typing import Any
 
-#: Child script: start the app headless and print the wall-clock time of the first frame.
+#: The yardstick: a minimal Textual app (header, one line of text, footer), started the same way in
+#: the same run, so the first frame is judged against what Textual itself costs on this machine.
+_MINIMAL_APP = """
+from textual.app import App
+from textual.widgets import Footer, Header, Static
+
+class Minimal(App):
+    BINDINGS = [("q", "quit", "Quit")]
+    def compose(self):
+        yield Header()
+        yield Static("Timesteps")
+        yield Footer()
+"""
+
+#: Child script: start an app headless and print the wall-clock time of its first frame.
 _HEADLESS_CHILD = """
 import json, sys, time
-from taxi_tui.app import TaxiApp
-from taxi_tui.settings import PlaySettings
+{define}
 
-class Probe(TaxiApp):
+class Probe({base}):
     first = None
     def _display(self, screen, renderable):
         if self.first is None and renderable is not None and screen.is_mounted:
@@ -35,7 +48,7 @@ class Probe(TaxiApp):
         super()._display(screen, renderable)
 
 async def main():
-    app = Probe(PlaySettings(seed=0, start_state=328, saves={saves!r}))
+    app = Probe({arguments})
     async with app.run_test(size=(120, 40)) as pilot:
         while app.first is None:
             await pilot.pause(0.005)
@@ -44,6 +57,15 @@ async def main():
 import asyncio
 asyncio.run(main())
 """
+
+#: What the child defines and starts: the taxi-tui drive screen, or the minimal app.
+_TAXI = {"define": "from taxi_tui.app import TaxiApp\nfrom taxi_tui.settings import PlaySettings", "base": "TaxiApp",
+         "arguments": "PlaySettings(seed=0, start_state=328, saves={saves!r})"}
+_MINIMAL = {"define": _MINIMAL_APP, "base": "Minimal", "arguments": ""}
+
+
+#: Start-ups timed by ``taxi-tui bench --ui``: enough for a median on a busy machine.
+STARTUPS = 5
 
 
 def _stats_ms(samples: list[float]) -> dict[str, float]:
@@ -60,11 +82,15 @@ def _stats_ms(samples: list[float]) -> dict[str, float]:
     }
 
 
-def startup_headless(saves: Path) -> dict[str, Any]:
-    """Seconds from launching a fresh interpreter to the app's first frame (``run_test``)."""
+def startup_headless(saves: Path, minimal: bool = False) -> dict[str, Any]:
+    """Seconds from launching a fresh interpreter to the app's first frame (``run_test``).
+
+    ``minimal``: start the minimal Textual app instead of taxi-tui's drive screen.
+    """
+    child = _MINIMAL if minimal else {**_TAXI, "arguments": _TAXI["arguments"].format(saves=str(saves))}
     start = time.time()
     out = subprocess.run(
-        [sys.executable, "-c", _HEADLESS_CHILD.format(saves=str(saves))],
+        [sys.executable, "-c", _HEADLESS_CHILD.format(**child)],
         capture_output=True, text=True, timeout=60, check=True,
     )
     data = json.loads(out.stdout.strip().splitlines()[-1])
@@ -77,10 +103,12 @@ def _command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "taxi_tui"]
 
 
-def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0) -> dict[str, Any] | None:
+def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0,
+                minimal: bool = False) -> dict[str, Any] | None:
     """Seconds from starting the real command in a pseudo-terminal to the first frame with ``marker``.
 
-    Returns None where there are no pseudo-terminals (Windows).
+    ``minimal``: start the minimal Textual app instead of ``taxi-tui play``. Returns None where
+    there are no pseudo-terminals (Windows).
     """
     if not hasattr(os, "openpty"):
         return None
@@ -92,7 +120,8 @@ def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0
     master, slave = os.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
     env = {**os.environ, "TERM": "xterm-256color", "COLUMNS": "120", "LINES": "40"}
-    command = _command() + ["play", "--seed", "0", "--state", "328", "--saves", str(saves)]
+    command = ([sys.executable, "-c", _MINIMAL_APP + "Minimal().run()"] if minimal
+               else _command() + ["play", "--seed", "0", "--state", "328", "--saves", str(saves)])
     start = time.time()
     proc = subprocess.Popen(command, stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True,
                             start_new_session=True)
@@ -120,7 +149,39 @@ def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0
             proc.wait()
     finally:
         os.close(master)
-    return {"seconds": None if first is None else round(first, 3), "command": " ".join(command[:2])}
+    label = "a minimal Textual app" if minimal else " ".join(command[:2])
+    return {"seconds": None if first is None else round(first, 3), "command": label}
+
+
+def first_frames(saves: Path, repeats: int = 1, pty: bool = True) -> dict[str, Any]:
+    """taxi-tui's first frame and a minimal Textual app's, started in turn ``repeats`` times.
+
+    Turns alternate so that a machine busy with other work slows both alike; each figure is the
+    median of its runs and ``ratio`` is taxi-tui's median over the minimal app's.
+
+    Returns:
+        ``startup_headless`` and ``minimal_headless`` (``run_test`` in a fresh interpreter), with
+        ``pty``: ``startup_pty`` and ``minimal_pty`` (the real commands in a pseudo-terminal);
+        ``ratio`` maps ``headless`` and ``pty`` to taxi-tui's time over the minimal app's.
+    """
+    runs: dict[str, list[dict[str, Any]]] = {}
+    for _ in range(max(1, repeats)):
+        runs.setdefault("startup_headless", []).append(startup_headless(saves))
+        runs.setdefault("minimal_headless", []).append(startup_headless(saves, minimal=True))
+        if pty:
+            for key, minimal in (("startup_pty", False), ("minimal_pty", True)):
+                run = startup_pty(saves, minimal=minimal)
+                if run is not None and run["seconds"] is not None:
+                    runs.setdefault(key, []).append(run)
+    result: dict[str, Any] = {}
+    for key, samples in runs.items():
+        seconds = [run["seconds"] for run in samples]
+        result[key] = {**samples[0], "seconds": round(statistics.median(seconds), 3), "runs": seconds}
+    result["ratio"] = {
+        kind: round(result[f"startup_{kind}"]["seconds"] / result[f"minimal_{kind}"]["seconds"], 2)
+        for kind in ("headless", "pty") if f"startup_{kind}" in result and f"minimal_{kind}" in result
+    }
+    return result
 
 
 class _FrameClock:
@@ -329,7 +390,7 @@ def lesson_pages(saves: Path) -> list[dict[str, Any]]:
 
 
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,
-               pty: bool = True) -> dict[str, Any]:
+               pty: bool = True, startups: int = 1) -> dict[str, Any]:
     """Measure the app headless.
 
     Args:
@@ -337,17 +398,18 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
         playback_seconds: how long a random agent plays at ``speed`` (no time limit).
         speed: the playback speed under test, in steps per second.
         pty: also time the real ``taxi-tui`` command in a pseudo-terminal.
+        startups: how many times each start-up is timed (taxi-tui and a minimal Textual app in turn).
 
     Returns:
-        ``startup_*`` (seconds to the first frame, and whether numba was imported),
+        ``startup_*`` and ``minimal_*`` (median seconds to the first frame, whether numba was
+        imported), ``first_frame_ratio`` (taxi-tui's over the minimal app's: headless, pty),
         ``key_to_frame_ms`` (n, mean, median, p95, max) and ``playback`` (achieved steps/s,
         frames/s, steps behind the clock early and late, queued messages, key latency while playing).
     """
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-ui-") as folder:
         saves = Path(folder)
-        result: dict[str, Any] = {"startup_headless": startup_headless(saves)}
-        if pty:
-            result["startup_pty"] = startup_pty(saves)
+        starts = first_frames(saves, startups, pty)
+        result: dict[str, Any] = {"first_frame_ratio": starts.pop("ratio"), **starts}
         result["key_to_frame_ms"] = asyncio.run(_key_latency(saves, keys))
         result["playback"] = asyncio.run(_playback(saves, speed, playback_seconds))
         result["learn"] = asyncio.run(_learn_playback(saves, speed, playback_seconds))
@@ -358,11 +420,17 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
 def format_ui(result: dict[str, Any]) -> list[str]:
     """Readable lines for :func:`measure_ui`'s result."""
     lines = []
-    head = result["startup_headless"]
-    lines.append(f"start to first frame (run_test): {head['seconds']:.3f} s; numba imported: {head['numba_imported']}")
-    pty = result.get("startup_pty")
-    if pty and pty.get("seconds") is not None:
-        lines.append(f"start to first frame ({pty['command']} in a pty): {pty['seconds']:.3f} s")
+    ratio = result.get("first_frame_ratio", {})
+    for kind, how in (("headless", "run_test"), ("pty", "in a pty")):
+        ours, minimal = result.get(f"startup_{kind}"), result.get(f"minimal_{kind}")
+        if not ours or ours.get("seconds") is None:
+            continue
+        line = f"start to first frame ({how}): {ours['seconds']:.3f} s"
+        if minimal and kind in ratio:
+            line += f", a minimal Textual app {minimal['seconds']:.3f} s: {ratio[kind]:.2f}x"
+        if kind == "headless":
+            line += f"; numba imported: {ours['numba_imported']}"
+        lines.append(line + f" (median of {len(ours.get('runs', [0]))})")
     k = result["key_to_frame_ms"]
     if k.get("n"):
         lines.append(f"key to frame: median {k['median']} ms, p95 {k['p95']} ms, max {k['max']} ms ({k['n']} keys)")
@@ -395,7 +463,7 @@ def format_ui(result: dict[str, Any]) -> list[str]:
 
 
 def main() -> int:
-    result = measure_ui()
+    result = measure_ui(startups=STARTUPS)
     print(json.dumps(result, indent=2))
     for line in format_ui(result):
         print(line, file=sys.stderr)

@@ -22,7 +22,7 @@ from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.files.storage import QTable, qtable_mismatch
-from taxi_tui.messages import LearnRequested, QTableOpened, ScreenRequested, TableInfoRequested, TrainRequested
+from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.action_keys import action_bindings
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
@@ -414,12 +414,12 @@ class DriveScreen(BoardScreen):
     def action_train(self) -> None:
         """Open the Train screen for this env; its table comes back as :class:`QTableOpened`."""
         self.playing = False
-        self.post_message(TrainRequested(self.session.config))
+        self.post_message(ScreenRequested("train", self.session.config))
 
     def action_table_info(self) -> None:
         """Show the Q-table's header, summary and learning curves."""
         if self.session.qtable is not None:
-            self.post_message(TableInfoRequested(self.session.qtable))
+            self.post_message(ScreenRequested("table", self.session.config, table=self.session.qtable))
 
     def action_open_screen(self, name: str) -> None:
         """Ask the app for a teaching screen for this env (with this screen's table, if any)."""
@@ -429,7 +429,7 @@ class DriveScreen(BoardScreen):
     def action_learn(self) -> None:
         """Open the Learn screen for this env (from an empty table)."""
         self.playing = False
-        self.post_message(LearnRequested(self.session.config))
+        self.post_message(ScreenRequested("learn", self.session.config))
 
     def start_training(self) -> None:
         """Train a table with the default preset on the spot, for a Q-agent asked to drive."""
