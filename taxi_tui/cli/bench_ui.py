@@ -82,16 +82,17 @@ def _stats_ms(samples: list[float]) -> dict[str, float]:
     }
 
 
-def startup_headless(saves: Path, minimal: bool = False) -> dict[str, Any]:
+def startup_headless(saves: Path, minimal: bool = False, env: dict[str, str] | None = None) -> dict[str, Any]:
     """Seconds from launching a fresh interpreter to the app's first frame (``run_test``).
 
-    ``minimal``: start the minimal Textual app instead of taxi-tui's drive screen.
+    ``minimal``: start the minimal Textual app instead of taxi-tui's drive screen; ``env``: the
+    child's environment (default: this one's).
     """
     child = _MINIMAL if minimal else {**_TAXI, "arguments": _TAXI["arguments"].format(saves=str(saves))}
     start = time.time()
     out = subprocess.run(
         [sys.executable, "-c", _HEADLESS_CHILD.format(**child)],
-        capture_output=True, text=True, timeout=60, check=True,
+        capture_output=True, text=True, timeout=60, check=True, env=env,
     )
     data = json.loads(out.stdout.strip().splitlines()[-1])
     return {"seconds": round(data["first_frame"] - start, 3), "numba_imported": data["numba"]}
@@ -104,11 +105,11 @@ def _command() -> list[str]:
 
 
 def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0,
-                minimal: bool = False) -> dict[str, Any] | None:
+                minimal: bool = False, env: dict[str, str] | None = None) -> dict[str, Any] | None:
     """Seconds from starting the real command in a pseudo-terminal to the first frame with ``marker``.
 
-    ``minimal``: start the minimal Textual app instead of ``taxi-tui play``. Returns None where
-    there are no pseudo-terminals (Windows).
+    ``minimal``: start the minimal Textual app instead of ``taxi-tui play``; ``env``: the child's
+    environment (default: this one's). Returns None where there are no pseudo-terminals (Windows).
     """
     if not hasattr(os, "openpty"):
         return None
@@ -119,7 +120,7 @@ def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0
 
     master, slave = os.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-    env = {**os.environ, "TERM": "xterm-256color", "COLUMNS": "120", "LINES": "40"}
+    env = {**(os.environ if env is None else env), "TERM": "xterm-256color", "COLUMNS": "120", "LINES": "40"}
     command = ([sys.executable, "-c", _MINIMAL_APP + "Minimal().run()"] if minimal
                else _command() + ["play", "--seed", "0", "--state", "328", "--saves", str(saves)])
     start = time.time()
@@ -157,7 +158,10 @@ def first_frames(saves: Path, repeats: int = 1, pty: bool = True) -> dict[str, A
     """taxi-tui's first frame and a minimal Textual app's, started in turn ``repeats`` times.
 
     Turns alternate so that a machine busy with other work slows both alike; each figure is the
-    median of its runs and ``ratio`` is taxi-tui's median over the minimal app's.
+    median of its runs and ``ratio`` is taxi-tui's median over the minimal app's. The children
+    run as an installed package does, from compiled bytecode (kept in a temporary folder, filled
+    by untimed starts of taxi-tui): an environment that forbids writing bytecode
+    (``PYTHONDONTWRITEBYTECODE``) would otherwise have taxi-tui compile its sources on every start.
 
     Returns:
         ``startup_headless`` and ``minimal_headless`` (``run_test`` in a fresh interpreter), with
@@ -165,14 +169,20 @@ def first_frames(saves: Path, repeats: int = 1, pty: bool = True) -> dict[str, A
         ``ratio`` maps ``headless`` and ``pty`` to taxi-tui's time over the minimal app's.
     """
     runs: dict[str, list[dict[str, Any]]] = {}
-    for _ in range(max(1, repeats)):
-        runs.setdefault("startup_headless", []).append(startup_headless(saves))
-        runs.setdefault("minimal_headless", []).append(startup_headless(saves, minimal=True))
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-pyc-") as pycache:
+        env = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+        env["PYTHONPYCACHEPREFIX"] = pycache
+        startup_headless(saves, env=env)
         if pty:
-            for key, minimal in (("startup_pty", False), ("minimal_pty", True)):
-                run = startup_pty(saves, minimal=minimal)
-                if run is not None and run["seconds"] is not None:
-                    runs.setdefault(key, []).append(run)
+            startup_pty(saves, env=env)  # the command line's own modules
+        for _ in range(max(1, repeats)):
+            runs.setdefault("startup_headless", []).append(startup_headless(saves, env=env))
+            runs.setdefault("minimal_headless", []).append(startup_headless(saves, minimal=True, env=env))
+            if pty:
+                for key, minimal in (("startup_pty", False), ("minimal_pty", True)):
+                    run = startup_pty(saves, minimal=minimal, env=env)
+                    if run is not None and run["seconds"] is not None:
+                        runs.setdefault(key, []).append(run)
     result: dict[str, Any] = {}
     for key, samples in runs.items():
         seconds = [run["seconds"] for run in samples]

@@ -130,6 +130,10 @@ class Dashboard(Widget):
         self._q_source: str | None = None
 
     def compose(self) -> ComposeResult:
+        # Choose the layout before the first frame (from the terminal's size; on_resize corrects it),
+        # so the app does not start in the wrong one; before the children exist, so they are styled
+        # once, in it, and not again (a restyle of every panel costs the first frame tens of ms).
+        self._fit_layout(self.app.size.width, self.app.size.height - 3, update=False)
         with Vertical(id="grid-column"):
             yield TaxiGrid(self.grid_map, id="grid")
             yield GridLegend(self.family, id="legend")
@@ -151,9 +155,6 @@ class Dashboard(Widget):
         self._state = self.query_one(StatePanel)
         self._q = self.query_one(QValues)
         self._table = self.query_one(RewardTable)
-        # Choose the layout before the first frame (from the terminal's size; on_resize corrects it),
-        # so the app does not start in the wrong one.
-        self._fit_layout(self.app.size.width, self.app.size.height - 3)
         self._show(self.frame)
 
     def watch_frame(self, frame: BoardFrame | None) -> None:
@@ -163,12 +164,12 @@ class Dashboard(Widget):
     def on_resize(self) -> None:
         self._fit_layout(self.size.width, self.size.height)
 
-    def _fit_layout(self, width: int, height: int) -> None:
+    def _fit_layout(self, width: int, height: int, update: bool = True) -> None:
         # One column of panels when they fit in height (the grid gets more room) or when the
         # terminal is narrow; else two columns side by side.
-        self.set_class(height >= 36 or width < 110, "-narrow")
+        self.set_class(height >= 36 or width < 110, "-narrow", update=update)
         # The legend is in the help screen too: give its lines to the grid when space is short.
-        self.set_class(height < 30, "-short")
+        self.set_class(height < 30, "-short", update=update)
 
     def show_map_legend(self, view: MapView | None) -> None:
         """The map's legend in place of the grid's, while the map is shown."""
