@@ -142,10 +142,17 @@ def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0
                     break
             if proc.poll() is not None:
                 break
+        # Ask until it ends, reading what it writes meanwhile: an app blocked on a full terminal
+        # never reads its q.
+        deadline = time.time() + 10
         os.write(master, b"q")
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
+        while proc.poll() is None and time.time() < deadline:
+            if select.select([master], [], [], 0.05)[0]:
+                try:
+                    os.read(master, 65536)
+                except OSError:
+                    break
+        if proc.poll() is None:
             proc.kill()
             proc.wait()
     finally:

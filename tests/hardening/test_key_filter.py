@@ -1,0 +1,85 @@
+"""The key-storm filter on its own: on a fake clock, stale keys go, the newest and the ways out stay."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+from textual import events
+
+from taxi_tui.key_filter import NEVER_DROPPED, STALE_KEY_SECONDS, KeyStormFilter, message_clock
+
+PACKAGE = Path(__file__).resolve().parents[2] / "taxi_tui"
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.now = 100.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def key(name: str, at: float) -> events.Key:
+    event = events.Key(name, name if len(name) == 1 else None)
+    event.time = at
+    return event
+
+
+def test_a_key_that_waited_too_long_with_newer_ones_behind_is_dropped():
+    clock = FakeClock()
+    keys = KeyStormFilter(clock)
+    old, new = key("right", 100.0), key("left", 100.2)
+    keys.posted(old)
+    keys.posted(new)
+    clock.now = 100.0 + STALE_KEY_SECONDS + 0.01
+    assert keys.drops(old) and keys.dropped == 1
+    assert not keys.drops(new)  # the newest is served, however late
+    assert keys.dropped == 1
+
+
+def test_a_key_served_in_time_is_kept():
+    clock = FakeClock()
+    keys = KeyStormFilter(clock)
+    first, second = key("right", 100.0), key("left", 100.1)
+    keys.posted(first)
+    keys.posted(second)
+    clock.now = 100.0 + STALE_KEY_SECONDS - 0.01
+    assert not keys.drops(first)
+    assert keys.dropped == 0
+
+
+@pytest.mark.parametrize("name", sorted(NEVER_DROPPED))
+def test_the_ways_out_are_never_dropped_however_late(name):
+    clock = FakeClock()
+    keys = KeyStormFilter(clock)
+    late = key(name, 100.0)
+    keys.posted(late)
+    keys.posted(key("right", 104.0))
+    clock.now = 105.0
+    assert not keys.drops(late)
+
+
+def test_the_filter_reads_the_clock_that_stamps_textual_s_keys():
+    clock = message_clock()
+    assert clock in (time.monotonic, time.perf_counter)
+    before = clock()
+    stamped = events.Key("right", None).time
+    assert before <= stamped <= clock()
+
+
+def test_without_a_clock_nothing_is_dropped():
+    keys = KeyStormFilter()
+    keys.clock = None
+    stale = key("right", 0.0)
+    keys.posted(stale)
+    keys.posted(key("left", 50.0))
+    assert not keys.drops(stale)
+
+
+def test_no_module_imports_textual_s_private_modules():
+    for path in PACKAGE.rglob("*.py"):
+        for line in path.read_text().splitlines():
+            stripped = line.strip()
+            assert not stripped.startswith(("from textual._", "import textual._")), f"{path}: {stripped}"
