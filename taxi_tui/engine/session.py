@@ -8,12 +8,15 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.agents import DRIVERS, QTABLE_DRIVERS, Agent, make_agent
 from taxi_tui.engine.rl.envs import EnvConfig, action_names, make_env
 from taxi_tui.engine.rl.episode import Episode, StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.files.storage import QTable
+
+if TYPE_CHECKING:  # a session is driven without the file format: the drive screen starts sooner
+    from taxi_tui.engine.files.storage import QTable
 
 
 @dataclass(frozen=True)

@@ -21,8 +21,6 @@ from textual.reactive import reactive
 from taxi_tui.engine.rl.envs import (
     TAXI_IN_TAXI, TAXI_LOCATIONS, EnvConfig, action_names, decode_state, encode_state, family_of, grid_shape,
 )
-from taxi_tui.engine.rl.evaluate import value_iteration
-from taxi_tui.engine.rl.model import compile_model
 from taxi_tui.engine.rl.policy import PASSENGER_PLACES, disagreements, policy_slice, terminal_states, value_bins
 from taxi_tui.screens.action_keys import direction_action
 from taxi_tui.screens.playback import PlaybackScreen
@@ -154,6 +152,9 @@ class BoardScreen(PlaybackScreen):
     def optimum_q(self) -> np.ndarray:
         """The exact optimal Q of the env (value iteration over its time limit), computed once."""
         if self._optimum_q is None:
+            from taxi_tui.engine.rl.evaluate import value_iteration  # with the map, not the first frame
+            from taxi_tui.engine.rl.model import compile_model
+
             config = self.board_config()
             self._optimum_q = value_iteration(compile_model(self.board_env()), config.time_limit() or 1000).q
         return self._optimum_q

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from textual import on, work
 from textual.app import ComposeResult
@@ -21,13 +22,15 @@ from taxi_tui.engine.rl.episode import MAX_BACK, StepRecord, Tally
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.engine.files.storage import QTable, qtable_mismatch
 from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.action_keys import action_bindings
 from taxi_tui.screens.board import BoardScreen
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import minimum_size
+
+if TYPE_CHECKING:  # the file format is loaded when a table is first used, not to draw the first frame
+    from taxi_tui.engine.files.storage import QTable
 
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
@@ -403,6 +406,8 @@ class DriveScreen(BoardScreen):
         Raises:
             TaxiTuiError: when the table was trained on another env or has the wrong shape.
         """
+        from taxi_tui.engine.files.storage import qtable_mismatch
+
         s = self.session
         problem = qtable_mismatch(qtable, s.config, shape_of(s.env))
         if problem:

@@ -436,14 +436,15 @@ def is_exact_table(config: EnvConfig) -> bool:
     return not (config.family == "taxi" and bool(config.kwargs.get("fickle_passenger", False)))
 
 
-def intended_moves(config: EnvConfig) -> np.ndarray | None:
+def intended_moves(config: EnvConfig, env: gym.Env | None = None) -> np.ndarray | None:
     """Where each (state, action) goes when nothing slips, for an env whose moves can slip.
 
     The same env with its slip flag off (no rain, no ice) gives the intended next state of every
-    action; None when ``config``'s env never slips (or has no such flag).
+    action; None when ``config``'s env never slips (or has no such flag). ``env``: one already
+    made of ``config``, whose table answers "never slips" without making another.
     """
     flag = SLIP_FLAGS.get(config.family)
-    if flag is None:
+    if flag is None or (env is not None and _never_slips(env.unwrapped.P)):
         return None
     return _intended(json.dumps(config.to_json(), sort_keys=True), flag)
 
@@ -454,7 +455,7 @@ def _intended(config_json: str, flag: str) -> np.ndarray | None:
     env = make_env(config)
     table = env.unwrapped.P
     env.close()
-    if all(len(outcomes) == 1 for actions in table.values() for outcomes in actions.values()):
+    if _never_slips(table):
         return None
     steady = make_env(EnvConfig(config.id, {**config.kwargs, flag: False}, config.max_steps, dict(config.rewards)))
     twin = steady.unwrapped.P
@@ -462,3 +463,7 @@ def _intended(config_json: str, flag: str) -> np.ndarray | None:
     out = np.array([[int(twin[s][a][0][1]) for a in sorted(twin[s])] for s in sorted(twin)], dtype=np.int64)
     out.setflags(write=False)
     return out
+
+
+def _never_slips(table: dict) -> bool:
+    return all(len(outcomes) == 1 for actions in table.values() for outcomes in actions.values())

@@ -78,11 +78,12 @@ class Rules:
     intended: np.ndarray | None = None
 
     @classmethod
-    def of(cls, config: EnvConfig) -> Rules:
-        """The rules of ``config``'s env (made once per env and kept)."""
+    def of(cls, config: EnvConfig, env: gym.Env | None = None) -> Rules:
+        """The rules of ``config``'s env (made once per env and kept); ``env``: one already made of it."""
         key = json.dumps(config.to_json(), sort_keys=True)
         if key not in _RULES:
-            _RULES[key] = cls(penalty_reward(config), MOVE_ACTIONS.get(config.family, ()), intended_moves(config))
+            _RULES[key] = cls(penalty_reward(config), MOVE_ACTIONS.get(config.family, ()),
+                              intended_moves(config, env))
         return _RULES[key]
 
 
@@ -137,7 +138,7 @@ class Episode:
         self.seed = int(seed)
         self.env = (env or make_env(config)).unwrapped
         self.limit = config.time_limit() if max_steps is None else max_steps
-        self.rules = Rules.of(config)
+        self.rules = Rules.of(config, self.env)
         state, _ = self.env.reset(seed=self.seed)
         #: Whether the start was put there by hand (``--state``) rather than drawn by ``reset``.
         self.start_forced = start_state is not None and int(start_state) != int(state)
