@@ -9,7 +9,8 @@ from taxi_tui.cli.parser import build_parser, run, with_default_command
 
 def main(argv: list[str] | None = None) -> int:
     """Parse ``argv`` and run the chosen subcommand; returns the exit code."""
-    args = build_parser().parse_args(with_default_command(sys.argv[1:] if argv is None else list(argv)))
+    argv = with_default_command(sys.argv[1:] if argv is None else list(argv))
+    args = build_parser(argv[0] if argv else None).parse_args(argv)
     return run(args)
 
 

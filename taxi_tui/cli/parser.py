@@ -56,7 +56,13 @@ def with_default_command(argv: list[str]) -> list[str]:
     return argv
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The ``taxi-tui`` parser; ``command``: fill in only that command's options.
+
+    Every command is listed either way, but only the one being run imports its module (and what
+    that needs): ``taxi-tui play`` does not load the trainer, the search or the replay format
+    before its first frame. None (or an unknown name) fills in every command's, as ``--help`` shows.
+    """
     parser = OneLineParser(
         prog="taxi-tui",
         description="Tabular Q-learning on gymnasium's Taxi: play, watch, train, evaluate, replay.",
@@ -66,7 +72,8 @@ def build_parser() -> argparse.ArgumentParser:
     subs = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for name, (module, help_text) in COMMANDS.items():
         sub = subs.add_parser(name, help=help_text, description=help_text[0].upper() + help_text[1:] + ".")
-        _module(module).add_arguments(sub, name)
+        if command not in COMMANDS or name == command:
+            _module(module).add_arguments(sub, name)
     return parser
 
 
@@ -81,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     SIGTERM cleans up as Ctrl-C does (worker processes stopped, the terminal restored).
     """
     if args.command is None:
-        args = build_parser().parse_args(["play"])
+        args = build_parser("play").parse_args(["play"])
     module, _ = COMMANDS[args.command]
     previous = {signum: signal.signal(signum, _terminate) for signum in ending_signals()}
     try:
