@@ -43,7 +43,7 @@ class Probe({base}):
     first = None
     def _display(self, screen, renderable):
         if self.first is None and renderable is not None and screen.is_mounted:
-            self.first = time.time()
+            self.first, self.cpu = time.time(), time.process_time()
             self.exit()
         super()._display(screen, renderable)
 
@@ -52,7 +52,7 @@ async def main():
     async with app.run_test(size=(120, 40)) as pilot:
         while app.first is None:
             await pilot.pause(0.005)
-    print(json.dumps({{"first_frame": app.first, "numba": "numba" in sys.modules}}))
+    print(json.dumps({{"first_frame": app.first, "cpu": app.cpu, "numba": "numba" in sys.modules}}))
 
 import asyncio
 asyncio.run(main())
@@ -95,7 +95,8 @@ def startup_headless(saves: Path, minimal: bool = False, env: dict[str, str] | N
         capture_output=True, text=True, timeout=60, check=True, env=env,
     )
     data = json.loads(out.stdout.strip().splitlines()[-1])
-    return {"seconds": round(data["first_frame"] - start, 3), "numba_imported": data["numba"]}
+    return {"seconds": round(data["first_frame"] - start, 3), "cpu_seconds": round(data["cpu"], 3),
+            "numba_imported": data["numba"]}
 
 
 def _command() -> list[str]:
@@ -171,9 +172,10 @@ def first_frames(saves: Path, repeats: int = 1, pty: bool = True) -> dict[str, A
     (``PYTHONDONTWRITEBYTECODE``) would otherwise have taxi-tui compile its sources on every start.
 
     Returns:
-        ``startup_headless`` and ``minimal_headless`` (``run_test`` in a fresh interpreter), with
-        ``pty``: ``startup_pty`` and ``minimal_pty`` (the real commands in a pseudo-terminal);
-        ``ratio`` maps ``headless`` and ``pty`` to taxi-tui's time over the minimal app's.
+        ``startup_headless`` and ``minimal_headless`` (``run_test`` in a fresh interpreter: wall
+        and CPU seconds), with ``pty``: ``startup_pty`` and ``minimal_pty`` (the real commands in a
+        pseudo-terminal); ``ratio`` maps ``headless``, ``pty`` and ``headless_cpu`` to taxi-tui's
+        time over the minimal app's.
     """
     runs: dict[str, list[dict[str, Any]]] = {}
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-pyc-") as pycache:
@@ -194,10 +196,15 @@ def first_frames(saves: Path, repeats: int = 1, pty: bool = True) -> dict[str, A
     for key, samples in runs.items():
         seconds = [run["seconds"] for run in samples]
         result[key] = {**samples[0], "seconds": round(statistics.median(seconds), 3), "runs": seconds}
+        if "cpu_seconds" in samples[0]:
+            result[key]["cpu_seconds"] = round(statistics.median(run["cpu_seconds"] for run in samples), 3)
     result["ratio"] = {
         kind: round(result[f"startup_{kind}"]["seconds"] / result[f"minimal_{kind}"]["seconds"], 2)
         for kind in ("headless", "pty") if f"startup_{kind}" in result and f"minimal_{kind}" in result
     }
+    # CPU time to the first frame: what a busy machine's waiting leaves out of the comparison.
+    result["ratio"]["headless_cpu"] = round(result["startup_headless"]["cpu_seconds"]
+                                            / result["minimal_headless"]["cpu_seconds"], 2)
     return result
 
 
@@ -446,6 +453,9 @@ def format_ui(result: dict[str, Any]) -> list[str]:
         if minimal and kind in ratio:
             line += f", a minimal Textual app {minimal['seconds']:.3f} s: {ratio[kind]:.2f}x"
         if kind == "headless":
+            if minimal and "headless_cpu" in ratio:
+                line += (f"; CPU {ours['cpu_seconds']:.3f} s against {minimal['cpu_seconds']:.3f} s: "
+                         f"{ratio['headless_cpu']:.2f}x")
             line += f"; numba imported: {ours['numba_imported']}"
         lines.append(line + f" (median of {len(ours.get('runs', [0]))})")
     k = result["key_to_frame_ms"]
