@@ -20,30 +20,52 @@ import time
 from pathlib import Path
 from typing import Any
 
-#: Child script: start the app headless and print the wall-clock time of the first frame.
+#: The yardstick: a minimal Textual app (header, one line of text, footer), started the same way in
+#: the same run, so the first frame is judged against what Textual itself costs on this machine.
+_MINIMAL_APP = """
+from textual.app import App
+from textual.widgets import Footer, Header, Static
+
+class Minimal(App):
+    BINDINGS = [("q", "quit", "Quit")]
+    def compose(self):
+        yield Header()
+        yield Static("Timesteps")
+        yield Footer()
+"""
+
+#: Child script: start an app headless and print the wall-clock time of its first frame.
 _HEADLESS_CHILD = """
 import json, sys, time
-from taxi_tui.app import TaxiApp
-from taxi_tui.settings import PlaySettings
+{define}
 
-class Probe(TaxiApp):
+class Probe({base}):
     first = None
     def _display(self, screen, renderable):
         if self.first is None and renderable is not None and screen.is_mounted:
-            self.first = time.time()
+            self.first, self.cpu = time.time(), time.process_time()
             self.exit()
         super()._display(screen, renderable)
 
 async def main():
-    app = Probe(PlaySettings(seed=0, start_state=328, saves={saves!r}))
+    app = Probe({arguments})
     async with app.run_test(size=(120, 40)) as pilot:
         while app.first is None:
             await pilot.pause(0.005)
-    print(json.dumps({{"first_frame": app.first, "numba": "numba" in sys.modules}}))
+    print(json.dumps({{"first_frame": app.first, "cpu": app.cpu, "numba": "numba" in sys.modules}}))
 
 import asyncio
 asyncio.run(main())
 """
+
+#: What the child defines and starts: the taxi-tui drive screen, or the minimal app.
+_TAXI = {"define": "from taxi_tui.app import TaxiApp\nfrom taxi_tui.settings import PlaySettings", "base": "TaxiApp",
+         "arguments": "PlaySettings(seed=0, start_state=328, saves={saves!r})"}
+_MINIMAL = {"define": _MINIMAL_APP, "base": "Minimal", "arguments": ""}
+
+
+#: Start-ups timed by ``taxi-tui bench --ui``: enough for a median on a busy machine.
+STARTUPS = 5
 
 
 def _stats_ms(samples: list[float]) -> dict[str, float]:
@@ -60,15 +82,21 @@ def _stats_ms(samples: list[float]) -> dict[str, float]:
     }
 
 
-def startup_headless(saves: Path) -> dict[str, Any]:
-    """Seconds from launching a fresh interpreter to the app's first frame (``run_test``)."""
+def startup_headless(saves: Path, minimal: bool = False, env: dict[str, str] | None = None) -> dict[str, Any]:
+    """Seconds from launching a fresh interpreter to the app's first frame (``run_test``).
+
+    ``minimal``: start the minimal Textual app instead of taxi-tui's drive screen; ``env``: the
+    child's environment (default: this one's).
+    """
+    child = _MINIMAL if minimal else {**_TAXI, "arguments": _TAXI["arguments"].format(saves=str(saves))}
     start = time.time()
     out = subprocess.run(
-        [sys.executable, "-c", _HEADLESS_CHILD.format(saves=str(saves))],
-        capture_output=True, text=True, timeout=60, check=True,
+        [sys.executable, "-c", _HEADLESS_CHILD.format(**child)],
+        capture_output=True, text=True, timeout=60, check=True, env=env,
     )
     data = json.loads(out.stdout.strip().splitlines()[-1])
-    return {"seconds": round(data["first_frame"] - start, 3), "numba_imported": data["numba"]}
+    return {"seconds": round(data["first_frame"] - start, 3), "cpu_seconds": round(data["cpu"], 3),
+            "numba_imported": data["numba"]}
 
 
 def _command() -> list[str]:
@@ -77,10 +105,12 @@ def _command() -> list[str]:
     return [str(script)] if script.exists() else [sys.executable, "-m", "taxi_tui"]
 
 
-def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0) -> dict[str, Any] | None:
+def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0,
+                minimal: bool = False, env: dict[str, str] | None = None) -> dict[str, Any] | None:
     """Seconds from starting the real command in a pseudo-terminal to the first frame with ``marker``.
 
-    Returns None where there are no pseudo-terminals (Windows).
+    ``minimal``: start the minimal Textual app instead of ``taxi-tui play``; ``env``: the child's
+    environment (default: this one's). Returns None where there are no pseudo-terminals (Windows).
     """
     if not hasattr(os, "openpty"):
         return None
@@ -91,8 +121,9 @@ def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0
 
     master, slave = os.openpty()
     fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
-    env = {**os.environ, "TERM": "xterm-256color", "COLUMNS": "120", "LINES": "40"}
-    command = _command() + ["play", "--seed", "0", "--state", "328", "--saves", str(saves)]
+    env = {**(os.environ if env is None else env), "TERM": "xterm-256color", "COLUMNS": "120", "LINES": "40"}
+    command = ([sys.executable, "-c", _MINIMAL_APP + "Minimal().run()"] if minimal
+               else _command() + ["play", "--seed", "0", "--state", "328", "--saves", str(saves)])
     start = time.time()
     proc = subprocess.Popen(command, stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True,
                             start_new_session=True)
@@ -112,15 +143,69 @@ def startup_pty(saves: Path, marker: bytes = b"Timesteps", timeout: float = 20.0
                     break
             if proc.poll() is not None:
                 break
+        # Ask until it ends, reading what it writes meanwhile: an app blocked on a full terminal
+        # never reads its q.
+        deadline = time.time() + 10
         os.write(master, b"q")
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
+        while proc.poll() is None and time.time() < deadline:
+            if select.select([master], [], [], 0.05)[0]:
+                try:
+                    os.read(master, 65536)
+                except OSError:
+                    break
+        if proc.poll() is None:
             proc.kill()
             proc.wait()
     finally:
         os.close(master)
-    return {"seconds": None if first is None else round(first, 3), "command": " ".join(command[:2])}
+    label = "a minimal Textual app" if minimal else " ".join(command[:2])
+    return {"seconds": None if first is None else round(first, 3), "command": label}
+
+
+def first_frames(saves: Path, repeats: int = 1, pty: bool = True) -> dict[str, Any]:
+    """taxi-tui's first frame and a minimal Textual app's, started in turn ``repeats`` times.
+
+    Turns alternate so that a machine busy with other work slows both alike; each figure is the
+    median of its runs and ``ratio`` is taxi-tui's median over the minimal app's. The children
+    run as an installed package does, from compiled bytecode (kept in a temporary folder, filled
+    by untimed starts of taxi-tui): an environment that forbids writing bytecode
+    (``PYTHONDONTWRITEBYTECODE``) would otherwise have taxi-tui compile its sources on every start.
+
+    Returns:
+        ``startup_headless`` and ``minimal_headless`` (``run_test`` in a fresh interpreter: wall
+        and CPU seconds), with ``pty``: ``startup_pty`` and ``minimal_pty`` (the real commands in a
+        pseudo-terminal); ``ratio`` maps ``headless``, ``pty`` and ``headless_cpu`` to taxi-tui's
+        time over the minimal app's.
+    """
+    runs: dict[str, list[dict[str, Any]]] = {}
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-pyc-") as pycache:
+        env = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+        env["PYTHONPYCACHEPREFIX"] = pycache
+        startup_headless(saves, env=env)
+        if pty:
+            startup_pty(saves, env=env)  # the command line's own modules
+        for _ in range(max(1, repeats)):
+            runs.setdefault("startup_headless", []).append(startup_headless(saves, env=env))
+            runs.setdefault("minimal_headless", []).append(startup_headless(saves, minimal=True, env=env))
+            if pty:
+                for key, minimal in (("startup_pty", False), ("minimal_pty", True)):
+                    run = startup_pty(saves, minimal=minimal, env=env)
+                    if run is not None and run["seconds"] is not None:
+                        runs.setdefault(key, []).append(run)
+    result: dict[str, Any] = {}
+    for key, samples in runs.items():
+        seconds = [run["seconds"] for run in samples]
+        result[key] = {**samples[0], "seconds": round(statistics.median(seconds), 3), "runs": seconds}
+        if "cpu_seconds" in samples[0]:
+            result[key]["cpu_seconds"] = round(statistics.median(run["cpu_seconds"] for run in samples), 3)
+    result["ratio"] = {
+        kind: round(result[f"startup_{kind}"]["seconds"] / result[f"minimal_{kind}"]["seconds"], 2)
+        for kind in ("headless", "pty") if f"startup_{kind}" in result and f"minimal_{kind}" in result
+    }
+    # CPU time to the first frame: what a busy machine's waiting leaves out of the comparison.
+    result["ratio"]["headless_cpu"] = round(result["startup_headless"]["cpu_seconds"]
+                                            / result["minimal_headless"]["cpu_seconds"], 2)
+    return result
 
 
 class _FrameClock:
@@ -329,7 +414,7 @@ def lesson_pages(saves: Path) -> list[dict[str, Any]]:
 
 
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,
-               pty: bool = True) -> dict[str, Any]:
+               pty: bool = True, startups: int = 1) -> dict[str, Any]:
     """Measure the app headless.
 
     Args:
@@ -337,17 +422,18 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
         playback_seconds: how long a random agent plays at ``speed`` (no time limit).
         speed: the playback speed under test, in steps per second.
         pty: also time the real ``taxi-tui`` command in a pseudo-terminal.
+        startups: how many times each start-up is timed (taxi-tui and a minimal Textual app in turn).
 
     Returns:
-        ``startup_*`` (seconds to the first frame, and whether numba was imported),
+        ``startup_*`` and ``minimal_*`` (median seconds to the first frame, whether numba was
+        imported), ``first_frame_ratio`` (taxi-tui's over the minimal app's: headless, pty),
         ``key_to_frame_ms`` (n, mean, median, p95, max) and ``playback`` (achieved steps/s,
         frames/s, steps behind the clock early and late, queued messages, key latency while playing).
     """
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-ui-") as folder:
         saves = Path(folder)
-        result: dict[str, Any] = {"startup_headless": startup_headless(saves)}
-        if pty:
-            result["startup_pty"] = startup_pty(saves)
+        starts = first_frames(saves, startups, pty)
+        result: dict[str, Any] = {"first_frame_ratio": starts.pop("ratio"), **starts}
         result["key_to_frame_ms"] = asyncio.run(_key_latency(saves, keys))
         result["playback"] = asyncio.run(_playback(saves, speed, playback_seconds))
         result["learn"] = asyncio.run(_learn_playback(saves, speed, playback_seconds))
@@ -358,11 +444,20 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
 def format_ui(result: dict[str, Any]) -> list[str]:
     """Readable lines for :func:`measure_ui`'s result."""
     lines = []
-    head = result["startup_headless"]
-    lines.append(f"start to first frame (run_test): {head['seconds']:.3f} s; numba imported: {head['numba_imported']}")
-    pty = result.get("startup_pty")
-    if pty and pty.get("seconds") is not None:
-        lines.append(f"start to first frame ({pty['command']} in a pty): {pty['seconds']:.3f} s")
+    ratio = result.get("first_frame_ratio", {})
+    for kind, how in (("headless", "run_test"), ("pty", "in a pty")):
+        ours, minimal = result.get(f"startup_{kind}"), result.get(f"minimal_{kind}")
+        if not ours or ours.get("seconds") is None:
+            continue
+        line = f"start to first frame ({how}): {ours['seconds']:.3f} s"
+        if minimal and kind in ratio:
+            line += f", a minimal Textual app {minimal['seconds']:.3f} s: {ratio[kind]:.2f}x"
+        if kind == "headless":
+            if minimal and "headless_cpu" in ratio:
+                line += (f"; CPU {ours['cpu_seconds']:.3f} s against {minimal['cpu_seconds']:.3f} s: "
+                         f"{ratio['headless_cpu']:.2f}x")
+            line += f"; numba imported: {ours['numba_imported']}"
+        lines.append(line + f" (median of {len(ours.get('runs', [0]))})")
     k = result["key_to_frame_ms"]
     if k.get("n"):
         lines.append(f"key to frame: median {k['median']} ms, p95 {k['p95']} ms, max {k['max']} ms ({k['n']} keys)")
@@ -395,7 +490,7 @@ def format_ui(result: dict[str, Any]) -> list[str]:
 
 
 def main() -> int:
-    result = measure_ui()
+    result = measure_ui(startups=STARTUPS)
     print(json.dumps(result, indent=2))
     for line in format_ui(result):
         print(line, file=sys.stderr)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from textual import on
 from textual.app import ComposeResult
@@ -17,13 +18,12 @@ from textual.binding import Binding
 from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.files.storage import QTable, qtable_mismatch
 from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
 from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.messages import QTableOpened, ScreenRequested, TableInfoRequested
+from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import DriveSource
@@ -31,6 +31,9 @@ from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import minimum_size
 from taxi_tui.widgets.train_runner import TrainRunner
+
+if TYPE_CHECKING:  # the file format is loaded when a table is first used, not to draw the first frame
+    from taxi_tui.engine.files.storage import QTable
 
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
@@ -318,6 +321,8 @@ class DriveScreen(TaxiScreen):
         Raises:
             TaxiTuiError: when the table was trained on another env or has the wrong shape.
         """
+        from taxi_tui.engine.files.storage import qtable_mismatch
+
         s = self.session
         problem = qtable_mismatch(qtable, s.config, shape_of(s.env))
         if problem:
@@ -329,7 +334,7 @@ class DriveScreen(TaxiScreen):
     def action_table_info(self) -> None:
         """Show the Q-table's header, summary and learning curves."""
         if self.session.qtable is not None:
-            self.post_message(TableInfoRequested(self.session.qtable))
+            self.post_message(ScreenRequested("table", self.session.config, table=self.session.qtable))
 
     def action_open_screen(self, name: str) -> None:
         """Ask the app for another screen for this env (with this screen's table, if any); the Train
