@@ -88,14 +88,14 @@ class TrainRunner(Widget):
 
     @work(thread=True, exclusive=True, group="train-runner", exit_on_error=False)
     def _train(self, config: TrainConfig, saves: Path, trainer: str, optimum: bool, run: int) -> None:
-        from taxi_tui.engine.rl.evaluate import optimum
+        from taxi_tui.engine.rl.evaluate import optimum as optimum_of
         from taxi_tui.engine.training import NotSaved, train_and_save
 
         worker = get_current_worker()
         problem = None
         try:
             if optimum:
-                value = optimum(config.env).mean_return
+                value = optimum_of(config.env).mean_return
                 self._post(self.OptimumKnown(self, run, value))
             trained = train_and_save(config, saves, trainer=trainer, should_stop=lambda: worker.is_cancelled,
                                      on_progress=lambda p: self._post(self.Progressed(self, run, p)))
