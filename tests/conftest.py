@@ -1,7 +1,49 @@
-"""Shared test set-up: every test gets its own saves folder, so none touches ./saves; and a
-deterministic Q-table for the app's tests."""
+"""Shared test set-up: every test gets its own saves folder, so none touches ./saves; deterministic,
+read-only Q-tables for the app's tests; and one numba cache for the whole run."""
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
 
 import pytest
+
+#: The numba cache this run made (None when the caller chose one with NUMBA_CACHE_DIR).
+_numba_cache: dict[str, object] = {}
+
+
+def pytest_configure(config):
+    """Compile the kernel once per run, into a folder of its own, while the tests are collected.
+
+    Without this numba writes its cache into the package (a test run should not), and each xdist
+    worker would compile the kernel itself. Workers inherit the variable from the controller, which
+    starts them after this hook; a worker that needs the kernel before the warm-up has saved it
+    compiles it as it would anyway.
+    """
+    if hasattr(config, "workerinput") or "NUMBA_CACHE_DIR" in os.environ:
+        return
+    folder = tempfile.mkdtemp(prefix="taxi-tui-numba-")
+    os.environ["NUMBA_CACHE_DIR"] = folder
+    warm = subprocess.Popen([sys.executable, "-c", "from taxi_tui.engine.rl.bulk import warm_up; warm_up()"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _numba_cache.update(folder=folder, warm=warm)
+
+
+def pytest_unconfigure(config):
+    warm = _numba_cache.pop("warm", None)
+    if warm is not None:
+        if warm.poll() is None:
+            warm.kill()
+        warm.wait()
+        del os.environ["NUMBA_CACHE_DIR"]
+        shutil.rmtree(_numba_cache.pop("folder"), ignore_errors=True)
+
+
+def read_only(q):
+    """``q`` made read-only in place: a table shared by many tests is no test's to change."""
+    q.setflags(write=False)
+    return q
 
 
 @pytest.fixture(autouse=True)
@@ -23,7 +65,9 @@ def optimal_qtable(tmp_path_factory):
     q = value_iteration(compile_model(make_env(config)), config.time_limit()).q
     path = tmp_path_factory.mktemp("qtables") / "qtable-optimal.npz"
     save_qtable(path, q, {"env": config.to_json(), "train": None})
-    return load_qtable(path, expect_env=config)
+    table = load_qtable(path, expect_env=config)
+    read_only(table.q)
+    return table
 
 
 @pytest.fixture(scope="session")
@@ -36,5 +80,9 @@ def lesson_materials():
     from taxi_tui.engine.teaching.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
 
     table = tutorial_table()
+    read_only(table.q)
+    hyper = hyper_runs()
+    for _, run in hyper:
+        read_only(run.q)
     return Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
-                     hyper=hyper_runs())
+                     hyper=hyper)

@@ -261,7 +261,7 @@ async def _playback(saves: Path, speed: float, seconds: float, key_seconds: floa
     }
 
 
-async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str, Any]:
+async def _learn_playback(saves: Path, speed: float, seconds: float, key_seconds: float = 2.0) -> dict[str, Any]:
     """The Learn screen at ``speed`` updates per second with the policy map on (the tutorial's settings)."""
     from taxi_tui.app import TaxiApp
     from taxi_tui.engine.rl.qlearning import preset
@@ -278,17 +278,17 @@ async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str
         frames_before = clock.frames
         sampled = await _sample_playback(app, screen, speed, seconds, lambda: learner.env_steps, lambda: None)
         updates, frames, elapsed = learner.env_steps, clock.frames - frames_before, sampled.pop("seconds")
-        latencies = await _speed_key_latency(app, clock, screen, speed, 2.0)
+        latencies = await _speed_key_latency(app, clock, screen, speed, key_seconds)
         screen.playing = False
     return {"target_updates_per_s": speed, "seconds": round(elapsed, 2), "updates": updates,
             "achieved_updates_per_s": round(updates / elapsed, 1), "frames_per_s": round(frames / elapsed, 1),
             **sampled, "dropped_updates": screen.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
 
 
-async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[str, Any]:
-    """PageDown to the first frame showing the next page's board: every page the first time, a
-    second after the page before it was shown (the lesson builds the next page meanwhile), then
-    again after going back; the slowest page of each round is named."""
+async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: float = 1.0) -> dict[str, Any]:
+    """PageDown to the first frame showing the next page's board: every page the first time,
+    ``settle`` seconds after the page before it was shown (the lesson builds the next page
+    meanwhile), then again after going back; the slowest page of each round is named."""
     from taxi_tui.app import TaxiApp
     from taxi_tui.engine.teaching.lesson import load_pages
     from taxi_tui.screens.lesson import LessonScreen
@@ -311,7 +311,7 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[s
                 if took is not None:
                     samples.append(took)
                     slowest = max(slowest, (took, screen.pages[target].live))
-                await pilot.pause(1.0)
+                await pilot.pause(settle)
             result[visit] = {**_stats_ms(samples), "slowest_page": slowest[1]}
             screen.index = 0
             await screen.show_page()
@@ -319,17 +319,24 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[s
     return result
 
 
-def lesson_pages(saves: Path) -> list[dict[str, Any]]:
-    """Page-to-page times of the lesson at 80x24 and on a projector-sized 200x55."""
+def lesson_pages(saves: Path, materials=None, sizes=((80, 24), (200, 55)),
+                 settle: float = 1.0) -> list[dict[str, Any]]:
+    """Page-to-page times of the lesson at 80x24 and on a projector-sized 200x55.
+
+    Args:
+        materials: the lesson's ``Materials``, prepared here (a few seconds) when not given.
+        settle: seconds between one page shown and the next PageDown.
+    """
     from taxi_tui.engine.teaching.lesson import Materials, prepare
 
-    materials = Materials()
-    prepare(materials)
-    return [asyncio.run(_lesson_pages(saves, materials, size)) for size in ((80, 24), (200, 55))]
+    if materials is None:
+        materials = Materials()
+        prepare(materials)
+    return [asyncio.run(_lesson_pages(saves, materials, size, settle)) for size in sizes]
 
 
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,
-               pty: bool = True) -> dict[str, Any]:
+               pty: bool = True, key_seconds: float = 2.0, lesson: bool = True) -> dict[str, Any]:
     """Measure the app headless.
 
     Args:
@@ -337,6 +344,8 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
         playback_seconds: how long a random agent plays at ``speed`` (no time limit).
         speed: the playback speed under test, in steps per second.
         pty: also time the real ``taxi-tui`` command in a pseudo-terminal.
+        key_seconds: how long + and - are timed while the agent plays and while the Learn screen learns.
+        lesson: also page through the lesson (:func:`lesson_pages`: most of the run's time).
 
     Returns:
         ``startup_*`` (seconds to the first frame, and whether numba was imported),
@@ -349,9 +358,10 @@ def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.
         if pty:
             result["startup_pty"] = startup_pty(saves)
         result["key_to_frame_ms"] = asyncio.run(_key_latency(saves, keys))
-        result["playback"] = asyncio.run(_playback(saves, speed, playback_seconds))
-        result["learn"] = asyncio.run(_learn_playback(saves, speed, playback_seconds))
-        result["lesson"] = lesson_pages(saves)
+        result["playback"] = asyncio.run(_playback(saves, speed, playback_seconds, key_seconds))
+        result["learn"] = asyncio.run(_learn_playback(saves, speed, playback_seconds, key_seconds))
+        if lesson:
+            result["lesson"] = lesson_pages(saves)
     return result
 
 

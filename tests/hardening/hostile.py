@@ -27,6 +27,19 @@ HOSTILE = {
 }
 
 
+def packed(names: list[str], limit: int = 64) -> dict[str, str]:
+    """The hostile texts of ``names`` joined, in order, into as few texts of at most ``limit``
+    characters as they fit in (a file's text fields hold 64), each named by its parts
+    (``"click+close-tag"``): one app then checks several at once, and a screen of each costs once."""
+    groups: list[list[str]] = []
+    for name in names:
+        if groups and len("".join(HOSTILE[n] for n in groups[-1])) + len(HOSTILE[name]) <= limit:
+            groups[-1].append(name)
+        else:
+            groups.append([name])
+    return {"+".join(group): "".join(HOSTILE[n] for n in group) for group in groups}
+
+
 def no_control(text: str) -> bool:
     """Whether ``text`` holds no control character (what reaches a terminal must not)."""
     return not any(ord(c) < 0x20 and c not in "\n\t" or 0x7f <= ord(c) < 0xa0 or c == "\u202e" for c in text)

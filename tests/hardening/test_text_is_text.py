@@ -1,13 +1,15 @@
 """Text from a file, a file name or an argument is shown as text: markup is not parsed (no action
 runs on a click, a lone ``[/]`` crashes nothing), and control characters reach neither the terminal
-nor stderr. Each hostile string goes into every field a sender controls."""
+nor stderr. Each hostile string goes into every field a sender controls; where an app is started
+to show them, several go in together (joined as a field holds them), so each screen opens once
+for a few strings rather than once for each."""
 
 from __future__ import annotations
 
 import os
 
 import pytest
-from hostile import HOSTILE, no_control, one_line_error, run_cli, write_replay, write_table
+from hostile import HOSTILE, no_control, one_line_error, packed, run_cli, write_replay, write_table
 from helpers import wait_for
 
 from taxi_tui.app import TaxiApp
@@ -19,6 +21,10 @@ from taxi_tui.settings import PlaySettings
 
 SIZE = (120, 40)
 NAMES = list(HOSTILE)
+#: Every hostile string, joined into texts that a file's fields hold (64 characters).
+PACKED = packed(NAMES)
+#: The strings a run's preset is tried with.
+PRESETS = packed(["retitle", "clear", "c1-csi", "click", "close-tag"])
 
 
 def showing(app, kind) -> bool:
@@ -50,9 +56,9 @@ def test_printable_leaves_no_control_character(name):
     assert no_control(shown) and "\n" not in shown
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", list(PACKED))
 async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_replay_json, name):
-    payload = HOSTILE[name]
+    payload = PACKED[name]
     saves = tmp_path / "saves"
     saves.mkdir()
     data = {**good_replay_json, "taxi_tui_version": payload[:64], "created": payload[:64]}
@@ -73,9 +79,9 @@ async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_r
     assert not os.path.exists("/tmp/x.svg") or "CLICKME" not in open("/tmp/x.svg", errors="replace").read()
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", list(PACKED))
 async def test_a_tables_meta_and_file_name_are_shown_as_text(tmp_path, good_table, name):
-    payload = HOSTILE[name]
+    payload = PACKED[name]
     saves = tmp_path / "saves"
     saves.mkdir()
     meta = {**good_table.meta.to_json(), "format": "taxi-tui-qtable", "format_version": 2,
@@ -152,7 +158,7 @@ def test_cli_errors_quote_what_they_were_given_escaped(capsys, tmp_path, name, c
     assert one_line_error(code, err), err
 
 
-@pytest.mark.parametrize("name", ["retitle", "clear", "c1-csi", "click", "close-tag"])
+@pytest.mark.parametrize("name", list(PRESETS))
 async def test_a_runs_preset_is_text_in_the_curves_list_and_legend(tmp_path, name):
     """The curves screen names runs by their preset, a string from the file."""
     from dataclasses import replace
@@ -163,7 +169,7 @@ async def test_a_runs_preset_is_text_in_the_curves_list_and_legend(tmp_path, nam
 
     saves = tmp_path / "saves"
     saves.mkdir()
-    train_and_save(replace(preset("tutorial", episodes=300, seed=0), preset=HOSTILE[name]), saves,
+    train_and_save(replace(preset("tutorial", episodes=300, seed=0), preset=PRESETS[name]), saves,
                    trainer="step", eval_episodes=2)
     app = TaxiApp(PlaySettings(saves=saves))
     async with app.run_test(size=SIZE) as pilot:
