@@ -1,5 +1,5 @@
-"""What the tests share: the standard terminal size, bounded waiting, a fake clock, and a command
-in a pseudo-terminal.
+"""What the tests share: the standard terminal size, bounded waiting, a fake clock, the command line
+run in this process, and a command in a pseudo-terminal.
 
 Imported as ``from helpers import ...`` (pytest puts ``tests/`` on the path for its conftest).
 """
@@ -44,6 +44,42 @@ def viewer_app(replay, check, saves, speed: float = 5.0):
     from taxi_tui.settings import ReplaySettings
 
     return TaxiApp(ReplaySettings(saves=saves, replay=replay, check=check, speed=speed))
+
+
+def wait_for_handler(pid: int, signum: int, timeout: float = 60.0) -> None:
+    """Return once process ``pid`` handles ``signum`` itself (``SigCgt`` in /proc: the command
+    line sets its handlers just before the command runs), so a signal sent next meets the program,
+    not an interpreter still starting; where there is no /proc, after two seconds."""
+    status = Path(f"/proc/{pid}/status")
+    if not status.exists():
+        time.sleep(2)
+        return
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            caught = next(line for line in status.read_text().splitlines() if line.startswith("SigCgt:"))
+        except (OSError, StopIteration):
+            return  # it has ended: what the caller checks next says how
+        if int(caught.split()[1], 16) >> (signum - 1) & 1:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"process {pid} did not handle signal {signum} within {timeout:g} s")
+
+
+def run_cli(capsys, *args) -> subprocess.CompletedProcess:
+    """``taxi-tui ARGS`` in this process, as ``python -m taxi_tui`` runs it (``sys.exit(main())``):
+    its exit code, stdout and stderr. A new interpreter costs a second or more; tests of what only
+    a real process shows (its own exit status, a pipe, a signal) start one instead."""
+    from taxi_tui.__main__ import main
+
+    argv = [str(a) for a in args]
+    capsys.readouterr()
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse's errors and --help
+        code = exc.code
+    out = capsys.readouterr()
+    return subprocess.CompletedProcess(["taxi-tui", *argv], code, out.out, out.err)
 
 
 class Pty:

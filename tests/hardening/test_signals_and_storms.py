@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import Pty, wait_for
+from helpers import Pty, wait_for, wait_for_handler
 from textual import events
 
 from taxi_tui.app import TaxiApp
@@ -93,9 +93,12 @@ async def test_the_ways_out_are_never_dropped(isolated_saves):
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to find the pool's processes")
 @pytest.mark.parametrize("signum, code", [(signal.SIGTERM, 143), (signal.SIGHUP, 129)], ids=["SIGTERM", "SIGHUP"])
 def test_sigterm_to_a_search_stops_its_workers_and_the_resource_tracker(tmp_path, signum, code):
+    # The child starts with SIGHUP's default even when the suite runs under nohup (which it would
+    # inherit, and rightly keep: see the test below).
     proc = subprocess.Popen([sys.executable, "-m", "taxi_tui", "search", "--alpha", "0.1,0.5,1", "--gamma", "0.6,0.9",
                              "--seeds", "40", "--episodes", "20000", "--workers", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_DFL))
     deadline = time.monotonic() + 60
     while len(children_of(proc.pid)) < 3 and time.monotonic() < deadline:  # two workers and the tracker
         time.sleep(0.1)
@@ -116,7 +119,8 @@ def test_under_nohup_sighup_stays_ignored(tmp_path):
                              "--quiet", "--out", str(tmp_path / "t.npz")],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN))
-    time.sleep(2)  # into the training loop
+    wait_for_handler(proc.pid, signal.SIGTERM)  # into the command, past the interpreter's start
+    time.sleep(0.5)  # into the training loop
     proc.send_signal(signal.SIGHUP)
     time.sleep(1.5)
     assert proc.poll() is None, "SIGHUP ended a command run under nohup"

@@ -15,6 +15,10 @@ from served import CODE, Tab, alive, children_of, counter, wait_until
 
 from taxi_tui.engine.files.replay import load_replay
 
+#: ``play`` from state 328: the taxi is not on the passenger, so ``p`` is an illegal pickup (an
+#: unseeded start is on the passenger in 12 of 300 start states, where ``p`` picks it up).
+OFF_THE_PASSENGER = ("play", "--state", "328")
+
 #: Addresses of the page a browser would ask for.
 PAGES = ["/", "/static/js/textual.js", "/static/css/xterm.css", "/static/fonts/RobotoMono-Regular.ttf",
          "/download/anything"]
@@ -60,7 +64,7 @@ async def test_the_page_takes_every_file_from_the_server_itself(classroom):
 
 
 async def test_each_tab_is_its_own_app_and_closing_it_ends_that_process(classroom):
-    room = classroom()
+    room = classroom(command=OFF_THE_PASSENGER)
     async with aiohttp.ClientSession() as http:
         first = Tab(await http.ws_connect(room.ws_url()))
         second = Tab(await http.ws_connect(room.ws_url()))
@@ -111,7 +115,7 @@ async def test_saves_from_browsers_go_to_the_servers_saves_folder_under_unique_n
 
 
 async def test_sessions_beyond_the_bound_are_refused_and_the_others_go_on(classroom):
-    room = classroom("--max-sessions", "1")
+    room = classroom("--max-sessions", "1", command=OFF_THE_PASSENGER)
     async with aiohttp.ClientSession() as http:
         tab = Tab(await http.ws_connect(room.ws_url()))
         await tab.wait_for("Timesteps")
@@ -126,7 +130,7 @@ async def test_sessions_beyond_the_bound_are_refused_and_the_others_go_on(classr
 
 
 async def test_odd_messages_end_only_their_own_session(classroom):
-    room = classroom()
+    room = classroom(command=OFF_THE_PASSENGER)
     async with aiohttp.ClientSession() as http:
         good = Tab(await http.ws_connect(room.ws_url()))
         await good.wait_for("Timesteps")

@@ -7,12 +7,15 @@ import sys
 import numpy as np
 import pytest
 
+from helpers import run_cli
+
 from taxi_tui import __version__
 from taxi_tui.__main__ import main
 from taxi_tui.cli.parser import COMMANDS
 
 
 def cli(*args, env=None):
+    """The real command in a new interpreter: its own exit status and what it writes."""
     return subprocess.run([sys.executable, "-m", "taxi_tui", *args], capture_output=True, text=True,
                           env=env, timeout=300)
 
@@ -112,8 +115,8 @@ def test_search_table(capsys):
         (["bench", "--seconds", "-1"], "--seconds"),
     ],
 )
-def test_bad_input_is_one_line_exit_2(tmp_path, args, needle):
-    result = cli(*args, "--saves", str(tmp_path)) if args[0] != "frobnicate" else cli(*args)
+def test_bad_input_is_one_line_exit_2(capsys, tmp_path, args, needle):
+    result = run_cli(capsys, *args, "--saves", str(tmp_path)) if args[0] != "frobnicate" else run_cli(capsys, *args)
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
@@ -129,8 +132,8 @@ def test_bad_qtable_file_is_one_line(tmp_path):
     assert result.stderr.strip() == f"taxi-tui eval: error: {bad}: not an .npz file (not a zip archive)"
 
 
-def test_bench_json_runs_both_loops():
-    result = cli("bench", "--seconds", "0.3", "--episodes", "2000", "--json")
+def test_bench_json_runs_both_loops(capsys):
+    result = run_cli(capsys, "bench", "--seconds", "0.3", "--episodes", "2000", "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     assert data["ratio"] > 1

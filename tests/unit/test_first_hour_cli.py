@@ -8,6 +8,7 @@ import sys
 from dataclasses import replace
 
 import pytest
+from helpers import run_cli
 
 from taxi_tui.cli.parser import with_default_command
 from taxi_tui.engine.rl.envs import EnvConfig, action_mask, make_env
@@ -50,11 +51,11 @@ def test_output_piped_into_a_reader_that_stops_is_no_traceback(pipeline, trained
     assert result.returncode == 0, result.stderr
 
 
-def test_play_options_work_without_naming_play():
+def test_play_options_work_without_naming_play(capsys):
     assert with_default_command(["--state", "328"]) == ["play", "--state", "328"]
     assert with_default_command(["--saves=x"]) == ["play", "--saves=x"]
     assert with_default_command(["--help"]) == ["--help"] and with_default_command(["train"]) == ["train"]
-    result = subprocess.run([*CLI, "--state", "328", "--help"], capture_output=True, text=True, timeout=60)
+    result = run_cli(capsys, "--state", "328", "--help")
     assert result.returncode == 0 and "--state N" in result.stdout
 
 
@@ -104,8 +105,7 @@ def test_the_best_evaluated_table_is_picked_not_the_newest(tmp_path, capsys):
     line = pick.describe(EnvConfig())
     assert good.name in line and "preset fast" in line and "optimal from 300/300" in line and "best-evaluated of 2" in line
     assert worse.exists()
-    result = subprocess.run([*CLI, "eval", "--episodes", "3", "--saves", str(tmp_path)], capture_output=True,
-                            text=True, timeout=300)
+    result = run_cli(capsys, "eval", "--episodes", "3", "--saves", tmp_path)
     assert f"using {good.name}" in result.stderr
 
 
@@ -126,10 +126,10 @@ def test_the_has_effect_names_wrap_into_aligned_lines():
     assert wrapped(["south", "north", "east", "west"], 20) == ["south north east", "west"]
 
 
-def test_cliff_walkings_limit_is_the_apps_own_and_the_help_says_so():
+def test_cliff_walkings_limit_is_the_apps_own_and_the_help_says_so(capsys):
     assert not EnvConfig("CliffWalking-v1").has_registered_limit() and EnvConfig().has_registered_limit()
     assert EnvConfig("CliffWalking-v1").time_limit() == 500
-    result = subprocess.run([*CLI, "play", "--help"], capture_output=True, text=True, timeout=60)
+    result = run_cli(capsys, "play", "--help")
     assert "the app's own 500" in " ".join(result.stdout.split())
 
 

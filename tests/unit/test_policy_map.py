@@ -4,20 +4,16 @@ marked; the text and JSON of ``taxi-tui policy``; rewards changed by name."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
+from helpers import run_cli
 
 from taxi_tui.engine.rl.envs import EnvConfig, encode_state, make_env
 from taxi_tui.engine.errors import EnvError
 from taxi_tui.engine.rl.evaluate import value_iteration
 from taxi_tui.engine.rl.model import compile_model, env_model
 from taxi_tui.engine.rl.policy import disagreements, policy_slice, slice_lines, terminal_states
-
-CLI = [sys.executable, "-m", "taxi_tui"]
-
 
 @pytest.fixture(scope="module")
 def taxi():
@@ -60,16 +56,15 @@ def test_disagreements_with_the_optimum(taxi):
     assert any("*" in line for line in slice_lines(learned, optimal))
 
 
-def test_policy_command_prints_text_and_json(tmp_path):
-    result = subprocess.run([*CLI, "policy", "--optimal", "--json", "--passenger", "Y", "--destination", "R"],
-                            capture_output=True, text=True, timeout=120)
+def test_policy_command_prints_text_and_json(capsys, tmp_path):
+    result = run_cli(capsys, "policy", "--optimal", "--json", "--passenger", "Y", "--destination", "R")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)
     assert len(data["actions"]) == 5 and len(data["values"][0]) == 5
     assert data["actions"][4][0] == "pickup" and data["values"][4][0] == 15.0
-    text = subprocess.run([*CLI, "policy", "--optimal"], capture_output=True, text=True, timeout=120).stdout
+    text = run_cli(capsys, "policy", "--optimal").stdout
     assert "passenger at Y, destination R" in text and "p" in text
-    bad = subprocess.run([*CLI, "policy", "--saves", str(tmp_path)], capture_output=True, text=True, timeout=120)
+    bad = run_cli(capsys, "policy", "--saves", tmp_path)
     assert bad.returncode == 2 and "no Q-table" in bad.stderr and "Traceback" not in bad.stderr
 
 
@@ -85,12 +80,11 @@ def test_rewards_are_named_checked_and_change_the_optimum():
             make_env(EnvConfig(rewards=bad))
 
 
-def test_reward_options_on_the_command_line(tmp_path):
-    helps = subprocess.run([*CLI, "train", "--help"], capture_output=True, text=True, timeout=60).stdout
+def test_reward_options_on_the_command_line(capsys, tmp_path):
+    helps = run_cli(capsys, "train", "--help").stdout
     assert "Taxi: step, delivery, illegal" in " ".join(helps.split())
-    bad = subprocess.run([*CLI, "eval", "--reward", "speed=3"], capture_output=True, text=True, timeout=60)
+    bad = run_cli(capsys, "eval", "--reward", "speed=3")
     assert bad.returncode == 2 and "unknown reward 'speed'" in bad.stderr and len(bad.stderr.splitlines()) == 1
-    out = subprocess.run([*CLI, "eval", "--json", "--episodes", "5", "--reward", "step=0", "--saves", str(tmp_path)],
-                         capture_output=True, text=True, timeout=300)
+    out = run_cli(capsys, "eval", "--json", "--episodes", "5", "--reward", "step=0", "--saves", tmp_path)
     data = json.loads(out.stdout)
     assert data["env"]["rewards"] == {"step": 0.0} and data["optimum"]["mean_return"] == 20.0
