@@ -116,6 +116,16 @@ class Pty:
             self.seen.extend(chunk)
         return bytes(self.seen)
 
+    def wait(self, timeout: float) -> int:
+        """The exit code, once the command ends within ``timeout`` seconds, reading what it writes
+        meanwhile: a terminal nobody reads fills up, and a program writing to it then blocks."""
+        deadline = time.monotonic() + timeout
+        while self.proc.poll() is None:
+            if time.monotonic() > deadline:
+                raise subprocess.TimeoutExpired(self.proc.args, timeout)
+            self.read(0.05)
+        return self.proc.returncode
+
     def close(self) -> None:
         if self.proc.poll() is None:
             self.proc.kill()

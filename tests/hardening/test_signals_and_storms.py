@@ -138,7 +138,7 @@ def test_sigterm_to_the_app_restores_the_terminal(tmp_path):
         assert b"\x1b[?1049h" in pty.seen and b"\x1b[?1000h" in pty.seen  # alternate screen and mouse on
         started = len(pty.seen)
         pty.proc.send_signal(signal.SIGTERM)
-        pty.proc.wait(timeout=15)
+        pty.wait(timeout=15)
         tail = pty.read(0.5)[started:]
         assert pty.proc.returncode == 143
         assert b"\x1b[?1049l" in tail and b"\x1b[?1000l" in tail  # both off again

@@ -135,11 +135,13 @@ async def test_odd_messages_end_only_their_own_session(classroom):
         good = Tab(await http.ws_connect(room.ws_url()))
         await good.wait_for("Timesteps")
         (app,) = room.app_processes()
-        for junk in ("not json", '["stdin"]', '{"a": 1}', '["resize", {"width": "x"}]', "[1, 2, 3]",
-                     '["resize", {"width": 100000, "height": 100000}]'):
-            bad = Tab(await http.ws_connect(room.ws_url()))
+        junks = ("not json", '["stdin"]', '{"a": 1}', '["resize", {"width": "x"}]', "[1, 2, 3]",
+                 '["resize", {"width": 100000, "height": 100000}]')
+        bads = [Tab(await http.ws_connect(room.ws_url())) for _ in junks]
+        for bad, junk in zip(bads, junks):
             await bad.ws.send_str(junk)
-            await bad.pump(3)
+        await asyncio.gather(*(bad.pump(3) for bad in bads))  # side by side: three seconds, not eighteen
+        for bad in bads:
             await bad.ws.close()
         await good.pump(1)
         wait_until(lambda: room.app_processes() == [app], 30, "the odd sessions' apps to end")

@@ -78,5 +78,5 @@ def test_command_in_a_pty_draws_and_quits(tmp_path):
         text = wait_until(read, lambda s: "Timesteps" in s and "State 328" in s and "┏" in s)
         assert "Penalties" in text and "P[328]" in text
         os.write(pty.master, b"q")
-        pty.proc.wait(timeout=15)
+        pty.wait(timeout=15)
         assert pty.proc.returncode == 0
