@@ -57,7 +57,7 @@ def in_processes(fn: Callable[[Any], Any], jobs: list, workers: int,
     Raises:
         Exception: what a job raised, or :class:`JobError` when a worker died.
     """
-    if not jobs:
+    if not jobs or (should_stop is not None and should_stop()):
         return
     crew = _Crew(fn, min(max(1, workers), len(jobs)))
     try:
