@@ -93,7 +93,8 @@ def test_workers_die_with_their_parent():
     finally:
         parent.kill()
         parent.wait(timeout=10)
-    deadline = time.monotonic() + 1.0
+    # A worker looks every 0.1 s (0.1-0.6 s measured, on a loaded machine); the margin is for the load.
+    deadline = time.monotonic() + 3.0
     while any(map(alive, family)) and time.monotonic() < deadline:
         time.sleep(0.02)
     assert not any(map(alive, family))
