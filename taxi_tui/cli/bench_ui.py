@@ -280,9 +280,10 @@ async def _learn_playback(saves: Path, speed: float, seconds: float) -> dict[str
         updates, frames, elapsed = learner.env_steps, clock.frames - frames_before, sampled.pop("seconds")
         latencies = await _speed_key_latency(app, clock, screen.board, speed, 2.0)
         screen.board.playing = False
+        dropped = screen.board.dropped_steps
     return {"target_updates_per_s": speed, "seconds": round(elapsed, 2), "updates": updates,
             "achieved_updates_per_s": round(updates / elapsed, 1), "frames_per_s": round(frames / elapsed, 1),
-            **sampled, "dropped_updates": screen.board.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
+            **sampled, "dropped_updates": dropped, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
 
 
 async def _lesson_pages(saves: Path, materials, size: tuple[int, int]) -> dict[str, Any]:

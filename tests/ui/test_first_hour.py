@@ -121,7 +121,7 @@ async def test_the_train_screen_fits_80x24(make_app):
     app = make_app()
     async with app.run_test(size=(80, 24)) as pilot:
         await pilot.press("ctrl+t")
-        await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen), "the Train screen")
+        await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen) and app.screen.is_mounted, "the Train screen")
         screen = app.screen
         screen.query_one("#episodes").value = "300"
         await pilot.press("ctrl+r")
