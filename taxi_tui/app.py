@@ -63,6 +63,8 @@ class TaxiApp(App[int]):
         self.settings = settings or PlaySettings()
         self.register_theme(HIGH_CONTRAST)
         self.key_filter = KeyStormFilter()
+        #: Until when each notification shown (message, title, severity) stays on screen.
+        self._showing: dict[tuple[str, str, str], float] = {}
 
     def on_mount(self) -> None:
         # SIGTERM raised inside the event loop would kill whichever task it lands in (and asyncio
@@ -116,18 +118,24 @@ class TaxiApp(App[int]):
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:
         """Notifications are always plain text, control characters escaped: messages quote file names
-        and fields. (``markup`` is ignored: a widget's ``notify`` passes True by default.)"""
+        and fields. (``markup`` is ignored: a widget's ``notify`` passes True by default.)
+
+        One already showing is not raised again: a storm of keys can raise it many times.
+        """
         if timeout is None:
             timeout = self.NOTIFICATION_TIMEOUT
-        self.post_message(Notify(_Toast(printable(message), printable(title), severity, timeout, markup=False)))
+        toast = _Toast(printable(message), printable(title), severity, timeout, markup=False)
+        now, key = time.time(), (toast.message, toast.title, toast.severity)
+        if self._showing.get(key, 0.0) > now:
+            return
+        if len(self._showing) > 64:  # forget the toasts that are gone
+            self._showing = {k: until for k, until in self._showing.items() if until > now}
+        self._showing[key] = now + max(MIN_TOAST_SECONDS, timeout)
+        self.post_message(Notify(toast))
 
-    def _on_notify(self, event: Notify) -> None:
-        # A storm of keys can raise one notification many times: show it once.
-        new = event.notification
-        for shown in self._notifications:
-            if (shown.message, shown.title, shown.severity) == (new.message, new.title, new.severity):
-                return
-        super()._on_notify(event)
+    def clear_notifications(self) -> None:
+        self._showing.clear()
+        super().clear_notifications()
 
     def action_help(self) -> None:
         """Show the help screen for the current screen (once)."""
