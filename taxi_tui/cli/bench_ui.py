@@ -285,7 +285,8 @@ async def _learn_playback(saves: Path, speed: float, seconds: float, key_seconds
             **sampled, "dropped_updates": screen.dropped_steps, "key_to_frame_ms_while_learning": _stats_ms(latencies)}
 
 
-async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: float = 1.0) -> dict[str, Any]:
+async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: float = 1.0,
+                        pages=None) -> dict[str, Any]:
     """PageDown to the first frame showing the next page's board: every page the first time,
     ``settle`` seconds after the page before it was shown (the lesson builds the next page
     meanwhile), then again after going back; the slowest page of each round is named."""
@@ -298,7 +299,7 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: f
     result: dict[str, Any] = {"size": f"{size[0]}x{size[1]}"}
     async with app.run_test(size=size) as pilot:
         clock = _FrameClock(app)
-        screen = LessonScreen(load_pages(), materials=materials)
+        screen = LessonScreen(pages or load_pages(), materials=materials)
         await app.push_screen(screen)
         await pilot.pause(0.3)
         for visit in ("first_visit_ms", "again_ms"):
@@ -320,19 +321,20 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: f
 
 
 def lesson_pages(saves: Path, materials=None, sizes=((80, 24), (200, 55)),
-                 settle: float = 1.0) -> list[dict[str, Any]]:
+                 settle: float = 1.0, pages=None) -> list[dict[str, Any]]:
     """Page-to-page times of the lesson at 80x24 and on a projector-sized 200x55.
 
     Args:
         materials: the lesson's ``Materials``, prepared here (a few seconds) when not given.
         settle: seconds between one page shown and the next PageDown.
+        pages: the lesson's pages to turn (all of the package's when None).
     """
     from taxi_tui.engine.teaching.lesson import Materials, prepare
 
     if materials is None:
         materials = Materials()
         prepare(materials)
-    return [asyncio.run(_lesson_pages(saves, materials, size, settle)) for size in sizes]
+    return [asyncio.run(_lesson_pages(saves, materials, size, settle, pages)) for size in sizes]
 
 
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,

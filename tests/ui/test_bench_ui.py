@@ -1,5 +1,6 @@
 """The UI benchmark runs headless (its figures are read by people, not asserted here). Its quick
-form leaves out the lesson, whose paging is checked on its own at one size, without waiting."""
+form leaves out the lesson, whose paging is checked on its own: three pages at one size, without
+waiting between them."""
 
 from __future__ import annotations
 
@@ -19,10 +20,10 @@ def test_the_lesson_is_paged_and_reported(tmp_path, lesson_materials):
     from taxi_tui.cli.bench_ui import format_ui, lesson_pages
     from taxi_tui.engine.teaching.lesson import load_pages
 
-    (pages,) = lesson_pages(tmp_path, lesson_materials, sizes=((80, 24),), settle=0.05)
-    kinds = [page.live for page in load_pages()]
+    first = load_pages()[:3]  # boards that are quick to build: the paging is under test, not the pages
+    (pages,) = lesson_pages(tmp_path, lesson_materials, sizes=((80, 24),), settle=0.05, pages=first)
     for visit in ("first_visit_ms", "again_ms"):
-        assert pages[visit]["n"] == len(kinds) - 1 and pages[visit]["slowest_page"] in kinds[1:]
+        assert pages[visit]["n"] == 2 and pages[visit]["slowest_page"] in [page.live for page in first[1:]]
     quick = {"startup_headless": {"seconds": 1.0, "numba_imported": False}, "key_to_frame_ms": {"n": 0},
              "playback": {"target_steps_per_s": 60, "achieved_steps_per_s": 60, "frames_per_s": 60,
                           "steps_behind_first_third": 0, "steps_behind_last_third": 0, "dropped_steps": 0,
