@@ -105,7 +105,7 @@ def test_the_engine_holds_no_process_probes_and_test_helpers_import_no_cli_modul
 #: Modules not yet in shape: app.py's key-storm filter still reads ``textual._time`` until the branch
 #: ``app`` gives it a public clock; taxi_grid.py: TaxiGrid's 391 lines are still one class. Remove each
 #: entry as its branch lands.
-NOT_YET_ON_BOARDS = {"app.py", "widgets/taxi_grid.py"}
+NOT_YET_ON_BOARDS = {"widgets/taxi_grid.py"}
 MAX_SCREEN_LINES = 400
 MAX_CLASS_LINES = 300
 
