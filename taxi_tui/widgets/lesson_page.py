@@ -110,15 +110,16 @@ class LivePage(Vertical):
         if self.waiting or (self.session is None and page.live in DRIVE_KINDS + LEARN_KINDS):
             await self.mount(Static(WAITING.get(page.live, BROKEN), classes="lesson-note", markup=False))
             return
+        # The figures first and the board's view last: a page whose view is there is whole.
+        await self.mount_all(self._figures(materials))
         if self.session is not None:
             board = LessonBoard(self._source(), speed=page.speed, clock=self.clock)
             board.set_reactive(Board.map_on, page.map)
             if page.live == "map":
                 # One slice throughout, the passenger in the taxi: the values spread back from the destination.
                 board.map.slice = (TAXI_IN_TAXI, 0)
-            await self.mount(board)
+            await self.mount(board, before=0)
             await board.mount(self._view())
-        await self.mount_all(self._figures(materials))
 
     def _source(self) -> LessonDriveSource | LessonLearnSource:
         if isinstance(self.session, LearnSession):
