@@ -4,11 +4,14 @@ Drawn line by line with ``render_line`` and styled through ``COMPONENT_CLASSES``
 checkerboard example), so themes restyle it. Colour is never the only cue: pads carry their letter,
 the taxi's glyph changes when loaded, the passenger is ``●``, the destination ``★``, a bumped wall a
 thick block, a hole ``○``, the cliff ``▒``.
+
+The widget keeps the layers and repaints only what changed; what each layer holds is painted by its
+own module: :mod:`~taxi_tui.widgets.grid_tiles` (frame, walls, tiles), :mod:`~taxi_tui.widgets.map_layer`
+(the policy map) and :mod:`~taxi_tui.widgets.grid_pieces` (taxi, passenger, destination, bump), at the
+cell size :mod:`~taxi_tui.widgets.grid_geometry` fits.
 """
 
 from __future__ import annotations
-
-from typing import NamedTuple
 
 from rich.style import Style
 from textual import events
@@ -18,63 +21,13 @@ from textual.reactive import reactive
 from textual.strip import Strip
 from textual.widget import Widget
 
-from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, GridState, TaxiState
+from taxi_tui.engine.rl.envs import GridState, TaxiState
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.widgets.canvas import Canvas
+from taxi_tui.widgets.grid_geometry import Layout, fit, minimum_size
+from taxi_tui.widgets.grid_pieces import Pieces, draw_pieces
+from taxi_tui.widgets.grid_tiles import draw_letter, draw_note, draw_tiles
 from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView, cell_signature, draw_cell
-
-#: Cell sizes (width, height) tried from the largest down; terminal cells are about twice as tall as wide.
-CELL_SIZES = ((13, 6), (11, 5), (9, 4), (7, 3), (5, 2), (3, 1))
-
-PAD_CLASSES = {"R": "pad-r", "G": "pad-g", "Y": "pad-y", "B": "pad-b"}
-LAKE_CLASSES = {"S": "start", "F": "ice", "H": "hole", "G": "goal"}
-CLIFF_CLASSES = {"S": "start", "G": "goal", "C": "cliff", ".": "floor"}
-
-PASSENGER = "●"
-#: Drawn beside the taxi or the agent after a move that slipped (rain, ice).
-SLIP = "~"
-DESTINATION = "★"
-HOLE = "○"
-CLIFF = "▒"
-#: Thick blocks drawn over a wall the taxi just bumped into, by direction.
-BUMP_GLYPHS = {"north": "▀", "south": "▄", "east": "▐", "west": "▌"}
-
-#: Heavy box-drawing characters by which arms they have: (up, down, left, right).
-JUNCTIONS = {
-    (True, True, True, True): "╋", (True, True, True, False): "┫", (True, True, False, True): "┣",
-    (True, False, True, True): "┻", (False, True, True, True): "┳", (True, True, False, False): "┃",
-    (False, False, True, True): "━", (True, False, True, False): "┛", (True, False, False, True): "┗",
-    (False, True, True, False): "┓", (False, True, False, True): "┏", (True, False, False, False): "╹",
-    (False, True, False, False): "╻", (False, False, True, False): "╸", (False, False, False, True): "╺",
-}
-
-
-class Layout(NamedTuple):
-    """Where the grid sits in the widget: cell size and the top-left offset."""
-
-    cell_w: int
-    cell_h: int
-    left: int
-    top: int
-
-
-def grid_size(grid: GridMap, cell_w: int, cell_h: int) -> Size:
-    """The characters a grid takes with cells of ``cell_w`` x ``cell_h`` (one-character walls between)."""
-    return Size(grid.cols * (cell_w + 1) + 1, grid.rows * (cell_h + 1) + 1)
-
-
-def minimum_size(grid: GridMap) -> Size:
-    """The smallest room the grid can be drawn in."""
-    return grid_size(grid, *CELL_SIZES[-1])
-
-
-def fit(grid: GridMap, room: Size) -> Layout | None:
-    """The largest cell size whose grid fits in ``room``, centred; None when none fits."""
-    for cell_w, cell_h in CELL_SIZES:
-        need = grid_size(grid, cell_w, cell_h)
-        if need.width <= room.width and need.height <= room.height:
-            return Layout(cell_w, cell_h, (room.width - need.width) // 2, (room.height - need.height) // 2)
-    return None
 
 
 class TaxiGrid(Widget):
@@ -276,9 +229,9 @@ class TaxiGrid(Widget):
                 sig = cell_signature(view, row, col)
                 if self._cells.get((row, col)) != sig:
                     self._cells[(row, col)] = sig
-                    x0, y0 = self._cell_origin(lay, row, col)
+                    x0, y0 = lay.cell_origin(row, col)
                     draw_cell(self._layer, view, row, col, x0, y0, lay.cell_w, lay.cell_h, self._style)
-                    self._draw_letter(self._layer, lay, row, col)
+                    draw_letter(self._layer, self.grid, lay, row, col, self._style)
                     changed.update(range(y0, y0 + lay.cell_h))
         for y in changed:
             self._layer_strips.pop(y, None)
@@ -295,14 +248,11 @@ class TaxiGrid(Widget):
         layout = fit(self.grid, room)
         if layout is None:
             need = minimum_size(self.grid)
-            self._base_canvas = self._note(room, [f"grid needs {need.width}x{need.height}",
-                                                  f"has {room.width}x{room.height}"])
+            self._base_canvas = draw_note(room, [f"grid needs {need.width}x{need.height}",
+                                                 f"has {room.width}x{room.height}"], self.rich_style, self._style)
             return
         canvas = Canvas(room, self.rich_style)
-        self._draw_lines(canvas, layout)
-        for row in range(self.grid.rows):
-            for col in range(self.grid.cols):
-                self._draw_tile(canvas, layout, row, col)
+        draw_tiles(canvas, self.grid, layout, self._style)
         self._base_canvas = canvas
 
     def _draw_overlay(self) -> dict[int, Strip]:
@@ -311,153 +261,9 @@ class TaxiGrid(Widget):
         if lay is None or base is None or self.position is None:
             return {}
         canvas = base.copy()
-        pos = self.position
-        marks = self._marks()
-        for (row, col), items in marks.items():
-            self._draw_marks(canvas, lay, row, col, items, here=(row, col) == (pos.row, pos.col))
-        if (pos.row, pos.col) not in marks:
-            self._draw_marks(canvas, lay, pos.row, pos.col, [], here=True)
-        self._draw_bump(canvas, lay)
+        pieces = Pieces(self.position, self.bump, self.penalty, self.done, self.slipped)
+        draw_pieces(canvas, self.grid, lay, pieces, self._style)
         return {y: canvas.strip(y) for y in canvas.touched}
-
-    def _note(self, room: Size, lines: list[str]) -> Canvas:
-        canvas = Canvas(room, self.rich_style)
-        style = self._style("note")
-        top = max(0, (room.height - len(lines)) // 2)
-        for i, text in enumerate(lines):
-            canvas.text(max(0, (room.width - len(text)) // 2), top + i, text, style)
-        return canvas
-
-    def _draw_lines(self, canvas: Canvas, lay: Layout) -> None:
-        """The frame, the walls between cells and faint dotted lines where a move can pass."""
-        g, w, h = self.grid, lay.cell_w, lay.cell_h
-        wall, gap = self._style("wall"), self._style("gap")
-        for r in range(g.rows + 1):
-            y = lay.top + r * (h + 1)
-            for c in range(g.cols + 1):
-                x = lay.left + c * (w + 1)
-                arms = (
-                    r > 0 and g.wall_at(r - 1, c),
-                    r < g.rows and g.wall_at(r, c),
-                    c > 0 and r in (0, g.rows),
-                    c < g.cols and r in (0, g.rows),
-                )
-                if any(arms):
-                    canvas.put(x, y, JUNCTIONS[arms], wall)
-                if c < g.cols and r in (0, g.rows):
-                    canvas.text(x + 1, y, "━" * w, wall)
-            if r < g.rows:
-                for c in range(g.cols + 1):
-                    x = lay.left + c * (w + 1)
-                    is_wall = g.wall_at(r, c)
-                    for dy in range(h):
-                        canvas.put(x, y + 1 + dy, "┃" if is_wall else "┆", wall if is_wall else gap)
-
-    def _cell_origin(self, lay: Layout, row: int, col: int) -> tuple[int, int]:
-        return lay.left + 1 + col * (lay.cell_w + 1), lay.top + 1 + row * (lay.cell_h + 1)
-
-    def _tile_class(self, tile: str) -> str:
-        family = self.grid.family
-        if family == "taxi":
-            return PAD_CLASSES.get(tile, "floor")
-        if family == "frozenlake":
-            return LAKE_CLASSES.get(tile, "floor")
-        return CLIFF_CLASSES.get(tile, "floor")
-
-    def _draw_tile(self, canvas: Canvas, lay: Layout, row: int, col: int) -> None:
-        """A cell's floor, its letter (a pad, S, H, G, C) and the marks that never move."""
-        x0, y0 = self._cell_origin(lay, row, col)
-        w, h = lay.cell_w, lay.cell_h
-        tile = self.grid.tile(row, col)
-        base = self._style(self._tile_class(tile))
-        for dy in range(h):
-            canvas.text(x0, y0 + dy, " " * w, base)
-        if tile.strip() and tile != "." and (self.grid.family == "taxi" or tile in "SGHC"):
-            canvas.put(x0, y0, tile, base)  # the tile's style colours its letter
-        fixed = {"H": HOLE * 3, "C": CLIFF * 3}.get(tile) if self.grid.family != "taxi" else None
-        if fixed:
-            if h == 1:
-                canvas.put(x0 + w - 1, y0, fixed[0], base)
-            else:
-                canvas.text(x0 + max(0, (w - len(fixed)) // 2), y0 + h - 1, fixed, base)
-        if tile == "G" and self.grid.family != "taxi":
-            canvas.put(x0 + w - 1, y0, DESTINATION, base + self._style("destination", partial=True))
-
-    def _draw_letter(self, canvas: Canvas, lay: Layout, row: int, col: int) -> None:
-        """A tile's letter again, over the map's colours, so the pads and holes stay named."""
-        tile = self.grid.tile(row, col)
-        if tile.strip() and tile != "." and (self.grid.family == "taxi" or tile in "SGHC"):
-            x0, y0 = self._cell_origin(lay, row, col)
-            canvas.put(x0, y0, tile, self._style(self._tile_class(tile)))
-
-    def _marks(self) -> dict[tuple[int, int], list[str]]:
-        """Taxi's moving marks by cell: the waiting passenger and the destination."""
-        pos = self.position
-        marks: dict[tuple[int, int], list[str]] = {}
-        if isinstance(pos, TaxiState):
-            locs = self.grid.locs
-            if pos.passenger != TAXI_IN_TAXI:
-                marks.setdefault(locs[pos.passenger], []).append(PASSENGER)
-            marks.setdefault(locs[pos.destination], []).append(DESTINATION)
-        return marks
-
-    def _draw_marks(self, canvas: Canvas, lay: Layout, row: int, col: int, marks: list[str], here: bool) -> None:
-        """The passenger (bottom centre), the destination (top right) and the taxi (middle) in a cell."""
-        x0, y0 = self._cell_origin(lay, row, col)
-        w, h = lay.cell_w, lay.cell_h
-        base = self._style(self._tile_class(self.grid.tile(row, col)))
-        passenger = base + self._style("passenger", partial=True)
-        destination = base + self._style("destination", partial=True)
-        if h == 1:
-            # One line: the letter, then the taxi (or the passenger), then the destination.
-            x = x0 + 1
-            if here:
-                text, style = self._body(1)
-                canvas.put(x, y0, text, style)
-                x += 1
-            for mark in marks:
-                if x < x0 + w:
-                    canvas.put(x, y0, mark, passenger if mark == PASSENGER else destination)
-                    x += 1
-            return
-        if DESTINATION in marks:
-            canvas.put(x0 + w - 1, y0, DESTINATION, destination)
-        if PASSENGER in marks:
-            if h == 2 and here:  # no spare line: beside the letter
-                canvas.put(x0 + 2, y0, PASSENGER, passenger)
-            else:
-                canvas.put(x0 + w // 2, y0 + h - 1, PASSENGER, passenger)
-        if here:
-            text, style = self._body(w - 2 if w >= 5 else w)
-            canvas.text(x0 + (w - len(text)) // 2, y0 + h // 2, text, style)
-
-    def _body(self, width: int) -> tuple[str, Style]:
-        """The taxi (or the agent of a grid world) as text of ``width`` characters, and its style."""
-        pos = self.position
-        if isinstance(pos, TaxiState):
-            loaded = pos.passenger == TAXI_IN_TAXI
-            style = self._style("penalty" if self.penalty else "taxi-loaded" if loaded else "taxi-empty")
-            name = "taxi" if width >= 5 else "T"
-            text = name + (PASSENGER if loaded else "") + ("!" if self.penalty else SLIP if self.slipped else "")
-        else:
-            style = self._style("penalty" if self.penalty else "agent")
-            mark = "!" if self.penalty else DESTINATION if self.done else SLIP if self.slipped else ""
-            text = "@" + mark
-        return text[:width].center(width), style
-
-    def _draw_bump(self, canvas: Canvas, lay: Layout) -> None:
-        """Mark the wall the last move bumped into with a thick block."""
-        if self.bump not in BUMP_GLYPHS or self.position is None:
-            return
-        x0, y0 = self._cell_origin(lay, self.position.row, self.position.col)
-        w, h, glyph, style = lay.cell_w, lay.cell_h, BUMP_GLYPHS[self.bump], self._style("bump")
-        if self.bump in ("east", "west"):
-            x = x0 + w if self.bump == "east" else x0 - 1
-            for dy in range(h):
-                canvas.put(x, y0 + dy, glyph, style)
-        else:
-            y = y0 - 1 if self.bump == "north" else y0 + h
-            canvas.text(x0, y, glyph * w, style)
 
     def on_click(self, event: events.Click) -> None:
         lay = self.layout()

@@ -102,10 +102,6 @@ def test_the_engine_holds_no_process_probes_and_test_helpers_import_no_cli_modul
     assert not users, users
 
 
-#: Modules not yet in shape: app.py's key-storm filter still reads ``textual._time`` until the branch
-#: ``app`` gives it a public clock; taxi_grid.py: TaxiGrid's 391 lines are still one class. Remove each
-#: entry as its branch lands.
-NOT_YET_ON_BOARDS = {"widgets/taxi_grid.py"}
 MAX_SCREEN_LINES = 400
 MAX_CLASS_LINES = 300
 
@@ -114,8 +110,6 @@ def test_nothing_uses_textuals_private_api():
     found = []
     for path in PACKAGE.rglob("*.py"):
         rel = path.relative_to(PACKAGE).as_posix()
-        if rel in NOT_YET_ON_BOARDS:
-            continue
         for number, line in enumerate(path.read_text().splitlines(), 1):
             if "._bindings" in line or re.search(r"\bfrom textual\._|\bimport textual\._", line):
                 found.append(f"{rel}:{number}")
@@ -126,8 +120,6 @@ def test_no_screen_module_is_over_400_lines_and_no_class_over_300():
     long = []
     for path in PACKAGE.rglob("*.py"):
         rel = path.relative_to(PACKAGE).as_posix()
-        if rel in NOT_YET_ON_BOARDS:
-            continue
         text = path.read_text()
         if rel.startswith("screens/") and len(text.splitlines()) > MAX_SCREEN_LINES:
             long.append(f"{rel} ({len(text.splitlines())} lines)")

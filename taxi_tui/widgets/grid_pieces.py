@@ -1,0 +1,119 @@
+"""The grid's moving parts, drawn over copies of the lines they touch: the taxi (or a grid world's
+agent ``@``), Taxi's waiting passenger ``●`` and destination ``★``, and the thick block of a wall
+just bumped into. The taxi's text changes when it is loaded, penalised or slipped, so colour is
+never the only cue.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rich.style import Style
+
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, GridState, TaxiState
+from taxi_tui.engine.rl.grid_map import GridMap
+from taxi_tui.widgets.canvas import Canvas
+from taxi_tui.widgets.grid_geometry import Layout
+from taxi_tui.widgets.grid_tiles import DESTINATION, StyleOf, tile_class
+
+PASSENGER = "●"
+#: Drawn beside the taxi or the agent after a move that slipped (rain, ice).
+SLIP = "~"
+#: Thick blocks drawn over a wall the taxi just bumped into, by direction.
+BUMP_GLYPHS = {"north": "▀", "south": "▄", "east": "▐", "west": "▌"}
+
+
+@dataclass(frozen=True)
+class Pieces:
+    """One state's moving parts: where the taxi is, and what the last step did."""
+
+    position: TaxiState | GridState
+    bump: str | None = None
+    penalty: bool = False
+    done: bool = False
+    slipped: bool = False
+
+
+def draw_pieces(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, style: StyleOf) -> None:
+    """Every moving part of ``pieces`` on ``canvas``."""
+    pos = pieces.position
+    marks = _marks(grid, pos)
+    for (row, col), items in marks.items():
+        _draw_marks(canvas, grid, lay, pieces, row, col, items, (row, col) == (pos.row, pos.col), style)
+    if (pos.row, pos.col) not in marks:
+        _draw_marks(canvas, grid, lay, pieces, pos.row, pos.col, [], True, style)
+    _draw_bump(canvas, lay, pieces, style)
+
+
+def _marks(grid: GridMap, pos: TaxiState | GridState) -> dict[tuple[int, int], list[str]]:
+    """Taxi's moving marks by cell: the waiting passenger and the destination."""
+    marks: dict[tuple[int, int], list[str]] = {}
+    if isinstance(pos, TaxiState):
+        locs = grid.locs
+        if pos.passenger != TAXI_IN_TAXI:
+            marks.setdefault(locs[pos.passenger], []).append(PASSENGER)
+        marks.setdefault(locs[pos.destination], []).append(DESTINATION)
+    return marks
+
+
+def _draw_marks(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, row: int, col: int,
+                marks: list[str], here: bool, style: StyleOf) -> None:
+    """The passenger (bottom centre), the destination (top right) and the taxi (middle) in a cell."""
+    x0, y0 = lay.cell_origin(row, col)
+    w, h = lay.cell_w, lay.cell_h
+    base = style(tile_class(grid, grid.tile(row, col)))
+    passenger = base + style("passenger", partial=True)
+    destination = base + style("destination", partial=True)
+    if h == 1:
+        # One line: the letter, then the taxi (or the passenger), then the destination.
+        x = x0 + 1
+        if here:
+            text, body = _body(pieces, 1, style)
+            canvas.put(x, y0, text, body)
+            x += 1
+        for mark in marks:
+            if x < x0 + w:
+                canvas.put(x, y0, mark, passenger if mark == PASSENGER else destination)
+                x += 1
+        return
+    if DESTINATION in marks:
+        canvas.put(x0 + w - 1, y0, DESTINATION, destination)
+    if PASSENGER in marks:
+        if h == 2 and here:  # no spare line: beside the letter
+            canvas.put(x0 + 2, y0, PASSENGER, passenger)
+        else:
+            canvas.put(x0 + w // 2, y0 + h - 1, PASSENGER, passenger)
+    if here:
+        text, body = _body(pieces, w - 2 if w >= 5 else w, style)
+        canvas.text(x0 + (w - len(text)) // 2, y0 + h // 2, text, body)
+
+
+def _body(pieces: Pieces, width: int, style: StyleOf) -> tuple[str, Style]:
+    """The taxi (or the agent of a grid world) as text of ``width`` characters, and its style."""
+    pos = pieces.position
+    if isinstance(pos, TaxiState):
+        loaded = pos.passenger == TAXI_IN_TAXI
+        body = style("penalty" if pieces.penalty else "taxi-loaded" if loaded else "taxi-empty")
+        name = "taxi" if width >= 5 else "T"
+        text = name + (PASSENGER if loaded else "") + ("!" if pieces.penalty else SLIP if pieces.slipped else "")
+    else:
+        body = style("penalty" if pieces.penalty else "agent")
+        mark = "!" if pieces.penalty else DESTINATION if pieces.done else SLIP if pieces.slipped else ""
+        text = "@" + mark
+    return text[:width].center(width), body
+
+
+def _draw_bump(canvas: Canvas, lay: Layout, pieces: Pieces, style: StyleOf) -> None:
+    """Mark the wall the last move bumped into with a thick block."""
+    bump = pieces.bump
+    if bump not in BUMP_GLYPHS:
+        return
+    x0, y0 = lay.cell_origin(pieces.position.row, pieces.position.col)
+    w, h, glyph, block = lay.cell_w, lay.cell_h, BUMP_GLYPHS[bump], style("bump")
+    if bump in ("east", "west"):
+        x = x0 + w if bump == "east" else x0 - 1
+        for dy in range(h):
+            canvas.put(x, y0 + dy, glyph, block)
+    else:
+        y = y0 - 1 if bump == "north" else y0 + h
+        canvas.text(x0, y, glyph * w, block)
