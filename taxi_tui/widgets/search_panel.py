@@ -1,13 +1,15 @@
 """The Grid search tab: the lists to search, a progress bar and the ranked table.
 
 The panel runs its own search in a thread worker (the search starts its own processes, on all
-cores by default) and posts :class:`SearchPanel.Finished` when it ends, or
-:class:`SearchPanel.ConfigChosen` when a ranked row is selected.
+cores by default). The worker posts the run's news to the panel from its thread (``post_message`` is
+thread-safe): :class:`SearchPanel.Progressed`, then :class:`SearchPanel.Finished`, which the panel
+shows and lets bubble up to the screen. A ranked row selected posts :class:`SearchPanel.ConfigChosen`.
 """
 
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 from textual import on, work
 from textual.app import ComposeResult
@@ -22,7 +24,6 @@ from taxi_tui.engine.fields import SEARCH_FIELDS, build_space
 from taxi_tui.engine.rl.qlearning import TrainConfig
 from taxi_tui.engine.rl.search import SearchRow, SearchSpace
 from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
-from taxi_tui.widgets.threads import deliver
 
 
 class SearchPanel(Vertical):
@@ -35,15 +36,23 @@ class SearchPanel(Vertical):
             super().__init__()
             self.config = config
 
-    class Finished(Message):
-        """A search ended: ``rows`` ranked best first (those finished when it was cancelled), or
-        ``error`` saying why it failed."""
+    @dataclass
+    class Progressed(Message):
+        """Run number ``run`` has finished ``done`` of its ``total`` training runs."""
 
-        def __init__(self, rows: list[SearchRow], cancelled: bool, error: str | None = None) -> None:
-            super().__init__()
-            self.rows = rows
-            self.cancelled = cancelled
-            self.error = error
+        run: int
+        done: int
+        total: int
+
+    @dataclass
+    class Finished(Message):
+        """Run number ``run`` ended: ``rows`` ranked best first (those finished when it was
+        cancelled), or ``error`` saying why it failed."""
+
+        run: int
+        rows: list[SearchRow]
+        cancelled: bool
+        error: str | None = None
 
     def __init__(self, env: EnvConfig, *, workers: int | None = None, id: str | None = None) -> None:
         super().__init__(id=id)
@@ -52,6 +61,9 @@ class SearchPanel(Vertical):
         self.rows: list[SearchRow] = []
         self._worker: Worker | None = None
         self._run = 0
+        # Until the run's Finished is shown: Textual marks a cancelled thread worker as ended at
+        # once, while its search is still stopping its processes.
+        self._searching = False
 
     def compose(self) -> ComposeResult:
         with Grid(id="search-grid"):
@@ -77,7 +89,8 @@ class SearchPanel(Vertical):
 
     @property
     def running(self) -> bool:
-        return self._worker is not None and self._worker.is_running
+        """A search runs (or is stopping) and has not yet reported its end."""
+        return self._searching
 
     def values(self) -> dict[str, str]:
         return {field: self.query_one(f"#{field}", Input).value for field in SEARCH_FIELDS}
@@ -105,6 +118,7 @@ class SearchPanel(Vertical):
         cores = workers or os.cpu_count() or 1
         self._status(f"Searching: 0/{total} runs on {min(cores, total)} processes…")
         self._run += 1
+        self._searching = True
         self._worker = self._search(space, workers, self._run)
         self._sync()
         return True
@@ -118,43 +132,51 @@ class SearchPanel(Vertical):
         self.query_one("#search-cancel", Button).disabled = not self.running
 
     def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
-        if event.state == WorkerState.ERROR:
+        # Not a project error (those are caught in the worker): still one Finished, with the reason.
+        if event.state == WorkerState.ERROR and event.worker is self._worker:
             error = event.worker.error
-            self._finished([], False, f"{type(error).__name__}: {printable(error)[:200]}")
-            return
-        self._sync()
+            reason = f"{type(error).__name__}: {printable(error)[:200]}"
+            self.post_message(self.Finished(self._run, [], False, reason))
+
+    def _post(self, message: Progressed | Finished) -> None:
+        if message.run == self._run:  # an older run's news is no news
+            self.post_message(message)
 
     @work(thread=True, exclusive=True, group="search", exit_on_error=False)
     def _search(self, space: SearchSpace, workers: int | None, run: int) -> None:
         from taxi_tui.engine.rl.search import run_search
 
         worker = get_current_worker()
-
-        def current() -> bool:
-            return run == self._run
-
         try:
             rows = run_search(space, workers, should_stop=lambda: worker.is_cancelled,
-                              on_progress=lambda d, t: deliver(self, current, self._progress, d, t))
+                              on_progress=lambda done, total: self._post(self.Progressed(run, done, total)))
         except TaxiTuiError as exc:
-            deliver(self, current, self._finished, [], False, str(exc))
+            self._post(self.Finished(run, [], False, str(exc)))
             return
-        deliver(self, current, self._finished, rows, worker.is_cancelled, None)
+        self._post(self.Finished(run, rows, worker.is_cancelled))
 
-    def _progress(self, done: int, total: int) -> None:
-        self.query_one("#search-progress", ProgressBar).update(progress=done)
-        self._status(f"Searching: {done}/{total} runs…")
+    @on(Progressed)
+    def _progressed(self, event: Progressed) -> None:
+        event.stop()  # the panel's own news: the bar and the status line show it
+        if event.run != self._run:
+            return
+        self.query_one("#search-progress", ProgressBar).update(progress=event.done)
+        self._status(f"Searching: {event.done}/{event.total} runs…")
 
-    def _finished(self, rows: list[SearchRow], cancelled: bool, error: str | None) -> None:
-        if error is not None:
-            self._status(f"Search failed: {error}")
-            self.notify(error, title="Search failed", severity="error")
+    @on(Finished)
+    def _finished(self, event: Finished) -> None:
+        if event.run != self._run or not self._searching:
+            event.stop()  # a run already reported (or replaced) tells the screen nothing
+            return
+        self._searching = False
+        if event.error is not None:
+            self._status(f"Search failed: {event.error}")
+            self.notify(event.error, title="Search failed", severity="error")
         else:
-            self.show_rows(rows)
-            self._status(f"{'Cancelled: ' if cancelled else ''}{len(rows)} configurations ranked by reward "
-                         "per step. Select a row (enter) to copy it into the Train tab.")
+            self.show_rows(event.rows)
+            self._status(f"{'Cancelled: ' if event.cancelled else ''}{len(event.rows)} configurations ranked by "
+                         "reward per step. Select a row (enter) to copy it into the Train tab.")
         self._sync()
-        self.post_message(self.Finished(rows, cancelled, error))
 
     def show_rows(self, rows: list[SearchRow]) -> None:
         self.rows = rows
