@@ -136,6 +136,13 @@ class Board(MapAndEditor, Widget, can_focus=True):
         self._timer: Timer | None = None
         self._pacer: Pacer | None = None
 
+    def watch_has_focus(self, _has_focus: bool) -> None:
+        # Textual restyles the whole subtree of a widget that gains or loses focus. No rule styles a
+        # Board's children by the Board's own focus, so restyling the Board alone is enough, and it
+        # spares the first frame (and every focus change) a second styling of the grid and panels.
+        # A rule such as ``Board:focus TaxiGrid`` would need Widget.watch_has_focus back.
+        self.app.stylesheet.update_nodes([self], animate=True)
+
     @property
     def edited_state(self) -> int | None:
         """The state the editor shows (None when it is closed)."""

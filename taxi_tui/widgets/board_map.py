@@ -15,7 +15,6 @@ import gymnasium as gym
 import numpy as np
 
 from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, decode_state, encode_state, family_of, grid_shape
-from taxi_tui.engine.rl.policy import PASSENGER_PLACES, disagreements, policy_slice, terminal_states, value_bins
 from taxi_tui.widgets.map_layer import MapView
 
 SOURCES = ("learned", "optimal", "differences")
@@ -54,6 +53,8 @@ class BoardMap:
         return int(parts[2]), int(parts[3])
 
     def next_passenger(self, parts: tuple[int, ...]) -> None:
+        from taxi_tui.engine.rl.policy import PASSENGER_PLACES
+
         passenger, destination = self.current_slice(parts)
         self.slice = ((passenger + 1) % len(PASSENGER_PLACES), destination)
 
@@ -68,6 +69,9 @@ class BoardMap:
 
     def view(self, q: np.ndarray | None, start: float | None, parts: tuple[int, ...]) -> MapView:
         """What the map draws for the table ``q`` (None: only the optimum) around the state ``parts``."""
+        # Imported here: the first frame draws no map, and the policy module is a tenth of its own imports.
+        from taxi_tui.engine.rl.policy import disagreements, policy_slice, terminal_states, value_bins
+
         if self._terminal is None:
             self._terminal = terminal_states(self.env)
         passenger, destination = self.current_slice(parts)

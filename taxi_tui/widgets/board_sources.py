@@ -17,7 +17,6 @@ import numpy as np
 from taxi_tui.engine.rl.agents import DRIVER_LABELS
 from taxi_tui.engine.rl.envs import EnvConfig, action_names, family_of
 from taxi_tui.engine.rl.episode import MAX_BACK
-from taxi_tui.engine.rl.evaluate import optimum
 
 #: The env's own action keys (arrows, p, d, digits).
 ENV_ACTIONS = frozenset({"move", "pickup", "dropoff", "take"})
@@ -70,6 +69,8 @@ class BoardSource:
 
     def optimum_q(self) -> np.ndarray:
         """The exact optimal Q (value iteration over the env's time limit)."""
+        from taxi_tui.engine.rl.evaluate import optimum  # value iteration is not needed to draw the first frame
+
         return optimum(self.config).q
 
     def can_play(self) -> bool:

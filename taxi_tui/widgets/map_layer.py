@@ -8,13 +8,15 @@ cells where the learned policy differs from the optimal one.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 from rich.style import Style
 
-from taxi_tui.engine.rl.policy import PolicySlice
 from taxi_tui.widgets.canvas import Canvas
+
+if TYPE_CHECKING:  # the policy module is loaded when a map is first drawn, not for the first frame
+    from taxi_tui.engine.rl.policy import PolicySlice
 
 #: The value scale's component classes, lowest to highest (theme variables $taxi-heat-0 .. 4).
 HEAT_CLASSES = tuple(f"heat-{i}" for i in range(5))

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from textual import work
 from textual.message import Message
@@ -17,7 +18,9 @@ from textual.widget import Widget
 from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.qlearning import Progress, TrainConfig
+
+if TYPE_CHECKING:  # the trainer is loaded by the worker that trains, not to draw the first frame
+    from taxi_tui.engine.rl.qlearning import Progress, TrainConfig
 
 
 @dataclass
