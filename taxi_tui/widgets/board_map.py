@@ -69,7 +69,7 @@ class BoardMap:
 
     def view(self, q: np.ndarray | None, start: float | None, parts: tuple[int, ...]) -> MapView:
         """What the map draws for the table ``q`` (None: only the optimum) around the state ``parts``."""
-        # Imported here: the first frame draws no map, and the policy module is a tenth of its own imports.
+        # Imported here: the first frame draws no map.
         from taxi_tui.engine.rl.policy import disagreements, policy_slice, terminal_states, value_bins
 
         if self._terminal is None:

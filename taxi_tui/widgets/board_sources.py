@@ -69,7 +69,8 @@ class BoardSource:
 
     def optimum_q(self) -> np.ndarray:
         """The exact optimal Q (value iteration over the env's time limit)."""
-        from taxi_tui.engine.rl.evaluate import optimum  # value iteration is not needed to draw the first frame
+        # Imported here: value iteration is not needed to draw the first frame.
+        from taxi_tui.engine.rl.evaluate import optimum
 
         return optimum(self.config).q
 
