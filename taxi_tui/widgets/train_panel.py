@@ -142,9 +142,6 @@ class TrainPanel(Horizontal):
         self.query_one("#train-cancel", Button).disabled = not self.running
         self.query_one("#train-drive", Button).disabled = self.trained is None or self.running
 
-    def on_worker_state_changed(self) -> None:
-        self._sync()  # the runner's worker started or ended: the buttons follow
-
     @on(TrainRunner.OptimumKnown)
     def _optimum(self, event: TrainRunner.OptimumKnown) -> None:
         for plot in self.query(CurvesPlot):

@@ -68,11 +68,16 @@ class TrainRunner(Widget):
     def __init__(self, *, id: str | None = None) -> None:
         super().__init__(id=id)
         self.run = 0
+        #: The last run that has said its last word (Trained or Failed).
+        self._ended = 0
         self._worker: Worker | None = None
 
     @property
     def running(self) -> bool:
-        return self._worker is not None and self._worker.is_running
+        # Not the worker's own state: that turns to SUCCESS after its last message is posted, and no
+        # message says so to the widgets around (Worker.StateChanged does not bubble), so a panel
+        # that read it when Trained arrived could keep its Start button disabled for good.
+        return self.run != self._ended
 
     def start(self, config: TrainConfig, saves: Path, *, trainer: str = "auto", optimum: bool = False) -> int:
         """Train ``config`` into ``saves`` in a thread; returns the run's number."""
@@ -87,6 +92,8 @@ class TrainRunner(Widget):
 
     def _post(self, message: RunMessage) -> None:
         if message.run == self.run:  # an older run's news is no news
+            if isinstance(message, (self.Trained, self.Failed)):
+                self._ended = message.run
             self.post_message(message)
 
     @work(thread=True, exclusive=True, group="train-runner", exit_on_error=False)
