@@ -59,6 +59,13 @@ class TaxiScreen(Screen):
         stack = self.app.screen_stack
         return bool(stack) and stack[0] is not self
 
+    def leave(self) -> None:
+        """Back to the screen below, or quit when this is the only one."""
+        if self.stacked:
+            self.dismiss()
+        else:
+            self.app.exit(0)
+
     def on_key(self, event: events.Key) -> None:
         if self.focused is None and self.AUTO_FOCUS:
             # Nothing has focus (the app had none when the screen opened, or the focused widget went):

@@ -126,10 +126,7 @@ class CompareScreen(TaxiScreen):
 
     def action_close(self) -> None:
         self.board.playing = False
-        if len(self.app.screen_stack) > 1:
-            self.dismiss()
-        else:
-            self.app.exit(0)
+        self.leave()
 
     def _show(self) -> None:
         side = self.side

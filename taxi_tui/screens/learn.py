@@ -144,10 +144,7 @@ class LearnScreen(TaxiScreen):
     def action_close(self) -> None:
         """Close the screen (its skip stops with it): back to the one below, or quit when it is the only one."""
         self.board.playing = False
-        if self.stacked:
-            self.dismiss()
-        else:
-            self.app.exit(0)
+        self.leave()
 
     # Showing.
     def _show_status(self, note: str | None = None) -> None:

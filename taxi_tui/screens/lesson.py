@@ -194,7 +194,4 @@ class LessonScreen(TaxiScreen):
         if live is not None:
             live.leave()
         self.query_one(LessonDeck).stop_preparing()
-        if self.stacked:
-            self.dismiss()
-        else:
-            self.app.exit(0)
+        self.leave()

@@ -103,10 +103,7 @@ class QuizScreen(TaxiScreen):
 
     def action_close(self) -> None:
         """Close the quiz: back to the screen below, or quit when it is the only one."""
-        if self.stacked:
-            self.dismiss()
-        else:
-            self.app.exit(0)
+        self.leave()
 
     def _show(self) -> None:
         env = self.env

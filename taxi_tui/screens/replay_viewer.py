@@ -236,10 +236,7 @@ class ReplayViewer(TaxiScreen):
     def action_close(self) -> None:
         """Close the viewer: back to the screen below, or quit when it is the only one."""
         self.board.playing = False
-        if self.stacked:
-            self.dismiss()
-        else:
-            self.app.exit(0)
+        self.leave()
 
     @on(Timeline.Scrubbed)
     def scrubbed(self, event: Timeline.Scrubbed) -> None:

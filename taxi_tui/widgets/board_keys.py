@@ -14,13 +14,8 @@ from taxi_tui.engine.rl.grid_map import DIRECTIONS
 SPEED = Binding.Group("Speed", compact=True)
 MAP = Binding.Group("Map", compact=True)
 
-#: Every Board's own keys, after the env's and before ``n`` and ``b`` (the footer's order).
-BOARD_KEYS = [
-    Binding("space", "toggle_play", "Play", tooltip="Start or pause playback."),
-    Binding("plus,equals_sign", "faster", "Faster", group=SPEED, key_display="+",
-            tooltip="Play faster (up to 1000 steps per second)."),
-    Binding("minus", "slower", "Slower", group=SPEED, key_display="-",
-            tooltip="Play slower (down to 1 step per second)."),
+#: The map and the state editor, on every Board (the lesson's too).
+MAP_KEYS = [
     Binding("v", "toggle_map", "Map", tooltip="Show or hide the policy and value map of the whole table."),
     Binding("comma", "map_passenger", "Passenger", group=MAP, key_display=",",
             tooltip="Map: the next passenger place (R, G, Y, B, in the taxi)."),
@@ -32,6 +27,16 @@ BOARD_KEYS = [
             tooltip="State editor: arrows move the taxi, p and d choose passenger and destination, enter goes."),
     Binding("enter", "edit_apply", "Put it there", show=False, tooltip="State editor: go to the state shown."),
     Binding("escape", "edit_cancel", "Leave editor", show=False, tooltip="Leave the state editor."),
+]
+
+#: Every Board's own keys, after the env's and before ``n`` and ``b`` (the footer's order).
+BOARD_KEYS = [
+    Binding("space", "toggle_play", "Play", tooltip="Start or pause playback."),
+    Binding("plus,equals_sign", "faster", "Faster", group=SPEED, key_display="+",
+            tooltip="Play faster (up to 1000 steps per second)."),
+    Binding("minus", "slower", "Slower", group=SPEED, key_display="-",
+            tooltip="Play slower (down to 1 step per second)."),
+    *MAP_KEYS,
 ]
 
 MOVE = Binding.Group("Move")

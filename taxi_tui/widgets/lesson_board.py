@@ -18,7 +18,7 @@ from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import HUMAN_KINDS, LEARN_KINDS, optimum_table
 from taxi_tui.widgets.board import Board
-from taxi_tui.widgets.board_keys import MAP
+from taxi_tui.widgets.board_keys import MAP_KEYS
 from taxi_tui.widgets.board_sources import AGENT_ACTIONS, ENV_ACTIONS, DriveSource, LearnSource, Played
 
 #: Seconds an agent's finished trip stays on the board before the next one starts.
@@ -126,15 +126,5 @@ class LessonBoard(Board):
         Binding("space", "toggle_play", "Play", tooltip="Start or pause playback."),
         Binding("plus,equals_sign", "faster", "Faster", show=False, tooltip="Play faster."),
         Binding("minus", "slower", "Slower", show=False, tooltip="Play slower."),
-        Binding("v", "toggle_map", "Map", tooltip="Show or hide the policy and value map of the whole table."),
-        Binding("comma", "map_passenger", "Passenger", group=MAP, key_display=",",
-                tooltip="Map: the next passenger place (R, G, Y, B, in the taxi)."),
-        Binding("full_stop", "map_destination", "Destination", group=MAP, key_display=".",
-                tooltip="Map: the next destination (R, G, Y, B)."),
-        Binding("V", "map_source", "Learned/optimal", group=MAP, key_display="V",
-                tooltip="Map: the learned table, the exact optimum, or the learned one with * where they differ."),
-        Binding("e", "edit_state", "Edit state",
-                tooltip="State editor: arrows move the taxi, p and d choose passenger and destination, enter goes."),
-        Binding("enter", "edit_apply", "Put it there", show=False, tooltip="State editor: go to the state shown."),
-        Binding("escape", "edit_cancel", "Leave editor", show=False, tooltip="Leave the state editor."),
+        *MAP_KEYS,
     ]
