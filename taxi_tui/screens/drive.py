@@ -8,7 +8,6 @@ draws the map and edits the state; the screen shows its frames and adds the driv
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -20,7 +19,6 @@ from textual.widgets import Footer, Header, Static
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
-from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.messages import QTableOpened, ScreenRequested
@@ -145,7 +143,7 @@ class DriveScreen(TaxiScreen):
         yield Header()
         yield StatusBar(id="status")
         with Board(DriveSource(self.session), speed=self._speed, clock=self._clock):
-            yield Dashboard(self.session.env, self._frame(), id="dashboard")
+            yield Dashboard(self.session.env, BoardFrame.of_drive(self.session), id="dashboard")
         yield Static(id="too-small", markup=False)
         yield TrainRunner()
         yield Footer(compact=True, show_command_palette=False)
@@ -161,16 +159,10 @@ class DriveScreen(TaxiScreen):
         elif self.autoplay and self.session.driver != "human":
             self.board.playing = True
 
-    def _frame(self, edited: int | None = None) -> BoardFrame:
-        s, ep = self.session, self.session.episode
-        if edited is not None:
-            return replace(BoardFrame.of(s.env, edited, Tally(), None, s.episode_number, s.q), editing=True)
-        return BoardFrame.of(s.env, ep.state, ep.tally, ep.last, s.episode_number, s.q)
-
     def _show(self) -> None:
         """Show the current frame everywhere, and the keys that make sense now."""
         board = self.board
-        self.query_one(Dashboard).frame = self._frame(board.edited_state)
+        self.query_one(Dashboard).frame = BoardFrame.of_drive(self.session, board.edited_state)
         self._show_status()
         self._refresh_keys()
 

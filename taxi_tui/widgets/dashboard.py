@@ -6,7 +6,8 @@ build frames with :meth:`BoardFrame.of`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +29,9 @@ from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.reward_table import Outcome, RewardTable, outcomes_of
 from taxi_tui.widgets.state_panel import StatePanel
 from taxi_tui.widgets.stats import StatsPanel
+
+if TYPE_CHECKING:
+    from taxi_tui.engine.session import DriveSession
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 
@@ -73,6 +77,16 @@ class BoardFrame:
             encoding=encoding(env, state),
             slip=slip_text(env, last),
         )
+
+    @classmethod
+    def of_drive(cls, session: DriveSession, edited: int | None = None) -> BoardFrame:
+        """The frame of a drive session now, or of the state ``edited`` in the state editor (an
+        episode not yet started there: nothing counted, no last step)."""
+        if edited is not None:
+            frame = cls.of(session.env, edited, Tally(), None, session.episode_number, session.q)
+            return replace(frame, editing=True)
+        episode = session.episode
+        return cls.of(session.env, episode.state, episode.tally, episode.last, session.episode_number, session.q)
 
 
 def slip_text(env: gym.Env, last: StepRecord | None) -> str:

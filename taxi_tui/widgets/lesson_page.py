@@ -8,7 +8,6 @@ map and edits the state, and says so in messages; the page draws the frames on i
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 from typing import Callable
 
 from textual import on
@@ -18,7 +17,6 @@ from textual.widgets import Static
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, EnvConfig
-from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import (
@@ -131,7 +129,7 @@ class LivePage(Vertical):
         if isinstance(session, LearnSession):
             return LearnView(session.env, LearnFrame.of(session), optimum=optimum_return(session.config.env),
                              updates_shown=1 if self.small else 4, classes="lesson-board")
-        return Dashboard(session.env, self._drive_frame(), classes="lesson-board")
+        return Dashboard(session.env, BoardFrame.of_drive(self.session), classes="lesson-board")
 
     def _figures(self, materials: Materials):
         page, session = self.page, self.session
@@ -168,14 +166,6 @@ class LivePage(Vertical):
                 board.source.hold = None
 
     # Showing.
-    def _drive_frame(self, edited: int | None = None) -> BoardFrame:
-        session, episode = self.session, self.session.episode
-        if edited is not None:
-            return replace(BoardFrame.of(session.env, edited, Tally(), None, session.episode_number, session.q),
-                           editing=True)
-        return BoardFrame.of(session.env, episode.state, episode.tally, episode.last, session.episode_number,
-                             session.q)
-
     def show(self) -> None:
         """Show the session as it is now, map and all (it may have gone on elsewhere: explored full screen)."""
         board = self.board
@@ -190,7 +180,7 @@ class LivePage(Vertical):
                 view.frame = LearnFrame.of(self.session, edited)
         else:
             for view in self.query(Dashboard):
-                view.frame = self._drive_frame(edited)
+                view.frame = BoardFrame.of_drive(self.session, edited)
 
     @on(Board.Stepped)
     @on(Board.SteppedBack)
