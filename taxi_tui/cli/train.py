@@ -16,6 +16,7 @@ from taxi_tui.cli.common import (
     path_arg,
     unit_float,
 )
+from taxi_tui.engine.rl.algorithms import ALGORITHMS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.qlearning import (
     DEFAULT_PRESET,
     MAX_EPISODES,
@@ -38,6 +39,13 @@ def add_hyperparameter_options(parser: argparse.ArgumentParser, default_preset: 
         parser.add_argument(f"--{name}", type=unit_float, metavar=name[0].upper(), help=f"start value of {name}")
         parser.add_argument(f"--{name}-decay", metavar="SPEC", help=f"{name} schedule per episode: {SCHEDULE_HELP}")
     parser.add_argument("--q-init", type=finite_float, metavar="V", help="initial Q value (optimistic start > 0)")
+    add_algorithm_option(parser)
+
+
+def add_algorithm_option(parser: argparse.ArgumentParser) -> None:
+    """``--algorithm``, shared by ``train``, ``learn`` and ``search``."""
+    parser.add_argument("--algorithm", choices=ALGORITHMS, default=DEFAULT_ALGORITHM,
+                        help=f"what learns: {', '.join(ALGORITHMS)} (default {DEFAULT_ALGORITHM})")
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
@@ -60,7 +68,8 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
         changes["seed"] = args.seed
     if changes:
         changes.setdefault("preset", None if set(changes) - {"seed"} else base.preset)
-    return replace(base, **changes)
+    # A preset names hyperparameters, whatever learns with them: the algorithm keeps its name.
+    return replace(base, algorithm=args.algorithm, **changes)
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any, Callable
 
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, ALGORITHMS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
@@ -22,6 +23,8 @@ LABELS = {
     "gamma": "gamma", "gamma-decay": "schedule", "epsilon": "epsilon", "epsilon-decay": "schedule",
     "q-init": "Initial Q", "rewards": "Rewards",
 }
+#: The algorithm field's choices, (label, value), as the Train form and the Learn screen offer them.
+ALGORITHM_CHOICES = tuple((ALGORITHM_LABELS[name], name) for name in ALGORITHMS)
 
 
 class FormError(TaxiTuiError):
@@ -54,7 +57,8 @@ def rewards_field(family: str, text: str) -> dict[str, float]:
 
 
 def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> TrainConfig:
-    """The config the fields describe; it keeps the preset's name while only the seed differs.
+    """The config the fields describe; it keeps the preset's name while only the seed (or the
+    algorithm: a preset names hyperparameters) differs. ``values["algorithm"]`` defaults to Q-learning.
 
     Raises:
         FormError: naming the field that does not parse, or the value the config refuses.
@@ -79,6 +83,9 @@ def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> Tr
         problems.append(("rewards", f"Rewards: {exc}"))
     seed = None if not values["seed"].strip() else number("seed", int)
     q_init = number("q-init")
+    algorithm = values.get("algorithm", DEFAULT_ALGORITHM)
+    if algorithm not in ALGORITHMS:
+        problems.append(("algorithm", f"Algorithm: {algorithm!r} is not one of {', '.join(ALGORITHMS)}"))
     schedules = {}
     for name in ("alpha", "gamma", "epsilon"):
         start = number(name)
@@ -91,10 +98,11 @@ def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> Tr
     if problems:
         raise FormError(problems)
     try:
-        config = replace(base, episodes=episodes, q_init=q_init, seed=seed, preset=None, **schedules)
+        config = replace(base, episodes=episodes, q_init=q_init, seed=seed, preset=None, algorithm=algorithm,
+                         **schedules)
     except TaxiTuiError as exc:
         raise FormError([("", str(exc))]) from None
-    if preset_name in PRESETS and replace(config, seed=None) == replace(base, preset=None):
+    if preset_name in PRESETS and replace(config, seed=None, algorithm=base.algorithm) == replace(base, preset=None):
         config = replace(config, preset=base.preset)
     return config
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS
 from taxi_tui.engine.rl.envs import describe_env
 from taxi_tui.engine.rl.evaluate import Summary
 
@@ -40,6 +41,7 @@ def summary_rows(trained: TrainedTable, *, timing: bool = True) -> list[tuple[st
     """(label, value) rows of a training run: hyperparameters, work done, evaluation, optimality."""
     result, cfg = trained.result, trained.result.config
     rows = [
+        ("algorithm", ALGORITHM_LABELS[cfg.algorithm]),
         ("hyperparameters", f"alpha {cfg.alpha.describe()}; gamma {cfg.gamma.describe()}; "
                             f"epsilon {cfg.epsilon.describe()}; Q starts at {cfg.q_init:g}"),
         ("episodes", f"{result.episodes_done:,}" + (f" of {cfg.episodes:,} (cancelled)" if result.cancelled else "")),

@@ -136,11 +136,12 @@ def train_and_save(
         env.close()
     config = result.config  # with the seed the trainer drew, when it was given none
     meta = training_meta(result, summary)
-    table = QTable(result.q, meta, None, result.curves)
+    table = QTable(result.q, meta, None, result.curves, result.tables)
     label = (config.preset or "custom") + ("-cancelled" if result.cancelled else "")
     target = Path(path) if path is not None else qtable_path(folder, config.env, label, config.seed)
     try:
-        saved = save_qtable(target, result.q, meta, overwrite=path is not None, curves=result.curves)
+        saved = save_qtable(target, result.q, meta, overwrite=path is not None, curves=result.curves,
+                            tables=result.tables)
     except SaveError as exc:
         raise NotSaved(str(exc), TrainedTable(table, result)) from None
     return TrainedTable(replace(table, path=saved), result)

@@ -97,8 +97,9 @@ def _learn(settings: Settings, env, session, table) -> Screen:
     from taxi_tui.screens.learn import LearnScreen
 
     if isinstance(settings, LearnSettings):
-        start = None if settings.qtable is None else settings.qtable.q
-        session = LearnSession(settings.config or preset(DEFAULT_PRESET), start)
+        start = None if settings.qtable is None else settings.qtable
+        session = LearnSession(settings.config or preset(DEFAULT_PRESET), start and start.q,
+                               start and start.tables)
         return LearnScreen(session, speed=settings.speed, autoplay=settings.autoplay)
     if not isinstance(session, LearnSession):
         session = LearnSession(preset("tutorial", env=env))

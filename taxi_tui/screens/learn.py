@@ -97,7 +97,7 @@ class LearnScreen(TaxiScreen):
         yield StatusBar(id="status")
         with Board(self.source, speed=self._speed, clock=self._clock):
             yield LearnView(self.session.env, LearnFrame.of(self.session), optimum=self.optimum.mean_return,
-                            id="learn-body")
+                            algorithm=self.session.config.algorithm, id="learn-body")
         yield CurvesPlot(optimum=self.optimum.mean_return, penalty_name=penalty, id="learn-plot")
         yield SkipRow(self.session, self.family_name, id="skip-row")
         yield Footer(compact=True)

@@ -11,6 +11,7 @@ from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Static
 
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS
 from taxi_tui.engine.rl.envs import describe_env
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.storage import QTable
@@ -21,7 +22,7 @@ from taxi_tui.widgets.curves_plot import CurvesPlot
 def header_rows(table: QTable) -> list[tuple[str, str]]:
     """(label, value) rows of a table's header: env, training, work done, then its summary."""
     meta, train = table.meta, table.meta.train
-    rows = [("file", table.name), ("env", describe_env(meta.env))]
+    rows = [("file", table.name), ("env", describe_env(meta.env)), ("algorithm", ALGORITHM_LABELS[meta.algorithm])]
     if train is not None:
         rows.append(("training", f"{'preset ' + train.preset if train.preset else 'custom'}; alpha "
                                  f"{train.alpha.describe()}; gamma {train.gamma.describe()}; epsilon "

@@ -7,30 +7,10 @@ import textwrap
 from textual.content import Content
 from textual.reactive import reactive
 
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.qlearning import Update
+from taxi_tui.engine.teaching.update_lines import aside, choice, formula, num
 from taxi_tui.widgets.panel import Panel, signed
-
-
-def num(value: float) -> str:
-    """A number as the update panel writes it: two decimals, or two significant digits when tiny."""
-    if value != 0 and abs(value) < 0.005:
-        return f"{value:.2g}"
-    return f"{value:.2f}".rstrip("0").rstrip(".") if float(value).is_integer() else f"{value:.2f}"
-
-
-def formula(u: Update, names: tuple[str, ...]) -> str:
-    """``Q(328, north) <- (1 - 0.1) * -0.59 + 0.1 * (-1 + 0.6 * max Q(228) = -0.41) = -0.62``."""
-    target = f"{num(u.reward)}" if u.terminated else \
-        f"{num(u.reward)} + {num(u.gamma)} * max Q({u.next_state}) = {num(u.next_max)}"
-    return (f"Q({u.state}, {names[u.action]}) <- (1 - {num(u.alpha)}) * {num(u.old_q)} + {num(u.alpha)} * "
-            f"({target}) = {num(u.new_q)}")
-
-
-def choice(u: Update) -> str:
-    """Why the action was taken: the draw against epsilon."""
-    if u.explored:
-        return f"explored: draw {u.draw:.2f} < epsilon {num(u.epsilon)}"
-    return f"greedy: draw {u.draw:.2f} >= epsilon {num(u.epsilon)}"
 
 
 class UpdatePanel(Panel):
@@ -43,10 +23,13 @@ class UpdatePanel(Panel):
 
     updates: reactive[tuple[Update, ...]] = reactive(tuple, always_update=True)
 
-    def __init__(self, action_names: tuple[str, ...], shown: int = 4, **kwargs) -> None:
+    def __init__(self, action_names: tuple[str, ...], shown: int = 4, algorithm: str = DEFAULT_ALGORITHM,
+                 **kwargs) -> None:
         super().__init__(**kwargs)
         self.action_names = action_names
         self.shown = shown
+        if algorithm != DEFAULT_ALGORITHM:  # the default is the one every page of the lesson teaches
+            self.border_title = f"{ALGORITHM_LABELS[algorithm]} updates (newest first)"
 
     def rows(self) -> list[Content]:
         if not self.updates:
@@ -62,6 +45,9 @@ class UpdatePanel(Panel):
             rows += [self.line(line, "label" if k == 0 else "muted") for line in textwrap.wrap(head, width)]
             rows += [self.line(line, "strong" if k == 0 else style)
                      for line in textwrap.wrap(formula(u, self.action_names) + ends, width, subsequent_indent="  ")]
+            note = aside(u, self.action_names)
+            if note is not None:
+                rows += [self.line(line, style) for line in textwrap.wrap(note, width, subsequent_indent="  ")]
         return rows
 
 

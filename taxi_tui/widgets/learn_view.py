@@ -14,6 +14,7 @@ from textual.containers import Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import PENALTY_NAMES, GridState, TaxiState, action_mask, action_names, decode_state, family_of
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.rl.learning import LearnSession
@@ -97,13 +98,14 @@ class LearnView(Widget):
     frame: reactive[LearnFrame | None] = reactive(None, always_update=True, repaint=False)
 
     def __init__(self, env: gym.Env, frame: LearnFrame | None = None, *, optimum: float | None = None,
-                 updates_shown: int = 4, **kwargs) -> None:
+                 updates_shown: int = 4, algorithm: str = DEFAULT_ALGORITHM, **kwargs) -> None:
         super().__init__(**kwargs)
         self.env = env
         self.family = family_of(env.spec.id if env.spec else "")
         self.names = action_names(env)
         self.optimum = optimum
         self.updates_shown = updates_shown
+        self.algorithm = algorithm
         self.set_reactive(LearnView.frame, frame)
 
     def compose(self) -> ComposeResult:
@@ -114,7 +116,7 @@ class LearnView(Widget):
             yield GridLegend(self.family, id="legend")
             yield MapLegend(id="map-legend")
         with VerticalScroll(id="learn-right", can_focus=False):
-            yield UpdatePanel(self.names, self.updates_shown, id="updates")
+            yield UpdatePanel(self.names, self.updates_shown, self.algorithm, id="updates")
             yield LearnStats(penalty, id="learn-stats")
             yield QValues(self.names, reward_scale(self.env), id="q-values")
 

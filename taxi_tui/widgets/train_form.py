@@ -1,4 +1,4 @@
-"""The Train tab's form: a preset, the hyperparameters and their schedules, the seed and the trainer.
+"""The Train tab's form: a preset, the hyperparameters and their schedules, the seed, the trainer and the algorithm.
 
 The fields are parsed by :mod:`taxi_tui.engine.fields`, the same rules ``taxi-tui train`` uses.
 """
@@ -14,7 +14,7 @@ from textual.widgets import Input, Label, Select, Static
 from taxi_tui.engine.rl.envs import MAX_USER_SEED, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import (
-    CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, rewards_field, schedule_spec,
+    ALGORITHM_CHOICES, CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, rewards_field, schedule_spec,
 )
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
@@ -79,8 +79,8 @@ class TrainForm(Vertical):
                             id=f"{name}-decay")
             yield Label("Initial Q")
             yield Input(validators=[Number()], id="q-init")
-            yield Label("")
-            yield Label("")
+            yield Label("Algorithm")
+            yield Select(ALGORITHM_CHOICES, allow_blank=False, value=self._initial.algorithm, id="algorithm")
             yield Label("Rewards")
             yield Input(validators=[RewardsSpec(self.env.family)], valid_empty=True, id="rewards",
                         placeholder="NAME=VALUE ...")
@@ -105,6 +105,7 @@ class TrainForm(Vertical):
         name = preset_name or config.preset or CUSTOM
         with self.prevent(Select.Changed):
             self.query_one("#preset", Select).value = name
+            self.query_one("#algorithm", Select).value = config.algorithm
         self.show_problems()
 
     @property
@@ -112,7 +113,8 @@ class TrainForm(Vertical):
         return str(self.query_one("#trainer", Select).value)
 
     def values(self) -> dict[str, str]:
-        return {field: self.query_one(f"#{field}", Input).value for field in LABELS}
+        values = {field: self.query_one(f"#{field}", Input).value for field in LABELS}
+        return {**values, "algorithm": str(self.query_one("#algorithm", Select).value)}
 
     def problems(self) -> list[tuple[str, str]]:
         """(field id, message) for each field its validators refuse (marking it invalid)."""
@@ -156,5 +158,7 @@ class TrainForm(Vertical):
     def _preset_chosen(self, event: Select.Changed) -> None:
         if event.value in PRESETS:
             seed = self.query_one("#seed", Input).value
-            self.fill(preset(str(event.value), env=self.env))
+            # A preset names hyperparameters: the algorithm chosen stays.
+            algorithm = str(self.query_one("#algorithm", Select).value)
+            self.fill(preset(str(event.value), env=self.env, algorithm=algorithm))
             self.query_one("#seed", Input).value = seed

@@ -1,5 +1,6 @@
-"""Q-tables on disk: one ``.npz`` with arrays ``q``, ``meta`` (a JSON string) and the learning
-curves; never pickles, always written atomically, read only within fixed bounds.
+"""Q-tables on disk: one ``.npz`` with arrays ``q``, ``meta`` (a JSON string), the learning
+curves and, for Double Q, ``tables`` (its two, whose mean is ``q``); never pickles, always written
+atomically, read only within fixed bounds.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 
 from taxi_tui import __version__
 from taxi_tui.engine.files.atomic import NameTaken, write_atomic
+from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import ENV_SPEC, EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, TaxiTuiError, printable
 from taxi_tui.engine.rl.evaluate import MAX_FIGURE, SUMMARY_SPEC, Summary
@@ -36,7 +38,7 @@ MAX_CELLS = 1_000_000
 MAX_CURVE_POINTS = 100_000
 CURVE_ARRAYS = ("returns", "steps", "penalties")
 GREEDY_ARRAYS = ("greedy_episodes", "greedy_returns")
-MEMBERS = {f"{name}.npy" for name in ("q", "meta", *CURVE_ARRAYS, *GREEDY_ARRAYS)}
+MEMBERS = {f"{name}.npy" for name in ("q", "meta", "tables", *CURVE_ARRAYS, *GREEDY_ARRAYS)}
 
 
 @dataclass(frozen=True)
@@ -62,11 +64,17 @@ class TableMeta:
     def seed(self) -> int | None:
         return None if self.train is None else self.train.seed
 
+    @property
+    def algorithm(self) -> str:
+        """The algorithm that learned the table (Q-learning for files that do not say)."""
+        return DEFAULT_ALGORITHM if self.train is None else self.train.algorithm
+
     def to_json(self) -> dict[str, Any]:
         train = self.train
         return {
             "env": self.env.to_json(),
             "train": None if train is None else train.to_json(),
+            "algorithm": self.algorithm,
             # For people reading the file; taxi-tui reads ``train``.
             "hyperparameters": None if train is None else {
                 "alpha": train.alpha.describe(), "gamma": train.gamma.describe(),
@@ -97,6 +105,8 @@ META_SPEC = Fields(
         "created": (Maybe(Str(64)), None),
         "taxi_tui_version": (Maybe(Str(64)), None),
         "evaluation": (Maybe(SUMMARY_SPEC), None),
+        # For people reading the file, as "hyperparameters": taxi-tui reads ``train.algorithm``.
+        "algorithm": (Maybe(Str(32)), None),
     },
     build=lambda f: TableMeta(
         env=f["env"], train=f["train"], episodes=f["episodes"], trainer=f["trainer"], env_steps=f["env_steps"],
@@ -114,6 +124,8 @@ class QTable:
     meta: TableMeta
     path: Path | None = None
     curves: Curves | None = None
+    #: Double Q's two tables, shape (2, states, actions), that learning goes on from; ``q`` is their mean.
+    tables: np.ndarray | None = None
 
     @property
     def env(self) -> EnvConfig:
@@ -125,8 +137,8 @@ class QTable:
 
 
 def save_qtable(path: Path, q: np.ndarray, meta: TableMeta | dict[str, Any], *, overwrite: bool = True,
-                curves: Curves | None = None) -> Path:
-    """Write ``q``, ``meta`` and ``curves`` atomically to ``path`` (``.npz``).
+                curves: Curves | None = None, tables: np.ndarray | None = None) -> Path:
+    """Write ``q``, ``meta``, ``curves`` and Double Q's ``tables`` atomically to ``path`` (``.npz``).
 
     With ``overwrite=False`` a taken name gets ``-2``, ``-3`` ... instead (two runs in one second).
 
@@ -137,6 +149,8 @@ def save_qtable(path: Path, q: np.ndarray, meta: TableMeta | dict[str, Any], *, 
     text = json.dumps({**header, "format": QTABLE_FORMAT, "format_version": QTABLE_VERSION}, sort_keys=True,
                       default=_jsonable)
     arrays: dict[str, np.ndarray] = {"q": np.ascontiguousarray(q, dtype=np.float64), "meta": np.array(text)}
+    if tables is not None:
+        arrays["tables"] = np.ascontiguousarray(tables, dtype=np.float64)
     if curves is not None:
         small = curves.binned(MAX_CURVE_POINTS)
         exact = small.per_point == 1
@@ -186,12 +200,13 @@ def load_qtable(path: Path, expect_env: EnvConfig | None = None, shape: tuple[in
     if missing:
         raise fail(f"missing array(s) {', '.join(sorted(missing))}")
     q = _check_q(arrays["q"], fail)
+    tables = _check_tables(arrays.get("tables"), q.shape, fail)
     meta = _read_meta(arrays["meta"], fail)
     curves = _read_curves(arrays, fail)
     if curves is not None and meta.episodes and len(curves.returns) and meta.episodes > len(curves.returns):
         # Saved as means of consecutive episodes: as many per point as the run had episodes per point.
         curves = replace(curves, per_point=-(-meta.episodes // len(curves.returns)))
-    table = QTable(q=q, meta=meta, path=path, curves=curves)
+    table = QTable(q=q, meta=meta, path=path, curves=curves, tables=tables)
     problem = qtable_mismatch(table, expect_env, shape)
     if problem:
         raise fail(problem)
@@ -262,11 +277,27 @@ def _check_q(q: Any, fail) -> np.ndarray:
         raise fail(f"array q has shape {q.shape}, expected (states, actions)")
     if q.size > MAX_CELLS:
         raise fail(f"array q has {q.size:,} values, more than any env here needs ({MAX_CELLS:,})")
-    if not np.all(np.isfinite(q)):
-        raise fail("array q holds NaN or infinite values")
-    if np.abs(q).max() > MAX_FIGURE:
-        raise fail(f"array q holds values beyond +-{MAX_FIGURE:g}, which no reward of these envs gives")
-    return q
+    return _check_values(q, "q", fail)
+
+
+def _check_values(a: np.ndarray, name: str, fail) -> np.ndarray:
+    if a.dtype != np.float64:
+        raise fail(f"array {name} has dtype {a.dtype}, expected float64")
+    if not np.all(np.isfinite(a)):
+        raise fail(f"array {name} holds NaN or infinite values")
+    if np.abs(a).max() > MAX_FIGURE:
+        raise fail(f"array {name} holds values beyond +-{MAX_FIGURE:g}, which no reward of these envs gives")
+    return a
+
+
+def _check_tables(tables: Any, shape: tuple[int, ...], fail) -> np.ndarray | None:
+    """Double Q's two tables: absent, or two of ``q``'s shape with sane values."""
+    if tables is None:
+        return None
+    if not isinstance(tables, np.ndarray) or tables.shape != (2, *shape):
+        got = tables.shape if isinstance(tables, np.ndarray) else type(tables).__name__
+        raise fail(f"array tables has shape {got}, expected (2, {shape[0]}, {shape[1]}) beside q")
+    return _check_values(tables, "tables", fail)
 
 
 def _read_meta(meta_arr: Any, fail) -> TableMeta:

@@ -12,12 +12,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from taxi_tui.engine.rl.agents import agent_rng
+from taxi_tui.engine.rl.algorithms import KERNEL_CODES
 from taxi_tui.engine.rl.envs import EnvConfig, is_exact_table, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.rl.evaluate import greedy_return
 from taxi_tui.engine.rl.qlearning import (
-    PROGRESS_INTERVAL, Curves, Progress, ProgressFn, StopFn, TrainConfig, TrainResult,
+    PROGRESS_INTERVAL, Curves, Progress, ProgressFn, StopFn, TrainConfig, TrainResult, double_tables,
 )
 
 
@@ -40,10 +41,14 @@ class Chunked:
 class _Kernel:
     """The compiled kernel bound to one run's arrays: ``run(ep, end)`` trains those episodes."""
 
-    def __init__(self, model: Model, q: np.ndarray, config: TrainConfig, env_rng, agent, last: int) -> None:
+    def __init__(self, model: Model, q: np.ndarray, config: TrainConfig, env_rng, agent, last: int,
+                 tables: np.ndarray | None) -> None:
         from taxi_tui.engine.rl.kernel import run_episodes  # numba: only when a compiled run starts
 
         self.fn, self.model, self.q, self.env_rng, self.agent = run_episodes, model, q, env_rng, agent
+        self.algorithm = KERNEL_CODES[config.algorithm]
+        # The kernel takes one array type: an empty pair where the algorithm keeps a single table.
+        self.tables = np.zeros((2, 0, 0)) if tables is None else tables
         # 0 means no time limit; the kernel counts steps, so give it a bound it never reaches.
         self.max_steps = config.env.time_limit() or np.iinfo(np.int64).max
         self.schedules = config.schedule_arrays()
@@ -55,7 +60,7 @@ class _Kernel:
     def run(self, ep: int, end: int) -> int:
         m = self.model
         return self.fn(m.next_states, m.cumprobs, m.n_outcomes, m.rewards, m.terminated, m.initial_cum, self.q,
-                       *self.schedules, ep, end, self.max_steps, self.penalty, self.env_rng, self.agent,
+                       self.algorithm, self.tables, *self.schedules, ep, end, self.max_steps, self.penalty, self.env_rng, self.agent,
                        self.steps, self.returns, self.penalties)
 
 
@@ -70,6 +75,7 @@ def run_compiled(
     on_progress: ProgressFn | None = None,
     should_stop: StopFn | None = None,
     greedy_every: int = 0,
+    tables: np.ndarray | None = None,
 ) -> Chunked:
     """Run episodes ``first .. last - 1`` of ``config`` on ``q`` in place, with the compiled kernel.
 
@@ -77,8 +83,11 @@ def run_compiled(
     agent's: they are advanced exactly as the step-wise learner would advance them, so a run can
     start fresh (``first`` 0) or carry on where a :class:`StepLearner` stands, bit for bit. Every
     ``greedy_every`` episodes (0: never) the greedy policy's exact expected return is measured.
+    Double Q learns on ``tables`` (shape (2, states, actions), in place) and keeps ``q`` their mean.
     """
-    kernel = _Kernel(model, q, config, env_rng, agent, last)
+    if config.algorithm == "double-q" and tables is None:
+        raise TaxiTuiError("double-q needs its two tables")
+    kernel = _Kernel(model, q, config, env_rng, agent, last, tables)
     # An empty call compiles the kernel (or loads it from the cache) outside the timed run.
     t0 = time.perf_counter()
     kernel.run(first, first)
@@ -137,14 +146,15 @@ def train_bulk(
     check_exact(config)
     model = model or env_model(config.env)
     q = np.full((model.n_states, model.n_actions), config.q_init, dtype=np.float64)
+    tables = double_tables(q) if config.algorithm == "double-q" else None
     # The env's stream is what ``env.reset(seed=seed)`` would seed; the agent's is its own.
     run = run_compiled(model, q, config, np.random.default_rng(config.seed), agent_rng(config.seed), 0,
-                       config.episodes, on_progress, should_stop, greedy_every)
+                       config.episodes, on_progress, should_stop, greedy_every, tables)
     return TrainResult(
         q=q, config=config, trainer="bulk", episodes_done=run.episodes_done, env_steps=run.env_steps,
         seconds=run.seconds, steps=run.steps, returns=run.returns, penalties=run.penalties,
         cancelled=run.cancelled, compile_seconds=run.compile_seconds,
-        greedy_episodes=run.greedy_episodes, greedy_returns=run.greedy_returns,
+        greedy_episodes=run.greedy_episodes, greedy_returns=run.greedy_returns, tables=tables,
     )
 
 

@@ -2,9 +2,10 @@
 
 It replays exactly what :class:`~taxi_tui.engine.rl.qlearning.StepLearner` does through
 ``env.step``, on the compiled model. numba draws from the very ``np.random.Generator`` objects it
-is given (the env's and the agent's), one uniform per reset and per step from the env's, one per
-step from the agent's, just as ``reset``/``step`` and ``choose_action`` do: both trainers give the
-same Q-table for the same seed.
+is given (the env's and the agent's), one uniform per reset and per step from the env's, and from
+the agent's one per action chosen (SARSA's a' included) plus Double Q's coin per step, just as
+``reset``/``step``, ``choose_action`` and :class:`~taxi_tui.engine.rl.qlearning.StepLearner` do:
+both trainers give the same Q-table for the same seed.
 """
 
 from __future__ import annotations
@@ -28,12 +29,64 @@ import numba  # noqa: E402
 
 
 @numba.njit(cache=True, nogil=True)
+def _choose(q, s, eps, u):  # pragma: no cover - compiled
+    """``agents.choose_action`` on row ``s``: the action for the uniform draw ``u``."""
+    n_actions = q.shape[1]
+    if u < eps:
+        a = int(u / eps * n_actions)
+        return n_actions - 1 if a >= n_actions else a
+    best = q[s, 0]
+    count = 1
+    a = 0
+    for b in range(1, n_actions):
+        v = q[s, b]
+        if v > best:
+            best = v
+            count = 1
+            a = b
+        elif v == best:
+            count += 1
+    if count > 1:
+        pick = int((u - eps) / (1.0 - eps) * count)
+        if pick >= count:
+            pick = count - 1
+        for b in range(n_actions):
+            if q[s, b] == best:
+                if pick == 0:
+                    return b
+                pick -= 1
+    return a
+
+
+@numba.njit(cache=True, nogil=True)
+def _row_max(q, s):  # pragma: no cover - compiled
+    best = q[s, 0]
+    for b in range(1, q.shape[1]):
+        if q[s, b] > best:
+            best = q[s, b]
+    return best
+
+
+@numba.njit(cache=True, nogil=True)
+def _first_argmax(q, s):  # pragma: no cover - compiled
+    a = 0
+    for b in range(1, q.shape[1]):
+        if q[s, b] > q[s, a]:
+            a = b
+    return a
+
+
+@numba.njit(cache=True, nogil=True)
 def run_episodes(
     next_states, cumprobs, n_outcomes, rewards, terminated, initial_cum,
-    q, alphas, gammas, epsilons, ep_start, ep_end, max_steps, penalty,
+    q, algorithm, tables, alphas, gammas, epsilons, ep_start, ep_end, max_steps, penalty,
     env_rng, agent_rng, out_steps, out_returns, out_penalties,
 ):  # pragma: no cover - compiled
-    """Train episodes ``ep_start..ep_end`` in place; returns the env steps taken."""
+    """Train episodes ``ep_start..ep_end`` in place; returns the env steps taken.
+
+    ``algorithm`` is a code of ``algorithms.KERNEL_CODES`` (0 Q-learning, 1 SARSA, 2 Expected
+    SARSA, 3 Double Q); ``tables`` are Double Q's two (``q`` kept their mean), unused otherwise.
+    """
     n_states, n_actions = q.shape
     total = 0
     for ep in range(ep_start, ep_end):
@@ -54,34 +107,11 @@ def run_episodes(
         ret = 0.0
         pen = 0
         t = 0
+        # SARSA draws each action one step ahead; -1: not drawn yet.
+        a = -1
         while True:
-            u = agent_rng.random()
-            if u < eps:
-                a = int(u / eps * n_actions)
-                if a >= n_actions:
-                    a = n_actions - 1
-            else:
-                best = q[s, 0]
-                count = 1
-                a = 0
-                for b in range(1, n_actions):
-                    v = q[s, b]
-                    if v > best:
-                        best = v
-                        count = 1
-                        a = b
-                    elif v == best:
-                        count += 1
-                if count > 1:
-                    pick = int((u - eps) / (1.0 - eps) * count)
-                    if pick >= count:
-                        pick = count - 1
-                    for b in range(n_actions):
-                        if q[s, b] == best:
-                            if pick == 0:
-                                a = b
-                                break
-                            pick -= 1
+            if a < 0:
+                a = _choose(q, s, eps, agent_rng.random())
             u = env_rng.random()
             k = 0
             n_out = n_outcomes[s, a]
@@ -93,19 +123,34 @@ def run_episodes(
             s2 = next_states[s, a, k]
             r = rewards[s, a, k]
             term = terminated[s, a, k]
-            old = q[s, a]
-            next_max = 0.0
-            if not term:
-                next_max = q[s2, 0]
-                for b in range(1, n_actions):
-                    if q[s2, b] > next_max:
-                        next_max = q[s2, b]
-            q[s, a] = (1.0 - alpha) * old + alpha * (r + gamma * next_max)
+            a2 = -1
+            nxt = 0.0
+            if algorithm == 3:
+                mine = 0 if agent_rng.random() < 0.5 else 1
+                if not term:
+                    nxt = tables[1 - mine, s2, _first_argmax(tables[mine], s2)]
+                tables[mine, s, a] = (1.0 - alpha) * tables[mine, s, a] + alpha * (r + gamma * nxt)
+                q[s, a] = 0.5 * (tables[0, s, a] + tables[1, s, a])
+            else:
+                if not term:
+                    if algorithm == 0:
+                        nxt = _row_max(q, s2)
+                    elif algorithm == 1:
+                        a2 = _choose(q, s2, eps, agent_rng.random())
+                        nxt = q[s2, a2]
+                    else:
+                        mean = 0.0
+                        for b in range(n_actions):
+                            mean += q[s2, b]
+                        mean = mean / n_actions
+                        nxt = eps * mean + (1.0 - eps) * _row_max(q, s2)
+                q[s, a] = (1.0 - alpha) * q[s, a] + alpha * (r + gamma * nxt)
             t += 1
             ret += r
             if r == penalty:
                 pen += 1
             s = s2
+            a = a2
             if term or t >= max_steps:
                 break
         out_steps[ep] = t

@@ -1,4 +1,4 @@
-"""Watching Q-learning learn: the step-wise learner, what it has learned so far, and skipping ahead.
+"""Watching an algorithm learn: the step-wise learner, what it has learned so far, and skipping ahead.
 
 :class:`LearnSession` is the Learn screen's model (no Textual): one update per ``env.step``
 through :class:`~taxi_tui.engine.rl.qlearning.StepLearner`, the curves of the episodes done, which
@@ -43,12 +43,17 @@ class LearnSession:
     """An epsilon-greedy agent learning on the grid, one update at a time.
 
     Args:
-        config: the run (its episodes, schedules, initial Q and seed).
+        config: the run (its algorithm, episodes, schedules, initial Q and seed).
         q: a table to go on learning from (its shape must fit the env); None for the config's start value.
+        tables: Double Q's two tables to go on from (a saved Double Q table's); else both start as ``q``.
     """
 
-    def __init__(self, config: TrainConfig, q: np.ndarray | None = None) -> None:
-        self.learner = StepLearner(config, None if q is None else np.array(q, dtype=np.float64))
+    def __init__(self, config: TrainConfig, q: np.ndarray | None = None, tables: np.ndarray | None = None) -> None:
+        self._begin(config, q, tables)
+
+    def _begin(self, config: TrainConfig, q: np.ndarray | None, tables: np.ndarray | None, env=None) -> None:
+        self.learner = StepLearner(config, None if q is None else np.array(q, dtype=np.float64),
+                                   tables=None if q is None else tables, env=env)
         self.config = self.learner.config
         shape = shape_of(self.learner.env)
         if self.learner.q.shape != shape:
@@ -57,8 +62,21 @@ class LearnSession:
         self.touched = np.zeros(shape, dtype=bool)
         self.recent: deque[Update] = deque(maxlen=RECENT)
         self.start_value = None if q is not None else self.config.q_init
+        #: The table (and Double Q's two) the run started from, for :meth:`restart`.
+        self.first_table = None if q is None else np.array(q, dtype=np.float64)
+        self.first_tables = None if tables is None else np.array(tables, dtype=np.float64)
         # The first episode starts now, so the grid has a state to show (the draws are the same).
         self.learner.state = self.learner._reset()
+
+    def restart(self, algorithm: str) -> None:
+        """Start the run over with ``algorithm``: the same config, seed and rewards, the table as it
+        started, episode 1 (what ``taxi-tui learn --algorithm`` with them would show).
+
+        Raises:
+            TaxiTuiError: for an unknown algorithm.
+        """
+        # The same env goes on (the screens draw from it); the first reset seeds it as a new one.
+        self._begin(replace(self.config, algorithm=algorithm), self.first_table, self.first_tables, self.env)
 
     @property
     def shown_state(self) -> int:
@@ -174,7 +192,7 @@ class LearnSession:
         first = learner.episode
         before = learner.q.copy()
         run = run_compiled(learner._model, learner.q, self.config, learner.env.unwrapped.np_random, learner.rng,
-                           first, first + count, on_progress, should_stop)
+                           first, first + count, on_progress, should_stop, tables=learner.tables)
         learner.episode += run.episodes_done
         learner.env_steps += run.env_steps
         learner.steps.extend(int(x) for x in run.steps)
@@ -205,6 +223,7 @@ class LearnSession:
             learner.state = learner._reset()
         learner.env.unwrapped.s = int(state)
         learner.state = int(state)
+        learner.pending = None  # SARSA's next action was drawn for the old state: the new one draws its own
 
     def set_rewards(self, rewards: dict[str, float]) -> None:
         """Change the env's rewards from the next step on (the table keeps what it learned so far).
@@ -241,5 +260,6 @@ def save_learned(session: LearnSession, folder: Path, path: Path | None = None) 
                      taxi_tui_version=__version__, summary=summarise(config.env, session.q))
     curves = session.curves()
     target = path or qtable_path(folder, config.env, "learned", config.seed)
-    saved = save_qtable(target, session.q, meta, overwrite=path is not None, curves=curves)
-    return QTable(session.q.copy(), meta, saved, curves)
+    tables = None if learner.tables is None else learner.tables.copy()
+    saved = save_qtable(target, session.q, meta, overwrite=path is not None, curves=curves, tables=tables)
+    return QTable(session.q.copy(), meta, saved, curves, tables)

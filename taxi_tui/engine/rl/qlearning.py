@@ -12,9 +12,13 @@ import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
+import gymnasium as gym
 import numpy as np
 
 from taxi_tui.engine.rl.agents import agent_rng, choose_action
+from taxi_tui.engine.rl.algorithms import (
+    ALGORITHMS, DEFAULT_ALGORITHM, check_algorithm, double_q_update, expected_sarsa_update, sarsa_update,
+)
 from taxi_tui.engine.rl.envs import (
     ENV_SPEC, MAX_SEED, EnvConfig, fresh_seed, is_exact_table, make_env, penalty_reward, shape_of,
 )
@@ -43,8 +47,11 @@ class TrainConfig:
     q_init: float = 0.0
     seed: int | None = None
     preset: str | None = None
+    #: One of :data:`~taxi_tui.engine.rl.algorithms.ALGORITHMS`; a preset names the hyperparameters only.
+    algorithm: str = DEFAULT_ALGORITHM
 
     def __post_init__(self) -> None:
+        check_algorithm(self.algorithm)
         if not 1 <= self.episodes <= MAX_EPISODES:
             raise TaxiTuiError(f"episodes must be within 1..{MAX_EPISODES:,}, got {self.episodes:,}")
         for name in ("alpha", "gamma", "epsilon"):
@@ -82,6 +89,7 @@ class TrainConfig:
             "q_init": self.q_init,
             "seed": self.seed,
             "preset": self.preset,
+            "algorithm": self.algorithm,
         }
 
     @classmethod
@@ -105,7 +113,9 @@ TRAIN_SPEC = Fields(
     required={"env": ENV_SPEC, "episodes": Int(1, MAX_EPISODES), "alpha": SCHEDULE_SPEC, "gamma": SCHEDULE_SPEC,
               "epsilon": SCHEDULE_SPEC},
     optional={"q_init": (Num(-MAX_Q_INIT, MAX_Q_INIT), 0.0), "seed": (Maybe(Int(0, MAX_SEED)), None),
-              "preset": (Maybe(Str(64)), None)},
+              "preset": (Maybe(Str(64)), None),
+              # Files written before there were four algorithms hold Q-learning tables.
+              "algorithm": (Str(32, ALGORITHMS), DEFAULT_ALGORITHM)},
     build=_build_config,
 )
 
@@ -170,10 +180,24 @@ class Update:
     gamma: float
     epsilon: float
     old_q: float
+    #: The value of s' the target bootstraps on: max Q(s') for Q-learning, see ``algorithm`` (0 when terminated).
     next_max: float
     new_q: float
     #: The uniform draw that chose the action: below epsilon it explored.
     draw: float = 0.0
+    algorithm: str = DEFAULT_ALGORITHM
+    #: SARSA: the next action a', already drawn (the agent takes it next); Double Q: a* = argmax of
+    #: the updated table at s'. -1 when there is none (terminated).
+    next_action: int = -1
+    #: SARSA: the draw that chose a', and whether it explored.
+    next_draw: float = 0.0
+    next_explored: bool = False
+    #: Expected SARSA: mean Q(s') and max Q(s'), the expectation's two terms.
+    next_mean: float = 0.0
+    next_best: float = 0.0
+    #: Double Q: which table was updated (0: A, evaluated by B; 1: B, evaluated by A), and the coin drawn.
+    table: int = -1
+    coin: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -248,6 +272,8 @@ class TrainResult:
     #: Where the greedy policy's expected return was measured during training, and what it was.
     greedy_episodes: np.ndarray | None = None
     greedy_returns: np.ndarray | None = None
+    #: Double Q's two tables, shape (2, states, actions); ``q`` is their mean (None for the others).
+    tables: np.ndarray | None = None
 
     @property
     def steps_per_second(self) -> float:
@@ -265,14 +291,33 @@ StopFn = Callable[[], bool]
 PROGRESS_INTERVAL = 0.1
 
 
-class StepLearner:
-    """Learns one ``env.step`` at a time and reports each update; works on any discrete env."""
+def double_tables(q: np.ndarray, tables: np.ndarray | None = None) -> np.ndarray:
+    """Double Q's two tables to go on from: ``tables`` when given, else two copies of ``q``."""
+    if tables is not None:
+        return np.array(tables, dtype=np.float64)
+    return np.stack([q, q]).astype(np.float64)
 
-    def __init__(self, config: TrainConfig, q: np.ndarray | None = None, model: Model | None = None) -> None:
+
+class StepLearner:
+    """Learns one ``env.step`` at a time and reports each update; works on any discrete env.
+
+    ``q`` is a table to go on from (Double Q: ``tables`` are its two, else both start as ``q``);
+    ``env`` an env made from ``config.env`` to learn on (the first reset seeds it afresh).
+    """
+
+    def __init__(self, config: TrainConfig, q: np.ndarray | None = None, model: Model | None = None,
+                 tables: np.ndarray | None = None, env: gym.Env | None = None) -> None:
         self.config = config.with_seed()
-        self.env = make_env(self.config.env)
+        self.env = make_env(self.config.env) if env is None else env
         n_s, n_a = shape_of(self.env)
         self.q = np.full((n_s, n_a), self.config.q_init, dtype=np.float64) if q is None else q
+        self.algorithm = self.config.algorithm
+        #: Double Q's two tables (``q`` is kept their mean); None for the other algorithms.
+        self.tables = double_tables(self.q, tables) if self.algorithm == "double-q" else None
+        if self.tables is not None:
+            self.q[...] = 0.5 * (self.tables[0] + self.tables[1])
+        #: SARSA's next action, drawn at the previous step: (action, explored, draw); None when not drawn yet.
+        self.pending: tuple[int, bool, float] | None = None
         self.alphas, self.gammas, self.epsilons = self.config.schedule_arrays()
         self.rng = agent_rng(self.config.seed)
         self.penalty = penalty_reward(self.config.env)
@@ -323,18 +368,35 @@ class StepLearner:
             self.state = self._reset()
         ep, s = self.episode, self.state
         alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
-        u = float(self.rng.random())
-        a, explored = choose_action(self.q[s], eps, u)
+        if self.pending is not None:
+            a, explored, u = self.pending
+            self.pending = None
+        else:
+            u = float(self.rng.random())
+            a, explored = choose_action(self.q[s], eps, u)
         s2, r, terminated, truncated, _ = self.env.step(a)
-        s2, r = int(s2), float(r)
-        old, next_max, new = q_update(self.q, s, a, r, s2, terminated, alpha, gamma)
+        s2, r, terminated = int(s2), float(r), bool(terminated)
+        extra: dict[str, Any] = {}
+        if self.algorithm == "q-learning":
+            old, next_max, new = q_update(self.q, s, a, r, s2, terminated, alpha, gamma)
+        elif self.algorithm == "sarsa":
+            old, next_max, new, extra = self._sarsa(s, a, r, s2, terminated, alpha, gamma, eps)
+        elif self.algorithm == "expected-sarsa":
+            old, mean, best, next_max, new = expected_sarsa_update(self.q, s, a, r, s2, terminated, alpha, gamma, eps)
+            extra = {"next_mean": mean, "next_best": best}
+        else:
+            coin = float(self.rng.random())
+            which, a_star, old, next_max, new = double_q_update(self.tables, self.q, s, a, r, s2, terminated,
+                                                                alpha, gamma, coin)
+            extra = {"table": which, "next_action": a_star, "coin": coin}
         self.t += 1
         self.env_steps += 1
         self.episode_return += r
         self.episode_penalties += int(r == self.penalty)
-        update = Update(ep, self.t, s, a, r, s2, bool(terminated), bool(truncated), explored,
-                        alpha, gamma, eps, old, next_max, new, u)
+        update = Update(ep, self.t, s, a, r, s2, terminated, bool(truncated), explored,
+                        alpha, gamma, eps, old, next_max, new, u, self.algorithm, **extra)
         if terminated or truncated:
+            self.pending = None  # a' drawn at a truncated step is never taken: the next episode draws its own
             self.steps.append(self.t)
             self.returns.append(self.episode_return)
             self.penalties.append(self.episode_penalties)
@@ -343,6 +405,18 @@ class StepLearner:
         else:
             self.state = s2
         return update
+
+    def _sarsa(self, s: int, a: int, r: float, s2: int, terminated: bool, alpha: float, gamma: float,
+               eps: float) -> tuple[float, float, float, dict[str, Any]]:
+        # a' is drawn before Q(s,a) changes (Sutton & Barto's order), and no a' follows a terminal step.
+        if terminated:
+            old, nxt, new = sarsa_update(self.q, s, a, r, s2, None, True, alpha, gamma)
+            return old, nxt, new, {}
+        u2 = float(self.rng.random())
+        a2, explored2 = choose_action(self.q[s2], eps, u2)
+        self.pending = (a2, explored2, u2)
+        old, nxt, new = sarsa_update(self.q, s, a, r, s2, a2, False, alpha, gamma)
+        return old, nxt, new, {"next_action": a2, "next_draw": u2, "next_explored": explored2}
 
     def train(self, on_progress: ProgressFn | None = None, should_stop: StopFn | None = None,
               greedy_every: int = 0) -> TrainResult:
@@ -385,4 +459,5 @@ class StepLearner:
             cancelled=cancelled,
             greedy_episodes=np.array(self.greedy_episodes, dtype=np.int64) if self.greedy_episodes else None,
             greedy_returns=np.array(self.greedy_returns, dtype=np.float64) if self.greedy_episodes else None,
+            tables=None if self.tables is None else self.tables.copy(),
         )

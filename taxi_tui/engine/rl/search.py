@@ -11,6 +11,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from taxi_tui.engine.rl.agents import GreedyAgent
+from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.rl.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, optimum
@@ -41,6 +42,8 @@ class SearchSpace:
     seeds: int = 3
     #: The first seed: a grid point trains with seeds first_seed .. first_seed + seeds - 1.
     first_seed: int = 0
+    #: What learns at every grid point.
+    algorithm: str = DEFAULT_ALGORITHM
 
     def configs(self) -> list[TrainConfig]:
         """One TrainConfig per grid point (seed left unset).
@@ -58,7 +61,8 @@ class SearchSpace:
             self.alphas, self.gammas, self.epsilons, self.alpha_decays, self.epsilon_decays, self.q_inits
         ):
             out.append(TrainConfig(env=self.env, episodes=self.episodes, alpha=Schedule.parse(a, ad),
-                                   gamma=Schedule(g), epsilon=Schedule.parse(e, ed), q_init=qi))
+                                   gamma=Schedule(g), epsilon=Schedule.parse(e, ed), q_init=qi,
+                                   algorithm=self.algorithm))
         if not out:
             raise TaxiTuiError("the search grid is empty")
         return out
