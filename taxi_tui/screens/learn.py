@@ -1,4 +1,5 @@
-"""The Learn screen: Q-learning on the grid, one update per ``env.step``, every number shown.
+"""The Learn screen: Q-learning (or SARSA, Expected SARSA, Double Q) on the grid, one update per
+``env.step``, every number shown.
 
 The screen owns a :class:`~taxi_tui.engine.rl.learning.LearnSession`; the panels show each update with
 its numbers, the Q-values of the state just updated (the changed cell highlighted), the schedules'
@@ -16,11 +17,12 @@ import time
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.widgets import Footer, Header, Input
+from textual.widgets import Footer, Header, Input, Select
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
 from taxi_tui.engine.files.saves import describe_table
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, ALGORITHMS
 from taxi_tui.engine.rl.envs import PENALTY_NAMES, action_names, family_of
 from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
@@ -44,7 +46,11 @@ HELP = (
     "the Q-values panel shows the state just updated, the changed value highlighted. k runs N more whole "
     "episodes with the compiled trainer, from exactly where this learner stands: the same table and the "
     "same random streams as watching them would give. v shows the policy and value map of the whole "
-    "table: watch the values spread back from the destination."
+    "table: watch the values spread back from the destination. a (or the Algorithm field) starts the run "
+    "over with another algorithm: SARSA bootstraps on Q(s', a') for the next action, already drawn and then "
+    "taken; Expected SARSA on the epsilon-greedy expectation, epsilon * mean Q(s') + (1 - epsilon) * max Q(s'); "
+    "Double Q keeps two tables, a coin picks the one that learns, which chooses argmax at s' while the other "
+    "evaluates it, and the agent acts on their mean."
 )
 
 
@@ -62,7 +68,8 @@ class LearnScreen(TaxiScreen):
         #skip-row { height: 1; padding: 0 1; }
         #skip-row Label { width: auto; color: $text-muted; }
         #skip-row Input { width: 12; height: 1; border: none; padding: 0 1; }
-        #skip-row #learn-rewards { width: 36; }
+        #skip-row #learn-rewards { width: 34; }
+        #skip-row Select { width: 22; }
         #skip-note { width: 1fr; color: $text-muted; padding: 0 0 0 1; }
         &.-short #learn-plot { display: none; }
     }
@@ -73,6 +80,8 @@ class LearnScreen(TaxiScreen):
         Binding("g", "plot_next", "Plot", tooltip="Plot the next measure: return, steps, penalties, greedy return."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
         Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
+        Binding("a", "next_algorithm", "Algorithm", show=False,
+                tooltip="Start the run over with the next algorithm: Q-learning, SARSA, Expected SARSA, Double Q."),
     ]
 
     def __init__(self, session: LearnSession, *, speed: float = 5.0, autoplay: bool = False, clock=None) -> None:
@@ -134,6 +143,8 @@ class LearnScreen(TaxiScreen):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "skip":
             return True if self.source.can_play() and not self.board.editing else None
+        if action == "next_algorithm":
+            return True if not self.source.busy and not self.board.editing else None
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
@@ -229,6 +240,32 @@ class LearnScreen(TaxiScreen):
         self.source.busy = False
         self._show_status(note="")
         self.notify(f"Skip failed: {event.message}", severity="error")
+        self.refresh_bindings()
+
+    # Another algorithm.
+    def action_next_algorithm(self) -> None:
+        """Start the run over with the algorithm after this one."""
+        now = ALGORITHMS.index(self.session.config.algorithm)
+        self._start_over(ALGORITHMS[(now + 1) % len(ALGORITHMS)])
+
+    @on(Select.Changed, "#learn-algorithm")
+    def _algorithm_chosen(self, event: Select.Changed) -> None:
+        self.set_focus(self.board)
+        if event.value != self.session.config.algorithm:
+            self._start_over(str(event.value))
+
+    def _start_over(self, algorithm: str) -> None:
+        """The same run (config, seed, rewards, first table) from episode 1, learned by ``algorithm``."""
+        if self.source.busy or self.board.editing:
+            return
+        self.board.playing = False
+        self.session.restart(algorithm)
+        self.query_one(SkipRow).show_algorithm(algorithm)
+        self.query_one(LearnView).show_algorithm(algorithm)
+        self.notify(f"Learning starts over with {ALGORITHM_LABELS[algorithm]}: the same seed, rewards and "
+                    "schedules.", title="Algorithm", timeout=4)
+        self.board.show_map()
+        self._show(plot=True)
         self.refresh_bindings()
 
     def action_save_table(self) -> None:

@@ -28,8 +28,12 @@ class UpdatePanel(Panel):
         super().__init__(**kwargs)
         self.action_names = action_names
         self.shown = shown
-        if algorithm != DEFAULT_ALGORITHM:  # the default is the one every page of the lesson teaches
-            self.border_title = f"{ALGORITHM_LABELS[algorithm]} updates (newest first)"
+        self.show_algorithm(algorithm)
+
+    def show_algorithm(self, algorithm: str) -> None:
+        """Name the algorithm in the title (but the default, the one every page of the lesson teaches)."""
+        self.border_title = self.TITLE if algorithm == DEFAULT_ALGORITHM else \
+            f"{ALGORITHM_LABELS[algorithm]} updates (newest first)"
 
     def rows(self) -> list[Content]:
         if not self.updates:

@@ -132,6 +132,10 @@ class LearnView(Widget):
         self.optimum = optimum
         self.query_one(LearnStats).optimum = optimum
 
+    def show_algorithm(self, algorithm: str) -> None:
+        self.algorithm = algorithm
+        self.query_one(UpdatePanel).show_algorithm(algorithm)
+
     def show_map(self, view: MapView | None) -> None:
         """Draw ``view`` on the grid with its legend in place of the grid's (None: take it away)."""
         self.query_one(TaxiGrid).policy = view

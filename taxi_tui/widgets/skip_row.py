@@ -1,5 +1,5 @@
-"""The Learn screen's bottom row: how many episodes ``k`` skips ahead, the rewards, and the skip
-itself, run in a thread worker this row owns; it posts :class:`SkipRow.Skipped` or
+"""The Learn screen's bottom row: how many episodes ``k`` skips ahead, the rewards, the algorithm
+(a change starts the run over: the screen answers ``Select.Changed``), and the skip itself, run in a thread worker this row owns; it posts :class:`SkipRow.Skipped` or
 :class:`SkipRow.Failed` from the worker (``post_message`` is thread-safe)."""
 
 from __future__ import annotations
@@ -10,15 +10,16 @@ from textual import work
 from textual.app import ComposeResult
 from textual.containers import Horizontal
 from textual.message import Message
-from textual.widgets import Input, Label, Static
+from textual.widgets import Input, Label, Select, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.errors import printable
+from taxi_tui.engine.fields import ALGORITHM_CHOICES
 from taxi_tui.engine.rl.rewards import reward_text
 
 
 class SkipRow(Horizontal):
-    """The skip field, the rewards field and a note; :meth:`skip` runs ``session.skip`` in a thread."""
+    """The skip field, the rewards field, the algorithm and a note; :meth:`skip` runs ``session.skip`` in a thread."""
 
     @dataclass
     class Skipped(Message):
@@ -50,8 +51,11 @@ class SkipRow(Horizontal):
     def compose(self) -> ComposeResult:
         yield Label("Skip ahead (k):")
         yield Input("1000", id="skip-episodes", type="integer")
-        yield Label(" episodes   Rewards (enter applies):")
+        yield Label(" episodes  Rewards:")
         yield Input(reward_text(self.family, self.session.config.env.rewards), id="learn-rewards")
+        yield Label(" Algorithm (a): ")
+        yield Select(ALGORITHM_CHOICES, allow_blank=False, value=self.session.config.algorithm, compact=True,
+                     id="learn-algorithm")
         yield Static("", id="skip-note", markup=False)
 
     @property
@@ -61,6 +65,12 @@ class SkipRow(Horizontal):
             return int(self.query_one("#skip-episodes", Input).value)
         except ValueError:
             return 0
+
+    def show_algorithm(self, algorithm: str) -> None:
+        """Show ``algorithm`` chosen (without announcing a change: the screen made it)."""
+        select = self.query_one("#learn-algorithm", Select)
+        with self.prevent(Select.Changed):
+            select.value = algorithm
 
     def skip(self, count: int) -> None:
         """Run ``count`` more episodes from where the learner stands, in a thread."""

@@ -138,3 +138,30 @@ async def test_a_changed_reward_applies_and_moves_the_optimum(isolated_saves):
         assert screen.session.config.env.rewards == {"step": 0.0} and screen.optimum.mean_return == 20.0
         await pilot.press("n")
         assert screen.session.recent[-1].reward in (0.0, -10.0, 20.0)
+
+
+async def test_another_algorithm_starts_the_run_over_and_writes_its_own_updates(isolated_saves):
+    from dataclasses import replace
+
+    from textual.widgets import Select
+
+    app = learn_app(isolated_saves)
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        for _ in range(5):
+            await pilot.press("n")
+        await pilot.press("a")  # the next algorithm after Q-learning
+        assert screen.session.config.algorithm == "sarsa" and screen.session.learner.env_steps == 0
+        assert screen.query_one("#learn-algorithm", Select).value == "sarsa"
+        assert screen.query_one(UpdatePanel).border_title == "SARSA updates (newest first)"
+        await pilot.press("n", "n")
+        first, second = screen.session.recent
+        assert second.action == first.next_action  # the a' drawn is the action taken
+        assert f"a' = {screen.names[first.next_action]} drawn now" in " ".join(panel_text(screen, UpdatePanel).split())
+        screen.query_one("#learn-algorithm", Select).value = "double-q"
+        await pilot.pause()
+        await pilot.press("n", "n", "n")
+        assert screen.session.config.algorithm == "double-q" and "learns" in panel_text(screen, UpdatePanel)
+        fresh = LearnSession(replace(preset("tutorial", seed=0), algorithm="double-q"))
+        fresh.advance(3)
+        assert np.array_equal(fresh.q, screen.session.q)  # as if it had started with Double Q

@@ -96,6 +96,30 @@ async def test_choosing_a_preset_refills_the_form(make_app):
         assert screen.query_one("#epsilon-decay", Input).value == "constant"
 
 
+async def test_the_algorithm_field_trains_double_q_and_saves_both_tables(make_app):
+    from taxi_tui.engine.files.storage import load_qtable
+    from taxi_tui.widgets.train_form import TrainForm
+
+    app = make_app()
+    async with app.run_test(size=SIZE) as pilot:
+        screen = await open_train(app, pilot)
+        assert screen.query_one("#algorithm", Select).value == "q-learning"
+        screen.query_one("#algorithm", Select).value = "double-q"
+        screen.query_one("#preset", Select).value = "tutorial"
+        await pilot.pause()
+        assert screen.query_one("#algorithm", Select).value == "double-q"  # a preset keeps the algorithm
+        config = screen.query_one(TrainForm).read()
+        assert (config.algorithm, config.preset) == ("double-q", "tutorial")
+        fill(screen, episodes="50", seed="0")
+        await pilot.press("ctrl+r")
+        await wait_for(pilot, lambda: trained(screen) is not None, "the run to end", timeout=30)
+        await pilot.pause()
+        assert "Double Q-learning" in text(screen, "#train-summary")
+        table = load_qtable(trained(screen).path)
+        assert table.meta.algorithm == "double-q" and table.tables.shape == (2, 500, 6)
+        np.testing.assert_array_equal(table.q, 0.5 * (table.tables[0] + table.tables[1]))
+
+
 async def test_cancel_a_long_run_shows_the_cancelled_result(make_app):
     app = make_app()
     async with app.run_test(size=SIZE) as pilot:

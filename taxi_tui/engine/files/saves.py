@@ -12,6 +12,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.reading import describe_os_error
@@ -104,6 +105,8 @@ def env_slug(env: EnvConfig) -> str:
 def describe_table(table: QTable) -> str:
     """``qtable-....npz (preset fast, 1,500 episodes, optimal from 300/300 start states)``."""
     meta, parts = table.meta, []
+    if meta.algorithm != DEFAULT_ALGORITHM:  # Q-learning tables, most of them, say nothing new
+        parts.append(ALGORITHM_LABELS[meta.algorithm])
     parts.append(f"preset {meta.preset}" if meta.preset else "custom settings" if meta.train else "no training record")
     if meta.episodes is not None:
         parts.append(f"{meta.episodes:,} episodes" + (", cancelled" if meta.cancelled else ""))
