@@ -12,6 +12,7 @@ import time
 
 from taxi_tui.cli.common import bounded_int, float_in
 from taxi_tui.cli.output import print_json
+from taxi_tui.cli.train import add_algorithm_option
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES
 
 _COMPILE_PROBE = """
@@ -29,6 +30,7 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="time budget for the tutorial's loop (default 3; whole episodes are run)")
     parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), default=100_000, metavar="N",
                         help="episodes for the compiled trainer (default 100000, as the tutorial)")
+    add_algorithm_option(parser)
     parser.add_argument("--ui", action="store_true", help="also measure the app: start-up, key latency, playback")
     parser.add_argument("--serve", action="store_true",
                         help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve (needs "
@@ -79,13 +81,14 @@ def tutorial_loop(seconds: float, alpha: float = 0.1, gamma: float = 0.6, epsilo
     return {"episodes": episodes, "env_steps": steps, "seconds": elapsed, "steps_per_second": steps / elapsed}
 
 
-def bulk_run(episodes: int, repeats: int = 3) -> dict:
-    """The compiled trainer on the tutorial preset; the median of ``repeats`` runs (each is short)."""
+def bulk_run(episodes: int, repeats: int = 3, algorithm: str = "q-learning") -> dict:
+    """The compiled trainer on the tutorial preset with ``algorithm``; the median of ``repeats`` runs (each is short)."""
     from taxi_tui.engine.rl.bulk import train_bulk, warm_up
     from taxi_tui.engine.rl.qlearning import preset
 
     warm_up()
-    runs = sorted((train_bulk(preset("tutorial", episodes=episodes, seed=0)) for _ in range(repeats)),
+    runs = sorted((train_bulk(preset("tutorial", episodes=episodes, seed=0, algorithm=algorithm))
+                   for _ in range(repeats)),
                   key=lambda r: r.seconds)
     result = runs[len(runs) // 2]
     return {"episodes": result.episodes_done, "env_steps": result.env_steps, "seconds": result.seconds,
@@ -109,12 +112,13 @@ def run(args: argparse.Namespace) -> int:
     say("taxi-tui bench: Taxi-v4, tutorial hyperparameters (alpha 0.1, gamma 0.6, epsilon 0.1)")
     say(f"  tutorial's env.step loop for {args.seconds:g} s ...")
     tutorial = tutorial_loop(args.seconds)
-    say(f"  compiled trainer for {args.episodes:,} episodes ...")
-    bulk = bulk_run(args.episodes)
+    say(f"  compiled trainer ({args.algorithm}) for {args.episodes:,} episodes ...")
+    bulk = bulk_run(args.episodes, algorithm=args.algorithm)
     say("  kernel compile: a fresh cache, then the cached load ...")
     compiled = compile_times()
     ratio = bulk["steps_per_second"] / tutorial["steps_per_second"]
-    data = {"tutorial_loop": tutorial, "bulk": bulk, "ratio": ratio, "compile": compiled}
+    data = {"tutorial_loop": tutorial, "bulk": {**bulk, "algorithm": args.algorithm}, "ratio": ratio,
+            "compile": compiled}
     if args.ui:
         from taxi_tui.cli.bench_ui import STARTUPS, measure_ui
 
