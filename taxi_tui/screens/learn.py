@@ -257,6 +257,8 @@ class LearnScreen(TaxiScreen):
     def _start_over(self, algorithm: str) -> None:
         """The same run (config, seed, rewards, first table) from episode 1, learned by ``algorithm``."""
         if self.source.busy or self.board.editing:
+            self.query_one(SkipRow).show_algorithm(self.session.config.algorithm)
+            self.notify(self.why_not("next_algorithm", ()) or "", title="Algorithm", severity="warning")
             return
         self.board.playing = False
         self.session.restart(algorithm)
