@@ -128,7 +128,8 @@ class LivePage(Vertical):
         session = self.session
         if isinstance(session, LearnSession):
             return LearnView(session.env, LearnFrame.of(session), optimum=optimum_return(session.config.env),
-                             algorithm=session.config.algorithm, updates_shown=1 if self.small else 4, classes="lesson-board")
+                             algorithm=session.config.algorithm, updates_shown=1 if self.small else 4,
+                             classes="lesson-board")
         return Dashboard(session.env, BoardFrame.of_drive(self.session), classes="lesson-board")
 
     def _figures(self, materials: Materials):

@@ -42,8 +42,8 @@ def test_a_file_without_the_algorithm_reads_as_q_learning(tmp_path):
 
 
 def test_double_q_saves_both_tables_and_every_reader_sees_their_mean(tmp_path):
-    config = preset("fast", episodes=60, seed=2, algorithm="double-q")
-    trained = train_and_save(config, tmp_path, eval_episodes=3)
+    config = preset("fast", env=EnvConfig("FrozenLake-v1"), episodes=200, seed=2, algorithm="double-q")
+    trained = train_and_save(config, tmp_path, eval_episodes=0)
     table = load_qtable(trained.path)
     assert table.meta.algorithm == "double-q" and json.loads(str(np.load(trained.path)["meta"]))["algorithm"] \
         == "double-q"
@@ -69,7 +69,8 @@ def test_tables_that_do_not_fit_q_are_refused(tmp_path):
 
 
 def test_train_takes_the_algorithm_names_it_and_saves_it(tmp_path, capsys):
-    result = run_cli(capsys, "train", "--algorithm", "expected-sarsa", "--episodes", "40", "--seed", "0",
+    result = run_cli(capsys, "train", "--env", "FrozenLake-v1", "--algorithm", "expected-sarsa", "--episodes", "40",
+                     "--seed", "0",
                      "--saves", str(tmp_path), "--quiet", "--eval-episodes", "2")
     assert result.returncode == 0 and "Expected SARSA" in result.stdout
     (saved,) = tmp_path.glob("*.npz")

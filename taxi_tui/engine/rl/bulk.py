@@ -60,8 +60,8 @@ class _Kernel:
     def run(self, ep: int, end: int) -> int:
         m = self.model
         return self.fn(m.next_states, m.cumprobs, m.n_outcomes, m.rewards, m.terminated, m.initial_cum, self.q,
-                       self.algorithm, self.tables, *self.schedules, ep, end, self.max_steps, self.penalty, self.env_rng, self.agent,
-                       self.steps, self.returns, self.penalties)
+                       self.algorithm, self.tables, *self.schedules, ep, end, self.max_steps, self.penalty,
+                       self.env_rng, self.agent, self.steps, self.returns, self.penalties)
 
 
 def run_compiled(
