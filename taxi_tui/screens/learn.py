@@ -205,7 +205,6 @@ class LearnScreen(TaxiScreen):
             return
         self.optimum = optimum(self.session.config.env)
         self.source.optimum = self.optimum.q
-        self.board.map.forget_optimum()
         self.query_one(LearnView).set_optimum(self.optimum.mean_return)
         self.query_one(CurvesPlot).optimum = self.optimum.mean_return
         self.notify(f"Rewards now {reward_text(self.family_name, self.session.config.env.rewards)}; the optimum "

@@ -158,8 +158,10 @@ class Board(MapAndEditor, Widget, can_focus=True):
     # Keys.
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         source = self.source
+        if action == "map_source":  # with no table of its own to show, the map shows only the optimum
+            return source.MAPS and self.map_on and source.table()[0] is not None
         if action in MAP_ACTIONS:
-            return source.MAPS and self.map_on and (self.map.family == "taxi" or action == "map_source")
+            return source.MAPS and self.map_on and self.map.family == "taxi"
         if action == "toggle_map":
             return source.MAPS
         if action == "edit_state":

@@ -2,7 +2,8 @@
 (with the optimum computed once), and the state being edited.
 
 The map draws one slice of the table: for Taxi, one passenger place and destination (``,`` and ``.``
-step through all 20; by default the slice of the current state), for the grid worlds the only one.
+step through all 20; by default the slice of the current state, or after a delivery the slice just
+driven, the passenger aboard), for the grid worlds the only one.
 Its source is the learned table, the exact optimum (value iteration), or the learned table with the
 cells where it differs from the optimum marked ``*``.
 """
@@ -24,25 +25,16 @@ MOVES = {"south": (1, 0), "north": (-1, 0), "east": (0, 1), "west": (0, -1)}
 
 
 class BoardMap:
-    """The map's choices for ``env``; ``optimum`` computes the exact optimal Q when first needed."""
+    """The map's choices for ``env``; ``optimum`` gives the exact optimal Q of the env as it is now
+    (its time limit and rewards can change under the map: the callable's own cache keeps it cheap)."""
 
     def __init__(self, env: gym.Env, optimum: Callable[[], np.ndarray]) -> None:
         self.env = env
         self.family = family_of(env.spec.id if env.spec else "")
         self.source = "learned"
         self.slice: tuple[int, int] | None = None  # (passenger, destination); None: the current state's
-        self._optimum = optimum
-        self._optimum_q: np.ndarray | None = None
+        self.optimum_q = optimum
         self._terminal: np.ndarray | None = None
-
-    def optimum_q(self) -> np.ndarray:
-        if self._optimum_q is None:
-            self._optimum_q = self._optimum()
-        return self._optimum_q
-
-    def forget_optimum(self) -> None:
-        """The env's rewards changed: the optimum is computed again when next needed."""
-        self._optimum_q = None
 
     def current_slice(self, parts: tuple[int, ...]) -> tuple[int, int] | tuple[None, None]:
         """The Taxi slice shown: the one chosen with , and ., else that of the state ``parts``."""
@@ -50,7 +42,11 @@ class BoardMap:
             return None, None
         if self.slice is not None:
             return self.slice
-        return int(parts[2]), int(parts[3])
+        passenger, destination = int(parts[2]), int(parts[3])
+        if passenger == destination:
+            # Delivered: that slice is all ends (■); show the one the taxi just drove, passenger aboard.
+            return TAXI_IN_TAXI, destination
+        return passenger, destination
 
     def next_passenger(self, parts: tuple[int, ...]) -> None:
         from taxi_tui.engine.rl.policy import PASSENGER_PLACES

@@ -139,6 +139,12 @@ class DriveSource(BoardSource):
     def table(self):
         return table_of(self.session.qtable)
 
+    def optimum_q(self) -> np.ndarray:
+        """The exact optimal Q over the session's own time limit (``--max-steps``, ``l``), not the env's."""
+        from taxi_tui.engine.rl.evaluate import optimum
+
+        return optimum(self.session.config.with_time_limit(self.session.max_steps)).q
+
     def can_play(self) -> bool:
         s = self.session
         return not self.human and not s.needs_qtable() and not s.episode.done

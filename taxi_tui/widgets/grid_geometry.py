@@ -10,6 +10,9 @@ from taxi_tui.engine.rl.grid_map import GridMap
 
 #: Cell sizes (width, height) tried from the largest down; terminal cells are about twice as tall as wide.
 CELL_SIZES = ((13, 6), (11, 5), (9, 4), (7, 3), (5, 2), (3, 1))
+#: With the map shown, a one-line cell must hold its letter, its arrows (up to four on a tie) and the
+#: taxi and marks beside them: wider one-line cells come before the narrowest.
+MAP_CELL_SIZES = ((13, 6), (11, 5), (9, 4), (7, 3), (5, 2), (7, 1), (5, 1), (3, 1))
 
 
 class Layout(NamedTuple):
@@ -35,10 +38,50 @@ def minimum_size(grid: GridMap) -> Size:
     return grid_size(grid, *CELL_SIZES[-1])
 
 
-def fit(grid: GridMap, room: Size) -> Layout | None:
-    """The largest cell size whose grid fits in ``room``, centred; None when none fits."""
-    for cell_w, cell_h in CELL_SIZES:
+def fit(grid: GridMap, room: Size, mapped: bool = False) -> Layout | None:
+    """The largest cell size whose grid fits in ``room``, centred; None when none fits.
+
+    ``mapped``: the policy map is drawn over the cells (see :data:`MAP_CELL_SIZES`).
+    """
+    for cell_w, cell_h in MAP_CELL_SIZES if mapped else CELL_SIZES:
         need = grid_size(grid, cell_w, cell_h)
         if need.width <= room.width and need.height <= room.height:
             return Layout(cell_w, cell_h, (room.width - need.width) // 2, (room.height - need.height) // 2)
     return None
+
+
+class MapPlaces(NamedTuple):
+    """Where a cell's parts go while the map is shown, as lines and columns inside the cell: the map's
+    arrows and value, and the taxi and marks, which keep beside them, never on them.
+
+    ``glyph`` is the arrows' line and ``glyph_room`` how many characters they may take (past the
+    letter); ``value`` the value's line (None: no room for it); ``taxi`` the taxi's line; ``marks``
+    the line of the passenger and destination marks, drawn right-aligned. Where ``taxi`` equals
+    ``marks`` the taxi goes in short (``T``) just left of the marks.
+    """
+
+    glyph: int
+    glyph_room: int
+    value: int | None
+    taxi: int
+    marks: int
+
+    @property
+    def short_taxi(self) -> bool:
+        return self.taxi == self.marks
+
+
+#: What the pieces may take at the end of a one-line cell: the taxi and one mark (both marks and the
+#: taxi meet only in an end state, whose single ``■`` leaves them room).
+ONE_LINE_PIECES = 2
+
+
+def map_places(cell_w: int, cell_h: int) -> MapPlaces:
+    """Where the map's arrows and value and the pieces go in a ``cell_w`` x ``cell_h`` cell."""
+    if cell_h >= 4:  # arrows, taxi, value each on a line of their own; the marks beside the letter
+        return MapPlaces(1, cell_w - 1, cell_h - 1, cell_h // 2, 0)
+    if cell_h == 3:  # the taxi joins the marks on the letter's line
+        return MapPlaces(1, cell_w - 1, 2 if cell_w >= 7 else None, 0, 0)
+    if cell_h == 2:  # the arrows beside the letter, the taxi and marks on the line below
+        return MapPlaces(0, cell_w - 1, None, 1, 1)
+    return MapPlaces(0, max(1, cell_w - 1 - ONE_LINE_PIECES), None, 0, 0)

@@ -13,7 +13,7 @@ from rich.style import Style
 from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, GridState, TaxiState
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.widgets.canvas import Canvas
-from taxi_tui.widgets.grid_geometry import Layout
+from taxi_tui.widgets.grid_geometry import Layout, map_places
 from taxi_tui.widgets.grid_tiles import DESTINATION, StyleOf, tile_class
 
 PASSENGER = "●"
@@ -34,14 +34,16 @@ class Pieces:
     slipped: bool = False
 
 
-def draw_pieces(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, style: StyleOf) -> None:
-    """Every moving part of ``pieces`` on ``canvas``."""
+def draw_pieces(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, style: StyleOf,
+                mapped: bool = False) -> None:
+    """Every moving part of ``pieces`` on ``canvas``; ``mapped``: beside the map's arrows and values."""
     pos = pieces.position
     marks = _marks(grid, pos)
+    draw = _draw_beside_map if mapped else _draw_marks
     for (row, col), items in marks.items():
-        _draw_marks(canvas, grid, lay, pieces, row, col, items, (row, col) == (pos.row, pos.col), style)
+        draw(canvas, grid, lay, pieces, row, col, items, (row, col) == (pos.row, pos.col), style)
     if (pos.row, pos.col) not in marks:
-        _draw_marks(canvas, grid, lay, pieces, pos.row, pos.col, [], True, style)
+        draw(canvas, grid, lay, pieces, pos.row, pos.col, [], True, style)
     _draw_bump(canvas, lay, pieces, style)
 
 
@@ -86,6 +88,30 @@ def _draw_marks(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, row:
     if here:
         text, body = _body(pieces, w - 2 if w >= 5 else w, style)
         canvas.text(x0 + (w - len(text)) // 2, y0 + h // 2, text, body)
+
+
+def _draw_beside_map(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, row: int, col: int,
+                     marks: list[str], here: bool, style: StyleOf) -> None:
+    """The taxi and the marks where the map leaves room (:func:`~taxi_tui.widgets.grid_geometry.map_places`)."""
+    x0, y0 = lay.cell_origin(row, col)
+    w, h = lay.cell_w, lay.cell_h
+    places = map_places(w, h)
+    base = style(tile_class(grid, grid.tile(row, col)))
+    # Right-aligned: the taxi in short just left of the marks where they share a line.
+    end = x0 + w
+    for mark in reversed(marks):
+        end -= 1
+        canvas.put(end, y0 + places.marks, mark, base + style("passenger" if mark == PASSENGER else "destination",
+                                                              partial=True))
+    if not here:
+        return
+    if places.short_taxi:
+        text, body = _body(pieces, 1 if h == 1 else 3, style)
+        text = text.strip()
+        canvas.text(end - len(text), y0 + places.taxi, text, body)
+    else:
+        text, body = _body(pieces, w - 2, style)
+        canvas.text(x0 + (w - len(text)) // 2, y0 + places.taxi, text, body)
 
 
 def _body(pieces: Pieces, width: int, style: StyleOf) -> tuple[str, Style]:

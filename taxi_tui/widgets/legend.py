@@ -29,7 +29,8 @@ class GridLegend(Widget):
     DEFAULT_CSS = """
     GridLegend {
         height: auto; padding: 0 1; text-align: center;
-        & > .legend--text { color: $text-muted; }
+        /* A partial style has no background for an "auto" colour ($text-muted) to contrast with. */
+        & > .legend--text { color: $foreground 70%; }
         & > .legend--taxi-empty { background: $taxi-empty; color: $taxi-ink; text-style: bold; }
         & > .legend--taxi-loaded { background: $taxi-loaded; color: $taxi-ink; text-style: bold; }
         & > .legend--passenger { color: $taxi-passenger; text-style: bold; }

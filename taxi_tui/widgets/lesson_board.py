@@ -47,6 +47,10 @@ class LessonDriveSource(DriveSource):
     def optimum_q(self) -> np.ndarray:
         return optimum_table(self.config)[0].q
 
+    def table(self):
+        # The optimum page's agent follows the optimum itself: its map is the optimum's, labelled so.
+        return (None, None) if self.kind == "optimum" else super().table()
+
     def can_play(self) -> bool:
         return not self.human and (self.kind != "random" or not self.session.episode.done)
 

@@ -14,6 +14,7 @@ import numpy as np
 from rich.style import Style
 
 from taxi_tui.widgets.canvas import Canvas
+from taxi_tui.widgets.grid_geometry import map_places
 
 if TYPE_CHECKING:  # the policy module is loaded when a map is first drawn, not for the first frame
     from taxi_tui.engine.rl.policy import PolicySlice
@@ -69,13 +70,21 @@ def draw_cell(canvas: Canvas, view: MapView, row: int, col: int, x0: int, y0: in
 def _draw_cell(canvas: Canvas, view: MapView, row: int, col: int, x0: int, y0: int, w: int, h: int,
                base: Style, style) -> None:
     cut = view.cut
-    mark = cut.cell_glyph(row, col)
+    places = map_places(w, h)
     differs = view.differs is not None and bool(view.differs[row, col])
-    line = y0 + (1 if h >= 3 else 0)
-    text = (mark + (DIFFERS if differs else ""))[: max(1, w - 2)]
-    canvas.text(x0 + max(1, (w - len(text)) // 2), line, text, base + style("map-glyph", True))
-    if differs:
-        canvas.put(x0 + max(1, (w - len(text)) // 2) + len(text) - 1, line, DIFFERS, base + style("map-differs", True))
-    if h >= 3 and w >= 7 and not cut.terminal[row, col]:
-        value = f"{cut.values[row, col]:.1f}"[: w - 2]
-        canvas.text(x0 + w - len(value) - 1, y0 + h - 1, value, base + style("map-value", True))
+    text = (cut.cell_glyph(row, col) + (DIFFERS if differs else ""))[: places.glyph_room]
+    line = y0 + places.glyph
+    # One line: the arrows follow the letter, leaving the cell's end to the taxi and the marks.
+    x = x0 + 1 if h == 1 else x0 + max(1, (w - len(text)) // 2)
+    canvas.text(x, line, text, base + style("map-glyph", True))
+    if differs and text.endswith(DIFFERS):
+        canvas.put(x + len(text) - 1, line, DIFFERS, base + style("map-differs", True))
+    if places.value is not None and not cut.terminal[row, col]:
+        value = value_text(float(cut.values[row, col]), w - 2)
+        canvas.text(x0 + w - len(value) - 1, y0 + places.value, value, base + style("map-value", True))
+
+
+def value_text(value: float, room: int) -> str:
+    """A cell's value in at most ``room`` characters: one decimal, or none where that is too long."""
+    text = f"{value:.1f}"
+    return text if len(text) <= room else f"{value:.0f}"[:room]

@@ -26,7 +26,9 @@ class MapLegend(Widget):
     DEFAULT_CSS = """
     MapLegend {
         height: auto; padding: 0 1; text-align: center;
-        & > .map-legend--text { color: $text-muted; }
+        /* Drawn with partial styles, which have no background for an "auto" colour such as
+           $text-muted to contrast with (it came out white on the light theme): a foreground shade. */
+        & > .map-legend--text { color: $foreground 70%; }
         & > .map-legend--heat-0 { background: $taxi-heat-0; color: $foreground; }
         & > .map-legend--heat-1 { background: $taxi-heat-1; color: $foreground; }
         & > .map-legend--heat-2 { background: $taxi-heat-2; color: $foreground; }

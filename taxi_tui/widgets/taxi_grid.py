@@ -127,7 +127,7 @@ class TaxiGrid(Widget):
         # theme; the map's cells are painted over a copy of it, each again only when it changed; the
         # taxi, the passenger, the destination and a bump are drawn over copies of the lines they touch.
         self._base_canvas: Canvas | None = None
-        self._base_key: Size | None = None
+        self._base_key: tuple[Size, bool] | None = None
         self._layer: Canvas | None = None
         self._layer_strips: dict[int, Strip] = {}
         self._cells: dict[tuple[int, int], tuple] = {}
@@ -160,7 +160,7 @@ class TaxiGrid(Widget):
         self._schedule()
 
     def watch_policy(self) -> None:
-        if self._base_key != self.size or self._layer is None:
+        if self._base_key != self._key() or self._layer is None:
             self.refresh()
             return
         changed = self._sync_layer()
@@ -179,7 +179,7 @@ class TaxiGrid(Widget):
     def _apply(self) -> None:
         """Redraw the moving parts and repaint only the lines that differ from what is shown."""
         self._pending = False
-        if self._base_key != self.size or self._layer is None or self._overlay is None:
+        if self._base_key != self._key() or self._layer is None or self._overlay is None:
             self._overlay = None
             self.refresh()
             return
@@ -191,9 +191,9 @@ class TaxiGrid(Widget):
                 self.refresh(Region(0, y, width, 1))
 
     def render_line(self, y: int) -> Strip:
-        if self._base_key != self.size or self._base_canvas is None:
+        if self._base_key != self._key() or self._base_canvas is None:
             self._draw_base(self.size)
-            self._base_key = self.size
+            self._base_key = self._key()
             self._layer = None
         if self._layer is None:
             self._sync_layer()
@@ -238,14 +238,18 @@ class TaxiGrid(Widget):
         return changed
 
     def layout(self) -> Layout | None:
-        """Where the grid is drawn at the widget's current size."""
-        return fit(self.grid, self.size)
+        """Where the grid is drawn at the widget's current size (and whether the map is shown)."""
+        return fit(self.grid, self.size, self.policy is not None)
+
+    def _key(self) -> tuple[Size, bool]:
+        # The map asks for cells that hold its arrows and the pieces beside them (MAP_CELL_SIZES).
+        return self.size, self.policy is not None
 
     def _style(self, name: str, partial: bool = False) -> Style:
         return self.get_component_rich_style(f"taxi-grid--{name}", partial=partial)
 
     def _draw_base(self, room: Size) -> None:
-        layout = fit(self.grid, room)
+        layout = fit(self.grid, room, self.policy is not None)
         if layout is None:
             need = minimum_size(self.grid)
             self._base_canvas = draw_note(room, [f"grid needs {need.width}x{need.height}",
@@ -262,7 +266,7 @@ class TaxiGrid(Widget):
             return {}
         canvas = base.copy()
         pieces = Pieces(self.position, self.bump, self.penalty, self.done, self.slipped)
-        draw_pieces(canvas, self.grid, lay, pieces, self._style)
+        draw_pieces(canvas, self.grid, lay, pieces, self._style, mapped=self.policy is not None)
         return {y: canvas.strip(y) for y in canvas.touched}
 
     def on_click(self, event: events.Click) -> None:
