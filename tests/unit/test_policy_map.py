@@ -88,3 +88,18 @@ def test_reward_options_on_the_command_line(capsys, tmp_path):
     out = run_cli(capsys, "eval", "--json", "--episodes", "5", "--reward", "step=0", "--saves", tmp_path)
     data = json.loads(out.stdout)
     assert data["env"]["rewards"] == {"step": 0.0} and data["optimum"]["mean_return"] == 20.0
+
+
+@pytest.mark.parametrize("reward", ["hole=-1", "step=-0.01"])
+def test_end_cells_are_worth_nothing_under_changed_rewards(capsys, reward):
+    data = json.loads(run_cli(capsys, "policy", "--env", "FrozenLake-v1", "--reward", reward, "--optimal",
+                              "--json").stdout)
+    ends = [(1, 1), (1, 3), (2, 3), (3, 0), (3, 3)]  # the four holes and the goal of the 4x4 map
+    assert [data["values"][r][c] for r, c in ends] == [0.0] * 5
+    assert data["values"][3][2] > 0.5  # beside the goal: the goal's reward is in the step into it
+
+
+def test_a_delivered_slice_is_worth_nothing(taxi):
+    env, q = taxi
+    cut = policy_slice(env, q, 1, 1)  # passenger at G, destination G: delivered
+    assert cut.terminal.all() and not cut.values.any()

@@ -38,7 +38,7 @@ class PolicySlice:
     Attributes:
         states: the state of each cell.
         best: the greedy actions of each cell (several on a tie), by number.
-        values: the cell's value, max Q.
+        values: the cell's value, max Q (0 at an end).
         fresh: True where every Q-value of the state is still its start value (never updated).
         terminal: True where no step starts (a hole, the goal, or Taxi's delivered passenger).
         passenger, destination: the Taxi slice shown (None for the grid worlds).
@@ -138,6 +138,9 @@ def policy_slice(env: gym.Env, q: np.ndarray, passenger: int | None = None, dest
     fresh = (np.zeros(states.shape, dtype=bool) if start_value is None
              else np.all(np.abs(rows - start_value) <= TIE, axis=2))
     ends = (terminal if terminal is not None else terminal_states(env))[states]
+    # Nothing follows an end, whatever a table holds there (its start value, or a Taxi optimum that
+    # plans on from a delivered passenger): an end state is worth 0.
+    values = np.where(ends, 0.0, values)
     names = action_names(env)
     return PolicySlice(names, states, best, values, fresh & ~ends, ends, passenger, destination)
 

@@ -105,7 +105,9 @@ def apply_rewards(core: Any, family: str, rewards: dict[str, float]) -> None:
         return
     kinds = {value: kind for kind, value in REWARDS[family].items()}
     tiles = _tiles(core) if family == "frozenlake" else None
-    for actions in core.P.values():
+    for state, actions in core.P.items():
+        if tiles is not None and tiles[int(state)] in "GH":
+            continue  # an end state's own row (stay, reward 0) is no step: the end is worth 0
         for action, outcomes in actions.items():
             actions[action] = [(p, s2, _new_reward(family, rewards, kinds, tiles, s2, r), done)
                                for p, s2, r, done in outcomes]
