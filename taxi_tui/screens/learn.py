@@ -29,6 +29,7 @@ from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
 from taxi_tui.widgets.curves_plot import CurvesPlot
+from taxi_tui.widgets.learn_panels import UpdatePanel
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
 from taxi_tui.widgets.skip_row import SkipRow
 from taxi_tui.widgets.status_bar import StatusBar
@@ -71,6 +72,8 @@ class LearnScreen(TaxiScreen):
     BINDINGS = [
         Binding("k", "skip", "Skip ahead", tooltip="Run the episodes in the skip field with the compiled trainer."),
         Binding("g", "plot_next", "Plot", tooltip="Plot the next measure: return, steps, penalties, greedy return."),
+        Binding("x", "exact_digits", "Exact", tooltip="The update line's numbers with every digit (again: just "
+                "enough digits for the arithmetic to give the result)."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
         Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
     ]
@@ -172,6 +175,11 @@ class LearnScreen(TaxiScreen):
 
     def action_plot_next(self) -> None:
         self.query_one(CurvesPlot).next_measure()
+
+    def action_exact_digits(self) -> None:
+        """Every digit of the update line's numbers, or just enough for its arithmetic."""
+        panel = self.query_one(UpdatePanel)
+        panel.exact = not panel.exact
 
     # Skipping ahead.
     def action_skip(self) -> None:

@@ -9,6 +9,8 @@ from taxi_tui.widgets.panel import Panel
 
 BAR_WIDTH = 8
 BEST = "◀ best"
+#: Marks each of several actions of exactly the same best value: a greedy agent draws among them.
+TIED = "◀ tied best"
 
 
 def bar(value: float, low: float, span: float, width: int = BAR_WIDTH) -> str:
@@ -28,8 +30,9 @@ def figure(value: float) -> str:
 class QValues(Panel):
     """Q(state, ·) of a loaded table. Feed it ``values`` (None: no table), ``mask`` and ``state``.
 
-    The greedy action (the first of the best, as the greedy agent picks) is highlighted and marked
-    ``◀ best``; actions that leave the state unchanged are dimmed and marked ``·``.
+    The best action is highlighted and marked ``◀ best``; on an exact tie every tied action is, and
+    marked ``◀ tied best`` (the agents draw among them); actions that leave the state unchanged are
+    dimmed and marked ``·``.
     """
 
     TITLE = "Q-values"
@@ -62,7 +65,8 @@ class QValues(Panel):
         values = self.values
         low, high = min(values), max(values)
         span = max(high - low, self.reward_scale)
-        best = values.index(high)
+        best = {i for i, value in enumerate(values) if value == high}
+        mark = BEST if len(best) == 1 else TIED
         width = max(len(n) for n in self.action_names)
         rows = []
         for i, (name, value) in enumerate(zip(self.action_names, values)):
@@ -72,13 +76,13 @@ class QValues(Panel):
                 rows.append(Content.assemble(
                     (label, self.component_style("q-values--changed")),
                     (bar(value, low, span), self.component_style("q-values--bar")),
-                    (" ◆ updated" + (" " + BEST if i == best else ""), self.component_style("q-values--changed")),
+                    (" ◆ updated" + (" " + mark if i in best else ""), self.component_style("q-values--changed")),
                 ))
-            elif i == best:
+            elif i in best:
                 rows.append(Content.assemble(
                     (label, self.component_style("q-values--best")),
                     (bar(value, low, span), self.component_style("q-values--bar")),
-                    (" " + BEST, self.style("strong")),
+                    (" " + mark, self.style("strong")),
                 ))
             elif masked:
                 rows.append(Content.assemble((label + bar(value, low, span) + " ·", self.style("muted"))))

@@ -18,8 +18,8 @@ from taxi_tui.widgets.board_sources import DriveSource
 from taxi_tui.widgets.grid_geometry import map_places
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.lesson_board import LessonDriveSource
-from taxi_tui.widgets.map_legend import MapLegend
 from taxi_tui.widgets.map_layer import value_text
+from taxi_tui.widgets.map_legend import MapLegend
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 #: Terminal sizes that give the grid (the whole screen) each way of placing the map's parts

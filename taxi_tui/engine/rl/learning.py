@@ -161,6 +161,10 @@ class LearnSession:
             run = self._skip_stepwise(count, should_stop)
         self.learner.measure_greedy()
         self.recent.clear()  # the updates shown were episodes ago: the panel starts again
+        if not self.done:
+            # The next episode starts now (the draws are the ones its first step would make), so the
+            # grid shows where the learner stands, not a state it never was in.
+            self.learner.state = self.learner._reset()
         return Skipped(finished + run.episodes, steps + run.env_steps, run.trainer, time.perf_counter() - start,
                        run.cancelled)
 

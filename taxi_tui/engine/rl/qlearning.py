@@ -174,6 +174,8 @@ class Update:
     new_q: float
     #: The uniform draw that chose the action: below epsilon it explored.
     draw: float = 0.0
+    #: The actions tied for the best value that a greedy choice drew among (empty: no tie, or explored).
+    tied: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -325,6 +327,8 @@ class StepLearner:
         alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
         u = float(self.rng.random())
         a, explored = choose_action(self.q[s], eps, u)
+        # choose_action's own test for a tie (exact equality), read before the update changes the row.
+        tied = () if explored else tuple(int(b) for b in np.flatnonzero(self.q[s] == self.q[s].max()))
         s2, r, terminated, truncated, _ = self.env.step(a)
         s2, r = int(s2), float(r)
         old, next_max, new = q_update(self.q, s, a, r, s2, terminated, alpha, gamma)
@@ -333,7 +337,7 @@ class StepLearner:
         self.episode_return += r
         self.episode_penalties += int(r == self.penalty)
         update = Update(ep, self.t, s, a, r, s2, bool(terminated), bool(truncated), explored,
-                        alpha, gamma, eps, old, next_max, new, u)
+                        alpha, gamma, eps, old, next_max, new, u, tied if len(tied) > 1 else ())
         if terminated or truncated:
             self.steps.append(self.t)
             self.returns.append(self.episode_return)

@@ -33,21 +33,36 @@ class Answer:
         return self.greedy[0] in self.optimal
 
 
+#: Decimals the Q-values panel prints (:func:`~taxi_tui.widgets.q_values.figure`).
+SHOWN_DECIMALS = 2
+
+
 def best_actions(row: np.ndarray) -> tuple[int, ...]:
     """The actions whose value is the best of ``row`` (several on a tie)."""
     return tuple(int(a) for a in np.flatnonzero(row >= row.max() - TIE))
 
 
+def told_apart(row: np.ndarray, decimals: int = SHOWN_DECIMALS) -> bool:
+    """Whether ``row`` printed at ``decimals`` shows its best action(s) above every other one: with
+    gamma 0.6 far from the passenger all values read -2.49, and a wrong guess would look as good."""
+    best = set(best_actions(row))
+    shown = f"{row.max():.{decimals}f}"
+    return len(best) < len(row) and all(f"{v:.{decimals}f}" != shown for a, v in enumerate(row) if a not in best)
+
+
 class Quiz:
     """Questions on ``q`` (the trained table) over ``env``'s states; ``optimal_q`` is the exact optimum.
 
-    States are drawn from ``rng`` among those an episode can be in (not ended, not delivered).
+    States are drawn from ``rng`` among those an episode can be in (not ended, not delivered) whose
+    values, as the Q panel prints them, tell the best action from the others (:func:`told_apart`);
+    where no state does, among all of them.
     """
 
     def __init__(self, env: gym.Env, q: np.ndarray, optimal_q: np.ndarray, rng: np.random.Generator) -> None:
         self.env, self.q, self.optimal_q, self.rng = env, q, optimal_q, rng
-        ends = terminal_states(env)
-        self.states = np.flatnonzero(~ends)
+        live = np.flatnonzero(~terminal_states(env))
+        clear = np.array([s for s in live if told_apart(q[s])], dtype=np.int64)
+        self.states = clear if clear.size else live
         self.answers: list[Answer] = []
         self.state = self.draw()
 
