@@ -20,11 +20,23 @@ def bar(value: float, low: float, span: float, width: int = BAR_WIDTH) -> str:
     return "█" * filled + "░" * (width - filled)
 
 
-def figure(value: float) -> str:
-    """A Q-value in 8 characters: two decimals, or a short exponent for tiny and huge values."""
-    if value != 0 and (abs(value) >= 1e5 or abs(value) < 0.005):
+def figure(value: float, decimals: int = 2) -> str:
+    """A Q-value in 8 characters (more with more decimals): ``decimals`` decimals, or a short
+    exponent for tiny and huge values."""
+    if value != 0 and (abs(value) >= 1e5 or abs(value) < 0.5 * 10.0 ** -decimals):
         return f"{value:8.1e}"
-    return f"{value:8.2f}"
+    return f"{value:8.{decimals}f}"
+
+
+def telling_decimals(values: tuple[float, ...], most: int = 6) -> int:
+    """The fewest decimals (two at least) at which the best value reads apart from every other one:
+    far from the passenger, with gamma 0.6, every move reads -2.43 at two."""
+    high = max(values)
+    others = [v for v in values if v != high]
+    for d in range(2, most):
+        if all(figure(v, d) != figure(high, d) for v in others):
+            return d
+    return most
 
 
 class QValues(Panel):
@@ -67,11 +79,12 @@ class QValues(Panel):
         span = max(high - low, self.reward_scale)
         best = {i for i, value in enumerate(values) if value == high}
         mark = BEST if len(best) == 1 else TIED
+        decimals = telling_decimals(values)
         width = max(len(n) for n in self.action_names)
         rows = []
         for i, (name, value) in enumerate(zip(self.action_names, values)):
             masked = i < len(self.mask) and not self.mask[i]
-            label = f"{i} {name.ljust(width)}{figure(value)} "
+            label = f"{i} {name.ljust(width)}{figure(value, decimals)} "
             if i == self.changed:
                 rows.append(Content.assemble(
                     (label, self.component_style("q-values--changed")),

@@ -92,6 +92,8 @@ async def test_the_map_draws_argmax_of_each_cell_and_follows_the_slice_keys(isol
                 state = encode_state(env, (row, col, passenger, destination))
                 if not view.cut.terminal[row, col]:
                     assert set(view.cut.best[row][col]) == set(np.flatnonzero(q[state] >= q[state].max() - 1e-9))
+        if (passenger + 1) % 5 == destination:  # that slice is a delivered passenger's: every cell an end
+            await pilot.press("full_stop")
         await pilot.press("comma")
         assert screen.query_one(TaxiGrid).policy.cut.passenger == (passenger + 1) % 5
         await pilot.press("V")

@@ -78,6 +78,8 @@ async def test_the_q_panel_marks_every_tied_best_and_a_finished_run_is_no_episod
         assert [TIED in row.plain for row in rows[:6]] == [True, False, False, True, False, False]
         panel.values = (6.37, 1.0, -3.0, 6.36, -10.0, -10.0)
         assert [BEST in row.plain for row in panel.rows()[:6]] == [True] + [False] * 5
+        panel.values = (-2.431, -2.428, -2.433, -2.43, -7.21, -4.46)  # all -2.43 at two decimals
+        assert "-2.428" in panel.rows()[1].plain and "-2.431" in panel.rows()[0].plain
         stats.episode, stats.episodes = session.episode, session.config.episodes
         assert session.done and stats.rows()[0].plain.endswith("all 3 done")
 

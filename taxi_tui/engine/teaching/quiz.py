@@ -33,7 +33,7 @@ class Answer:
         return self.greedy[0] in self.optimal
 
 
-#: Decimals the Q-values panel prints (:func:`~taxi_tui.widgets.q_values.figure`).
+#: Decimals the Q-values panel prints at the least (:func:`~taxi_tui.widgets.q_values.figure`).
 SHOWN_DECIMALS = 2
 
 
