@@ -40,3 +40,16 @@ def test_drive_with_the_map_against_the_optimum(snap_compare, isolated_saves, op
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=SIZE, run_before=keys_then_clear)
+
+
+def test_drive_map_at_80x24_on_the_light_theme(snap_compare, isolated_saves, optimal_qtable):
+    """The map's one-line cells: arrows whole, the taxi and the marks beside them; the legend readable."""
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves, qtable=optimal_qtable))
+
+    async def light_map(pilot) -> None:
+        pilot.app.theme = "textual-light"
+        await pilot.press("up", "left", "down", "down", "v")  # the taxi at Y, where the passenger waits
+        pilot.app.clear_notifications()
+        await pilot.pause()
+
+    assert snap_compare(app, terminal_size=(80, 24), run_before=light_map)
