@@ -10,7 +10,6 @@ from textual.reactive import reactive
 from taxi_tui.engine.rl.qlearning import Update
 from taxi_tui.widgets.panel import Panel, signed
 
-
 #: The most decimals an update line uses before it gives up checking its own arithmetic.
 MAX_DECIMALS = 8
 
