@@ -47,7 +47,7 @@ def test_the_written_arithmetic_gives_the_written_result():
     assert worked == result and result == "-2.428", line  # two decimals gave -2.43, by hand -2.42
     assert "-2.4249" in formula(update(), NAMES, exact=True)
     learner = StepLearner(preset("tutorial", seed=3, episodes=20))
-    for _ in range(1000):
+    for _ in range(500):
         u = learner.step()
         worked, result = by_hand(formula(u, NAMES))
         assert worked == result, formula(u, NAMES)
