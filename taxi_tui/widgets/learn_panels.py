@@ -22,6 +22,8 @@ class UpdatePanel(Panel):
     TITLE = "Updates (newest first)"
 
     updates: reactive[tuple[Update, ...]] = reactive(tuple, always_update=True)
+    #: Every digit of each number (the shortest text that reads back as the very float), not just enough.
+    exact: reactive[bool] = reactive(False)
 
     def __init__(self, action_names: tuple[str, ...], shown: int = 4, algorithm: str = DEFAULT_ALGORITHM,
                  **kwargs) -> None:
@@ -42,13 +44,14 @@ class UpdatePanel(Panel):
         rows: list[Content] = []
         for k, u in enumerate(reversed(self.updates[-self.shown:])):
             head = (f"episode {u.episode + 1} step {u.t}: {u.state} {self.action_names[u.action]} -> {u.next_state}, "
-                    f"reward {signed(u.reward)}; {choice(u)}")
+                    f"reward {signed(u.reward)}; {choice(u, self.action_names)}")
             ends = " | terminated: no bootstrap" if u.terminated else " | truncated: still bootstraps" \
                 if u.truncated else ""
             style = "value" if k == 0 else "muted"
             rows += [self.line(line, "label" if k == 0 else "muted") for line in textwrap.wrap(head, width)]
             rows += [self.line(line, "strong" if k == 0 else style)
-                     for line in textwrap.wrap(formula(u, self.action_names) + ends, width, subsequent_indent="  ")]
+                     for line in textwrap.wrap(formula(u, self.action_names, self.exact) + ends, width,
+                                               subsequent_indent="  ")]
             note = aside(u, self.action_names)
             if note is not None:
                 rows += [self.line(line, style) for line in textwrap.wrap(note, width, subsequent_indent="  ")]
@@ -80,7 +83,9 @@ class LearnStats(Panel):
         alpha, gamma, epsilon = self.schedule
         done, cells = self.visited
         rows = [
-            self.pair("Episode", f"{self.episode + 1:,} of {self.episodes:,}"),
+            # Once every episode is done there is no next one to be in.
+            self.pair("Episode", f"{self.episode + 1:,} of {self.episodes:,}" if self.episode < self.episodes
+                      else f"all {self.episodes:,} done"),
             self.pair("Step", str(self.step)),
             self.pair("alpha / gamma", f"{num(alpha)} / {num(gamma)}"),
             self.pair("epsilon", num(epsilon)),

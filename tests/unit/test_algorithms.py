@@ -12,7 +12,7 @@ from taxi_tui.engine.rl.envs import EnvConfig, action_names
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.rl.qlearning import StepLearner, TrainConfig
 from taxi_tui.engine.rl.schedules import Schedule
-from taxi_tui.engine.teaching.update_lines import aside, formula, num
+from taxi_tui.engine.teaching.update_lines import aside, figure, formula, line_decimals
 
 ENVS = {
     "taxi": EnvConfig(max_steps=20),
@@ -73,7 +73,12 @@ def session_of(algorithm: str, q: np.ndarray, tables: np.ndarray | None = None) 
     return LearnSession(cfg, q, tables)
 
 
-H = num(0.5)  # alpha and gamma, as the line writes them
+def written(u):
+    """A number as u's update line writes it: at the decimals its hand check needs."""
+    decimals = line_decimals(u)
+    return lambda value: figure(value, decimals)
+
+
 NAMES = action_names(session_of("q-learning", start_table()).env)
 
 
@@ -81,14 +86,15 @@ def test_the_first_sarsa_update_by_hand_is_the_update_line():
     q0 = start_table()
     session = session_of("sarsa", q0)
     u = session.step()
+    n = written(u)
     s, a, s2 = u.state, u.action, u.next_state
     draws = agent_rng(5)
     assert a == choose_action(q0[s], 0.1, draws.random())[0]
     a2 = choose_action(q0[s2], 0.1, draws.random())[0]  # a' is drawn before Q(s, a) changes
     new = 0.5 * q0[s, a] + 0.5 * (u.reward + 0.5 * q0[s2, a2])
     assert (u.next_action, u.new_q, session.q[s, a]) == (a2, new, new)
-    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {H}) * {num(q0[s, a])} + {H} * ({num(u.reward)} "
-                                 f"+ {H} * Q({s2}, {NAMES[a2]}) = {num(q0[s2, a2])}) = {num(new)}")
+    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(q0[s, a])} + {n(0.5)} * ({n(u.reward)} "
+                                 f"+ {n(0.5)} * Q({s2}, {NAMES[a2]}) = {n(q0[s2, a2])}) = {n(new)}")
     assert aside(u, NAMES).startswith(f"a' = {NAMES[a2]} drawn now")
     assert session.step().action == a2  # and then taken
 
@@ -97,14 +103,15 @@ def test_the_first_expected_sarsa_update_by_hand_is_the_update_line():
     q0 = start_table()
     session = session_of("expected-sarsa", q0)
     u = session.step()
+    n = written(u)
     s, a, s2 = u.state, u.action, u.next_state
     mean, best = q0[s2].sum() / 6, q0[s2].max()
     expected = 0.1 * mean + 0.9 * best  # epsilon spread over all six actions, the rest on the best
     new = 0.5 * q0[s, a] + 0.5 * (u.reward + 0.5 * expected)
     assert u.next_max == pytest.approx(expected) and session.q[s, a] == pytest.approx(new)
-    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {H}) * {num(q0[s, a])} + {H} * ({num(u.reward)} "
-                                 f"+ {H} * E Q({s2}) = {num(0.1)} * mean {num(mean)} + {num(0.9)} * max {num(best)} "
-                                 f"= {num(expected)}) = {num(new)}")
+    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(q0[s, a])} + {n(0.5)} * ({n(u.reward)} "
+                                 f"+ {n(0.5)} * E Q({s2}) = {n(0.1)} * mean {n(mean)} + {n(0.9)} * max {n(best)} "
+                                 f"= {n(expected)}) = {n(new)}")
 
 
 def test_the_first_double_q_updates_by_hand_are_the_update_lines():
@@ -115,6 +122,7 @@ def test_the_first_double_q_updates_by_hand_are_the_update_lines():
     picked = set()
     for _ in range(12):
         u = session.step()
+        n = written(u)
         s, a, s2 = u.state, u.action, u.next_state
         acting = 0.5 * (tables[0] + tables[1])
         assert a == choose_action(acting[s], 0.1, draws.random())[0]  # acts on the mean (as on the sum)
@@ -125,9 +133,9 @@ def test_the_first_double_q_updates_by_hand_are_the_update_lines():
         new = 0.5 * old + 0.5 * (u.reward + 0.5 * other[s2, a_star])
         assert (u.table, u.next_action, u.new_q) == (which, a_star, new)
         me, ev = ("QA", "QB") if which == 0 else ("QB", "QA")
-        assert formula(u, NAMES) == (f"{me}({s}, {NAMES[a]}) <- (1 - {H}) * {num(old)} + {H} * ({num(u.reward)} "
-                                     f"+ {H} * {ev}({s2}, argmax {me} = {NAMES[a_star]}) = "
-                                     f"{num(other[s2, a_star])}) = {num(new)}")
+        assert formula(u, NAMES) == (f"{me}({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(old)} + {n(0.5)} * ({n(u.reward)} "
+                                     f"+ {n(0.5)} * {ev}({s2}, argmax {me} = {NAMES[a_star]}) = "
+                                     f"{n(other[s2, a_star])}) = {n(new)}")
         assert aside(u, NAMES).startswith(f"coin {u.coin:.2f}") and f"{me} learns, {ev} evaluates" in aside(u, NAMES)
         mine[s, a] = new
         picked.add(which)

@@ -198,6 +198,8 @@ class Update:
     #: Double Q: which table was updated (0: A, evaluated by B; 1: B, evaluated by A), and the coin drawn.
     table: int = -1
     coin: float = 0.0
+    #: The actions tied for the best value that a greedy choice drew among (empty: no tie, or explored).
+    tied: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -298,6 +300,11 @@ def double_tables(q: np.ndarray, tables: np.ndarray | None = None) -> np.ndarray
     return np.stack([q, q]).astype(np.float64)
 
 
+def _ties(row: np.ndarray, explored: bool) -> tuple[int, ...]:
+    """The actions tied for the row's best value (choose_action's own exact test); none when it explored."""
+    return () if explored else tuple(int(b) for b in np.flatnonzero(row == row.max()))
+
+
 class StepLearner:
     """Learns one ``env.step`` at a time and reports each update; works on any discrete env.
 
@@ -317,7 +324,7 @@ class StepLearner:
         if self.tables is not None:
             self.q[...] = 0.5 * (self.tables[0] + self.tables[1])
         #: SARSA's next action, drawn at the previous step: (action, explored, draw); None when not drawn yet.
-        self.pending: tuple[int, bool, float] | None = None
+        self.pending: tuple[int, bool, float, tuple[int, ...]] | None = None
         self.alphas, self.gammas, self.epsilons = self.config.schedule_arrays()
         self.rng = agent_rng(self.config.seed)
         self.penalty = penalty_reward(self.config.env)
@@ -369,11 +376,12 @@ class StepLearner:
         ep, s = self.episode, self.state
         alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
         if self.pending is not None:
-            a, explored, u = self.pending
+            a, explored, u, tied = self.pending
             self.pending = None
         else:
             u = float(self.rng.random())
             a, explored = choose_action(self.q[s], eps, u)
+            tied = _ties(self.q[s], explored)
         s2, r, terminated, truncated, _ = self.env.step(a)
         s2, r, terminated = int(s2), float(r), bool(terminated)
         extra: dict[str, Any] = {}
@@ -394,7 +402,8 @@ class StepLearner:
         self.episode_return += r
         self.episode_penalties += int(r == self.penalty)
         update = Update(ep, self.t, s, a, r, s2, terminated, bool(truncated), explored,
-                        alpha, gamma, eps, old, next_max, new, u, self.algorithm, **extra)
+                        alpha, gamma, eps, old, next_max, new, u, self.algorithm,
+                        tied=tied if len(tied) > 1 else (), **extra)
         if terminated or truncated:
             self.pending = None  # a' drawn at a truncated step is never taken: the next episode draws its own
             self.steps.append(self.t)
@@ -414,7 +423,8 @@ class StepLearner:
             return old, nxt, new, {}
         u2 = float(self.rng.random())
         a2, explored2 = choose_action(self.q[s2], eps, u2)
-        self.pending = (a2, explored2, u2)
+        # The ties of a' are read now, from the row it was drawn from, before the update can change it.
+        self.pending = (a2, explored2, u2, _ties(self.q[s2], explored2))
         old, nxt, new = sarsa_update(self.q, s, a, r, s2, a2, False, alpha, gamma)
         return old, nxt, new, {"next_action": a2, "next_draw": u2, "next_explored": explored2}
 

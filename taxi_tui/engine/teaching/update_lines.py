@@ -20,38 +20,90 @@ def num(value: float) -> str:
     return f"{value:.2f}".rstrip("0").rstrip(".") if float(value).is_integer() else f"{value:.2f}"
 
 
-def bootstrap(u: Update, names: tuple[str, ...]) -> str:
+#: The most decimals an update line uses before it gives up checking its own arithmetic.
+MAX_DECIMALS = 8
+
+
+def figure(value: float, decimals: int | None) -> str:
+    """``value`` at ``decimals`` (whole numbers without a point; a tiny value in two significant
+    digits); ``decimals`` None: exactly (the shortest text that reads back as the same float)."""
+    value = float(value)
+    if decimals is None:
+        return repr(value)
+    if value.is_integer():
+        return f"{value:.0f}"
+    if abs(value) < 0.5 * 10.0 ** -decimals:
+        return f"{value:.2g}"
+    return f"{value:.{decimals}f}"
+
+
+def _parts(u: Update, decimals: int | None) -> dict[str, str]:
+    return {name: figure(getattr(u, name), decimals)
+            for name in ("alpha", "old_q", "reward", "gamma", "next_max", "new_q")}
+
+
+def _adds_up(u: Update, decimals: int) -> bool:
+    """Whether the update worked by hand from its printed operands gives its printed result (every
+    algorithm's target is reward + gamma * the value it bootstraps on, ``next_max``)."""
+    f = {name: float(text) for name, text in _parts(u, decimals).items()}
+    target = f["reward"] + (0.0 if u.terminated else f["gamma"] * f["next_max"])
+    return figure((1 - f["alpha"]) * f["old_q"] + f["alpha"] * target, decimals) == figure(u.new_q, decimals)
+
+
+def line_decimals(u: Update) -> int:
+    """The fewest decimals (two at least) at which the update line's arithmetic gives its result."""
+    return next((d for d in range(2, MAX_DECIMALS) if _adds_up(u, d)), MAX_DECIMALS)
+
+
+def bootstrap(u: Update, names: tuple[str, ...], decimals: int | None = 2) -> str:
     """What the target takes from s', with its value: ``max Q(228) = -0.41`` and the like."""
     s2 = u.next_state
+    value = figure(u.next_max, decimals)
     if u.algorithm == "sarsa":
-        return f"Q({s2}, {names[u.next_action]}) = {num(u.next_max)}"
+        return f"Q({s2}, {names[u.next_action]}) = {value}"
     if u.algorithm == "expected-sarsa":
         e = u.epsilon
-        return (f"E Q({s2}) = {num(e)} * mean {num(u.next_mean)} + {num(1.0 - e)} * max {num(u.next_best)} "
-                f"= {num(u.next_max)}")
+        return (f"E Q({s2}) = {figure(e, decimals)} * mean {figure(u.next_mean, decimals)} + "
+                f"{figure(1.0 - e, decimals)} * max {figure(u.next_best, decimals)} = {value}")
     if u.algorithm == "double-q":
         mine, other = TABLES[u.table], TABLES[1 - u.table]
-        return f"{other}({s2}, argmax {mine} = {names[u.next_action]}) = {num(u.next_max)}"
-    return f"max Q({s2}) = {num(u.next_max)}"
+        return f"{other}({s2}, argmax {mine} = {names[u.next_action]}) = {value}"
+    return f"max Q({s2}) = {value}"
 
 
-def formula(u: Update, names: tuple[str, ...]) -> str:
-    """``Q(328, north) <- (1 - 0.1) * -0.59 + 0.1 * (-1 + 0.6 * max Q(228) = -0.41) = -0.62``."""
-    target = num(u.reward) if u.terminated else f"{num(u.reward)} + {num(u.gamma)} * {bootstrap(u, names)}"
+def formula(u: Update, names: tuple[str, ...], exact: bool = False) -> str:
+    """``Q(328, north) <- (1 - 0.10) * -0.59 + 0.10 * (-1 + 0.60 * max Q(228) = -0.41) = -0.62``, with
+    as many decimals as the hand check needs (:func:`line_decimals`), or ``exact``: every digit."""
+    decimals = None if exact else line_decimals(u)
+    f = _parts(u, decimals)
+    target = f["reward"] if u.terminated else f"{f['reward']} + {f['gamma']} * {bootstrap(u, names, decimals)}"
     table = TABLES[u.table] if u.algorithm == "double-q" else "Q"
-    return (f"{table}({u.state}, {names[u.action]}) <- (1 - {num(u.alpha)}) * {num(u.old_q)} + {num(u.alpha)} * "
-            f"({target}) = {num(u.new_q)}")
+    return (f"{table}({u.state}, {names[u.action]}) <- (1 - {f['alpha']}) * {f['old_q']} + {f['alpha']} * "
+            f"({target}) = {f['new_q']}")
 
 
-def choice(u: Update) -> str:
-    """Why the action was taken: the draw against epsilon."""
-    return _draw(u.explored, u.draw, u.epsilon)
+def compared(draw: float, epsilon: float) -> tuple[str, str]:
+    """The draw and epsilon with the fewest decimals (two at least) at which they compare as they are."""
+    for d in range(2, MAX_DECIMALS):
+        a, b = f"{draw:.{d}f}", f"{epsilon:.{d}f}"
+        if (float(a) < float(b)) == (draw < epsilon):
+            return a, b
+    return repr(draw), repr(epsilon)
+
+
+def choice(u: Update, names: tuple[str, ...] | None = None) -> str:
+    """Why the action was taken: the draw against epsilon, and on a tie which actions it was among."""
+    why = _draw(u.explored, u.draw, u.epsilon)
+    if not u.explored and names is not None and len(u.tied) > 1:
+        why += f"; tie: drew {names[u.action]} among {', '.join(names[a] for a in u.tied)}"
+    return why
 
 
 def _draw(explored: bool, draw: float, epsilon: float) -> str:
+    shown, eps = compared(draw, epsilon)
     if explored:
-        return f"explored: draw {draw:.2f} < epsilon {num(epsilon)}"
-    return f"greedy: draw {draw:.2f} >= epsilon {num(epsilon)}"
+        return f"explored: draw {shown} < epsilon {eps}"
+    return f"greedy: draw {shown} >= epsilon {eps}"
 
 
 def aside(u: Update, names: tuple[str, ...]) -> str | None:
