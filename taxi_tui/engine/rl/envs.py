@@ -50,8 +50,10 @@ FALLBACK_MAX_STEPS = 500
 #: The longest time limit a file or an option may ask for.
 MAX_TIME_LIMIT = 1_000_000
 #: How far planning (value iteration, a greedy policy's exact return) looks ahead when episodes
-#: have no time limit. Planning stops sooner, once the values stop changing: on Taxi after about
-#: 20 sweeps, when every optimal episode has ended.
+#: have no time limit, and at most when they have one. Planning stops sooner, once the values stop
+#: changing: on Taxi after about 20 sweeps, when every optimal episode has ended. Where they never
+#: stop (a crafted table paying +1 a step with a limit of 1,000,000), the bound keeps the optimum to
+#: about a second on Taxi instead of ten minutes.
 NO_LIMIT_HORIZON = 10_000
 #: Seeds that files and options may hold: what numpy and gymnasium take, with room for ``seed + k``.
 MAX_SEED = 2**63 - 1
@@ -181,8 +183,9 @@ class EnvConfig:
 
     def horizon(self) -> int:
         """How many steps planning looks ahead: the time limit, or ``NO_LIMIT_HORIZON`` when there
-        is none. Never 0: value iteration needs at least one step."""
-        return self.time_limit() or NO_LIMIT_HORIZON
+        is none or it is longer (the optimum is then the best return within that many steps). Never
+        0: value iteration needs at least one step."""
+        return min(self.time_limit() or NO_LIMIT_HORIZON, NO_LIMIT_HORIZON)
 
     def has_registered_limit(self) -> bool:
         """Whether gymnasium registers a time limit for this env (CliffWalking has none)."""

@@ -182,6 +182,13 @@ def _backup(model: Model, values: np.ndarray) -> np.ndarray:
     return np.sum(model.probs * (model.rewards + cont), axis=2)
 
 
+def _deterministic_backup(model: Model) -> Callable[[np.ndarray], np.ndarray]:
+    """:func:`_backup` for one outcome per action, the same numbers in a third of the time (a
+    horizon of 10,000 sweeps is then about half a second on Taxi)."""
+    rewards, nxt, ends = model.rewards[:, :, 0], model.next_states[:, :, 0], model.terminated[:, :, 0]
+    return lambda values: rewards + np.where(ends, 0.0, values[nxt])
+
+
 #: How many optima :func:`optimum` keeps (a Taxi one is about 30 kB).
 OPTIMA_KEPT = 32
 _optima: OrderedDict[EnvConfig, Optimum] = OrderedDict()
@@ -230,8 +237,9 @@ def value_iteration(model: Model, horizon: int) -> Optimum:
     _check_horizon(horizon)
     values = np.zeros(model.n_states)
     q = np.zeros((model.n_states, model.n_actions))
+    backup = _deterministic_backup(model) if model.deterministic else lambda v: _backup(model, v)
     for _ in range(horizon):
-        q = _backup(model, values)
+        q = backup(values)
         new = q.max(axis=1)
         if np.array_equal(new, values):
             break
@@ -303,19 +311,22 @@ def greedy_sweep(
     returns = np.zeros(n)
     penalties = np.zeros(n, dtype=np.int64)
     terminated = np.zeros(n, dtype=bool)
-    for i, s in enumerate(starts):
-        s = int(s)
-        for t in range(1, horizon + 1):
-            a = policy[s]
-            r = model.rewards[s, a, 0]
-            returns[i] += r
-            penalties[i] += r == penalty
-            done = model.terminated[s, a, 0]
-            s = int(model.next_states[s, a, 0])
-            if done:
-                terminated[i] = True
-                break
-        steps[i] = t
+    # Every start steps at once: a policy that never ends its episodes (a crafted table's +1 a step)
+    # costs ``horizon`` array steps, not ``horizon`` Python steps per start.
+    s = np.asarray(starts, dtype=np.int64).copy()
+    alive = np.ones(n, dtype=bool)
+    for _ in range(horizon):
+        a = policy[s]
+        r = model.rewards[s, a, 0]
+        returns += np.where(alive, r, 0.0)
+        penalties += alive & (r == penalty)
+        steps += alive
+        done = model.terminated[s, a, 0]
+        terminated |= alive & done
+        alive &= ~done
+        if not alive.any():
+            break
+        s = model.next_states[s, a, 0]
     return Sweep(np.asarray(starts), steps, returns, penalties, terminated)
 
 
