@@ -7,9 +7,9 @@ import math
 from pathlib import Path
 from typing import Callable
 
-from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, MAX_USER_SEED, EnvConfig, parse_env_args
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, MAX_USER_SEED, EnvConfig, make_env, parse_env_args
 from taxi_tui.engine.errors import EnvError
-from taxi_tui.engine.rl.rewards import RewardError, parse_reward_args, reward_help
+from taxi_tui.engine.rl.rewards import RewardError, check_rewards, parse_reward_args, reward_help
 
 
 def non_negative_int(text: str) -> int:
@@ -111,16 +111,24 @@ def add_saves_option(parser: argparse.ArgumentParser) -> None:
 
 
 def env_config(args: argparse.Namespace) -> EnvConfig:
-    """The EnvConfig named by ``--env``, ``--env-arg`` and ``--reward``.
+    """The EnvConfig named by ``--env``, ``--env-arg`` and ``--reward``, checked whole: every
+    command that takes them refuses a bad one here, before any table is read or app started.
 
     Raises:
-        EnvError: for a pair that does not parse (the rewards' names are checked when the env is made).
+        EnvError: for a pair that does not parse, an env that cannot be made (unknown, not
+            tabular, an argument it does not take or cannot use) or rewards it does not have.
     """
     try:
         rewards = parse_reward_args(getattr(args, "reward", []))
     except RewardError as exc:
         raise EnvError(str(exc)) from None
-    return EnvConfig(id=args.env, kwargs=parse_env_args(args.env_arg), rewards=rewards)
+    config = EnvConfig(id=args.env, kwargs=parse_env_args(args.env_arg), rewards=rewards)
+    try:
+        check_rewards(config.family, config.rewards)
+    except RewardError as exc:
+        raise EnvError(f"{config.id}: {exc}") from None
+    make_env(config).close()  # what making it refuses, refused now
+    return config
 
 
 def path_arg(text: str) -> Path:

@@ -19,9 +19,10 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     add_env_options(parser)
     parser.add_argument("--qtable", type=path_arg, metavar="PATH",
                         help="the table (default: the best-evaluated in the saves folder)")
-    parser.add_argument("--passenger", choices=PASSENGER_PLACES, default="Y",
+    # No defaults here: an env without a passenger refuses these only when they were given.
+    parser.add_argument("--passenger", choices=PASSENGER_PLACES,
                         help="Taxi: where the passenger waits, or 'taxi' when aboard (default Y)")
-    parser.add_argument("--destination", choices=DESTINATIONS, default="R", help="Taxi: the destination (default R)")
+    parser.add_argument("--destination", choices=DESTINATIONS, help="Taxi: the destination (default R)")
     parser.add_argument("--optimal", action="store_true",
                         help="the exact optimum's map (value iteration) instead of a table's")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the grid")
@@ -39,10 +40,17 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.files.saves import saves_dir
 
     config = env_config(args)
-    env = make_env(config)
-    if args.passenger == args.destination:
+    given = [flag for flag, value in (("--passenger", args.passenger), ("--destination", args.destination))
+             if value is not None]
+    if given and config.family != "taxi":
+        verb = "is" if len(given) == 1 else "are"
+        raise TaxiTuiError(f"{config.id} has no passenger or destination: {' and '.join(given)} {verb} for Taxi only")
+    chosen_passenger, chosen_destination = args.passenger or "Y", args.destination or "R"
+    if chosen_passenger == chosen_destination:
         raise TaxiTuiError("the passenger waits at the destination in no state an episode is in: choose another")
-    passenger, destination = PASSENGER_PLACES.index(args.passenger), DESTINATIONS.index(args.destination)
+    env = make_env(config)
+    passenger = PASSENGER_PLACES.index(chosen_passenger)
+    destination = DESTINATIONS.index(chosen_destination)
     optimal = policy_slice(env, optimum(config).q, passenger, destination)
     table = None if args.optimal else find_qtable(args.qtable, config, saves_dir(args.saves), quiet=args.json)
     if not args.optimal and table is None:

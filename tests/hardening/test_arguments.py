@@ -52,11 +52,40 @@ REFUSED = {
     "unknown-user-saves": (["train", "--episodes", "5", "--saves", "~nosuchuser-taxi/x"], "home"),
     "unknown-user-path": (["policy", "--qtable", "~nosuchuser-taxi/x.npz"], "home"),
     "unknown-user-replay": (["replay", "~nosuchuser-taxi/x.json"], "home"),
+    # The commands that open the app refuse what the others refuse, before it starts.
+    "learn-reward-nan": (["learn", "--reward", "step=nan"], "finite"),
+    "learn-reward-inf": (["learn", "--reward", "step=inf"], "finite"),
+    "learn-reward-1e308": (["learn", "--reward", "step=1e308"], "beyond"),
+    "learn-reward-1e400": (["learn", "--reward", "step=1e400"], "out of range"),
+    "learn-hole-on-taxi": (["learn", "--reward", "hole=1"], "unknown reward"),
+    "learn-illegal-is-step": (["learn", "--reward", "illegal=-1"], "differ"),
+    "learn-bogus-env-arg": (["learn", "--env-arg", "bogus=1"], "bogus"),
+    "learn-probability-5": (["learn", "--env-arg", "rainy_probability=5"], "between 0 and 1"),
+    "learn-blackjack": (["learn", "--env", "Blackjack-v1"], "not a tabular env"),
+    "play-blackjack": (["play", "--env", "Blackjack-v1"], "not a tabular env"),
+    "watch-reward-nan": (["watch", "--reward", "step=nan"], "finite"),
+    "quiz-bogus-env-arg": (["quiz", "--env-arg", "bogus=1"], "bogus"),
+    "compare-reward-nan": (["compare", "--reward", "step=nan"], "finite"),
+    "curves-reward-1e400": (["curves", "--reward", "step=1e400"], "out of range"),
+    "train-reward-1e400": (["train", "--reward", "step=1e400", "--episodes", "5"], "out of range"),
+    "reward-twice": (["train", "--reward", "step=-2", "--reward", "step=-3", "--episodes", "5"], "twice"),
+    "serve-bogus": (["serve", "--saves", "{tmp}/saves", "--bogus", "1"], "--bogus"),
+    "record-out-dev-null": (["record", "--out", "/dev/null"], "not a regular file or a folder"),
+    "record-out-a-file": (["record", "--out", "{tmp}/afile"], "not a folder"),
+    "policy-passenger-frozenlake": (["policy", "--env", "FrozenLake-v1", "--passenger", "B"], "no passenger"),
+    "policy-destination-cliff": (["policy", "--env", "CliffWalking-v1", "--destination", "G"], "no passenger"),
 }
 
 
 @pytest.mark.parametrize("name", list(REFUSED))
-def test_refused_in_one_line_with_exit_2(capsys, tmp_path, name):
+def test_refused_in_one_line_with_exit_2(capsys, tmp_path, monkeypatch, name):
+    from taxi_tui.app import TaxiApp
+
+    def started(app, *args, **kwargs):
+        raise AssertionError("the app started: the arguments were not checked before it")
+
+    monkeypatch.setattr(TaxiApp, "run", started)
+    (tmp_path / "afile").write_text("")
     args, word = REFUSED[name]
     args = [a.replace("{tmp}", str(tmp_path)) for a in args]
     if args[0] not in ("search", "bench") and "--saves" not in args:  # those two save nothing
@@ -127,3 +156,28 @@ def test_what_the_user_may_not_read_is_permission_denied_in_one_line(capsys, tmp
     code, _, err = run_cli(capsys, *args)
     assert one_line_error(code, err), err
     assert "permission denied" in err.lower() and "not a zip archive" not in err
+
+
+def test_the_train_forms_reward_error_speaks_the_forms_words():
+    from taxi_tui.engine.fields import FormError, build_config
+    from taxi_tui.engine.rl.envs import EnvConfig
+
+    values = {"episodes": "10", "seed": "", "alpha": "0.1", "alpha-decay": "", "gamma": "0.6", "gamma-decay": "",
+              "epsilon": "0.1", "epsilon-decay": "", "q-init": "0"}
+    for rewards, word in (("step", "NAME=NUMBER"), ("step=-2 step=-3", "twice"), ("step=1e400", "out of range")):
+        with pytest.raises(FormError) as caught:
+            build_config(EnvConfig(), "tutorial", {**values, "rewards": rewards})
+        message = str(caught.value)
+        assert message.startswith("Rewards: ") and word in message and "--reward" not in message, message
+
+
+def test_a_lesson_page_that_starts_with_a_byte_order_mark_is_read(tmp_path):
+    from taxi_tui.engine.teaching.lesson import load_pages
+
+    (tmp_path / "01.md").write_bytes(b"\xef\xbb\xbf---\ntitle: Saved by Notepad\nlive: drive\n---\nHello.\n")
+    assert load_pages(tmp_path)[0].title == "Saved by Notepad"
+
+
+def test_record_help_says_it_uses_the_best_table(capsys):
+    code, out, _ = run_cli(capsys, "record", "--help")
+    assert code == 0 and "best-evaluated" in " ".join(out.split()) and "newest" not in out

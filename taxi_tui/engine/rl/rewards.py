@@ -65,9 +65,9 @@ def parse_reward_text(text: str) -> dict[str, float]:
     """``step=0 delivery=20`` (spaces or commas between) to a dict, as the app's rewards field reads it.
 
     Raises:
-        RewardError: for a pair that is not NAME=NUMBER.
+        RewardError: for a pair that is not NAME=NUMBER, in the field's words.
     """
-    return parse_reward_args([p for p in text.replace(",", " ").split() if p])
+    return parse_reward_args([p for p in text.replace(",", " ").split() if p], flag=None)
 
 
 def reward_text(family: str, rewards: dict[str, float]) -> str:
@@ -75,22 +75,35 @@ def reward_text(family: str, rewards: dict[str, float]) -> str:
     return " ".join(f"{name}={reward_of(family, rewards, name):g}" for name in REWARDS.get(family, {}))
 
 
-def parse_reward_args(pairs: list[str] | None) -> dict[str, float]:
+def parse_reward_args(pairs: list[str] | None, flag: str | None = "--reward") -> dict[str, float]:
     """``NAME=VALUE`` strings (``--reward step=0``) to a dict; the names are checked against the env later.
 
+    Args:
+        pairs: the strings.
+        flag: the option that gave them, named in the errors (None: a field of the form gave them).
+
     Raises:
-        RewardError: for a pair that is not NAME=NUMBER.
+        RewardError: for a pair that is not NAME=NUMBER, a number no float holds (``1e400``), or a
+            name given twice (which one would count is no guess to leave to the reader).
     """
     out: dict[str, float] = {}
     for pair in pairs or []:
         name, sep, text = pair.partition("=")
+        name = name.strip()
         try:
             value = float(text)
         except ValueError:
             value = None
-        if not sep or not name.strip() or value is None:
-            raise RewardError(f"--reward expects NAME=NUMBER, got {pair!r}")
-        out[name.strip()] = value
+        if not sep or not name or value is None:
+            expects = f"{flag} expects" if flag else "expected"
+            raise RewardError(f"{expects} NAME=NUMBER (e.g. step=0), got {pair!r}")
+        if name in out:
+            given = f"{flag} {name}=" if flag else f"{name}="
+            raise RewardError(f"{given} is given twice ({out[name]:g} and {text.strip()}): give each reward once")
+        if math.isinf(value) and text.strip().lower().lstrip("+-") not in ("inf", "infinity"):
+            # float() rounds 1e400 to inf: say what was typed, not what it became.
+            raise RewardError(f"reward {name} = {text.strip()} is out of range (beyond +-{MAX_REWARD:g})")
+        out[name] = value
     return out
 
 

@@ -144,7 +144,8 @@ def load_pages(folder: Path | None = None) -> list[Page]:
         except FileProblem as exc:
             raise LessonError(f"{printable(path)}: {exc}") from None
         try:
-            text = raw.decode("utf-8")
+            # An editor's byte-order mark (Notepad writes one) is no part of the page.
+            text = raw.decode("utf-8-sig")
         except UnicodeDecodeError:
             raise LessonError(f"{printable(path)}: not UTF-8 text") from None
         pages.append(parse_page(text, str(path)))
