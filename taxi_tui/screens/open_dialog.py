@@ -1,30 +1,37 @@
 """The open dialog: the replays and Q-tables in the saves folder, with their summaries.
 
-:func:`saved_files` reads the folder without Textual; :class:`OpenDialog` shows it and returns the
-chosen path (the app opens it). Broken files are listed too, with the reason they cannot be opened.
+:func:`iter_saved_files` reads the folder without Textual; :class:`OpenDialog` lists it in a
+thread, row batches appearing as they are read, and returns the chosen path (the app opens it). Broken files are listed too, with the reason they cannot be opened.
 Every cell is plain text: names and fields come from files, never markup.
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
 
 from rich.text import Text
-from textual import on
+from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
+from textual.message import Message
 from textual.screen import ModalScreen
 from textual.widgets import DataTable, Static
+from textual.worker import get_current_worker
 
+from taxi_tui.engine.errors import printable
+from taxi_tui.engine.files.replay import REPLAY_SUFFIX, replay_reader
+from taxi_tui.engine.files.saves import QTABLE_READER, header_env, modified
+from taxi_tui.engine.files.saves_index import Listed, list_headers
+from taxi_tui.engine.files.storage import QTABLE_SUFFIX
 from taxi_tui.engine.rl.envs import describe_env
-from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.files.replay import list_replays
-from taxi_tui.engine.files.saves import list_qtables, modified
-from taxi_tui.engine.files.storage import QTable, load_qtable
 
+#: Rows the listing posts at once (or what it has after a tenth of a second).
+LISTED_BATCH = 250
 COLUMNS = ("Kind", "Env", "Driver / training", "Steps", "Penalties", "Reward", "Saved", "File")
 
 
@@ -63,41 +70,45 @@ def file_time(path: Path, recorded: str | None = None) -> str:
     return datetime.fromtimestamp(stamp).strftime("%Y-%m-%d %H:%M:%S") if stamp else ""
 
 
-def _qtable_row(path: Path, table: QTable) -> SavedFile:
-    meta, summary = table.meta, table.meta.summary
-    how = f"trained: {meta.preset or 'custom'}" + (" (cancelled)" if meta.cancelled else "")
-    if summary is not None and summary.optimal_starts is not None:
-        how += f", optimal {summary.optimal_starts}/{summary.total_starts}"
+def _qtable_row(listed: Listed) -> SavedFile:
+    h = listed.header
+    summary = h["summary"]
+    how = f"trained: {h['preset'] or 'custom'}" + (" (cancelled)" if h["cancelled"] else "")
+    if summary is not None and summary["optimal_starts"] is not None:
+        how += f", optimal {summary['optimal_starts']}/{summary['total_starts']}"
     return SavedFile(
-        path, "Q-table", how, describe_env(meta.env),
-        "" if meta.episodes is None else f"{meta.episodes:,} ep.",
-        "" if summary is None else f"{summary.mean_penalties:.2f}/ep.",
-        "" if summary is None else f"{summary.mean_return:.2f}/ep.",
-        file_time(path, meta.created),
+        listed.path, "Q-table", how, describe_env(header_env(h)),
+        "" if h["episodes"] is None else f"{h['episodes']:,} ep.",
+        "" if summary is None else f"{summary['mean_penalties']:.2f}/ep.",
+        "" if summary is None else f"{summary['mean_return']:.2f}/ep.",
+        file_time(listed.path, h["created"]),
     )
 
 
+def _replay_row(listed: Listed) -> SavedFile:
+    h = listed.header
+    return SavedFile(
+        listed.path, "replay", "+".join(h["drivers"]), describe_env(header_env(h)),
+        str(h["timesteps"]) + (" ✔" if h["delivered"] else ""), str(h["penalties"]), f"{h['total_reward']:g}",
+        file_time(listed.path, h["created"]),
+    )
+
+
+def iter_saved_files(folder: Path | str, should_stop: Callable[[], bool] | None = None) -> Iterator[SavedFile]:
+    """Replays (newest first), then Q-tables (newest first), in ``folder``: each file read once
+    and its header kept in the folder's index (see :mod:`taxi_tui.engine.files.saves_index`)."""
+    readers = {REPLAY_SUFFIX: replay_reader(folder), QTABLE_SUFFIX: QTABLE_READER}
+    for listed in list_headers(folder, readers, should_stop):
+        kind = "replay" if listed.path.name.endswith(REPLAY_SUFFIX) else "Q-table"
+        if "error" in listed.header:
+            yield SavedFile(listed.path, kind, error=listed.header["error"], date=file_time(listed.path))
+        else:
+            yield _replay_row(listed) if kind == "replay" else _qtable_row(listed)
+
+
 def saved_files(folder: Path | str) -> list[SavedFile]:
-    """Replays (newest first), then Q-tables (newest first), in ``folder``."""
-    rows = []
-    for item in list_replays(folder):
-        r = item.replay
-        if r is None:
-            rows.append(SavedFile(item.path, "replay", error=item.error, date=file_time(item.path)))
-            continue
-        s = r.summary
-        rows.append(SavedFile(
-            item.path, "replay", "+".join(d.kind for d in r.drivers), describe_env(r.env),
-            str(s.timesteps) + (" ✔" if s.delivered else ""), str(s.penalties), f"{s.total_reward:g}",
-            file_time(item.path, r.created),
-        ))
-    for path in list_qtables(folder):
-        try:
-            rows.append(_qtable_row(path, load_qtable(path)))
-        except TaxiTuiError as exc:
-            rows.append(SavedFile(path, "Q-table", error=str(exc).removeprefix(f"{printable(path)}: "),
-                                  date=file_time(path)))
-    return rows
+    """Every row of :func:`iter_saved_files`."""
+    return list(iter_saved_files(folder))
 
 
 class OpenDialog(ModalScreen[Path | None]):
@@ -127,10 +138,21 @@ class OpenDialog(ModalScreen[Path | None]):
         Binding("enter", "open", "Open", tooltip="Open the highlighted replay or Q-table.", show=True),
     ]
 
+    class FilesListed(Message):
+        """Some more rows of the folder, read in the listing's thread (``done``: the last of them)."""
+
+        def __init__(self, files: list[SavedFile], done: bool) -> None:
+            super().__init__()
+            self.files = files
+            self.done = done
+
     def __init__(self, folder: Path | str) -> None:
         super().__init__()
         self.folder = Path(folder)
-        self.files = saved_files(self.folder)
+        #: The rows so far, in the table's order (a row's key is its index here).
+        self.files: list[SavedFile] = []
+        #: Whether the whole folder has been listed.
+        self.listed = False
 
     def compose(self) -> ComposeResult:
         with Vertical(id="dialog"):
@@ -142,9 +164,36 @@ class OpenDialog(ModalScreen[Path | None]):
     def on_mount(self) -> None:
         table = self.query_one(DataTable)
         table.add_columns(*COLUMNS)
-        for index, item in enumerate(self.files):
-            table.add_row(*item.cells(), key=str(index))
+        self.query_one("#dialog-hint", Static).update("Reading the saves folder ...  esc: cancel")
+        table.focus()
+        self._list_files()
+
+    @work(thread=True, exclusive=True)
+    def _list_files(self) -> None:
+        # Off the UI thread: a folder of 10,000 files read for the first time takes seconds. Rows
+        # are posted (never awaited) in batches, so the dialog answers keys between them.
+        worker = get_current_worker()
+        batch: list[SavedFile] = []
+        sent = time.monotonic()
+        for item in iter_saved_files(self.folder, should_stop=lambda: worker.is_cancelled):
+            batch.append(item)
+            if len(batch) >= LISTED_BATCH or time.monotonic() - sent > 0.1:
+                self.post_message(self.FilesListed(batch, done=False))
+                batch, sent = [], time.monotonic()
+        if not worker.is_cancelled:
+            self.post_message(self.FilesListed(batch, done=True))
+
+    @on(FilesListed)
+    def files_listed(self, event: FilesListed) -> None:
+        table = self.query_one(DataTable)
+        for item in event.files:
+            table.add_row(*item.cells(), key=str(len(self.files)))
+            self.files.append(item)
         hint = self.query_one("#dialog-hint", Static)
+        if not event.done:
+            hint.update(f"Reading the saves folder: {len(self.files):,} files so far ...  esc: cancel")
+            return
+        self.listed = True
         if self.files:
             hint.update("enter or click: open  ·  esc: cancel  ·  ✔ delivered  ·  Q-tables: greedy evaluation per "
                         "episode, optimal start states")
@@ -153,7 +202,6 @@ class OpenDialog(ModalScreen[Path | None]):
                 f"No replays or Q-tables in {printable(self.folder)} yet: ctrl+s saves the current episode, "
                 "taxi-tui record and taxi-tui train make more.  esc: close"
             )
-        table.focus()
 
     def _item(self, key: str | None) -> SavedFile | None:
         try:

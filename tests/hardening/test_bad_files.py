@@ -166,7 +166,7 @@ async def test_the_open_dialog_lists_broken_files_with_the_reason_and_opens_none
     app = TaxiApp(PlaySettings(saves=hostile_saves))
     async with app.run_test(size=(140, 50)) as pilot:
         await pilot.press("o")
-        await wait_for(pilot, lambda: isinstance(app.screen, OpenDialog) and app.screen.is_mounted, "the dialog")
+        await wait_for(pilot, lambda: isinstance(app.screen, OpenDialog) and app.screen.listed, "the dialog, listed")
         dialog = app.screen
         await pilot.pause(0.3)
         shown = app.export_screenshot()

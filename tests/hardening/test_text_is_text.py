@@ -66,7 +66,7 @@ async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_r
     app = TaxiApp(PlaySettings(saves=saves))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("o")
-        await wait_for(pilot, lambda: showing(app, OpenDialog), "the open dialog")
+        await wait_for(pilot, lambda: showing(app, OpenDialog) and app.screen.listed, "the open dialog, listed")
         await pilot.pause()
         assert no_control(screen_text(app))
         await pilot.press("escape")
@@ -100,7 +100,7 @@ async def test_a_tables_meta_and_file_name_are_shown_as_text(tmp_path, good_tabl
         assert no_control(screen_text(app))
         await pilot.press("escape")
         await pilot.press("o")
-        await wait_for(pilot, lambda: showing(app, OpenDialog), "the open dialog")
+        await wait_for(pilot, lambda: showing(app, OpenDialog) and app.screen.listed, "the open dialog, listed")
         assert no_control(screen_text(app))
         await pilot.press("escape")
         for key in ("z", "c", "g"):  # the quiz, the comparison and the curves name the table too
@@ -120,7 +120,7 @@ async def test_a_saves_folder_with_markup_and_escapes_in_its_path(tmp_path, good
     app = TaxiApp(PlaySettings(saves=saves))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("o")
-        await wait_for(pilot, lambda: showing(app, OpenDialog), "the open dialog")
+        await wait_for(pilot, lambda: showing(app, OpenDialog) and app.screen.listed, "the open dialog, listed")
         title = str(app.screen.query_one("#dialog-title").content)
         assert "[/]" in title and "[b]bold[/b]" in title and "\x1b" not in title
         await app_survives(app, pilot)

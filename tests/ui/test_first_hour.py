@@ -219,6 +219,7 @@ async def test_the_open_dialog_tells_tables_apart(make_app, isolated_saves):
     app = make_app()
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("o")
+        await wait_for(pilot, lambda: getattr(app.screen, "listed", False), "the folder listed")
         table = app.screen.query_one(DataTable)
         cells = {str(table.get_row_at(i)[-1]) for i in range(table.row_count)}
         assert {first.name, second.name} <= cells  # the whole file name, in its own column

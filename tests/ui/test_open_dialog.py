@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 import pytest
-from helpers import SIZE, viewer_app
+from helpers import SIZE, viewer_app, wait_for
 
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.rl.episode import Episode
@@ -55,6 +57,7 @@ def test_saved_files_summarise_each_file(saves):
 async def open_dialog(app, pilot) -> OpenDialog:
     await pilot.press("o")
     assert isinstance(app.screen, OpenDialog)
+    await wait_for(pilot, lambda: app.screen.listed, "the folder listed")
     return app.screen
 
 
@@ -142,3 +145,36 @@ async def test_a_qtable_of_another_env_is_refused_with_a_notification(saves, mak
         await pilot.press("enter")
         assert app.screen is drive and drive.session.qtable is None
         assert any("CliffWalking-v1" in n.message for n in app._notifications)
+
+
+async def test_a_folder_slow_to_read_never_holds_the_dialog(saves, monkeypatch):
+    """The listing runs in a thread: the dialog opens, says it is reading, and closes at once,
+    whatever the files cost (10,000 of them froze the app for 18 s when read in its __init__)."""
+    from taxi_tui.screens import open_dialog
+
+    folder, _ = saves
+    release = threading.Event()
+    real = open_dialog.iter_saved_files
+
+    def slow(folder, should_stop=None):
+        for item in real(folder, should_stop):
+            release.wait(10)
+            yield item
+
+    monkeypatch.setattr(open_dialog, "iter_saved_files", slow)
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), folder)
+    try:
+        async with app.run_test(size=SIZE) as pilot:
+            await pilot.press("o")
+            dialog = app.screen
+            assert isinstance(dialog, OpenDialog) and not dialog.listed
+            assert "Reading the saves folder" in str(dialog.query_one("#dialog-hint").render())
+            await pilot.press("escape")
+            assert app.screen.replay is first
+            release.set()
+            await pilot.press("o")
+            await wait_for(pilot, lambda: app.screen.listed, "the folder listed")
+            assert app.screen.query_one(DataTable).row_count == 3
+    finally:
+        release.set()

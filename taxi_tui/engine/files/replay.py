@@ -28,7 +28,10 @@ from taxi_tui.engine.rl.episode import Episode, Rules, StepRecord, Tally, next_r
 from taxi_tui.engine.errors import ReplayError, TaxiTuiError, printable
 from taxi_tui.engine.rl.evaluate import MAX_FIGURE, reached_goal
 from taxi_tui.engine.files.reading import FileProblem, is_regular_file, read_bounded
-from taxi_tui.engine.files.saves import env_slug, list_files, saves_dir, slug
+from taxi_tui.engine.files.saves import (
+    env_header, env_slug, list_files, maybe, number, saves_dir, slug, valid_header,
+)
+from taxi_tui.engine.files.saves_index import Reader
 from taxi_tui.engine.files.schema import Bool, Fields, Int, ListOf, Maybe, Num, SchemaError, Str, kind
 from taxi_tui.engine.files.storage import MAX_FILE_BYTES as MAX_QTABLE_BYTES
 from taxi_tui.engine.files.storage import QTable
@@ -565,6 +568,29 @@ def _difference(step: ReplayStep, rec: StepRecord) -> str:
         if want != got:
             return f"{name.replace('_', ' ')} {want} in the file, {got} re-simulated"
     return ""
+
+
+def replay_reader(saves: Path | str) -> Reader:
+    """How the saves folder's index summarises a replay of ``saves``: its env, drivers and totals,
+    or ``error``: why it cannot be loaded (its Q-agents' tables are looked for in ``saves``)."""
+
+    def read(path: Path) -> dict:
+        try:
+            replay = load_replay(path, saves=saves)
+        except ReplayError as exc:
+            return {"error": str(exc).removeprefix(f"{printable(path)}: ")}
+        s = replay.summary
+        return {"env": env_header(replay.env), "drivers": [d.kind for d in replay.drivers], "timesteps": s.timesteps,
+                "delivered": s.delivered, "penalties": s.penalties, "total_reward": s.total_reward,
+                "created": replay.created}
+
+    def valid(h: dict) -> bool:
+        drivers = h.get("drivers")
+        return (isinstance(drivers, list) and all(isinstance(d, str) for d in drivers)
+                and type(h.get("timesteps")) is int and isinstance(h.get("delivered"), bool)
+                and type(h.get("penalties")) is int and number(h.get("total_reward")) and maybe(h.get("created"), str))
+
+    return Reader(read, lambda h: valid_header(h, valid))
 
 
 def list_replays(folder: Path | str) -> list[ReplayListing]:

@@ -7,14 +7,17 @@ files saying why, and says which table it took.
 
 from __future__ import annotations
 
+import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.reading import describe_os_error
+from taxi_tui.engine.files.saves_index import Listed, Reader, list_headers
 from taxi_tui.engine.files.storage import QTABLE_SUFFIX, QTable, load_qtable
 
 SAVES_ENV_VAR = "TAXI_TUI_SAVES"
@@ -117,12 +120,75 @@ def describe_table(table: QTable) -> str:
     return f"{table.name} ({', '.join(parts)})"
 
 
-def _rank(table: QTable) -> tuple:
+def qtable_header(path: Path) -> dict:
+    """What the open dialog and picking a table need of a Q-table file, as JSON (kept in the saves
+    folder's index): its env, shape, training and evaluation, or ``error``: why it cannot be loaded."""
+    try:
+        table = load_qtable(path)
+    except SaveError as exc:
+        return {"error": str(exc).removeprefix(f"{printable(path)}: ")}
+    meta, s = table.meta, table.meta.summary
+    return {
+        "env": env_header(meta.env), "shape": list(table.q.shape), "preset": meta.preset, "trained": meta.train is not None,
+        "cancelled": meta.cancelled, "episodes": meta.episodes, "created": meta.created,
+        "summary": None if s is None else {
+            "optimal_starts": s.optimal_starts, "total_starts": s.total_starts, "mean_return": s.mean_return,
+            "mean_penalties": s.mean_penalties, "success_rate": s.success_rate},
+    }
+
+
+def env_header(env: EnvConfig) -> dict:
+    """An env as a file header keeps it (not ``to_json()``: an env this machine lacks still lists)."""
+    return {"id": env.id, "kwargs": dict(env.kwargs), "max_steps": env.max_steps, "rewards": dict(env.rewards)}
+
+
+def header_env(header: dict) -> EnvConfig:
+    """The env a file's header names (see :func:`env_header`)."""
+    env = header["env"]
+    return EnvConfig(env["id"], env["kwargs"], env["max_steps"], env["rewards"])
+
+
+def valid_header(h: object, check: Callable[[dict], bool]) -> bool:
+    """Whether ``h``, taken from the index, is a header: an ``error``, or an env ``check`` accepts with the rest."""
+    if not isinstance(h, dict):
+        return False
+    if "error" in h:
+        return isinstance(h["error"], str)
+    env = h.get("env")
+    return (isinstance(env, dict) and isinstance(env.get("id"), str) and isinstance(env.get("kwargs"), dict)
+            and isinstance(env.get("rewards"), dict) and maybe(env.get("max_steps"), int) and check(h))
+
+
+def maybe(value: object, kind: type) -> bool:
+    """Whether ``value`` is None or exactly of ``kind`` (a bool is no int here)."""
+    return value is None or type(value) is kind
+
+
+def number(value: object) -> bool:
+    """Whether ``value`` is a finite int or float (a bool is none)."""
+    return type(value) in (int, float) and math.isfinite(value)
+
+
+def _valid_qtable_header(h: dict) -> bool:
+    shape, s = h.get("shape"), h.get("summary")
+    return (isinstance(shape, list) and len(shape) == 2 and all(type(n) is int for n in shape)
+            and maybe(h.get("preset"), str) and isinstance(h.get("trained"), bool)
+            and isinstance(h.get("cancelled"), bool) and maybe(h.get("episodes"), int)
+            and maybe(h.get("created"), str)
+            and (s is None or isinstance(s, dict) and maybe(s.get("optimal_starts"), int)
+                 and maybe(s.get("total_starts"), int)
+                 and all(number(s.get(k)) for k in ("mean_return", "mean_penalties", "success_rate"))))
+
+
+QTABLE_READER = Reader(qtable_header, lambda h: valid_header(h, _valid_qtable_header))
+
+
+def _rank(listed: Listed) -> tuple:
     """Sort key, best first when reversed: finished, evaluated, optimal share, return, newest."""
-    s = table.meta.summary
-    share = -1.0 if s is None or s.optimal_starts is None else s.optimal_starts / max(s.total_starts or 1, 1)
-    return (not table.meta.cancelled, s is not None, share, -1e18 if s is None else s.mean_return,
-            modified(table.path) if table.path else 0.0)
+    h = listed.header
+    s = h["summary"]
+    share = -1.0 if s is None or s["optimal_starts"] is None else s["optimal_starts"] / max(s["total_starts"] or 1, 1)
+    return (not h["cancelled"], s is not None, share, -1e18 if s is None else s["mean_return"], listed.mtime)
 
 
 @dataclass(frozen=True)
@@ -147,20 +213,28 @@ class Pick:
 def pick_qtable(folder: Path, env: EnvConfig, shape: tuple[int, int]) -> Pick:
     """The best-evaluated loadable table for ``env`` in ``folder``; broken files are skipped, with why.
 
+    Tables are ranked by their headers (the saves folder's index: a big folder is not read again)
+    and only the best is loaded; one that no longer loads is skipped for the next best.
     Tables of other envs are not candidates and not "broken": they are simply not for this env.
     """
-    found: list[QTable] = []
+    found: list[Listed] = []
     skipped: list[tuple[Path, str]] = []
-    for path in list_qtables(folder):
-        try:
-            table = load_qtable(path)
-        except SaveError as exc:
-            skipped.append((path, str(exc).removeprefix(f"{printable(path)}: ")))
-            continue
-        if table.env.same_env(env):
-            if table.q.shape == tuple(shape):
-                found.append(table)
+    for listed in list_headers(folder, {QTABLE_SUFFIX: QTABLE_READER}):
+        h = listed.header
+        if "error" in h:
+            skipped.append((listed.path, h["error"]))
+        elif header_env(h).same_env(env):
+            if tuple(h["shape"]) == tuple(shape):
+                found.append(listed)
             else:
-                skipped.append((path, f"array q has shape {table.q.shape}, the env needs {tuple(shape)}"))
-    best = max(found, key=_rank, default=None)
-    return Pick(best, len(found), tuple(skipped))
+                skipped.append((listed.path, f"array q has shape {tuple(h['shape'])}, the env needs {tuple(shape)}"))
+    # Newest first, so that among equals the newest wins, as max() over the list did.
+    ranked = sorted(found, key=_rank, reverse=True)
+    for listed in ranked:
+        try:
+            table = load_qtable(listed.path, expect_env=env, shape=shape)
+        except SaveError as exc:
+            skipped.append((listed.path, str(exc).removeprefix(f"{printable(listed.path)}: ")))
+            continue
+        return Pick(table, len(found), tuple(skipped))
+    return Pick(None, len(found), tuple(skipped))
