@@ -32,6 +32,11 @@ from taxi_tui.engine.rl.envs import describe_env
 
 #: Rows the listing posts at once (or what it has after a tenth of a second).
 LISTED_BATCH = 250
+#: Rows read between two pauses of the listing's thread.
+YIELD_EVERY = 25
+#: Rows the table is given at a time, and how near its last row the cursor comes before the next page.
+SHOWN_PAGE = 200
+SHOWN_AHEAD = 20
 COLUMNS = ("Kind", "Env", "Driver / training", "Steps", "Penalties", "Reward", "Saved", "File")
 
 
@@ -177,6 +182,10 @@ class OpenDialog(ModalScreen[Path | None]):
         sent = time.monotonic()
         for item in iter_saved_files(self.folder, should_stop=lambda: worker.is_cancelled):
             batch.append(item)
+            if len(batch) % YIELD_EVERY == 0:
+                # This thread and the UI share the GIL: a pause now and then lets keys through at
+                # once instead of after the whole listing (3 s per key under load, without).
+                time.sleep(0.002)
             if len(batch) >= LISTED_BATCH or time.monotonic() - sent > 0.1:
                 self.post_message(self.FilesListed(batch, done=False))
                 batch, sent = [], time.monotonic()
@@ -185,18 +194,25 @@ class OpenDialog(ModalScreen[Path | None]):
 
     @on(FilesListed)
     def files_listed(self, event: FilesListed) -> None:
+        self.files.extend(event.files)
+        self.listed = event.done
+        # A page beyond the cursor: a cursor already at the last row shown gets the new ones too.
+        self._show_rows(max(SHOWN_PAGE, self.query_one(DataTable).cursor_row + SHOWN_PAGE))
+
+    def _show_rows(self, wanted: int) -> None:
+        """Give the table rows up to ``wanted`` (never more than a page at once), and say how many."""
         table = self.query_one(DataTable)
-        for item in event.files:
-            table.add_row(*item.cells(), key=str(len(self.files)))
-            self.files.append(item)
+        # A table measures every row it is given: 10,000 at once were seconds of a frozen dialog,
+        # so rows go in a page at a time, as the cursor nears the last one shown.
+        for index in range(table.row_count, min(len(self.files), wanted, table.row_count + SHOWN_PAGE)):
+            table.add_row(*self.files[index].cells(), key=str(index))
         hint = self.query_one("#dialog-hint", Static)
-        if not event.done:
-            hint.update(f"Reading the saves folder: {len(self.files):,} files so far ...  esc: cancel")
-            return
-        self.listed = True
-        if self.files:
-            hint.update("enter or click: open  ·  esc: cancel  ·  ✔ delivered  ·  Q-tables: greedy evaluation per "
-                        "episode, optimal start states")
+        shown = "" if table.row_count == len(self.files) else f"{table.row_count:,} shown, more as you scroll  ·  "
+        if not self.listed:
+            hint.update(f"Reading the saves folder: {len(self.files):,} files so far ...  {shown}esc: cancel")
+        elif self.files:
+            hint.update(f"{len(self.files):,} files  ·  {shown}enter or click: open  ·  esc: cancel  ·  ✔ delivered  ·  "
+                        "Q-tables: greedy evaluation per episode, optimal start states")
         else:
             hint.update(
                 f"No replays or Q-tables in {printable(self.folder)} yet: ctrl+s saves the current episode, "
@@ -214,6 +230,9 @@ class OpenDialog(ModalScreen[Path | None]):
         # The table cuts long names and errors; the line below shows the highlighted one in full.
         item = self._item(event.row_key.value)
         detail = self.query_one("#detail", Static)
+        table = self.query_one(DataTable)
+        if event.cursor_row >= table.row_count - SHOWN_AHEAD:
+            self._show_rows(table.row_count + SHOWN_PAGE)
         if item is not None:
             detail.update(printable(item.path) + (f": {printable(item.error)}" if item.error else ""))
             detail.set_class(item.error is not None, "-error")

@@ -178,3 +178,20 @@ async def test_a_folder_slow_to_read_never_holds_the_dialog(saves, monkeypatch):
             assert app.screen.query_one(DataTable).row_count == 3
     finally:
         release.set()
+
+
+async def test_the_table_is_given_rows_a_page_at_a_time_as_the_cursor_nears_the_end(saves, monkeypatch):
+    from taxi_tui.screens import open_dialog as module
+
+    monkeypatch.setattr(module, "SHOWN_PAGE", 2)
+    monkeypatch.setattr(module, "SHOWN_AHEAD", 1)
+    folder, _ = saves
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), folder)
+    async with app.run_test(size=SIZE) as pilot:
+        dialog = await open_dialog(app, pilot)
+        table = dialog.query_one(DataTable)
+        assert len(dialog.files) == 3 and table.row_count == 2
+        assert "2 shown, more as you scroll" in str(dialog.query_one("#dialog-hint").render())
+        await pilot.press("down")
+        assert table.row_count == 3 and "shown" not in str(dialog.query_one("#dialog-hint").render())

@@ -49,8 +49,8 @@ def test_a_big_folder_is_read_once_then_from_its_index(big_folder):
     assert reads == [] and [(f.path, f.header) for f in again] == [(f.path, f.header) for f in first]
     changed = big_folder / "qtable-005.npz"
     changed.write_bytes(b"changed")
-    assert [f.header.get("error", "") for f in list_headers(big_folder, {".npz": counting(reads)})
-            if f.path == changed][0].startswith("not an .npz")
+    headers = {f.path: f.header for f in list_headers(big_folder, {".npz": counting(reads)})}
+    assert headers[changed]["error"].startswith("not an .npz")
     assert reads == ["qtable-005.npz"]  # only the file whose size and time changed
     data = json.loads((big_folder / INDEX_NAME).read_text())
     assert data["format"] == "taxi-tui-index" and len(data["files"]) == MANY + 1 <= MAX_INDEX_ENTRIES
