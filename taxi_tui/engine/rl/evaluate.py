@@ -189,6 +189,11 @@ def _deterministic_backup(model: Model) -> Callable[[np.ndarray], np.ndarray]:
     return lambda values: rewards + np.where(ends, 0.0, values[nxt])
 
 
+#: The most outcome updates one optimum may cost (sweeps x states x actions x outcomes): Taxi's
+#: whole 10,000-step horizon, about half a second. A bigger env whose episodes are that long (a
+#: 64 x 64 slippery lake paying +1 a step) plans fewer steps ahead instead of freezing a screen
+#: for 13 s; its optimum's ``horizon`` says how far it looked.
+MAX_PLANNING_WORK = 30_000_000
 #: How many optima :func:`optimum` keeps (a Taxi one is about 30 kB).
 OPTIMA_KEPT = 32
 _optima: OrderedDict[EnvConfig, Optimum] = OrderedDict()
@@ -196,9 +201,10 @@ _optima_lock = threading.Lock()
 
 
 def optimum(config: EnvConfig, model: Model | None = None) -> Optimum:
-    """The exact optimum of ``config``'s env over its horizon (:meth:`EnvConfig.horizon`): the one
-    place every caller gets it from. Computed once per config (the last ``OPTIMA_KEPT`` are kept);
-    its arrays are read-only, since every caller shares them.
+    """The exact optimum of ``config``'s env over its horizon (:meth:`EnvConfig.horizon`, or fewer
+    steps where that would cost more than ``MAX_PLANNING_WORK``): the one place every caller gets
+    it from. Computed once per config (the last ``OPTIMA_KEPT`` are kept); its arrays are
+    read-only, since every caller shares them.
 
     Args:
         config: the env.
@@ -213,7 +219,8 @@ def optimum(config: EnvConfig, model: Model | None = None) -> Optimum:
             _optima.move_to_end(config)
             return best
     # Solved outside the lock: two threads asking at once for a new env both solve it, neither waits.
-    best = value_iteration(model or env_model(config), config.horizon())
+    model = model or env_model(config)
+    best = value_iteration(model, min(config.horizon(), max(1, MAX_PLANNING_WORK // model.next_states.size)))
     best.values.setflags(write=False)
     best.q.setflags(write=False)
     with _optima_lock:
