@@ -180,14 +180,12 @@ async def test_a_folder_slow_to_read_never_holds_the_dialog(saves, monkeypatch):
         release.set()
 
 
-async def test_the_table_is_given_rows_a_page_at_a_time_as_the_cursor_nears_the_end(saves, monkeypatch):
+async def test_the_table_is_given_rows_a_page_at_a_time_as_the_cursor_nears_the_end(saves, make_app, monkeypatch):
     from taxi_tui.screens import open_dialog as module
 
     monkeypatch.setattr(module, "SHOWN_PAGE", 2)
     monkeypatch.setattr(module, "SHOWN_AHEAD", 1)
-    folder, _ = saves
-    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
-    app = viewer_app(first, resimulate(first), folder)
+    app = make_app(saves=saves[0])
     async with app.run_test(size=SIZE) as pilot:
         dialog = await open_dialog(app, pilot)
         table = dialog.query_one(DataTable)
