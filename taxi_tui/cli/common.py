@@ -131,3 +131,12 @@ def path_arg(text: str) -> Path:
         return expand_home(text)
     except TaxiTuiError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def open_app(settings) -> int:
+    """Run the app with ``settings`` (made and checked by the command first); its exit code."""
+    from taxi_tui.app import TaxiApp
+
+    app = TaxiApp(settings)
+    app.run()
+    return app.return_code or 0

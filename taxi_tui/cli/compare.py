@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_env_options, add_saves_option, add_table_options, env_config, float_in
+from taxi_tui.cli.common import add_env_options, add_saves_option, add_table_options, env_config, float_in, open_app
 
 #: The side-by-side comparison plays every episode on screen: a class's patience, not eval's 100,000.
 MAX_COMPARE_EPISODES = 1000
@@ -20,7 +20,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                      "example: taxi-tui compare --episodes 20 --speed 60")
 
 
-def run(args: argparse.Namespace) -> int:
+def settings_from_args(args: argparse.Namespace):
+    """Check the options and find (or train) the table: the app's settings (before the app is imported).
+
+    Raises:
+        TaxiTuiError: for an env or a Q-table that cannot be used.
+    """
     from taxi_tui.cli.qtables import find_or_train_qtable
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.settings import TeachSettings
@@ -28,9 +33,9 @@ def run(args: argparse.Namespace) -> int:
     config = env_config(args)
     saves = saves_dir(args.saves)
     table = find_or_train_qtable(args.qtable, config, saves, seed=0)
-    from taxi_tui.app import TaxiApp
+    return TeachSettings(saves=saves, screen="compare", env=config, qtable=table, episodes=args.episodes,
+                         seed=args.seed, speed=args.speed)
 
-    app = TaxiApp(TeachSettings(saves=saves, screen="compare", env=config, qtable=table, episodes=args.episodes,
-                                seed=args.seed, speed=args.speed))
-    app.run()
-    return app.return_code or 0
+
+def run(args: argparse.Namespace) -> int:
+    return open_app(settings_from_args(args))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_env_options, add_saves_option, env_config, path_arg
+from taxi_tui.cli.common import add_env_options, add_saves_option, env_config, open_app, path_arg
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -16,7 +16,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                      "(the tutorial's preset against the default)")
 
 
-def run(args: argparse.Namespace) -> int:
+def settings_from_args(args: argparse.Namespace):
+    """Check the options and the tables: the app's settings (before the app is imported).
+
+    Raises:
+        TaxiTuiError: for too many tables, or one that cannot be used.
+    """
     from taxi_tui.engine.rl.envs import space_sizes
     from taxi_tui.engine.errors import TaxiTuiError
     from taxi_tui.engine.files.saves import saves_dir
@@ -31,9 +36,8 @@ def run(args: argparse.Namespace) -> int:
         config = load_qtable(args.tables[0]).env
         for path in args.tables:
             load_qtable(path, expect_env=config, shape=space_sizes(config))
-    from taxi_tui.app import TaxiApp
+    return TeachSettings(saves=saves_dir(args.saves), screen="curves", env=config, chosen=tuple(args.tables))
 
-    app = TaxiApp(TeachSettings(saves=saves_dir(args.saves), screen="curves", env=config,
-                                chosen=tuple(args.tables)))
-    app.run()
-    return app.return_code or 0
+
+def run(args: argparse.Namespace) -> int:
+    return open_app(settings_from_args(args))

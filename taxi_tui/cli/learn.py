@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_env_options, add_saves_option, add_seed_option, float_in, path_arg
+from taxi_tui.cli.common import add_env_options, add_saves_option, add_seed_option, float_in, open_app, path_arg
 from taxi_tui.cli.train import add_hyperparameter_options, config_from_args
 
 
@@ -21,7 +21,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.epilog = "example: taxi-tui learn --seed 0 --speed 10   (the tutorial's alpha 0.1, gamma 0.6, epsilon 0.1)"
 
 
-def run(args: argparse.Namespace) -> int:
+def settings_from_args(args: argparse.Namespace):
+    """Check the options and turn them into the app's settings (before the app is imported).
+
+    Raises:
+        TaxiTuiError: for a config or a Q-table that cannot be used.
+    """
     from taxi_tui.engine.rl.envs import space_sizes
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.engine.files.storage import load_qtable
@@ -31,9 +36,9 @@ def run(args: argparse.Namespace) -> int:
     qtable = None
     if args.qtable is not None:
         qtable = load_qtable(args.qtable, expect_env=config.env, shape=space_sizes(config.env))
-    from taxi_tui.app import TaxiApp
+    return LearnSettings(saves=saves_dir(args.saves), config=config, qtable=qtable, speed=args.speed,
+                         autoplay=args.play)
 
-    app = TaxiApp(LearnSettings(saves=saves_dir(args.saves), config=config, qtable=qtable, speed=args.speed,
-                                autoplay=args.play))
-    app.run()
-    return app.return_code or 0
+
+def run(args: argparse.Namespace) -> int:
+    return open_app(settings_from_args(args))

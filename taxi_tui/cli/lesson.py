@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_saves_option, bounded_int, path_arg
+from taxi_tui.cli.common import add_saves_option, bounded_int, open_app, path_arg
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -17,7 +17,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                      "full screen. example: taxi-tui lesson --pages my-lesson/")
 
 
-def run(args: argparse.Namespace) -> int:
+def settings_from_args(args: argparse.Namespace):
+    """Check the options and load the pages: the app's settings (before the app is imported).
+
+    Raises:
+        LessonError: for pages that cannot be read, or a page the lesson does not have.
+    """
     from taxi_tui.engine.teaching.lesson import LessonError, load_pages
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.settings import TeachSettings
@@ -25,9 +30,8 @@ def run(args: argparse.Namespace) -> int:
     pages = load_pages(args.pages)
     if not 1 <= args.page <= len(pages):
         raise LessonError(f"--page {args.page}: the lesson has pages 1 to {len(pages)}")
-    from taxi_tui.app import TaxiApp
+    return TeachSettings(saves=saves_dir(args.saves), screen="lesson", pages=tuple(pages), start=args.page - 1)
 
-    app = TaxiApp(TeachSettings(saves=saves_dir(args.saves), screen="lesson", pages=tuple(pages),
-                                start=args.page - 1))
-    app.run()
-    return app.return_code or 0
+
+def run(args: argparse.Namespace) -> int:
+    return open_app(settings_from_args(args))

@@ -77,6 +77,19 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def settings_for(argv: list[str]):
+    """What ``taxi-tui ARGV`` would start, parsed and checked as the command itself does before its
+    app starts (and without starting it): the app's settings. ``taxi-tui serve`` checks each tab's
+    command with it once, so a mistake shows at start and not in every tab.
+
+    Raises:
+        SystemExit: for arguments the command does not take (argparse, one line on stderr).
+        TaxiTuiError: for values its checks refuse.
+    """
+    args = build_parser(argv[0]).parse_args(argv)
+    return _module(COMMANDS[args.command][0]).settings_from_args(args)
+
+
 def _module(name: str):
     return importlib.import_module(f"taxi_tui.cli.{name}")
 

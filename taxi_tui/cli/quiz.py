@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from taxi_tui.cli.common import (
-    PICKED_OR_TRAINED, add_env_options, add_saves_option, add_seed_option, env_config, path_arg,
+    PICKED_OR_TRAINED, add_env_options, add_saves_option, add_seed_option, env_config, open_app, path_arg,
 )
 
 
@@ -19,7 +19,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.epilog = "example: taxi-tui quiz --qtable saves/taxi-v4-tutorial.npz"
 
 
-def run(args: argparse.Namespace) -> int:
+def settings_from_args(args: argparse.Namespace):
+    """Check the options and find (or train) the table: the app's settings (before the app is imported).
+
+    Raises:
+        TaxiTuiError: for an env or a Q-table that cannot be used.
+    """
     from taxi_tui.cli.qtables import find_or_train_qtable
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.settings import TeachSettings
@@ -27,8 +32,8 @@ def run(args: argparse.Namespace) -> int:
     config = env_config(args)
     saves = saves_dir(args.saves)
     table = find_or_train_qtable(args.qtable, config, saves, seed=0)
-    from taxi_tui.app import TaxiApp
+    return TeachSettings(saves=saves, screen="quiz", env=config, qtable=table, seed=args.seed)
 
-    app = TaxiApp(TeachSettings(saves=saves, screen="quiz", env=config, qtable=table, seed=args.seed))
-    app.run()
-    return app.return_code or 0
+
+def run(args: argparse.Namespace) -> int:
+    return open_app(settings_from_args(args))

@@ -5,17 +5,19 @@ from __future__ import annotations
 import argparse
 import contextlib
 import io
-import re
+import os
 import sys
 from urllib.parse import urlsplit
 
-from taxi_tui.cli.common import add_saves_option, bounded_int
+from taxi_tui.cli.common import add_saves_option, bounded_int, path_arg
 
 #: The commands a classroom can be served (the interactive ones).
 SERVED = ("play", "watch", "learn", "lesson", "compare", "quiz", "curves")
-CODE = re.compile(r"[A-Za-z0-9_-]{4,64}")
 #: serve's own options that take a value (the rest of the line belongs to the served command).
-VALUED = ("--host", "--port", "--public-url", "--code", "--max-sessions", "--saves")
+VALUED = ("--host", "--port", "--public-url", "--code", "--code-file", "--max-sessions", "--session-files",
+          "--session-mb", "--saves")
+#: The longest code file read (a code is at most 64 characters; a line or two of slack).
+CODE_FILE_BYTES = 1024
 
 
 def with_defaults(args: list[str]) -> list[str]:
@@ -40,11 +42,18 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--port", type=bounded_int(1, 65535, "a port"), default=8000, help="port (default 8000)")
     parser.add_argument("--public-url", metavar="URL",
                         help="the address students open, if not http://HOST:PORT (e.g. behind a reverse proxy)")
-    parser.add_argument("--code", metavar="CODE",
-                        help="the join code (4-64 letters, digits, - or _; default: a random one off loopback, "
-                             "none on loopback); a browser without it gets 403")
+    codes = parser.add_mutually_exclusive_group()
+    codes.add_argument("--code", metavar="CODE",
+                       help="the join code (4-64 letters, digits, - or _; default: $TAXI_TUI_CODE, or a random "
+                            "one off loopback, none on loopback); a browser without it gets 403")
+    codes.add_argument("--code-file", type=path_arg, metavar="PATH",
+                       help="read the join code from this file (its first line), so it does not show in ps")
     parser.add_argument("--max-sessions", type=bounded_int(1, 500, "sessions"), default=60, metavar="N",
                         help="browser tabs at once (default 60)")
+    parser.add_argument("--session-files", type=bounded_int(0, 100_000, "files"), default=100, metavar="N",
+                        help="files each tab may save into the shared saves folder (default 100)")
+    parser.add_argument("--session-mb", type=bounded_int(0, 100_000, "MB"), default=20, metavar="MB",
+                        help="megabytes each tab may save into the shared saves folder (default 20)")
     add_saves_option(parser)
     parser.add_argument("served", nargs="?", default="play", choices=SERVED, metavar="COMMAND",
                         help=f"what each tab runs: {', '.join(SERVED)} (default play)")
@@ -55,12 +64,13 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 
 def child_argv(command: str, args: list[str], saves) -> list[str]:
-    """The command each session runs: checked now, so a mistake shows here and not in every tab.
+    """The command each session runs: checked now, as the command checks itself before its app
+    starts, so a mistake shows here once and not as a blank page in every tab.
 
     Raises:
-        TaxiTuiError: for options the command does not take, or a --saves of its own.
+        TaxiTuiError: for options the command does not take or values it refuses, or a --saves of its own.
     """
-    from taxi_tui.cli.parser import build_parser
+    from taxi_tui.cli.parser import settings_for
     from taxi_tui.engine.errors import TaxiTuiError
 
     if any(a == "--saves" or a.startswith("--saves=") for a in args):
@@ -69,27 +79,61 @@ def child_argv(command: str, args: list[str], saves) -> list[str]:
     if misplaced:
         raise TaxiTuiError(f"give serve's own {misplaced[0]} before the command ({command}): after it, "
                            "options are the command's")
+    argv = [command, *args, "--saves", str(saves)]
     said = io.StringIO()
     try:
-        with contextlib.redirect_stderr(said), contextlib.redirect_stdout(io.StringIO()):
-            build_parser().parse_args([command, *args])
+        # What the command says on the way (the table it picked) goes with serve's notes, on stderr:
+        # stdout is the banner.
+        with contextlib.redirect_stderr(said), contextlib.redirect_stdout(said):
+            settings_for(argv)
     except SystemExit:
         # argparse's own words, in the one line the command line allows.
         reason = (said.getvalue().strip().splitlines() or [""])[-1].partition("error: ")[2].removesuffix(" (see --help)")
         raise TaxiTuiError(f"taxi-tui {command} does not take {' '.join(args)!r}: {reason or 'see --help'} "
                            f"(see taxi-tui {command} --help)") from None
-    return [sys.executable, "-m", "taxi_tui", command, *args, "--saves", str(saves)]
+    except TaxiTuiError as exc:
+        raise TaxiTuiError(f"every tab's taxi-tui {command} would stop at start: {exc}") from None
+    except Exception as exc:  # noqa: BLE001 - whatever would end every tab's app is said here, in one line
+        raise TaxiTuiError(f"every tab's taxi-tui {command} would stop at start: {type(exc).__name__}: {exc}") \
+            from None
+    sys.stderr.write(said.getvalue())
+    return [sys.executable, "-m", "taxi_tui", *argv]
 
 
-def join_code(args: argparse.Namespace, loopback: bool) -> str | None:
-    from taxi_tui.classroom import new_code
+def join_code(args: argparse.Namespace, loopback: bool, environ=os.environ) -> str | None:
+    """The code given (``--code``, ``--code-file``, ``$TAXI_TUI_CODE``, in that order); else a new
+    one off loopback, none on it.
+
+    Raises:
+        TaxiTuiError: for a code that is no join code, or a code file that cannot be read.
+    """
+    from taxi_tui.classroom.codes import CODE_ENV_VAR, is_code, new_code
     from taxi_tui.engine.errors import TaxiTuiError
 
-    if args.code is not None:
-        if not CODE.fullmatch(args.code):
-            raise TaxiTuiError("--code: use 4 to 64 letters, digits, - or _")
-        return args.code
-    return None if loopback else new_code()
+    code_file = getattr(args, "code_file", None)
+    given, where = args.code, "--code"
+    if code_file is not None:
+        given, where = read_code_file(code_file), "--code-file"
+    elif given is None and environ.get(CODE_ENV_VAR):
+        given, where = environ[CODE_ENV_VAR].strip(), f"${CODE_ENV_VAR}"
+    if given is None:
+        return None if loopback else new_code()
+    if not is_code(given):
+        raise TaxiTuiError(f"{where}: use 4 to 64 letters, digits, - or _")
+    return given
+
+
+def read_code_file(path) -> str:
+    """The first line of ``path``, stripped (read bounded: a code file is a line)."""
+    from taxi_tui.engine.errors import TaxiTuiError, printable
+    from taxi_tui.engine.files.reading import FileProblem, read_bounded
+
+    try:
+        raw = read_bounded(path, CODE_FILE_BYTES)
+    except FileProblem as exc:
+        raise TaxiTuiError(f"--code-file {printable(path)}: cannot read: {exc}") from None
+    lines = raw.decode("utf-8", "replace").splitlines()
+    return lines[0].strip() if lines else ""
 
 
 def run(args: argparse.Namespace) -> int:
@@ -104,9 +148,12 @@ def run(args: argparse.Namespace) -> int:
     saves = saves_dir(args.saves).resolve()
     argv = child_argv(args.served, args.args, saves)
     loopback = only_this_machine(args.host, args.public_url)
+    from taxi_tui.engine.files.quota import Quota
+
     server = ClassroomServer(argv, host=args.host, port=args.port, code=join_code(args, loopback),
                              public_url=args.public_url or default_url(args.host, args.port),
-                             title=f"taxi-tui {args.served}", max_sessions=args.max_sessions)
+                             title=f"taxi-tui {args.served}", max_sessions=args.max_sessions,
+                             quota=Quota(files=args.session_files, bytes=args.session_mb * 1_000_000))
     for line in describe(server):
         print(line, flush=True)
     try:

@@ -8,6 +8,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable
 
+from taxi_tui.engine.files.quota import session_quota
 from taxi_tui.engine.files.reading import file_kind
 
 
@@ -20,10 +21,12 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
 
     With ``overwrite=False`` an existing ``path`` is left alone and ``FileExistsError`` raised; the
     check and the rename are one step (a hard link), so two writers cannot both win: the loser
-    gets :class:`NameTaken`.
+    gets :class:`NameTaken`. A served session's write beyond its share of the folder raises
+    :class:`~taxi_tui.engine.files.quota.QuotaReached` and leaves nothing behind.
     """
     path = Path(path)
     check_target(path)
+    quota = session_quota()
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -33,6 +36,9 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
             write(handle)
             handle.flush()
             os.fsync(handle.fileno())
+            size = os.fstat(handle.fileno()).st_size
+        if quota is not None:
+            quota.check(path, size)
         if overwrite:
             os.replace(tmp, path)
         else:
@@ -44,6 +50,8 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    if quota is not None:
+        quota.record(path, size)
     _fsync_dir(path.parent)
     return path
 

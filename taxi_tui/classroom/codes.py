@@ -1,0 +1,22 @@
+"""Join codes: made at random, or the teacher's own, given on the command line, in a file or in
+the environment (the last two keep it out of ``ps``)."""
+
+from __future__ import annotations
+
+import re
+import secrets
+
+#: What a join code may be: readable off a projector, safe in an address and a cookie.
+CODE = re.compile(r"[A-Za-z0-9_-]{4,64}")
+#: The variable a code may be given in; the server never passes it on to the apps.
+CODE_ENV_VAR = "TAXI_TUI_CODE"
+
+
+def new_code() -> str:
+    """A join code: short enough to read off a projector, long enough not to be guessed."""
+    return secrets.token_urlsafe(6)
+
+
+def is_code(text: str) -> bool:
+    """Whether ``text`` can be a join code (4 to 64 letters, digits, ``-`` or ``_``)."""
+    return CODE.fullmatch(text) is not None
