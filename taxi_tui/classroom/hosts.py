@@ -33,6 +33,8 @@ def is_loopback(host: str) -> bool:
 def host_name(netloc: str) -> str | None:
     """The name or address in a ``Host`` header or an origin's ``host:port`` (lower case, without a
     trailing dot); None if it does not parse."""
+    if any(c in netloc for c in "@/?#\\") or not netloc.isprintable() or " " in netloc:
+        return None  # a Host is a name and a port, never an address with a user or a path in it
     try:
         name = urlsplit("//" + netloc).hostname
     except ValueError:

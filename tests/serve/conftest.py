@@ -17,14 +17,15 @@ def classroom(tmp_path):
     and none may leave an app process behind."""
     started: list[Classroom] = []
 
-    def start(*options: str, command: tuple[str, ...] = ("play",), code: str | None = CODE) -> Classroom:
+    def start(*options: str, command: tuple[str, ...] = ("play",), code: str | None = CODE,
+              env: dict[str, str] | None = None) -> Classroom:
         port = free_port()
         saves, cwd = tmp_path / "saves", tmp_path / "cwd"
         cwd.mkdir(exist_ok=True)
         argv = [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--saves", str(saves), *options]
         if code:
             argv += ["--code", code]
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
         process = subprocess.Popen([*argv, *command], cwd=cwd, env=env, stdout=subprocess.PIPE,
                                    stderr=subprocess.PIPE, text=True)
         room = Classroom(process, port, code, saves, cwd)
@@ -37,7 +38,12 @@ def classroom(tmp_path):
                 return probe.connect_ex(("127.0.0.1", port)) == 0
 
         wait_until(listening, 30, "the server to listen")
-        room.banner = [process.stdout.readline().strip() for _ in range(4)]
+        # Three lines, four with a code; the last says how to stop it.
+        while not room.banner or "stops the server" not in room.banner[-1]:
+            line = process.stdout.readline()
+            if not line:
+                raise AssertionError(f"serve ended: {process.stderr.read()}")
+            room.banner.append(line.strip())
         return room
 
     yield start

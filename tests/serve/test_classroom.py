@@ -5,6 +5,7 @@ tab, saves in the server's folder, the bound on sessions, and a clean stop."""
 from __future__ import annotations
 
 import asyncio
+import os
 import re
 import signal
 import time
@@ -207,3 +208,39 @@ async def test_closing_a_lesson_tab_ends_the_processes_its_app_started(classroom
         family = [app, *children_of(app)]
         await tab.ws.close()
     wait_until(lambda: not any(map(alive, family)), 20, "the app and what it started to end")
+
+
+async def test_a_tab_whose_app_dies_is_told_why_and_its_slot_is_free_and_a_tab_has_its_share_of_the_saves(
+        classroom):
+    """The code from the environment (not in ps, nor passed to the apps); one tab's saves bounded
+    and the tab told so; its app killed: the tab hears why and the only slot is free at once."""
+    room = classroom("--max-sessions", "1", "--session-files", "1", command=OFF_THE_PASSENGER, code=None,
+                     env={"TAXI_TUI_CODE": CODE})
+    assert CODE in room.banner[0]
+    async with aiohttp.ClientSession() as http:
+        tab = Tab(await http.ws_connect(room.ws_url(code=CODE)))
+        await tab.wait_for("Timesteps")
+        (app,) = room.app_processes()
+        environment = dict(line.split("=", 1) for line in
+                           open(f"/proc/{app}/environ").read().split("\0") if "=" in line)
+        assert "TAXI_TUI_CODE" not in environment and environment["TAXI_TUI_SAVES_QUOTA"] == "1 20000000"
+        await tab.press("p", settle=0.3)
+        await tab.pump(10, lambda: counter(tab, "Penalties") == "1")
+        # ctrl+s, one at a time (a key with another behind it may be dropped as stale under load):
+        # the first is saved, the second is beyond the share.
+        await tab.ws.send_str('["stdin", "\\u0013"]')
+        await tab.wait_for("Saved", seconds=20)
+        await tab.ws.send_str('["stdin", "\\u0013"]')
+        await tab.wait_for("its share", seconds=20)
+        assert len(list(room.saves.glob("replay-*.json"))) == 1
+        os.kill(app, signal.SIGKILL)
+        while (message := await tab.ws.receive(timeout=20)).type != aiohttp.WSMsgType.CLOSE:
+            pass
+        assert tab.ws.close_code == 1011 and "SIGKILL" in message.extra
+        again = Tab(await http.ws_connect(room.ws_url(code=CODE)))  # the one slot, free at once
+        await again.wait_for("Timesteps")
+        await again.ws.close()
+    wait_until(lambda: room.app_processes() == [], 15, "the app to end")
+    room.stop()
+    log = room.process.stderr.read()
+    assert "SIGKILL" in log and "code=<hidden>" in log and CODE not in log and "Traceback" not in log

@@ -139,3 +139,39 @@ def test_behind_a_reverse_proxy_the_students_address_decides_who_can_join():
     assert only_this_machine("127.0.0.1", "http://localhost:8000")
     assert not only_this_machine("127.0.0.1", "https://class.example.org")  # so a code is made
     assert not only_this_machine("0.0.0.0", None)
+
+
+@pytest.mark.parametrize("command, args, word", [
+    ("lesson", ["--pages", "/nonexistent"], "not a folder of lesson pages"),
+    ("lesson", ["--page", "50"], "pages 1 to"),
+    ("play", ["--qtable", "/nonexistent.npz"], "no such file"),
+    ("play", ["--state", "9999"], "out of range"),
+    ("watch", ["--env", "Blackjack-v1"], "not a tabular env"),
+])
+def test_the_served_command_is_checked_as_it_checks_itself_before_any_tab_opens(capsys, tmp_path, command, args,
+                                                                                  word):
+    """A command that would stop at start would be a blank page in every tab: the server says so once."""
+    with pytest.raises(TaxiTuiError, match=word):
+        child_argv(command, args, tmp_path)
+    code, err = run_cli(capsys, "serve", "--port", "8124", "--saves", str(tmp_path), command, *args)
+    assert code == 2 and "would stop at start" in err and word in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_code_can_come_from_a_file_or_the_environment_so_it_is_not_in_ps(capsys, tmp_path):
+    given = tmp_path / "code.txt"
+    given.write_text("from-the-file\nignored\n")
+    assert join_code(argparse.Namespace(code=None, code_file=given), loopback=True) == "from-the-file"
+    assert join_code(argparse.Namespace(code=None, code_file=None), loopback=True,
+                     environ={"TAXI_TUI_CODE": "from-the-env "}) == "from-the-env"
+    assert join_code(argparse.Namespace(code="on-the-line", code_file=None), loopback=False,
+                     environ={"TAXI_TUI_CODE": "from-the-env"}) == "on-the-line"
+    for bad, where in ((None, "--code-file"), ("x", "--code-file")):
+        path = tmp_path / "missing" if bad is None else tmp_path / "short.txt"
+        if bad is not None:
+            path.write_text(bad)
+        with pytest.raises(TaxiTuiError, match=where):
+            join_code(argparse.Namespace(code=None, code_file=path), loopback=True)
+    with pytest.raises(TaxiTuiError, match=r"\$TAXI_TUI_CODE"):
+        join_code(argparse.Namespace(code=None, code_file=None), loopback=True, environ={"TAXI_TUI_CODE": "a b"})
+    code, err = run_cli(capsys, "serve", "--code", "abcd", "--code-file", str(given))
+    assert code == 2 and "not allowed with" in err and len(err.strip().splitlines()) == 1

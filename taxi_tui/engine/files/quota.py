@@ -39,7 +39,7 @@ class Quota:
             total = sum(self.written.values()) - self.written.get(key, 0) + size
         if files > self.files or total > self.bytes:
             raise QuotaReached(errno.EDQUOT, f"this session has used its share of the classroom's saves folder "
-                                             f"({self.files:,} files, {self.bytes / 1e6:g} MB); nothing more is "
+                                             f"({self.files:,} file{'s' * (self.files != 1)}, {self.bytes / 1e6:g} MB); nothing more is "
                                              "saved in this tab", key)
 
     def record(self, path: Path, size: int) -> None:
