@@ -31,7 +31,8 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="episodes for the compiled trainer (default 100000, as the tutorial)")
     parser.add_argument("--ui", action="store_true", help="also measure the app: start-up, key latency, playback")
     parser.add_argument("--serve", action="store_true",
-                        help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve (needs "
+                        help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve, then a "
+                             "rebinding attempt and a flood of malformed requests while a tab plays (needs "
                              "taxi-tui[serve]; about two minutes)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.epilog = "example: taxi-tui bench --ui"
@@ -121,10 +122,10 @@ def run(args: argparse.Namespace) -> int:
         say("  the app: start-up, key-to-frame latency, playback at 60 steps/s ...")
         data["ui"] = measure_ui(startups=STARTUPS)
     if args.serve:
-        from taxi_tui.cli.bench_serve import measure_serve
+        from taxi_tui.cli.bench_serve import FLOOD, measure_serve
 
-        say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames ...")
-        data["serve"] = measure_serve()
+        say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames; a rebinding and a flood ...")
+        data["serve"] = measure_serve(flood_size=FLOOD)
     if args.json:
         print_json(data)
         return 0

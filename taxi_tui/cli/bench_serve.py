@@ -4,7 +4,9 @@ A server is started on a free port (with a join code, as off loopback); for 1, 1
 once, websocket clients connect as the page does, wait for their grid, then press keys in rounds,
 each at a random moment within half a second of the others (a class pressing together), and time
 each key to the first frame of the answer. Memory per session is read from /proc (RSS, and PSS,
-which shares the pages the processes have in common fairly). Everything is bounded: a round waits
+which shares the pages the processes have in common fairly). With ``flood``, then, while one tab
+plays: a page rebinding its own name to the server, and a flood of malformed requests from three
+clients, with a page's file and the tab's keys timed before and during. Everything is bounded: a round waits
 at most ``KEY_TIMEOUT`` for an answer, a start at most ``START_TIMEOUT`` (see :mod:`taxi_tui.probes.tab_client`).
 """
 
@@ -22,6 +24,7 @@ import sys
 import tempfile
 import time
 
+from taxi_tui.probes.flood import fetch_seconds, fetches_meanwhile, flood
 from taxi_tui.probes.procfs import children_of, memory_kb
 from taxi_tui.probes.tab_client import KEY_TIMEOUT, Client, free_port
 
@@ -33,6 +36,10 @@ ROUNDS = 12
 PACES = {"together": (0.5, 1.0), "own_pace": (3.0, 0.5)}
 #: Down and up, as xterm.js sends the arrow keys: the taxi moves and comes back, round after round.
 KEYS = ("\x1b[B", "\x1b[A")
+#: Malformed requests in the flood ``taxi-tui bench --serve`` sends while a tab plays.
+FLOOD = 1000
+#: A page's file, fetched to time what a class waits for meanwhile.
+PAGE_FILE = "/static/css/xterm.css"
 
 
 def _listening(port: int) -> bool:
@@ -92,8 +99,62 @@ async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid:
     }
 
 
-def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS) -> dict:
-    """Start ``taxi-tui serve`` and measure each number of ``sessions`` in turn (see the module)."""
+async def _rebound_ws(port: int, code: str, host: str) -> int:
+    import aiohttp
+
+    async with aiohttp.ClientSession() as http:
+        try:
+            ws = await http.ws_connect(f"http://127.0.0.1:{port}/ws?code={code}",
+                                       headers={"Host": host, "Origin": f"http://{host}"})
+        except aiohttp.WSServerHandshakeError as refused:
+            return refused.status
+        await ws.close()
+        return 101
+
+
+async def _keys_until(client: Client, done: asyncio.Event) -> tuple[list[float], int]:
+    taken, missed, n = [], 0, 0
+    while not done.is_set():
+        got = await client.key_to_frame(KEYS[n % 2], 0.1)
+        n += 1
+        if got is None:
+            missed += 1
+        else:
+            taken.append(got)
+    return taken, missed
+
+
+async def _guard(port: int, code: str, size: int) -> dict:
+    """A rebinding attempt, then a flood of ``size`` malformed requests while one tab plays."""
+    import aiohttp
+
+    rebound = f"attacker.example:{port}"
+    page = f"{PAGE_FILE}?code={code}"
+    async with aiohttp.ClientSession() as http:
+        _, rebound_page = await fetch_seconds(port, f"/?code={code}", host=rebound)
+        rebound_ws = await _rebound_ws(port, code, rebound)
+        tab = Client(await http.ws_connect(f"http://127.0.0.1:{port}/ws?width=120&height=40&code={code}",
+                                           max_msg_size=0))
+        await tab.drawn()
+        quiet = [(await fetch_seconds(port, page))[0] for _ in range(20)]
+        keys_quiet = [t for t in [await tab.key_to_frame(KEYS[n % 2], 0.1) for n in range(10)] if t is not None]
+        done = asyncio.Event()
+        during = asyncio.ensure_future(fetches_meanwhile(port, page, done))
+        playing = asyncio.ensure_future(_keys_until(tab, done))
+        seconds = await flood(port, size)
+        done.set()
+        fetched, (keys_during, missed) = await during, await playing
+        await tab.ws.close()
+    return {"rebound_page_status": rebound_page, "rebound_ws_status": rebound_ws, "flood": size,
+            "flood_s": seconds, **{f"file_quiet_{k}": v for k, v in _figures(quiet).items()},
+            **{f"file_during_{k}": v for k, v in _figures(fetched).items()},
+            **{f"keys_quiet_{k}": v for k, v in _figures(keys_quiet).items()},
+            **{f"keys_during_{k}": v for k, v in _figures(keys_during).items()}, "keys_during_unanswered": missed}
+
+
+def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS, flood_size: int = 0) -> dict:
+    """Start ``taxi-tui serve`` and measure each number of ``sessions`` in turn (see the module);
+    with ``flood_size``, then a rebinding attempt and a flood of that many malformed requests."""
     import secrets
 
     port, code = free_port(), secrets.token_urlsafe(8)
@@ -112,6 +173,7 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS) ->
                     raise RuntimeError(f"taxi-tui serve did not start: {errors.read().decode()[-300:]}")
                 time.sleep(0.1)
             runs = [asyncio.run(_measure(port, code, n, rounds, server.pid)) for n in sessions]
+            guard = asyncio.run(_guard(port, code, flood_size)) if flood_size else None
         finally:
             server.send_signal(signal.SIGTERM)
             try:
@@ -119,7 +181,7 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS) ->
             except subprocess.TimeoutExpired:
                 os.killpg(server.pid, signal.SIGKILL)
                 server.wait(10)
-    return {"cores": os.cpu_count(), "rounds": rounds, "runs": runs}
+    return {"cores": os.cpu_count(), "rounds": rounds, "runs": runs, **({"guard": guard} if guard else {})}
 
 
 def mb(value: float | None) -> str:
@@ -144,10 +206,26 @@ def format_serve(data: dict) -> list[str]:
         if run["keys_unanswered"] or run["never_drawn"]:
             lines.append(f"      {run['keys_unanswered']} keys unanswered in {KEY_TIMEOUT:g} s, "
                          f"{run['never_drawn']} tabs never drawn")
+    if "guard" in data:
+        lines += format_guard(data["guard"])
     return lines
 
 
+def format_guard(guard: dict) -> list[str]:
+    def ms(prefix: str) -> str:
+        figures = [guard[f"{prefix}_{key}"] for key in ("median_ms", "max_ms")]
+        return "-" if None in figures else " / ".join(f"{f:.0f}" for f in figures) + " ms"
+
+    rebinding = (f"a page rebinding its name to the server: GET / {guard['rebound_page_status']}, "
+                 f"websocket {guard['rebound_ws_status']}")
+    flooded = (f"{guard['flood']:,} malformed requests from 3 clients took {guard['flood_s']:.1f} s, while a tab "
+               f"played; median / max before -> during: a page's file {ms('file_quiet')} -> {ms('file_during')}, "
+               f"the tab's keys {ms('keys_quiet')} -> {ms('keys_during')} "
+               f"({guard['keys_during_unanswered']} unanswered)")
+    return [rebinding, flooded]
+
+
 if __name__ == "__main__":
-    result = measure_serve()
+    result = measure_serve(flood_size=FLOOD)
     print(json.dumps(result, indent=2))
     print("\n".join(format_serve(result)))

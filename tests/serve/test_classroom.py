@@ -9,6 +9,7 @@ import os
 import re
 import signal
 import time
+from pathlib import Path
 
 import aiohttp
 import pytest
@@ -221,8 +222,8 @@ async def test_a_tab_whose_app_dies_is_told_why_and_its_slot_is_free_and_a_tab_h
         tab = Tab(await http.ws_connect(room.ws_url(code=CODE)))
         await tab.wait_for("Timesteps")
         (app,) = room.app_processes()
-        environment = dict(line.split("=", 1) for line in
-                           open(f"/proc/{app}/environ").read().split("\0") if "=" in line)
+        variables = Path(f"/proc/{app}/environ").read_text().split("\0")  # /proc: no disk to wait for
+        environment = dict(line.split("=", 1) for line in variables if "=" in line)
         assert "TAXI_TUI_CODE" not in environment and environment["TAXI_TUI_SAVES_QUOTA"] == "1 20000000"
         await tab.press("p", settle=0.3)
         await tab.pump(10, lambda: counter(tab, "Penalties") == "1")

@@ -8,7 +8,13 @@ import pytest
 
 from taxi_tui.engine.errors import ReplayError, SaveError
 from taxi_tui.engine.files.atomic import write_text_atomic
-from taxi_tui.engine.files.quota import QUOTA_ENV_VAR, Quota, QuotaReached, forget_session_quota, session_quota
+from taxi_tui.engine.files.quota import (
+    QUOTA_ENV_VAR,
+    Quota,
+    QuotaReached,
+    forget_session_quota,
+    session_quota,
+)
 from taxi_tui.engine.files.replay import replay_from_episode, save_replay
 from taxi_tui.engine.files.storage import save_qtable
 from taxi_tui.engine.rl.envs import EnvConfig
