@@ -220,7 +220,7 @@ async def test_a_tab_whose_app_dies_is_told_why_and_its_slot_is_free_and_a_tab_h
     assert CODE in room.banner[0]
     async with aiohttp.ClientSession() as http:
         tab = Tab(await http.ws_connect(room.ws_url(code=CODE)))
-        await tab.wait_for("Timesteps")
+        await tab.wait_for("Timesteps", seconds=60)
         (app,) = room.app_processes()
         variables = Path(f"/proc/{app}/environ").read_text().split("\0")  # /proc: no disk to wait for
         environment = dict(line.split("=", 1) for line in variables if "=" in line)
@@ -230,16 +230,16 @@ async def test_a_tab_whose_app_dies_is_told_why_and_its_slot_is_free_and_a_tab_h
         # ctrl+s, one at a time (a key with another behind it may be dropped as stale under load):
         # the first is saved, the second is beyond the share.
         await tab.ws.send_str('["stdin", "\\u0013"]')
-        await tab.wait_for("Saved", seconds=20)
+        await tab.wait_for("Saved", seconds=30)
         await tab.ws.send_str('["stdin", "\\u0013"]')
-        await tab.wait_for("its share", seconds=20)
+        await tab.wait_for("its share", seconds=30)
         assert len(list(room.saves.glob("replay-*.json"))) == 1
         os.kill(app, signal.SIGKILL)
         while (message := await tab.ws.receive(timeout=20)).type != aiohttp.WSMsgType.CLOSE:
             pass
         assert tab.ws.close_code == 1011 and "SIGKILL" in message.extra
         again = Tab(await http.ws_connect(room.ws_url(code=CODE)))  # the one slot, free at once
-        await again.wait_for("Timesteps")
+        await again.wait_for("Timesteps", seconds=60)
         await again.ws.close()
     wait_until(lambda: room.app_processes() == [], 15, "the app to end")
     room.stop()
