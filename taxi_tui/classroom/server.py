@@ -217,11 +217,13 @@ class ClassroomServer(Server):
         messages = asyncio.ensure_future(self._process_messages(websocket, service))
         ended = asyncio.ensure_future(service.ended.wait())
         try:
-            await asyncio.wait((messages, ended), return_when=asyncio.FIRST_COMPLETED)
+            done, _ = await asyncio.wait((messages, ended), return_when=asyncio.FIRST_COMPLETED)
         finally:
             for task in (messages, ended):
                 task.cancel()
             await asyncio.gather(messages, ended, return_exceptions=True)
+        if messages in done and messages.exception() is not None:
+            raise messages.exception()  # the session's own trouble: said once, by the caller
         if service.ended.is_set() and not websocket.closed:
             reason = await service.why_ended()
             await stop_session(service)
