@@ -138,6 +138,7 @@ def read_code_file(path) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.errors import TaxiTuiError
+    from taxi_tui.engine.files.quota import Quota
     from taxi_tui.engine.files.saves import saves_dir
 
     try:
@@ -148,8 +149,6 @@ def run(args: argparse.Namespace) -> int:
     saves = saves_dir(args.saves).resolve()
     argv = child_argv(args.served, args.args, saves)
     loopback = only_this_machine(args.host, args.public_url)
-    from taxi_tui.engine.files.quota import Quota
-
     server = ClassroomServer(argv, host=args.host, port=args.port, code=join_code(args, loopback),
                              public_url=args.public_url or default_url(args.host, args.port),
                              title=f"taxi-tui {args.served}", max_sessions=args.max_sessions,
