@@ -14,8 +14,10 @@ from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, float_in, non_negative_int,
     path_arg, unit_float,
 )
+from taxi_tui.engine.errors import EnvError
 from taxi_tui.engine.rl.agents import AGENTS
-from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT
+from taxi_tui.engine.rl.env_facts import known_facts
+from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT, fresh_seed
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -51,21 +53,20 @@ def settings_from_args(args: argparse.Namespace):
     Raises:
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
-    from taxi_tui.cli.qtables import find_qtable, report
-    from taxi_tui.engine.rl.envs import decode_state, fresh_seed, make_env, space_sizes
-    from taxi_tui.engine.files.saves import pick_qtable, saves_dir
+    from taxi_tui.engine.files.saves import list_qtables, saves_dir
     from taxi_tui.settings import PlaySettings
 
     config = env_config(args)
-    env = make_env(config)
-    if args.state is not None:
-        decode_state(env, args.state)
-    env.close()
     saves = saves_dir(args.saves)
-    pick = None if args.qtable is not None else pick_qtable(saves, config, space_sizes(config))
-    qtable = find_qtable(args.qtable, config, saves) if pick is None else pick.table
-    if pick is not None:
-        report(pick, config)
+    facts = known_facts(config)
+    if facts is not None and args.qtable is None and not list_qtables(saves):
+        # The default Taxi with no table to pick: checked without numpy and gymnasium, which load
+        # after the app's first frame.
+        if args.state is not None and not 0 <= args.state < facts.states:
+            raise EnvError(f"state {args.state} is out of range 0..{facts.states - 1}")
+        pick = qtable = None
+    else:
+        pick, qtable = _pick_qtable(args, config, saves)
     watching = args.command == "watch"
     seed = fresh_seed() if args.seed is None else args.seed
     return PlaySettings(
@@ -82,6 +83,24 @@ def settings_from_args(args: argparse.Namespace):
         epsilon=getattr(args, "epsilon", 0.1),
         qtable_note=pick.describe(config) if pick is not None and pick.table is not None else "",
     )
+
+
+def _pick_qtable(args: argparse.Namespace, config, saves):
+    """Check the env and the start state on the env itself; the table asked for, else the best in
+    ``saves`` (said on stderr): (the pick, or None when asked for; the table)."""
+    from taxi_tui.cli.qtables import find_qtable, report
+    from taxi_tui.engine.files.saves import pick_qtable
+    from taxi_tui.engine.rl.envs import decode_state, make_env, space_sizes
+
+    env = make_env(config)
+    if args.state is not None:
+        decode_state(env, args.state)
+    env.close()
+    if args.qtable is not None:
+        return None, find_qtable(args.qtable, config, saves)
+    pick = pick_qtable(saves, config, space_sizes(config))
+    report(pick, config)
+    return pick, pick.table
 
 
 def run(args: argparse.Namespace) -> int:

@@ -11,11 +11,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.agents import DRIVERS, QTABLE_DRIVERS, Agent, make_agent
+from taxi_tui.engine.rl.env_facts import EnvFacts, known_facts
 from taxi_tui.engine.rl.envs import EnvConfig, action_names, make_env
 from taxi_tui.engine.rl.episode import Episode, StepRecord
 from taxi_tui.engine.errors import TaxiTuiError
 
 if TYPE_CHECKING:  # a session is driven without the file format: the drive screen starts sooner
+    import gymnasium as gym
+
     from taxi_tui.engine.files.storage import QTable
 
 
@@ -39,6 +42,9 @@ class DriveSession:
         driver: one of ``DRIVERS``.
         qtable: the Q-table the Q-agents follow and the Q-values panel shows.
         epsilon: the epsilon-greedy agent's exploration rate.
+        defer: make the env (and the first episode) when first needed, not now, if its facts are
+            known without it (:func:`~taxi_tui.engine.rl.env_facts.known_facts`): the drive screen
+            draws its first frame from those, then calls :meth:`open`.
     """
 
     def __init__(
@@ -51,11 +57,11 @@ class DriveSession:
         driver: str = "human",
         qtable: QTable | None = None,
         epsilon: float = 0.1,
+        defer: bool = False,
     ) -> None:
         _check_driver(driver)
         self.config = config
-        self.env = make_env(config)
-        self.names = action_names(self.env)
+        self._facts = known_facts(config) if defer else None
         self.seed = int(seed)
         self.start_state = start_state
         self.max_steps = max_steps
@@ -63,9 +69,57 @@ class DriveSession:
         self.qtable = qtable
         self.epsilon = epsilon
         self.index = 0
-        self.episode = self._make_episode(0)
+        self._env = None
+        self._episode: Episode | None = None
         self._agents: dict[str, Agent] = {}
         self._turns: list[Turn] = []
+        if self._facts is None:
+            self.open()
+
+    @property
+    def opened(self) -> bool:
+        """Whether the env and the first episode have been made."""
+        return self._env is not None
+
+    def open(self) -> None:
+        """Make the env and the first episode, if not done yet (this loads numpy and gymnasium).
+
+        Raises:
+            EnvError: when the env cannot be made or the start state is out of range.
+        """
+        if self._env is not None:
+            return
+        self._env = make_env(self.config)
+        try:
+            self._episode = self._make_episode(0)
+        except BaseException:
+            self._env = None
+            raise
+
+    @property
+    def facts(self) -> EnvFacts:
+        """What the screens show of the env apart from its states (known before it is made, if deferred)."""
+        if self._facts is None:
+            self._facts = EnvFacts.of(self.env)
+        return self._facts
+
+    @property
+    def env(self) -> gym.Env:
+        self.open()
+        return self._env
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return self._facts.names if self._facts is not None else action_names(self.env)
+
+    @property
+    def episode(self) -> Episode:
+        self.open()
+        return self._episode
+
+    @episode.setter
+    def episode(self, episode: Episode) -> None:
+        self._episode = episode
 
     @property
     def n_actions(self) -> int:

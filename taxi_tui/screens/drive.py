@@ -19,7 +19,6 @@ from textual.widgets import Footer, Header, Static
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
-from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
@@ -57,7 +56,7 @@ HELP = {
 
 def q_description(s: DriveSession, training: bool) -> tuple[str, str | None]:
     """What the Q-values panel says its values are (and why there are none): ``describe_q``'s arguments."""
-    if s.qtable is not None and s.episode.terminated:
+    if s.qtable is not None and s.opened and s.episode.terminated:
         # Learning never updates a state after the episode has ended: its values are the start values.
         return "final state: never learned", None
     if s.qtable is not None:
@@ -127,7 +126,7 @@ class DriveScreen(TaxiScreen):
         self._recorded: set[int] = set()
         self._training = False
         self._keys_shown: tuple | None = None
-        grid = minimum_size(GridMap.from_env(session.env))
+        grid = minimum_size(session.facts.grid)
         self.min_size = (max(MIN_WIDTH, grid.width + PANELS_WIDTH + 2), max(MIN_HEIGHT, grid.height + 9))
 
     @property
@@ -142,8 +141,9 @@ class DriveScreen(TaxiScreen):
     def compose(self) -> ComposeResult:
         yield Header()
         yield StatusBar(id="status")
-        with Board(DriveSource(self.session), speed=self._speed, clock=self._clock):
-            yield Dashboard(self.session.env, BoardFrame.of_drive(self.session), id="dashboard")
+        s = self.session
+        with Board(DriveSource(s), speed=self._speed, clock=self._clock):
+            yield Dashboard(s.facts, BoardFrame.of_drive(s) if s.opened else None, id="dashboard")
         yield Static(id="too-small", markup=False)
         yield TrainRunner()
         yield Footer(compact=True, show_command_palette=False)
@@ -151,6 +151,13 @@ class DriveScreen(TaxiScreen):
     def on_mount(self) -> None:
         self.title = "taxi-tui"
         self.sub_title = self.session.config.id
+        self._show_status()
+        self.call_after_refresh(self._start)
+
+    def _start(self) -> None:
+        """After the first frame (what is known without the env), open a deferred session (keys
+        pressed before wait in the queue, or open it themselves), show it, start what starts with it."""
+        self.session.open()
         self._show()
         if self.qtable_note:
             self.notify(self.qtable_note[0].upper() + self.qtable_note[1:], title="Q-table", timeout=6)
@@ -211,8 +218,8 @@ class DriveScreen(TaxiScreen):
         bar.agent = s.driver != "human"
         bar.playing = board.playing
         bar.speed = board.speed
-        bar.limit = s.time_limit
-        bar.limit_note = "the app's own" if s.time_limit and not s.config.has_registered_limit() else ""
+        bar.limit = s.time_limit if s.opened else None
+        bar.limit_note = "the app's own" if bar.limit and not s.config.has_registered_limit() else ""
         bar.seed = s.seed + s.index
         if note is not None:
             bar.note = note

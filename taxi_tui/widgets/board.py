@@ -131,7 +131,7 @@ class Board(MapAndEditor, Widget, can_focus=True):
         self.source = source
         self.set_reactive(Board.speed, float(speed))
         self.clock = clock or time.monotonic
-        self.map = BoardMap(source.env, source.optimum_q)
+        self.map = BoardMap(lambda: source.env, source.family, source.optimum_q)
         self.editor: StateEditor | None = None
         self._timer: Timer | None = None
         self._pacer: Pacer | None = None

@@ -9,13 +9,14 @@ cells where it differs from the optimum marked ``*``.
 
 from __future__ import annotations
 
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
-import gymnasium as gym
-import numpy as np
-
-from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, decode_state, encode_state, family_of, grid_shape
+from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, TAXI_LOCATIONS, decode_state, encode_state, grid_shape
 from taxi_tui.widgets.map_layer import MapView
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+    import numpy as np
 
 SOURCES = ("learned", "optimal", "differences")
 SOURCE_LABELS = {"learned": "the learned table", "optimal": "the exact optimum (value iteration)",
@@ -24,16 +25,22 @@ MOVES = {"south": (1, 0), "north": (-1, 0), "east": (0, 1), "west": (0, -1)}
 
 
 class BoardMap:
-    """The map's choices for ``env``; ``optimum`` computes the exact optimal Q when first needed."""
+    """The map's choices for the env ``env_of()`` gives, of ``family``; ``optimum`` computes the exact
+    optimal Q when first needed. The env is asked for only when a map is drawn: a Board's first frame
+    is drawn before its env is made."""
 
-    def __init__(self, env: gym.Env, optimum: Callable[[], np.ndarray]) -> None:
-        self.env = env
-        self.family = family_of(env.spec.id if env.spec else "")
+    def __init__(self, env_of: Callable[[], gym.Env], family: str, optimum: Callable[[], np.ndarray]) -> None:
+        self._env_of = env_of
+        self.family = family
         self.source = "learned"
         self.slice: tuple[int, int] | None = None  # (passenger, destination); None: the current state's
         self._optimum = optimum
         self._optimum_q: np.ndarray | None = None
         self._terminal: np.ndarray | None = None
+
+    @property
+    def env(self) -> gym.Env:
+        return self._env_of()
 
     def optimum_q(self) -> np.ndarray:
         if self._optimum_q is None:

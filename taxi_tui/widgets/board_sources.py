@@ -9,14 +9,15 @@ cannot do they say in words (:meth:`BoardSource.why_not`), and the Board shows i
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar
-
-import gymnasium as gym
-import numpy as np
+from typing import TYPE_CHECKING, ClassVar
 
 from taxi_tui.engine.rl.agents import DRIVER_LABELS
 from taxi_tui.engine.rl.envs import EnvConfig, action_names, family_of
 from taxi_tui.engine.rl.episode import MAX_BACK
+
+if TYPE_CHECKING:
+    import gymnasium as gym
+    import numpy as np
 
 #: The env's own action keys (arrows, p, d, digits).
 ENV_ACTIONS = frozenset({"move", "pickup", "dropoff", "take"})
@@ -126,8 +127,15 @@ class DriveSource(BoardSource):
     BACK = ("Back", "Step back through the episode's history, counters and all.")
 
     def __init__(self, session) -> None:
-        super().__init__(session.env, session.config)
+        # Not the base's: a deferred session makes its env after the Board's first frame.
         self.session = session
+        self.config = session.config
+        self.names = session.names
+        self.family = session.config.family
+
+    @property
+    def env(self) -> gym.Env:
+        return self.session.env
 
     @property
     def human(self) -> bool:
@@ -171,12 +179,13 @@ class DriveSource(BoardSource):
         return f"The episode starts again from state {state}."
 
     def check(self, action: str) -> bool | None:
-        episode = self.session.episode
         if action in ENV_ACTIONS and not self.human or action in AGENT_ACTIONS and self.human:
             return False
-        if action in ENV_ACTIONS | {"toggle_play", "advance"} and episode.done:
+        # Before the session is opened its first episode has not started: nothing is done or undone.
+        episode = self.session.episode if self.session.opened else None
+        if action in ENV_ACTIONS | {"toggle_play", "advance"} and episode is not None and episode.done:
             return None
-        if action == "back" and not episode.can_back:
+        if action == "back" and (episode is None or not episode.can_back):
             return None
         return True
 

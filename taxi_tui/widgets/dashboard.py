@@ -9,19 +9,18 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
-import gymnasium as gym
-import numpy as np
 from textual.app import ComposeResult
 from textual.content import Content
 from textual.containers import Horizontal, Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.rl.envs import GridState, TaxiState, action_mask, action_names, decode_state, encoding, family_of
+from taxi_tui.engine.rl.env_facts import EnvFacts
+from taxi_tui.engine.rl.envs import GridState, TaxiState, action_mask, action_names, decode_state, encoding
 from taxi_tui.engine.rl.episode import StepRecord, Tally
 from taxi_tui.engine.errors import printable
 from taxi_tui.widgets.banner import EpisodeBanner
-from taxi_tui.engine.rl.grid_map import DIRECTIONS, GridMap
+from taxi_tui.engine.rl.grid_map import DIRECTIONS
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.map_layer import MapView
 from taxi_tui.widgets.map_legend import MapLegend
@@ -31,6 +30,9 @@ from taxi_tui.widgets.state_panel import StatePanel
 from taxi_tui.widgets.stats import StatsPanel
 
 if TYPE_CHECKING:
+    import gymnasium as gym
+    import numpy as np
+
     from taxi_tui.engine.session import DriveSession
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
@@ -130,18 +132,23 @@ class Dashboard(Widget):
     # The dashboard itself draws nothing: repainting it would repaint every child on every step.
     frame: reactive[BoardFrame | None] = reactive(None, always_update=True, repaint=False)
 
-    def __init__(self, env: gym.Env, frame: BoardFrame | None = None, **kwargs) -> None:
+    #: What the panels that show a state say until the first frame comes (a drive screen whose env
+    #: is still being made: it comes a fraction of a second later).
+    WAITING = "Making the env (gymnasium)…"
+
+    def __init__(self, env: gym.Env | EnvFacts, frame: BoardFrame | None = None, **kwargs) -> None:
+        """``env``: a made env, or its facts."""
         super().__init__(**kwargs)
-        self.family = family_of(env.spec.id if env.spec else "")
-        self.names = action_names(env)
-        self.grid_map = GridMap.from_env(env)
-        table = env.unwrapped.P
-        self.slippery = any(len(outcomes) > 1 for actions in table.values() for outcomes in actions.values())
+        facts = env if isinstance(env, EnvFacts) else EnvFacts.of(env)
+        self.family = facts.family
+        self.names = facts.names
+        self.grid_map = facts.grid
+        self.slippery = facts.slippery
         #: The env's largest reward, in size: the Q panel's bars are scaled to at least this much.
-        self.reward_scale = max(abs(float(r)) for actions in table.values() for outcomes in actions.values()
-                                for _, _, r, _ in outcomes) or 1.0
+        self.reward_scale = facts.reward_scale
         self.set_reactive(Dashboard.frame, frame)
         self._q_source: str | None = None
+        self._waiting = self.WAITING if frame is None else ""
 
     def compose(self) -> ComposeResult:
         # Choose the layout before the first frame (from the terminal's size; on_resize corrects it),
@@ -169,7 +176,17 @@ class Dashboard(Widget):
         self._state = self.query_one(StatePanel)
         self._q = self.query_one(QValues)
         self._table = self.query_one(RewardTable)
+        self._wait(self._waiting)
         self._show(self.frame)
+
+    def _wait(self, note: str) -> None:
+        # Until the first frame, the panels that show a state say ``note`` instead of figures they
+        # do not have yet (the grid shows the map alone; the counters are the start's, all true).
+        self._waiting = note
+        for panel in (self._state, self._q, self._table):
+            panel.note = note
+        if note:
+            self._table.border_title = RewardTable.TITLE
 
     def watch_frame(self, frame: BoardFrame | None) -> None:
         if self.is_mounted:
@@ -202,6 +219,8 @@ class Dashboard(Widget):
     def _show(self, frame: BoardFrame | None) -> None:
         if frame is None:
             return
+        if self._waiting:
+            self._wait("")
         last = frame.last
         grid = self._grid
         grid.position = frame.decoded

@@ -10,12 +10,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
-import numpy as np
 from rich.style import Style
 
 from taxi_tui.widgets.canvas import Canvas
 
-if TYPE_CHECKING:  # the policy module is loaded when a map is first drawn, not for the first frame
+if TYPE_CHECKING:  # the policy module (and numpy) are loaded when a map is first drawn, not for the first frame
+    import numpy as np
+
     from taxi_tui.engine.rl.policy import PolicySlice
 
 #: The value scale's component classes, lowest to highest (theme variables $taxi-heat-0 .. 4).
@@ -38,6 +39,8 @@ class MapView:
 
     def bin_of(self, value: float) -> int:
         """The colour bin (0 .. 4) of ``value``."""
+        import numpy as np
+
         return int(np.clip(np.searchsorted(self.edges[1:-1], value, side="right"), 0, len(HEAT_CLASSES) - 1))
 
 

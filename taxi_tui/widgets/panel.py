@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from textual.content import Content
+from textual.reactive import reactive
 from textual.style import Style
 from textual.widget import Widget
 
@@ -36,6 +37,9 @@ class Panel(Widget):
 
     TITLE = ""
 
+    #: Said instead of the rows while there is nothing true to show yet ("" for the rows).
+    note: reactive[str] = reactive("")
+
     def on_mount(self) -> None:
         if self.TITLE and not self.border_title:
             self.border_title = self.TITLE
@@ -50,7 +54,7 @@ class Panel(Widget):
     _shown_rows = -1
 
     def render(self) -> Content:
-        rows = self.rows()
+        rows = [self.line(self.note, "muted")] if self.note else self.rows()
         if len(rows) != self._shown_rows:
             # The height is "auto": lay out again only when the number of rows changes, not on
             # every step (rows are kept within the panel's width, so they do not wrap).

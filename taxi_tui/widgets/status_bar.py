@@ -31,7 +31,8 @@ class StatusBar(Widget):
     agent: reactive[bool] = reactive(False)
     playing: reactive[bool] = reactive(False)
     speed: reactive[float] = reactive(5.0)
-    limit: reactive[int] = reactive(200)
+    #: None: not known yet (the env is still being made), and not shown.
+    limit: reactive[int | None] = reactive(200)
     #: Where the limit comes from when it is not the env's ("the app's own").
     limit_note: reactive[str] = reactive("")
     seed: reactive[int] = reactive(0)
@@ -44,9 +45,10 @@ class StatusBar(Widget):
         if self.agent:
             parts += [("  ·  ", key), ("▶ playing" if self.playing else "❚❚ paused", value),
                       ("  ·  ", key), (speed_label(self.speed), value)]
-        limit = f"{self.limit} steps" if self.limit else "none"
-        parts += [("  ·  Time limit ", key), (limit + (f" ({self.limit_note})" if self.limit_note else ""), value),
-                  ("  ·  Seed ", key), (str(self.seed), value)]
+        if self.limit is not None:
+            limit = f"{self.limit} steps" if self.limit else "none"
+            parts += [("  ·  Time limit ", key), (limit + (f" ({self.limit_note})" if self.limit_note else ""), value)]
+        parts += [("  ·  Seed ", key), (str(self.seed), value)]
         if self.note:
             parts += [("  ·  ", key), (self.note, self.get_component_rich_style("status-bar--note"))]
         return Text.assemble(*parts)

@@ -11,11 +11,15 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
+from taxi_tui.engine.files import QTABLE_SUFFIX
 from taxi_tui.engine.files.reading import describe_os_error
-from taxi_tui.engine.files.storage import QTABLE_SUFFIX, QTable, load_qtable
+
+if TYPE_CHECKING:  # the file format (and numpy) are loaded when a table is read
+    from taxi_tui.engine.files.storage import QTable
 
 SAVES_ENV_VAR = "TAXI_TUI_SAVES"
 
@@ -149,6 +153,8 @@ def pick_qtable(folder: Path, env: EnvConfig, shape: tuple[int, int]) -> Pick:
 
     Tables of other envs are not candidates and not "broken": they are simply not for this env.
     """
+    from taxi_tui.engine.files.storage import load_qtable
+
     found: list[QTable] = []
     skipped: list[tuple[Path, str]] = []
     for path in list_qtables(folder):

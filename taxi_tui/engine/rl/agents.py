@@ -7,11 +7,12 @@ seed alone.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
-
-import numpy as np
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 from taxi_tui.engine.errors import TaxiTuiError
+
+if TYPE_CHECKING:  # the drive screen names the drivers before numpy is loaded
+    import numpy as np
 
 #: Which stream of a seed the agent draws from (the env takes the seed itself).
 AGENT_STREAM = 1
@@ -40,6 +41,8 @@ class Agent(Protocol):
 
 def agent_rng(seed: int | None) -> np.random.Generator:
     """The agent's generator for ``seed``: independent of the env's ``reset(seed=seed)`` stream."""
+    import numpy as np
+
     return np.random.default_rng(None if seed is None else [AGENT_STREAM, seed])
 
 
@@ -90,7 +93,7 @@ class GreedyAgent:
     name: str = "q"
 
     def act(self, state: int) -> int:
-        return int(np.argmax(self.q[state]))
+        return int(self.q[state].argmax())
 
 
 @dataclass

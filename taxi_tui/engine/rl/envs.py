@@ -9,17 +9,22 @@ from __future__ import annotations
 import inspect
 import json
 import math
+import numbers
+import secrets
 import warnings
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from typing import Any, NamedTuple
-
-import gymnasium as gym
-import numpy as np
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from taxi_tui.engine.errors import EnvError
 from taxi_tui.engine.rl.rewards import PENALTY_NAME, RewardError, apply_rewards, check_rewards, reward_of
 from taxi_tui.engine.files.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
+
+# numpy and gymnasium are imported where they are used: configs are made and checked, and the drive
+# screen draws its first frame, before either is loaded (together they cost about 0.2 s of CPU).
+if TYPE_CHECKING:
+    import gymnasium as gym
+    import numpy as np
 
 DEFAULT_ENV_ID = "Taxi-v4"
 
@@ -66,7 +71,9 @@ FRESH_SEEDS = 2**31
 def fresh_seed() -> int:
     """A new random seed (from the OS's entropy), for a run that was given none: the one place
     seeds are drawn, so a run's seed is always one a person could have typed."""
-    return int(np.random.SeedSequence().entropy % FRESH_SEEDS)
+    # The OS's entropy, as numpy's SeedSequence() draws it, without loading numpy: ``play`` draws
+    # its seed before the first frame.
+    return secrets.randbelow(FRESH_SEEDS)
 
 
 class TaxiState(NamedTuple):
@@ -148,7 +155,7 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         steps = self.max_steps
-        if steps is not None and (isinstance(steps, bool) or not isinstance(steps, (int, np.integer))
+        if steps is not None and (isinstance(steps, bool) or not isinstance(steps, numbers.Integral)
                                   or not 0 <= steps <= MAX_TIME_LIMIT):
             raise EnvError(f"the time limit must be a whole number of steps within 0..{MAX_TIME_LIMIT:,} "
                            f"(0: none), got {_short(steps)}")
@@ -173,6 +180,8 @@ class EnvConfig:
         """The number of steps after which an episode is truncated."""
         if self.max_steps is not None:
             return self.max_steps
+        import gymnasium as gym
+
         try:
             registered = gym.spec(self.id).max_episode_steps
         except gym.error.Error as exc:
@@ -186,6 +195,8 @@ class EnvConfig:
 
     def has_registered_limit(self) -> bool:
         """Whether gymnasium registers a time limit for this env (CliffWalking has none)."""
+        import gymnasium as gym
+
         try:
             return bool(gym.spec(self.id).max_episode_steps)
         except gym.error.Error:
@@ -230,6 +241,8 @@ def _short(value: Any, limit: int = 30) -> str:
 
 
 def _check_kwargs(env_id: str, kwargs: dict[str, Any]) -> None:
+    import gymnasium as gym
+
     try:
         entry = gym.spec(env_id).entry_point
     except gym.error.Error as exc:
@@ -266,6 +279,8 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
     Raises:
         EnvError: for an unknown id, an unknown argument, or an env that is not tabular.
     """
+    import gymnasium as gym
+
     _check_kwargs(config.id, config.kwargs)
     try:
         check_rewards(config.family, config.rewards)
@@ -381,6 +396,8 @@ def penalty_reward(config: EnvConfig) -> float | None:
 
 def start_states(env: gym.Env) -> np.ndarray:
     """The states an episode can start in (non-zero mass in ``initial_state_distrib``)."""
+    import numpy as np
+
     return np.flatnonzero(np.asarray(env.unwrapped.initial_state_distrib) > 0)
 
 
@@ -443,6 +460,8 @@ def action_mask(env: gym.Env, state: int) -> np.ndarray:
     ``action_mask`` says; on CliffWalking a fall (-100, back to the start) has one too, even
     when it starts from the start.
     """
+    import numpy as np
+
     transitions = env.unwrapped.P[state]
     falls = _cliff_falls(env, state) if family_of(env.spec.id if env.spec else "") == "cliffwalking" else set()
 
@@ -491,6 +510,8 @@ def intended_moves(config: EnvConfig, env: gym.Env | None = None) -> np.ndarray 
 
 @lru_cache(maxsize=16)
 def _intended(config_json: str, flag: str) -> np.ndarray | None:
+    import numpy as np
+
     config = EnvConfig.from_json(json.loads(config_json))
     env = make_env(config)
     table = env.unwrapped.P

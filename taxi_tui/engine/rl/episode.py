@@ -13,15 +13,16 @@ from __future__ import annotations
 import json
 from collections import deque
 from dataclasses import dataclass
-from typing import Any
-
-import gymnasium as gym
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from taxi_tui.engine.rl.envs import (
     EnvConfig, action_mask, intended_moves, make_env, penalty_reward, set_state, shape_of,
 )
 from taxi_tui.engine.errors import TaxiTuiError
+
+if TYPE_CHECKING:  # only named in annotations: the stats panel reads a Tally before numpy is loaded
+    import gymnasium as gym
+    import numpy as np
 
 #: Actions that move (a move that leaves the state unchanged is a bump into a wall), per family.
 MOVE_ACTIONS = {"taxi": (0, 1, 2, 3), "frozenlake": (0, 1, 2, 3), "cliffwalking": (0, 1, 2, 3)}

@@ -6,10 +6,12 @@ Kept apart from the widget so the replay viewer and the tests can build a map wi
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-import gymnasium as gym
+from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.envs import family_of, grid_shape
+
+if TYPE_CHECKING:
+    import gymnasium as gym
 
 #: Direction of each action name, for showing which wall a move bumped into.
 DIRECTIONS = {
@@ -47,15 +49,7 @@ class GridMap:
         family = family_of(env.spec.id if env.spec else "")
         rows, cols = grid_shape(env)
         if family == "taxi":
-            desc = _desc_rows(base.desc)
-            tiles = tuple(
-                "".join(ch if ch in "RGYB" else " " for ch in desc[1 + r][1:-1:2]) for r in range(rows)
-            )
-            walls = frozenset(
-                (r, c) for r in range(rows) for c in range(cols - 1) if desc[1 + r][2 + 2 * c] == "|"
-            )
-            locs = tuple((int(r), int(c)) for r, c in base.locs)
-            return cls(family, rows, cols, tiles, walls, locs)
+            return cls.of_taxi(_desc_rows(base.desc), tuple((int(r), int(c)) for r, c in base.locs))
         if family == "frozenlake":
             desc = _desc_rows(base.desc)
             return cls(family, rows, cols, tuple(desc))
@@ -72,6 +66,14 @@ class GridMap:
             )
             return cls(family, rows, cols, tiles)
         return cls(family, rows, cols, tuple("." * cols for _ in range(rows)))
+
+    @classmethod
+    def of_taxi(cls, desc: list[str] | tuple[str, ...], locs: tuple[tuple[int, int], ...]) -> GridMap:
+        """Read a Taxi map drawn as gymnasium's ``MAP`` is (``|`` a wall, ``:`` none, framed by ``+---+``)."""
+        rows, cols = len(desc) - 2, (len(desc[0]) - 1) // 2
+        tiles = tuple("".join(ch if ch in "RGYB" else " " for ch in desc[1 + r][1:-1:2]) for r in range(rows))
+        walls = frozenset((r, c) for r in range(rows) for c in range(cols - 1) if desc[1 + r][2 + 2 * c] == "|")
+        return cls("taxi", rows, cols, tiles, walls, locs)
 
     def wall_at(self, row: int, boundary: int) -> bool:
         """Whether the vertical boundary left of column ``boundary`` in ``row`` is a wall."""
