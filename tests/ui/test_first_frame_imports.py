@@ -1,4 +1,5 @@
-"""The drive screen draws its first frame without the modules only other screens need."""
+"""The drive screen draws its first frame without the modules only other screens need, and without
+numpy and gymnasium: its env is made once that frame is on the screen."""
 
 from __future__ import annotations
 
@@ -9,15 +10,30 @@ import sys
 FIRST_FRAME = """
 import asyncio, sys
 from taxi_tui.app import TaxiApp
+from taxi_tui.engine.session import DriveSession
 from taxi_tui.settings import PlaySettings
+from taxi_tui.widgets.stats import StatsPanel
+
+# What was loaded when the session first makes its env: after a frame has laid the panels out.
+opening, at_open = DriveSession.open, []
+
+def open_and_note(session):
+    if not at_open:
+        at_open.append((app.screen.query_one(StatsPanel).region.height > 0, sorted(sys.modules)))
+    opening(session)
+
+DriveSession.open = open_and_note
 
 async def main():
-    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=sys.argv[1]))
     async with app.run_test(size=(120, 40)) as pilot:
         await pilot.pause()
         assert type(app.screen).__name__ == "DriveScreen", app.screen
+        assert app.screen.session.opened
 
+app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=sys.argv[1]))
 asyncio.run(main())
+laid_out, modules = at_open[0]
+print(laid_out, " ".join(modules))
 print(" ".join(sorted(sys.modules)))
 """
 
@@ -32,10 +48,21 @@ NOT_NEEDED = (
 )
 
 
+#: Loaded after the first frame: the drive session's env, made once the frame is on the screen.
+AFTER_THE_FIRST_FRAME = ("numpy", "gymnasium")
+
+
+def _loaded(modules: list[str], names: tuple[str, ...]) -> list[str]:
+    return sorted(m for m in modules if any(m == name or m.startswith(name + ".") for name in names))
+
+
 def test_the_drive_screen_starts_without_the_plots_numba_or_the_teaching_screens(tmp_path):
     out = subprocess.run([sys.executable, "-c", FIRST_FRAME, str(tmp_path)], capture_output=True, text=True,
                          timeout=60, check=True)
-    modules = out.stdout.split()
-    assert "taxi_tui.screens.drive" in modules
-    loaded = sorted(m for m in modules if any(m == name or m.startswith(name + ".") for name in NOT_NEEDED))
-    assert loaded == []
+    at_open, at_end = out.stdout.splitlines()[-2:]
+    laid_out, *first = at_open.split()
+    assert laid_out == "True"  # the env is made after a frame
+    assert _loaded(first, AFTER_THE_FIRST_FRAME) == []
+    modules = at_end.split()
+    assert "taxi_tui.screens.drive" in modules and "gymnasium" in modules
+    assert _loaded(modules, NOT_NEEDED) == []

@@ -52,3 +52,13 @@ def test_cli_help_does_not_import_numba_or_textual():
     modules = imported_after("from taxi_tui.cli.parser import build_parser\nbuild_parser()")
     assert "numba" not in modules
     assert "textual" not in modules
+
+
+def test_play_reads_its_options_without_numpy_or_gymnasium(tmp_path):
+    # The default Taxi with no table to pick: the app's first frame comes before either is loaded.
+    modules = imported_after(
+        "from taxi_tui.cli.parser import build_parser\nfrom taxi_tui.cli.play import settings_from_args\n"
+        f"settings_from_args(build_parser('play').parse_args(['play', '--state', '328', '--saves', {str(tmp_path)!r}]))"
+    )
+    assert "numpy" not in modules
+    assert "gymnasium" not in modules
