@@ -108,7 +108,8 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     from taxi_tui.app import TaxiApp
 
-    # Everything imported so far (textual, numpy, gymnasium) lives as long as the process. Freezing it
+    # Everything imported so far (textual; numpy and gymnasium too, unless they load after the first
+    # frame) lives as long as the process. Freezing it
     # keeps the collector from walking it again: a full collection otherwise falls just before the
     # first frame and costs it about 40 ms. Cycles made from here on are collected as usual.
     gc.freeze()

@@ -21,7 +21,6 @@ from taxi_tui.engine.rl.envs import ENV_SPEC, EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, TaxiTuiError, printable
 from taxi_tui.engine.rl.evaluate import MAX_FIGURE, SUMMARY_SPEC, Summary
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
-from taxi_tui.engine.files import QTABLE_SUFFIX
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES, TRAIN_SPEC, Curves, TrainConfig
 from taxi_tui.engine.files.schema import Bool, Fields, Int, Maybe, Num, SchemaError, Str
 
