@@ -1,7 +1,8 @@
 """``taxi-tui play`` (you drive) and ``taxi-tui watch`` (an agent drives): open the app.
 
 Textual is imported only in :func:`run`, so ``taxi-tui --help`` stays fast; numba is imported only
-if a Q-table has to be trained on the spot.
+if a Q-table has to be trained on the spot. On the default Taxi with no table to pick, numpy and
+gymnasium are not imported here either: the app draws its first frame first, then makes the env.
 """
 
 from __future__ import annotations
