@@ -158,7 +158,6 @@ class Dashboard(Widget):
         with Vertical(id="grid-column"):
             yield TaxiGrid(self.grid_map, id="grid")
             yield GridLegend(self.family, id="legend")
-            yield MapLegend(id="map-legend")
             yield EpisodeBanner(self.family, id="banner")
         with VerticalScroll(id="panels", can_focus=False):
             with Horizontal():
@@ -205,7 +204,14 @@ class Dashboard(Widget):
     def show_map_legend(self, view: MapView | None) -> None:
         """The map's legend in place of the grid's, while the map is shown."""
         self.set_class(view is not None, "-map")
-        self.query_one(MapLegend).view = view
+        shown = self.query(MapLegend)
+        if shown:
+            shown.first().view = view
+        elif view is not None:
+            # Mounted when the map is first shown: hidden, it would still cost the first frame its styling.
+            legend = MapLegend(id="map-legend")
+            legend.set_reactive(MapLegend.view, view)
+            self.query_one("#grid-column").mount(legend, after="#legend")
 
     def describe_q(self, source: str, missing: str | None = None) -> None:
         """Say where the Q-values come from (under the panel), or why there are none."""

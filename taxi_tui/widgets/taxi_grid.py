@@ -13,6 +13,8 @@ cell size :mod:`~taxi_tui.widgets.grid_geometry` fits.
 
 from __future__ import annotations
 
+from functools import cache
+
 from rich.style import Style
 from textual import events
 from textual.geometry import Region, Size
@@ -29,6 +31,26 @@ from taxi_tui.widgets.grid_pieces import Pieces, draw_pieces
 from taxi_tui.widgets.grid_tiles import draw_letter, draw_note, draw_tiles
 from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView, cell_signature, draw_cell
 
+#: The component classes every grid draws with (lines, the moving parts, the map) and those of each
+#: family's tiles and pieces. A grid declares only its own family's: Textual styles each declared
+#: class for the first frame, and a Taxi grid has no use for the lake's or the cliff's.
+SHARED_CLASSES = frozenset({"wall", "gap", "floor", "bump", "note", "penalty", "passenger", "destination",
+                            *HEAT_CLASSES, "map-fresh", "map-end", "map-glyph", "map-value", "map-differs"})
+FAMILY_CLASSES = {
+    "taxi": frozenset({"pad-r", "pad-g", "pad-y", "pad-b", "taxi-empty", "taxi-loaded"}),
+    "frozenlake": frozenset({"start", "ice", "hole", "goal", "agent"}),
+    "cliffwalking": frozenset({"start", "goal", "cliff", "agent"}),
+    "generic": frozenset({"agent"}),
+}
+
+
+@cache
+def grid_type(family: str) -> type[TaxiGrid]:
+    """The grid class of ``family``: a :class:`TaxiGrid` that declares the classes it draws with (Textual
+    adds a class's component classes to those of its bases)."""
+    names = FAMILY_CLASSES.get(family, FAMILY_CLASSES["generic"])
+    return type(f"TaxiGrid{family.capitalize()}", (TaxiGrid,), {"COMPONENT_CLASSES": {f"taxi-grid--{n}" for n in names}})
+
 
 class TaxiGrid(Widget):
     """A view of one state of a grid env (its colours are the ``$taxi-...`` theme variables of
@@ -38,17 +60,8 @@ class TaxiGrid(Widget):
     just bumped into, or None), ``penalty`` (the last step was penalised) and ``done``.
     """
 
-    COMPONENT_CLASSES = {
-        "taxi-grid--wall", "taxi-grid--gap", "taxi-grid--floor", "taxi-grid--bump", "taxi-grid--note",
-        "taxi-grid--pad-r", "taxi-grid--pad-g", "taxi-grid--pad-y", "taxi-grid--pad-b",
-        "taxi-grid--taxi-empty", "taxi-grid--taxi-loaded", "taxi-grid--penalty",
-        "taxi-grid--passenger", "taxi-grid--destination",
-        "taxi-grid--start", "taxi-grid--ice", "taxi-grid--hole", "taxi-grid--goal", "taxi-grid--cliff",
-        "taxi-grid--agent",
-        *(f"taxi-grid--{name}" for name in HEAT_CLASSES),
-        "taxi-grid--map-fresh", "taxi-grid--map-end", "taxi-grid--map-glyph", "taxi-grid--map-value",
-        "taxi-grid--map-differs",
-    }
+    #: The shared ones; each family's grid class adds its own (:func:`grid_type`).
+    COMPONENT_CLASSES = {f"taxi-grid--{name}" for name in SHARED_CLASSES}
 
     DEFAULT_CSS = """
     TaxiGrid {
@@ -110,6 +123,11 @@ class TaxiGrid(Widget):
         @property
         def control(self) -> TaxiGrid:
             return self.grid
+
+    def __new__(cls, grid: GridMap, *args, **kwargs):
+        if cls is TaxiGrid:
+            cls = grid_type(grid.family)
+        return super().__new__(cls)
 
     def __init__(
         self,
