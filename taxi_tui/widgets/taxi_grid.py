@@ -125,9 +125,7 @@ class TaxiGrid(Widget):
             return self.grid
 
     def __new__(cls, grid: GridMap, *args, **kwargs):
-        if cls is TaxiGrid:
-            cls = grid_type(grid.family)
-        return super().__new__(cls)
+        return super().__new__(grid_type(grid.family) if cls is TaxiGrid else cls)
 
     def __init__(
         self,
