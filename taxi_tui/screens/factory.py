@@ -85,9 +85,10 @@ def _drive(settings: Settings, env, session, table) -> Screen:
         driver = session.driver if isinstance(session, DriveSession) else "human"
         s = PlaySettings(saves=s.saves, env=env, qtable=table, autoplay=driver != "human", train_if_missing=False)
     if not isinstance(session, DriveSession):
-        # The command line's first screen draws its first frame before the env is made, when it can.
-        session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps,
-                               driver=s.driver, qtable=s.qtable, epsilon=s.epsilon, defer=s is settings)
+        # The command line's first screen draws its first frame before the env is made, when it can;
+        # with a table, numpy is loaded already and the command line has made the env.
+        session = DriveSession(s.env, s.seed, start_state=s.start_state, max_steps=s.max_steps, driver=s.driver,
+                               qtable=s.qtable, epsilon=s.epsilon, defer=s is settings and s.qtable is None)
     return DriveScreen(session, speed=s.speed, autoplay=s.autoplay, record=s.record,
                        train_if_missing=s.train_if_missing, qtable_note=s.qtable_note)
 
