@@ -10,6 +10,7 @@ imported here: the factory imports each screen when it is first made.
 from __future__ import annotations
 
 import asyncio
+import gc
 import threading
 import time
 from collections.abc import Iterable
@@ -31,6 +32,11 @@ from taxi_tui.screens.help import HelpScreen
 from taxi_tui.settings import PlaySettings, ReplaySettings, Settings
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 from taxi_tui.widgets.bindings import FRAMEWORK_ACTIONS
+
+# Everything imported by now (textual, the first screen's modules) lives as long as the process.
+# Freezing it keeps the collector from walking it again: a full collection otherwise falls just
+# before the first frame and costs it some 40 ms. Cycles made from here on are collected as usual.
+gc.freeze()
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
 MIN_TOAST_SECONDS = 0.5

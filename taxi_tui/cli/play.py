@@ -8,7 +8,6 @@ gymnasium are not imported here either: the app draws its first frame first, the
 from __future__ import annotations
 
 import argparse
-import gc
 
 
 from taxi_tui.cli.common import (
@@ -109,11 +108,6 @@ def run(args: argparse.Namespace) -> int:
     settings = settings_from_args(args)
     from taxi_tui.app import TaxiApp
 
-    # Everything imported so far (textual; numpy and gymnasium too, unless they load after the first
-    # frame) lives as long as the process. Freezing it
-    # keeps the collector from walking it again: a full collection otherwise falls just before the
-    # first frame and costs it about 40 ms. Cycles made from here on are collected as usual.
-    gc.freeze()
     app = TaxiApp(settings)
     app.run()
     return app.return_code or 0
