@@ -127,7 +127,10 @@ def env_config(args: argparse.Namespace) -> EnvConfig:
         check_rewards(config.family, config.rewards)
     except RewardError as exc:
         raise EnvError(f"{config.id}: {exc}") from None
-    make_env(config).close()  # what making it refuses, refused now
+    from taxi_tui.engine.rl.env_facts import known_facts
+
+    if known_facts(config) is None:  # the default Taxi is known to be made; play draws it before gymnasium loads
+        make_env(config).close()  # what making it refuses, refused now
     return config
 
 

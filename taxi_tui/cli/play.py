@@ -1,21 +1,23 @@
 """``taxi-tui play`` (you drive) and ``taxi-tui watch`` (an agent drives): open the app.
 
 Textual is imported only in :func:`run`, so ``taxi-tui --help`` stays fast; numba is imported only
-if a Q-table has to be trained on the spot.
+if a Q-table has to be trained on the spot. On the default Taxi with no table to pick, numpy and
+gymnasium are not imported here either: the app draws its first frame first, then makes the env.
 """
 
 from __future__ import annotations
 
 import argparse
-import gc
 
 
 from taxi_tui.cli.common import (
     add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, float_in, non_negative_int,
     path_arg, unit_float,
 )
+from taxi_tui.engine.errors import EnvError
 from taxi_tui.engine.rl.agents import AGENTS
-from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT
+from taxi_tui.engine.rl.env_facts import known_facts
+from taxi_tui.engine.rl.envs import MAX_TIME_LIMIT, fresh_seed
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
@@ -51,21 +53,20 @@ def settings_from_args(args: argparse.Namespace):
     Raises:
         TaxiTuiError: for an unknown env, a bad state or an unusable Q-table.
     """
-    from taxi_tui.cli.qtables import find_qtable, report
-    from taxi_tui.engine.rl.envs import decode_state, fresh_seed, make_env, space_sizes
-    from taxi_tui.engine.files.saves import pick_qtable, saves_dir
+    from taxi_tui.engine.files.saves import list_qtables, saves_dir
     from taxi_tui.settings import PlaySettings
 
     config = env_config(args)
-    env = make_env(config)
-    if args.state is not None:
-        decode_state(env, args.state)
-    env.close()
     saves = saves_dir(args.saves)
-    pick = None if args.qtable is not None else pick_qtable(saves, config, space_sizes(config))
-    qtable = find_qtable(args.qtable, config, saves) if pick is None else pick.table
-    if pick is not None:
-        report(pick, config)
+    facts = known_facts(config)
+    if facts is not None and args.qtable is None and not list_qtables(saves):
+        # The default Taxi with no table to pick: checked without numpy and gymnasium, which load
+        # after the app's first frame.
+        if args.state is not None and not 0 <= args.state < facts.states:
+            raise EnvError(f"state {args.state} is out of range 0..{facts.states - 1}")
+        pick = qtable = None
+    else:
+        pick, qtable = _pick_qtable(args, config, saves)
     watching = args.command == "watch"
     seed = fresh_seed() if args.seed is None else args.seed
     return PlaySettings(
@@ -84,15 +85,29 @@ def settings_from_args(args: argparse.Namespace):
     )
 
 
+def _pick_qtable(args: argparse.Namespace, config, saves):
+    """Check the env and the start state on the env itself; the table asked for, else the best in
+    ``saves`` (said on stderr): (the pick, or None when asked for; the table)."""
+    from taxi_tui.cli.qtables import find_qtable, report
+    from taxi_tui.engine.files.saves import pick_qtable
+    from taxi_tui.engine.rl.envs import decode_state, make_env, space_sizes
+
+    env = make_env(config)
+    if args.state is not None:
+        decode_state(env, args.state)
+    env.close()
+    if args.qtable is not None:
+        return None, find_qtable(args.qtable, config, saves)
+    pick = pick_qtable(saves, config, space_sizes(config))
+    report(pick, config)
+    return pick, pick.table
+
+
 def run(args: argparse.Namespace) -> int:
     """Open the app; returns its exit code."""
     settings = settings_from_args(args)
     from taxi_tui.app import TaxiApp
 
-    # Everything imported so far (textual, numpy, gymnasium) lives as long as the process. Freezing it
-    # keeps the collector from walking it again: a full collection otherwise falls just before the
-    # first frame and costs it about 40 ms. Cycles made from here on are collected as usual.
-    gc.freeze()
     app = TaxiApp(settings)
     app.run()
     return app.return_code or 0

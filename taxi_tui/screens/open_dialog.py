@@ -27,7 +27,7 @@ from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.replay import REPLAY_SUFFIX, replay_reader
 from taxi_tui.engine.files.saves import QTABLE_READER, header_env, modified
 from taxi_tui.engine.files.saves_index import Listed, list_headers
-from taxi_tui.engine.files.storage import QTABLE_SUFFIX
+from taxi_tui.engine.files import QTABLE_SUFFIX
 from taxi_tui.engine.rl.envs import describe_env
 
 #: Rows the listing posts at once (or what it has after a tenth of a second).

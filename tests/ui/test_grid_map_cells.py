@@ -48,7 +48,7 @@ def cell_lines(grid: TaxiGrid, row: int, col: int) -> list[str]:
 async def test_arrows_and_values_stay_whole_beside_the_pieces():
     env = make_env(EnvConfig())
     q = optimum(EnvConfig()).q
-    board_map = BoardMap(env, lambda: q)
+    board_map = BoardMap(lambda: env, "taxi", lambda: q)
     # The taxi at Y where the passenger waits (destination R); then aboard, at R: the taxi and a mark
     # share a cell, and the other mark has a cell of its own.
     positions = [TaxiState(4, 0, 2, 0), TaxiState(0, 0, 4, 0)]
@@ -80,7 +80,7 @@ async def test_arrows_and_values_stay_whole_beside_the_pieces():
 
 def test_after_a_delivery_the_map_shows_the_slice_just_driven():
     env = make_env(EnvConfig())
-    board_map = BoardMap(env, lambda: optimum(EnvConfig()).q)
+    board_map = BoardMap(lambda: env, "taxi", lambda: optimum(EnvConfig()).q)
     assert board_map.current_slice((4, 3, 3, 3)) == (TAXI_IN_TAXI, 3)  # delivered at B, not "at B, to B"
     assert board_map.current_slice((4, 3, 2, 3)) == (2, 3)
     view = board_map.view(None, None, (4, 3, 3, 3))
@@ -93,13 +93,13 @@ def test_the_optimum_follows_the_sessions_own_time_limit():
     assert (source.optimum_q() == optimum(EnvConfig(max_steps=5)).q).all()
     assert not (source.optimum_q() == optimum(EnvConfig()).q).all()  # five steps reach no delivery from far
     session.set_time_limit(True)  # back to the env's 200
-    assert (BoardMap(session.env, source.optimum_q).optimum_q() == optimum(EnvConfig()).q).all()
+    assert (BoardMap(lambda: session.env, "taxi", source.optimum_q).optimum_q() == optimum(EnvConfig()).q).all()
 
 
 def test_the_optimum_pages_map_is_labelled_the_optimum():
     page = next(p for p in load_pages() if p.live == "optimum")
     source = LessonDriveSource(page_session(page, None), page.live, FakeClock())
-    view = BoardMap(source.env, source.optimum_q).view(*source.table(), (0, 0, 2, 0))
+    view = BoardMap(lambda: source.env, "taxi", source.optimum_q).view(*source.table(), (0, 0, 2, 0))
     assert view.source.startswith("optimal") and view.differs is None
 
 

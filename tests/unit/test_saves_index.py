@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from taxi_tui.engine.files import saves, saves_index
+from taxi_tui.engine.files import saves, saves_index, storage
 from taxi_tui.engine.files.saves import QTABLE_READER, pick_qtable, qtable_header
 from taxi_tui.engine.files.saves_index import INDEX_NAME, MAX_INDEX_ENTRIES, Reader, list_headers
 from taxi_tui.engine.rl.envs import EnvConfig
@@ -66,8 +66,8 @@ def test_picking_the_best_table_loads_that_table_only(big_folder, monkeypatch):
     best = big_folder / f"qtable-{MANY - 1:03}.npz"  # all equal: the newest wins
     assert pick_qtable(big_folder, EnvConfig(), (500, 6)).table.path == best
     loads = []
-    real = saves.load_qtable
-    monkeypatch.setattr(saves, "load_qtable", lambda path, **kw: loads.append(path) or real(path, **kw))
+    real = storage.load_qtable
+    monkeypatch.setattr(storage, "load_qtable", lambda path, **kw: loads.append(path) or real(path, **kw))
     pick = pick_qtable(big_folder, EnvConfig(), (500, 6))
     assert loads == [best] and pick.table.path == best and pick.candidates == MANY
     assert [p.name for p, _ in pick.skipped] == ["qtable-broken.npz"]

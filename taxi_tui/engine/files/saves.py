@@ -13,13 +13,17 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
+from taxi_tui.engine.files import QTABLE_SUFFIX
 from taxi_tui.engine.files.reading import describe_os_error
 from taxi_tui.engine.files.saves_index import Listed, Reader, list_headers
-from taxi_tui.engine.files.storage import QTABLE_SUFFIX, QTable, load_qtable
+
+if TYPE_CHECKING:  # the file format (and numpy) are loaded when a table is read
+    from taxi_tui.engine.files.storage import QTable
 
 SAVES_ENV_VAR = "TAXI_TUI_SAVES"
 
@@ -126,6 +130,8 @@ def describe_table(table: QTable) -> str:
 def qtable_header(path: Path) -> dict:
     """What the open dialog and picking a table need of a Q-table file, as JSON (kept in the saves
     folder's index): its env, shape, training and evaluation, or ``error``: why it cannot be loaded."""
+    from taxi_tui.engine.files.storage import load_qtable
+
     try:
         table = load_qtable(path)
     except SaveError as exc:
@@ -220,6 +226,8 @@ def pick_qtable(folder: Path, env: EnvConfig, shape: tuple[int, int]) -> Pick:
     and only the best is loaded; one that no longer loads is skipped for the next best.
     Tables of other envs are not candidates and not "broken": they are simply not for this env.
     """
+    from taxi_tui.engine.files.storage import load_qtable
+
     found: list[Listed] = []
     skipped: list[tuple[Path, str]] = []
     for listed in list_headers(folder, {QTABLE_SUFFIX: QTABLE_READER}):

@@ -28,7 +28,6 @@ from taxi_tui.engine.files.schema import Bool, Fields, Int, Maybe, Num, SchemaEr
 
 QTABLE_FORMAT = "taxi-tui-qtable"
 QTABLE_VERSION = 1
-QTABLE_SUFFIX = ".npz"
 
 #: Bounds checked before anything is unpacked: a Q-table of these envs is a few kilobytes.
 MAX_FILE_BYTES = 16 * 2**20

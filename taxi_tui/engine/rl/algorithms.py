@@ -18,9 +18,12 @@ The compiled kernel writes the same arithmetic in the same order, so both traine
 
 from __future__ import annotations
 
-import numpy as np
+from typing import TYPE_CHECKING
 
 from taxi_tui.engine.errors import TaxiTuiError
+
+if TYPE_CHECKING:  # the names are read before the first frame, which comes before numpy is loaded
+    import numpy as np
 
 ALGORITHMS = ("q-learning", "sarsa", "expected-sarsa", "double-q")
 DEFAULT_ALGORITHM = "q-learning"
@@ -80,7 +83,7 @@ def double_q_update(tables: np.ndarray, q: np.ndarray, s: int, a: int, r: float,
     """
     which = 0 if coin < COIN_A else 1
     mine, other = tables[which], tables[1 - which]
-    best = -1 if terminated else int(np.argmax(mine[s2]))  # the first of equal maxima, as the kernel
+    best = -1 if terminated else int(mine[s2].argmax())  # the first of equal maxima, as the kernel
     old = float(mine[s, a])
     nxt = 0.0 if terminated else float(other[s2, best])
     new = blend(old, alpha, r + gamma * nxt)
