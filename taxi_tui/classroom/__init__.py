@@ -4,9 +4,3 @@
 a tab's app process, :mod:`.log` its one-line, rate-limited log. Imported only by ``taxi-tui serve``
 (textual-serve is the optional extra ``taxi-tui[serve]``).
 """
-
-from taxi_tui.classroom.codes import new_code
-from taxi_tui.classroom.hosts import is_loopback
-from taxi_tui.classroom.server import ClassroomServer, describe
-
-__all__ = ["ClassroomServer", "describe", "is_loopback", "new_code"]

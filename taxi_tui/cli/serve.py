@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.files.saves import saves_dir
 
     try:
-        from taxi_tui.classroom import ClassroomServer, describe
+        from taxi_tui.classroom.server import ClassroomServer, describe
     except ImportError as exc:
         raise TaxiTuiError(f"serving needs textual-serve ({exc.name} is missing): pip install 'taxi-tui[serve]'") \
             from None
@@ -165,7 +165,7 @@ def run(args: argparse.Namespace) -> int:
 def only_this_machine(host: str, public_url: str | None) -> bool:
     """Whether only this machine can reach the server. Behind a reverse proxy the host is loopback but
     the students are not: the address they open decides too."""
-    from taxi_tui.classroom import is_loopback
+    from taxi_tui.classroom.hosts import is_loopback
 
     return is_loopback(host) and (public_url is None or is_loopback(urlsplit(public_url).hostname or ""))
 

@@ -9,7 +9,9 @@ import sys
 import pytest
 
 from taxi_tui.__main__ import main
-from taxi_tui.classroom import ClassroomServer, describe, is_loopback, new_code
+from taxi_tui.classroom.codes import new_code
+from taxi_tui.classroom.hosts import is_loopback
+from taxi_tui.classroom.server import ClassroomServer, describe
 from taxi_tui.cli.serve import child_argv, default_url, join_code, only_this_machine
 from taxi_tui.engine.errors import TaxiTuiError
 
@@ -86,7 +88,7 @@ def test_serve_errors_are_one_line_and_exit_2(capsys, tmp_path, args, word):
 
 
 def test_without_textual_serve_it_says_how_to_get_it(capsys, monkeypatch):
-    monkeypatch.setitem(sys.modules, "taxi_tui.classroom", None)  # as if textual-serve were missing
+    monkeypatch.setitem(sys.modules, "taxi_tui.classroom.server", None)  # as if textual-serve were missing
     code, err = run_cli(capsys, "serve", "--port", "8123")
     assert code == 2 and "pip install 'taxi-tui[serve]'" in err and len(err.strip().splitlines()) == 1
 
