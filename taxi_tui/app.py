@@ -10,6 +10,9 @@ imported here: the factory imports each screen when it is first made.
 from __future__ import annotations
 
 import asyncio
+import os
+import signal
+import sys
 import threading
 import time
 from collections.abc import Iterable
@@ -23,6 +26,7 @@ from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
 from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
+from taxi_tui.exit_guard import ENDING_SECONDS, GONE_SECONDS, LINGER_SECONDS, ExitGuard, lingering_threads
 from taxi_tui.key_filter import KeyStormFilter
 from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import help_bindings
@@ -43,6 +47,26 @@ class _Toast(Notification):
     @property
     def time_left(self) -> float:
         return max(MIN_TOAST_SECONDS, (self.raised_at + self.timeout) - time.time())
+
+
+def _terminal_fd() -> int | None:
+    """The terminal's file descriptor (stdin's), None when stdin is no terminal."""
+    try:
+        fd = sys.__stdin__.fileno()
+    except (AttributeError, OSError, ValueError):
+        return None
+    return fd if os.isatty(fd) else None
+
+
+def _close(loop: asyncio.AbstractEventLoop) -> None:
+    """Close ``loop`` as ``asyncio.run`` does, but without waiting for the worker threads."""
+    tasks = asyncio.all_tasks(loop)
+    for task in tasks:
+        task.cancel()
+    if tasks:
+        loop.run_until_complete(asyncio.gather(*tasks, return_exceptions=True))
+    loop.run_until_complete(loop.shutdown_asyncgens())
+    loop.close()
 
 
 class TaxiApp(App[int]):
@@ -66,28 +90,53 @@ class TaxiApp(App[int]):
         #: Until when each notification shown (message, title, severity) stays on screen.
         self._showing: dict[tuple[str, str, str], float] = {}
 
-    def on_mount(self) -> None:
-        # SIGTERM raised inside the event loop would kill whichever task it lands in (and asyncio
-        # prints that task's traceback at exit): here it asks the app to exit, the terminal is
-        # restored as on q, and run() then raises Terminated for the command line to report.
-        self._terminated = False
-        if not self.is_headless and threading.current_thread() is threading.main_thread():
-            try:
-                loop = asyncio.get_running_loop()
-                for signum in ending_signals():
-                    loop.add_signal_handler(signum, self._on_ending_signal, signum)
-            except (NotImplementedError, RuntimeError, ValueError):
-                pass  # no signal handlers on this platform's loop: the command line's handler stays
+    def run(self, *args, **kwargs):
+        """Run the app in a terminal; ends within a bounded time however it ends (see
+        :mod:`taxi_tui.exit_guard`). Raises :class:`Terminated` after SIGTERM or SIGHUP, once the
+        terminal is restored, for the command line to report."""
+        self._terminated = 0
+        self._run_loop = loop = asyncio.new_event_loop()
+        self._exit_guard = guard = ExitGuard(on_hangup=partial(self._ending, signal.SIGHUP))
+        on_main = threading.current_thread() is threading.main_thread()
+        previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals() if on_main}
+        guard.start(_terminal_fd())
+        try:
+            # Our own loop, not asyncio.run's: that waits at its end for every worker thread, and one
+            # busy with a lesson's figures or a training would hold the exit for seconds.
+            result = super().run(*args, loop=loop, **kwargs)
+        finally:
+            for signum, handler in previous.items():
+                signal.signal(signum, handler)
+            _close(loop)
+        guard.disarm()
+        code = 128 + self._terminated if self._terminated else self.return_code or 0
+        if lingering_threads():
+            guard.arm(LINGER_SECONDS, code)
+        if self._terminated:
+            raise Terminated(self._terminated)
+        return result
+
+    def _signalled(self, signum: int, frame) -> None:
+        # On the main thread, between any two bytecodes, even while it is blocked on a write to a
+        # terminal that has gone: so it only arms the guard and hands the rest to the event loop.
+        self._ending(signum)
+
+    def _ending(self, signum: int) -> None:
+        self._exit_guard.arm(GONE_SECONDS if signum == signal.SIGHUP else ENDING_SECONDS, 128 + signum)
+        try:
+            self._run_loop.call_soon_threadsafe(self._on_ending_signal, signum)
+        except RuntimeError:
+            pass  # the loop is closed: the app has ended already
 
     def _on_ending_signal(self, signum: int) -> None:
         self._terminated = signum
         self.exit(return_code=128 + signum)
 
-    def run(self, *args, **kwargs):
-        result = super().run(*args, **kwargs)
-        if getattr(self, "_terminated", False):
-            raise Terminated(self._terminated)
-        return result
+    def exit(self, result=None, return_code: int = 0, message=None) -> None:
+        guard = getattr(self, "_exit_guard", None)
+        if guard is not None:
+            guard.arm(ENDING_SECONDS, return_code)
+        super().exit(result, return_code, message)
 
     @property
     def dropped_keys(self) -> int:

@@ -20,6 +20,7 @@ import signal
 import sys
 import threading
 import time
+import weakref
 from multiprocessing.connection import Connection, wait
 from typing import Any, Callable, Iterator
 
@@ -31,6 +32,8 @@ POLL_SECONDS = 0.1
 GRACE_SECONDS = 0.2
 
 _READY = "ready"
+#: The crews of the calls still running, for :func:`kill_all`.
+_LIVE: weakref.WeakSet[_Crew] = weakref.WeakSet()
 
 
 class JobError(TaxiTuiError):
@@ -66,6 +69,15 @@ def in_processes(fn: Callable[[Any], Any], jobs: list, workers: int,
         crew.kill()
 
 
+def kill_all() -> None:
+    """SIGKILL the workers of every call still running, without waiting: a program's last act
+    before it ends by force (``os._exit``), which no ``finally`` survives."""
+    for crew in list(_LIVE):
+        for process in list(crew.processes):
+            with contextlib.suppress(Exception):  # closed or never started: nothing to kill
+                process.kill()
+
+
 class _Crew:
     """The worker processes of one call, each with its pipe."""
 
@@ -74,6 +86,7 @@ class _Crew:
         ctx = multiprocessing.get_context("spawn")
         self.processes: list[multiprocessing.process.BaseProcess] = []
         self.pipes: dict[Connection, multiprocessing.process.BaseProcess] = {}
+        _LIVE.add(self)
         try:
             with _usable_stderr():
                 for _ in range(size):
