@@ -26,7 +26,12 @@ from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
 from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
-from taxi_tui.exit_guard import ENDING_SECONDS, GONE_SECONDS, LINGER_SECONDS, ExitGuard, lingering_threads
+from taxi_tui.exit_guard import (
+    ENDING_SECONDS,
+    LINGER_SECONDS,
+    ExitGuard,
+    lingering_threads,
+)
 from taxi_tui.key_filter import KeyStormFilter
 from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import help_bindings
@@ -96,7 +101,7 @@ class TaxiApp(App[int]):
         terminal is restored, for the command line to report."""
         self._terminated = 0
         self._run_loop = loop = asyncio.new_event_loop()
-        self._exit_guard = guard = ExitGuard(on_hangup=partial(self._ending, signal.SIGHUP))
+        self._exit_guard = guard = ExitGuard()
         on_main = threading.current_thread() is threading.main_thread()
         previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals() if on_main}
         guard.start(_terminal_fd())
@@ -118,11 +123,11 @@ class TaxiApp(App[int]):
 
     def _signalled(self, signum: int, frame) -> None:
         # On the main thread, between any two bytecodes, even while it is blocked on a write to a
-        # terminal that has gone: so it only arms the guard and hands the rest to the event loop.
-        self._ending(signum)
-
-    def _ending(self, signum: int) -> None:
-        self._exit_guard.arm(GONE_SECONDS if signum == signal.SIGHUP else ENDING_SECONDS, 128 + signum)
+        # terminal that has gone: so it only arms the guard and hands the rest to the event loop,
+        # or, the terminal gone, ends the process there (a shutdown would block writing to it).
+        if signum == signal.SIGHUP:
+            self._exit_guard.end_now(128 + signum, flush=False)
+        self._exit_guard.arm(ENDING_SECONDS, 128 + signum)
         try:
             self._run_loop.call_soon_threadsafe(self._on_ending_signal, signum)
         except RuntimeError:

@@ -1,10 +1,13 @@
 """The app's last resort: once it is ending, the process is gone within a bounded time.
 
-Textual's shutdown writes to the terminal through a bounded queue, and with the terminal gone that
-write can block for ever; the interpreter's exit then joins every worker thread, and one busy in
-a long computation holds it. So an ending is asked for the ordinary way, and a daemon thread kills
-the app's worker processes and ends the process by force if it has not ended by its deadline.
-The same thread notices the terminal hanging up (POLLHUP on its file), which needs no signal.
+When the terminal has gone (SIGHUP, or a hang-up on its file, POLLHUP, which needs no signal) there
+is nothing to restore, and Textual's shutdown would block for ever writing to it through a bounded
+queue: the app's worker processes are killed and the process ends at once (:meth:`ExitGuard.end_now`).
+After q or SIGTERM the terminal is restored the ordinary way, but the interpreter's exit joins every
+worker thread, and one busy in a long computation would hold it: a daemon thread kills the worker
+processes and ends the process by force if it has not ended by its deadline.
+A thread needs the GIL, which a busy extension can hold: a kernel timer (SIGALRM, left at its
+default, which ends the process) backs the thread up, a little later, where the platform has one.
 
 Nothing here takes a lock: :meth:`ExitGuard.arm` is called from signal handlers.
 """
@@ -14,37 +17,39 @@ from __future__ import annotations
 import math
 import os
 import select
+import signal
 import sys
 import threading
 import time
-from collections.abc import Callable
 
 from taxi_tui.engine import jobs
 
-#: Once the terminal is gone (SIGHUP, a hang-up): nothing is left to restore.
-GONE_SECONDS = 0.8
+#: The exit code of a hang-up, as of SIGHUP (128 + 1).
+HANGUP_CODE = 129
 #: After q or SIGTERM, with a terminal to restore (which takes milliseconds).
 ENDING_SECONDS = 2.0
 #: After the app has ended and restored the terminal: what is left is a busy worker thread.
 LINGER_SECONDS = 0.3
+#: How long after the thread's deadline the kernel's timer ends the process, if the thread could not.
+BACKSTOP_SECONDS = 0.1
 
 
 class ExitGuard:
-    """A watchdog thread with one deadline (none until :meth:`arm`), watching ``tty`` for a hang-up.
+    """A watchdog thread with one deadline (none until :meth:`arm`), watching the terminal for a hang-up."""
 
-    Args:
-        on_hangup: called (on the guard's thread) when the terminal hangs up.
-    """
-
-    def __init__(self, on_hangup: Callable[[], None]) -> None:
-        self.on_hangup = on_hangup
+    def __init__(self) -> None:
         self.deadline = math.inf
         self.code = 1
+        self._timer = False
         self._wake_read, self._wake_write = os.pipe()
         os.set_blocking(self._wake_write, False)
 
     def start(self, tty: int | None) -> None:
-        """Start watching; ``tty``: the terminal's file descriptor (None: no hang-up to watch)."""
+        """Start watching; ``tty``: the terminal's file descriptor (None: no hang-up to watch).
+        On the main thread, the kernel's timer backs the watchdog up."""
+        if hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGALRM, signal.SIG_DFL)
+            self._timer = True
         threading.Thread(target=self._watch, args=(tty,), name="taxi-tui-exit-guard", daemon=True).start()
 
     def arm(self, seconds: float, code: int) -> None:
@@ -53,11 +58,15 @@ class ExitGuard:
         if deadline < self.deadline:
             self.code = code
             self.deadline = deadline
+            if self._timer:
+                signal.setitimer(signal.ITIMER_REAL, seconds + BACKSTOP_SECONDS)
         self._wake()
 
     def disarm(self) -> None:
         """No deadline (the app ended in time and the process goes on)."""
         self.deadline = math.inf
+        if self._timer:
+            signal.setitimer(signal.ITIMER_REAL, 0)
         self._wake()
 
     def _wake(self) -> None:
@@ -74,24 +83,25 @@ class ExitGuard:
         while True:
             left = self.deadline - time.monotonic()
             if left <= 0:
-                self._end()
+                self.end_now(self.code)
             for fd, _ in poller.poll(None if math.isinf(left) else max(1, int(left * 1000))):
                 if fd == self._wake_read:
                     os.read(self._wake_read, 512)
                 else:
-                    poller.unregister(fd)
-                    self.on_hangup()
+                    self.end_now(HANGUP_CODE, flush=False)
 
-    def _end(self) -> None:
+    def end_now(self, code: int, flush: bool = True) -> None:
+        """Kill the worker processes, then end the process with ``code`` (no ``finally`` runs);
+        ``flush``: write out what stdout and stderr hold first (not to a terminal that has gone)."""
         jobs.kill_all()
-        for stream in (sys.stdout, sys.stderr):
+        for stream in (sys.stdout, sys.stderr) if flush else ():
             if stream is not sys.__stdout__ and stream is not sys.__stderr__:
                 continue  # Textual's capture, still set: flushing it would call into the app
             try:
                 stream.flush()
             except (OSError, ValueError, AttributeError):
                 pass
-        os._exit(self.code)
+        os._exit(code)
 
 
 def lingering_threads() -> bool:

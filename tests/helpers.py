@@ -126,11 +126,17 @@ class Pty:
             self.read(0.05)
         return self.proc.returncode
 
+    def hang_up(self) -> None:
+        """Close the terminal's end, as a closed window or a dropped ssh connection does."""
+        if self.master >= 0:
+            os.close(self.master)
+            self.master = -1
+
     def close(self) -> None:
         if self.proc.poll() is None:
             self.proc.kill()
             self.proc.wait()
-        os.close(self.master)
+        self.hang_up()
 
     def __enter__(self) -> "Pty":
         return self

@@ -244,3 +244,51 @@ async def test_every_key_a_screen_binds_leaves_the_app_running(isolated_saves, o
             while app.screen is not home and len(app.screen_stack) > 1:
                 app.pop_screen()
                 await pilot.pause()
+
+
+#: A command for each kind of screen, as started by hand; the Train screen is opened from play.
+GONE_SCREENS = {
+    "play": ["play"],
+    "watch": ["watch", "--agent", "random", "--speed", "1000", "--max-steps", "0"],
+    "learn": ["learn", "--play"],
+    "lesson": ["lesson"],
+    "lesson-8": ["lesson", "--page", "8"],  # its figures are being prepared, in a thread and a process
+    "quiz": ["quiz"],
+    "compare": ["compare"],
+    "curves": ["curves"],
+    "train": ["play"],
+}
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty") or not Path("/proc").is_dir(), reason="needs pseudo-terminals and /proc")
+def test_every_screen_ends_within_a_second_when_its_terminal_goes(tmp_path):
+    """A closed window (the terminal's end closed: a hang-up, and no signal, as here) or a SIGHUP,
+    every other app: each ends within a second, its worker processes with it, whatever it was doing
+    (once, a shutdown blocked for ever writing to the gone terminal, or waiting for a lesson's thread)."""
+    ptys = {name: Pty([sys.executable, "-m", "taxi_tui", *argv], tmp_path) for name, argv in GONE_SCREENS.items()}
+    try:
+        deadline = time.monotonic() + 60
+        for name, pty in ptys.items():
+            while b"\x1b[?1049h" not in pty.read(0.05) and time.monotonic() < deadline:
+                pass
+        ptys["train"].read(0.3)
+        os.write(ptys["train"].master, b"\x14")  # ctrl+t
+        while not children_of(ptys["lesson-8"].proc.pid) and time.monotonic() < deadline:
+            for pty in ptys.values():
+                pty.read(0.02)
+        assert all(pty.proc.poll() is None for pty in ptys.values()), "an app did not start"
+        children = {pid for pty in ptys.values() for pid in children_of(pty.proc.pid)}
+        assert children, "the lesson started no process"
+        for i, pty in enumerate(ptys.values()):
+            pty.hang_up() if i % 2 else pty.proc.send_signal(signal.SIGHUP)
+        gone = time.monotonic()
+        # A second for all of them (each app kills its workers; the resource tracker ends on EOF).
+        while time.monotonic() - gone < 1.0 and (any(pty.proc.poll() is None for pty in ptys.values())
+                                                  or any(alive(pid) for pid in children)):
+            time.sleep(0.02)
+        left = [name for name, pty in ptys.items() if pty.proc.poll() is None]
+        assert not left, f"still running 1 s after the terminal went: {left}"
+        assert not [pid for pid in children if alive(pid)], "a worker process outlived its app by a second"
+    finally:
+        for pty in ptys.values():
+            pty.close()
