@@ -32,7 +32,7 @@ from taxi_tui.exit_guard import (
     ExitGuard,
     lingering_threads,
 )
-from taxi_tui.key_filter import KeyStormFilter
+from taxi_tui.key_filter import KeyStormFilter, noting_keys
 from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import help_bindings
 from taxi_tui.screens.factory import first_screen, make_screen
@@ -142,6 +142,10 @@ class TaxiApp(App[int]):
         if guard is not None:
             guard.arm(ENDING_SECONDS, return_code)
         super().exit(result, return_code, message)
+
+    def get_driver_class(self):
+        # Called by App.__init__, before the filter is made: the driver looks it up at each key.
+        return noting_keys(super().get_driver_class(), lambda key: self.key_filter.posted(key))
 
     @property
     def dropped_keys(self) -> int:

@@ -7,10 +7,11 @@ import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+from textual import events
 from textual.message import Message
 
 if TYPE_CHECKING:
-    from textual import events
+    from textual.driver import Driver
 
 #: A key that waited longer than this for its turn, with newer keys behind it, is dropped.
 STALE_KEY_SECONDS = 0.5
@@ -61,3 +62,21 @@ class KeyStormFilter:
             self.dropped += 1
             return True
         return False
+
+
+def noting_keys(driver_class: type[Driver], note: Callable[[events.Key], None]) -> type[Driver]:
+    """``driver_class`` calling ``note(key)`` for each key as it reads it (on its input thread).
+
+    A terminal's keys reach the app from its driver, not through ``App.post_message``: without
+    this the filter never heard of the newer keys behind a stale one, and a burst of 560 keys
+    was worked off for 25 s.
+    """
+
+    class KeyNotingDriver(driver_class):
+        def process_message(self, message: Message) -> None:
+            if isinstance(message, events.Key):
+                note(message)
+            super().process_message(message)
+
+    KeyNotingDriver.__name__ = KeyNotingDriver.__qualname__ = f"KeyNoting{driver_class.__name__}"
+    return KeyNotingDriver

@@ -41,6 +41,21 @@ def help_bindings(screen: Screen) -> list[tuple[Binding, str]]:
 class TaxiScreen(Screen):
     """A screen whose disabled keys say why they do nothing (see :meth:`why_not`)."""
 
+    #: Whether a refresh of the bindings (the footer's rebuild) is due after the next frame.
+    _bindings_due = False
+
+    def refresh_bindings(self) -> None:
+        """Once a frame, however often asked: each refresh rebuilds the footer, and a storm of keys
+        that change what can act (m, l, by the thousand) once queued a rebuild for every key, tens
+        of seconds of them behind the keys, q among them."""
+        if not self._bindings_due:
+            self._bindings_due = True
+            self.call_after_refresh(self._publish_bindings)
+
+    def _publish_bindings(self) -> None:
+        self._bindings_due = False
+        super().refresh_bindings()
+
     def binding_context(self, action: str) -> str:
         """When a binding applies, for the help screen ("" when always)."""
         return ""

@@ -292,3 +292,38 @@ def test_every_screen_ends_within_a_second_when_its_terminal_goes(tmp_path):
     finally:
         for pty in ptys.values():
             pty.close()
+
+
+async def test_keys_read_from_the_terminal_reach_the_storm_filter_and_the_footer_rebuilds_once_a_frame(isolated_saves):
+    """A terminal's keys come from the driver, not App.post_message: the filter once never heard
+    of the newer keys behind a stale one, and worked off a 560-key burst for 25 s. And m and l by
+    the thousand change what can act on every key: the footer once rebuilt itself for each of
+    them, a backlog of tens of seconds behind the keys (q in it)."""
+    from textual.drivers.headless_driver import HeadlessDriver
+    from textual.drivers.linux_driver import LinuxDriver
+
+    from taxi_tui.key_filter import noting_keys
+
+    app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
+    assert issubclass(app.driver_class, LinuxDriver) or sys.platform == "win32"
+    assert app.driver_class.process_message is not LinuxDriver.process_message  # the app's driver notes keys
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        episode = app.screen.session.episode
+        terminal = noting_keys(HeadlessDriver, lambda key: app.key_filter.posted(key))(app)
+        for i in range(200):
+            stale = events.Key("left" if i % 2 else "right", None)
+            stale.time -= 2.0
+            terminal.process_message(stale)
+        terminal.process_message(events.Key("right", None))
+        await wait_for(pilot, lambda: app.dropped_keys >= 200, "the stale keys to be dropped", timeout=10)
+        await pilot.pause()
+        assert episode.tally.timesteps <= 1
+
+        published = []
+        app.screen.bindings_updated_signal.subscribe(app.screen, published.append)
+        for _ in range(500):
+            app.screen.refresh_bindings()
+        await pilot.pause()
+        await pilot.pause()
+        assert 1 <= len(published) <= 2
