@@ -95,15 +95,17 @@ class TaxiApp(App[int]):
         #: Until when each notification shown (message, title, severity) stays on screen.
         self._showing: dict[tuple[str, str, str], float] = {}
 
-    def run(self, *args, **kwargs):
+    def run(self, *args, headless: bool = False, **kwargs):
         """Run the app in a terminal; ends within a bounded time however it ends (see
         :mod:`taxi_tui.exit_guard`). Raises :class:`Terminated` after SIGTERM or SIGHUP, once the
-        terminal is restored, for the command line to report."""
+        terminal is restored, for the command line to report. Headless (a snapshot test), or off
+        the main thread, it runs as Textual's apps do: the process is not the app's to end."""
         self._terminated = 0
+        if headless or threading.current_thread() is not threading.main_thread():
+            return super().run(*args, headless=headless, **kwargs)
         self._run_loop = loop = asyncio.new_event_loop()
         self._exit_guard = guard = ExitGuard()
-        on_main = threading.current_thread() is threading.main_thread()
-        previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals() if on_main}
+        previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals()}
         guard.start(_terminal_fd())
         try:
             # Our own loop, not asyncio.run's: that waits at its end for every worker thread, and one
