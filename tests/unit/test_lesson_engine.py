@@ -13,6 +13,7 @@ from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.teaching.lesson import (
     LIVE_KINDS, MAX_PAGE_BYTES, LessonError, Materials, compare_elsewhere, load_pages, page_session, prepare,
+    text_too_big,
 )
 from taxi_tui.engine.session import DriveSession
 
@@ -61,6 +62,32 @@ def test_a_broken_page_is_refused_in_one_line_naming_it(tmp_path, text, problem)
         load_pages(tmp_path / "lesson")
     message = str(info.value)
     assert "03-broken.md" in message and problem in message and "\n" not in message
+
+
+HEADER = "---\ntitle: T\nlive: drive\n---\n"
+
+
+@pytest.mark.parametrize("body, problem", [
+    ("| " + " | ".join(f"c{i}" for i in range(3000)) + " |\n|" + "-|" * 3000, "3000 columns"),  # 42 KB: 54 s to draw
+    ("\n".join(f"# heading {i}" for i in range(4000)), "more than 80 blocks"),  # 6,000 took 33 s
+    ("\n\n".join(f"Paragraph {i}." for i in range(1500)), "more than 80 blocks"),  # 10 s
+    ("\n".join(f"| {i} | x |" for i in range(50)), "more than 40 rows"),
+], ids=["3000-columns", "headings", "paragraphs", "rows"])
+def test_a_page_too_big_to_draw_is_refused_in_one_line(tmp_path, body, problem):
+    write(tmp_path, "01-big.md", HEADER + body)
+    with pytest.raises(LessonError, match=problem) as caught:
+        load_pages(tmp_path)
+    assert "01-big.md" in str(caught.value) and "\n" not in str(caught.value)
+
+
+def test_what_a_page_may_hold_is_drawn():
+    fenced = "```\n" + "code\n" * 500 + "```"  # one block, however long
+    assert all(text_too_big(text) is None for text in (
+        "\n\n".join(f"Paragraph {i}." for i in range(80)),
+        "\n".join("| " + " | ".join("x" * 8) + " |" for _ in range(40)),
+        fenced,
+        *(page.text for page in load_pages()),
+    ))
 
 
 def test_folders_that_are_not_lessons_are_refused(tmp_path):

@@ -16,6 +16,7 @@ teacher's own, and a broken file is refused with one line naming it and what is 
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
@@ -51,6 +52,12 @@ TABLE_KINDS = ("train", "compare")
 #: A page is a short text; a lesson a handful of them.
 MAX_PAGE_BYTES = 64 * 1024
 MAX_PAGES = 100
+#: What a page's text may hold: each Markdown block is a widget (a table's cell too), and a page of
+#: 6,000 headings took 33 s to draw, one of a 3,000-column table 54 s and 890 MB. The package's
+#: pages hold at most 8 blocks and no table.
+MAX_BLOCKS = 80
+MAX_TABLE_COLUMNS = 8
+MAX_TABLE_ROWS = 40
 
 
 class LessonError(TaxiTuiError):
@@ -101,10 +108,50 @@ def parse_page(raw: str, name: str = "page") -> Page:
     live = header.get("live", "")
     if live not in LIVE_KINDS:
         raise fail(f"live: {printable(live)[:20]!r} is not one of {', '.join(LIVE_KINDS)}")
-    return Page(title=title[:80], text="\n".join(lines[end + 1:]).strip(), live=live,
+    text = "\n".join(lines[end + 1:]).strip()
+    problem = text_too_big(text)
+    if problem:
+        raise fail(problem)
+    return Page(title=title[:80], text=text, live=live,
                 env=header.get("env") or DEFAULT_ENV_ID, state=_number(header, "state", int, fail),
                 speed=_number(header, "speed", float, fail) or 10.0,
                 map=header.get("map", "false").lower() in ("true", "yes", "on", "1"), name=name)
+
+
+_BLOCK_START = re.compile(r"(#{1,6}\s|[-*+]\s|\d{1,9}[.)]\s|>)")
+
+
+def text_too_big(text: str) -> str | None:
+    """What a page's Markdown holds beyond :data:`MAX_BLOCKS` blocks or a table of more than
+    :data:`MAX_TABLE_COLUMNS` columns or :data:`MAX_TABLE_ROWS` rows (None when it fits). Counted
+    as Markdown draws them: a heading, a list item, a quote, a table row, a paragraph, a fenced code
+    block (whole) each start a block."""
+    blocks = rows = 0
+    after_blank, fenced = True, False
+    for line in text.split("\n"):
+        stripped = line.strip()
+        if stripped.startswith(("```", "~~~")):
+            fenced = not fenced
+            blocks += fenced
+            after_blank = False
+            continue
+        if fenced:
+            continue
+        if not stripped:
+            after_blank, rows = True, 0
+            continue
+        if stripped.startswith("|"):
+            rows += 1
+            columns = stripped.strip("|").count("|") + 1
+            if columns > MAX_TABLE_COLUMNS:
+                return f"a table of {columns} columns, more than a page may hold ({MAX_TABLE_COLUMNS})"
+            if rows > MAX_TABLE_ROWS:
+                return f"a table of more than {MAX_TABLE_ROWS} rows, more than a page may hold"
+        blocks += after_blank or bool(_BLOCK_START.match(stripped)) or stripped.startswith("|")
+        after_blank = False
+        if blocks > MAX_BLOCKS:
+            return f"more than {MAX_BLOCKS} blocks (headings, paragraphs, list items, table rows): split it into pages"
+    return None
 
 
 def _number(header: dict[str, str], key: str, kind, fail):
