@@ -160,9 +160,15 @@ class TaxiApp(App[int]):
         return super().post_message(message)
 
     async def on_event(self, event: events.Event) -> None:
-        if isinstance(event, events.Key) and self.key_filter.drops(event):
+        if isinstance(event, events.Key) and not self._typing() and self.key_filter.drops(event):
             return
         await super().on_event(event)
+
+    def _typing(self) -> bool:
+        """Whether keys go to a form's field: typed text is never a storm, every key of it counts."""
+        from textual.widgets import Input
+
+        return isinstance(self.focused, Input)
 
     @property
     def saves(self) -> Path:

@@ -268,7 +268,7 @@ def test_every_screen_ends_within_a_second_when_its_terminal_goes(tmp_path):
     ptys = {name: Pty([sys.executable, "-m", "taxi_tui", *argv], tmp_path) for name, argv in GONE_SCREENS.items()}
     try:
         deadline = time.monotonic() + 60
-        for name, pty in ptys.items():
+        for pty in ptys.values():
             while b"\x1b[?1049h" not in pty.read(0.05) and time.monotonic() < deadline:
                 pass
         ptys["train"].read(0.3)
@@ -319,6 +319,19 @@ async def test_keys_read_from_the_terminal_reach_the_storm_filter_and_the_footer
         await wait_for(pilot, lambda: app.dropped_keys >= 200, "the stale keys to be dropped", timeout=10)
         await pilot.pause()
         assert episode.tally.timesteps <= 1
+
+        from textual.widgets import Input
+
+        field = Input(id="typed")
+        await app.screen.mount(field)
+        field.focus()
+        await pilot.pause()
+        for char in "0.25":
+            typed = events.Key(char, char)
+            typed.time -= 2.0  # typed while the app was busy: text, every key of it counts
+            terminal.process_message(typed)
+        await wait_for(pilot, lambda: field.value == "0.25", "the typed text")
+        await field.remove()
 
         published = []
         app.screen.bindings_updated_signal.subscribe(app.screen, published.append)
