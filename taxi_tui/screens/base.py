@@ -42,18 +42,18 @@ class TaxiScreen(Screen):
     """A screen whose disabled keys say why they do nothing (see :meth:`why_not`)."""
 
     #: Whether a refresh of the bindings (the footer's rebuild) is due after the next frame.
-    _bindings_due = False
+    _footer_due = False
 
     def refresh_bindings(self) -> None:
         """Once a frame, however often asked: each refresh rebuilds the footer, and a storm of keys
         that change what can act (m, l, by the thousand) once queued a rebuild for every key, tens
         of seconds of them behind the keys, q among them."""
-        if not self._bindings_due:
-            self._bindings_due = True
-            self.call_after_refresh(self._publish_bindings)
+        if not self._footer_due:
+            self._footer_due = True
+            self.call_after_refresh(self._publish_keys)
 
-    def _publish_bindings(self) -> None:
-        self._bindings_due = False
+    def _publish_keys(self) -> None:
+        self._footer_due = False
         super().refresh_bindings()
 
     def binding_context(self, action: str) -> str:
