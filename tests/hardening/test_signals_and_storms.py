@@ -244,3 +244,99 @@ async def test_every_key_a_screen_binds_leaves_the_app_running(isolated_saves, o
             while app.screen is not home and len(app.screen_stack) > 1:
                 app.pop_screen()
                 await pilot.pause()
+
+
+#: A command for each kind of screen, as started by hand; the Train screen is opened from play.
+GONE_SCREENS = {
+    "play": ["play"],
+    "watch": ["watch", "--agent", "random", "--speed", "1000", "--max-steps", "0"],
+    "learn": ["learn", "--play"],
+    "lesson": ["lesson"],
+    "lesson-8": ["lesson", "--page", "8"],  # its figures are being prepared, in a thread and a process
+    "quiz": ["quiz"],
+    "compare": ["compare"],
+    "curves": ["curves"],
+    "train": ["play"],
+}
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty") or not Path("/proc").is_dir(), reason="needs pseudo-terminals and /proc")
+def test_every_screen_ends_within_a_second_when_its_terminal_goes(tmp_path):
+    """A closed window (the terminal's end closed: a hang-up, and no signal, as here) or a SIGHUP,
+    every other app: each ends within a second, its worker processes with it, whatever it was doing
+    (once, a shutdown blocked for ever writing to the gone terminal, or waiting for a lesson's thread)."""
+    ptys = {name: Pty([sys.executable, "-m", "taxi_tui", *argv], tmp_path) for name, argv in GONE_SCREENS.items()}
+    try:
+        deadline = time.monotonic() + 60
+        for pty in ptys.values():
+            while b"\x1b[?1049h" not in pty.read(0.05) and time.monotonic() < deadline:
+                pass
+        ptys["train"].read(0.3)
+        os.write(ptys["train"].master, b"\x14")  # ctrl+t
+        while not children_of(ptys["lesson-8"].proc.pid) and time.monotonic() < deadline:
+            for pty in ptys.values():
+                pty.read(0.02)
+        assert all(pty.proc.poll() is None for pty in ptys.values()), "an app did not start"
+        children = {pid for pty in ptys.values() for pid in children_of(pty.proc.pid)}
+        assert children, "the lesson started no process"
+        for i, pty in enumerate(ptys.values()):
+            pty.hang_up() if i % 2 else pty.proc.send_signal(signal.SIGHUP)
+        gone = time.monotonic()
+        # A second for all of them (each app kills its workers; the resource tracker ends on EOF).
+        while time.monotonic() - gone < 1.0 and (any(pty.proc.poll() is None for pty in ptys.values())
+                                                  or any(alive(pid) for pid in children)):
+            time.sleep(0.02)
+        left = [name for name, pty in ptys.items() if pty.proc.poll() is None]
+        assert not left, f"still running 1 s after the terminal went: {left}"
+        assert not [pid for pid in children if alive(pid)], "a worker process outlived its app by a second"
+    finally:
+        for pty in ptys.values():
+            pty.close()
+
+
+async def test_keys_read_from_the_terminal_reach_the_storm_filter_and_the_footer_rebuilds_once_a_frame(isolated_saves):
+    """A terminal's keys come from the driver, not App.post_message: the filter once never heard
+    of the newer keys behind a stale one, and worked off a 560-key burst for 25 s. And m and l by
+    the thousand change what can act on every key: the footer once rebuilt itself for each of
+    them, a backlog of tens of seconds behind the keys (q in it)."""
+    from textual.drivers.headless_driver import HeadlessDriver
+    from textual.drivers.linux_driver import LinuxDriver
+
+    from taxi_tui.key_filter import noting_keys
+
+    app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
+    assert issubclass(app.driver_class, LinuxDriver) or sys.platform == "win32"
+    assert app.driver_class.process_message is not LinuxDriver.process_message  # the app's driver notes keys
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        episode = app.screen.session.episode
+        terminal = noting_keys(HeadlessDriver, lambda key: app.key_filter.posted(key))(app)
+        for i in range(200):
+            stale = events.Key("left" if i % 2 else "right", None)
+            stale.time -= 2.0
+            terminal.process_message(stale)
+        terminal.process_message(events.Key("right", None))
+        await wait_for(pilot, lambda: app.dropped_keys >= 200, "the stale keys to be dropped", timeout=10)
+        await pilot.pause()
+        assert episode.tally.timesteps <= 1
+
+        from textual.widgets import Input
+
+        field = Input(id="typed")
+        await app.screen.mount(field)
+        field.focus()
+        await pilot.pause()
+        for char in "0.25":
+            typed = events.Key(char, char)
+            typed.time -= 2.0  # typed while the app was busy: text, every key of it counts
+            terminal.process_message(typed)
+        await wait_for(pilot, lambda: field.value == "0.25", "the typed text")
+        await field.remove()
+
+        published = []
+        app.screen.bindings_updated_signal.subscribe(app.screen, published.append)
+        for _ in range(500):
+            app.screen.refresh_bindings()
+        await pilot.pause()
+        await pilot.pause()
+        assert 1 <= len(published) <= 2
