@@ -155,26 +155,28 @@ class Dashboard(Widget):
         # so the app does not start in the wrong one; before the children exist, so they are styled
         # once, in it, and not again (a restyle of every panel costs the first frame tens of ms).
         self._fit_layout(self.app.size.width, self.app.size.height - 3, update=False)
+        # The panels are kept as they are made: a grandchild is not always mounted yet when this
+        # widget's Mount arrives (seen under load), so a query there could miss it.
+        self._grid = TaxiGrid(self.grid_map, id="grid")
+        self._banner = EpisodeBanner(self.family, id="banner")
+        self._stats = StatsPanel(self.names, self.family, self.slippery, id="stats")
+        self._state = StatePanel(self.names, id="state")
+        self._q = QValues(self.names, self.reward_scale, id="q-values")
+        self._table = RewardTable(self.names, id="reward-table")
         with Vertical(id="grid-column"):
-            yield TaxiGrid(self.grid_map, id="grid")
+            yield self._grid
             yield GridLegend(self.family, id="legend")
-            yield EpisodeBanner(self.family, id="banner")
+            yield self._banner
         with VerticalScroll(id="panels", can_focus=False):
             with Horizontal():
                 with Vertical(classes="panel-column"):
-                    yield StatsPanel(self.names, self.family, self.slippery, id="stats")
-                    yield StatePanel(self.names, id="state")
+                    yield self._stats
+                    yield self._state
                 with Vertical(classes="panel-column"):
-                    yield QValues(self.names, self.reward_scale, id="q-values")
-                    yield RewardTable(self.names, id="reward-table")
+                    yield self._q
+                    yield self._table
 
     def on_mount(self) -> None:
-        self._grid = self.query_one(TaxiGrid)
-        self._banner = self.query_one(EpisodeBanner)
-        self._stats = self.query_one(StatsPanel)
-        self._state = self.query_one(StatePanel)
-        self._q = self.query_one(QValues)
-        self._table = self.query_one(RewardTable)
         self._wait(self._waiting)
         self._show(self.frame)
 
