@@ -44,7 +44,9 @@ def table_lines(data: dict) -> tuple[str, list[str], list[list[str]], str | None
     if opt:
         note = (f"Q-agent optimal from {opt['optimal_starts']}/{opt['total_starts']} start states "
                 f"(greedy mean return {opt['mean_return']:.2f}, optimum {opt['optimum_return']:.2f})")
-    return title, headers, comparison_rows(columns, data["optimum"]), note
+    from taxi_tui.engine.rl.envs import family_of
+
+    return title, headers, comparison_rows(columns, data["optimum"], family=family_of(data["env"]["id"])), note
 
 
 def run(args: argparse.Namespace) -> int:

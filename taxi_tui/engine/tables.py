@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from taxi_tui.engine.rl.envs import describe_env
+from taxi_tui.engine.rl.envs import describe_env, penalty_names
 from taxi_tui.engine.rl.evaluate import Summary
 
 if TYPE_CHECKING:  # the search module (process pools) and the pipeline are not needed to format them
@@ -67,16 +67,17 @@ def evaluation_rows(summary: Summary | None) -> list[tuple[str, str]]:
     return rows
 
 
-#: The tutorial's comparison: (measure, key in an evaluation's JSON, format).
+#: The tutorial's comparison: (measure, key in an evaluation's JSON, format). ``{many}`` is what the
+#: env's penalty counter counts (CliffWalking's falls); an env that counts nothing has no such row.
 COMPARISON_ROWS = (
-    ("average rewards per move", "reward_per_move", "{:.4f}"),
-    ("average number of penalties per episode", "mean_penalties", "{:.2f}"),
-    ("average number of timesteps per trip", "mean_timesteps", "{:.2f}"),
+    ("average rewards per move", "reward_per_move", "{:,.4f}"),
+    ("average number of {many} per episode", "mean_penalties", "{:,.2f}"),
+    ("average number of timesteps per trip", "mean_timesteps", "{:,.2f}"),
     ("mean return +- std", None, None),
     ("success rate (terminated in time)", "success_rate", "{:.0%}"),
 )
-#: The same measures, named for a narrow table.
-SHORT_LABELS = ("reward per move", "penalties per episode", "steps per trip", "return +- std", "success rate")
+#: The same measures, named for a narrow table: one line each, however narrow (the lesson at 80x24).
+SHORT_LABELS = ("reward/move", "{many}/ep", "steps/trip", "return ± std", "success")
 
 
 def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
@@ -85,22 +86,26 @@ def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
     return {
         "reward_per_move": f"{optimum['mean_return'] / steps:.4f}" if steps else "-",
         "mean_penalties": "0.00",
-        "mean_timesteps": f"{steps:.2f}" if steps else "-",
-        None: f"{optimum['mean_return']:.2f}",
+        "mean_timesteps": f"{steps:,.2f}" if steps else "-",
+        None: f"{optimum['mean_return']:,.2f}",
         "success_rate": "-",
     }
 
 
 def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | None,
-                    short: bool = False) -> list[list[str]]:
+                    short: bool = False, family: str = "taxi") -> list[list[str]]:
     """The comparison table's rows: a measure, one cell per agent (evaluation JSON), the optimum;
-    ``short``: the measures' short names."""
+    ``short``: the measures' short names; ``family``: the env's, which names what its penalties are."""
     best = optimum_cells(optimum) if optimum else None
+    names = penalty_names(family)
     rows = []
     for (label, key, fmt), short_label in zip(COMPARISON_ROWS, SHORT_LABELS):
-        label = short_label if short else label
+        if key == "mean_penalties" and names is None:
+            continue
+        label = (short_label if short else label).format(many=names[1] if names else "")
         if key is None:
-            cells = [f"{r['mean_return']:.2f} +- {r['std_return']:.2f}" for r in columns]
+            plus = "±" if short else "+-"
+            cells = [f"{r['mean_return']:,.2f} {plus} {r['std_return']:,.2f}" for r in columns]
         else:
             cells = [fmt.format(r[key]) for r in columns]
         rows.append([label, *cells, *([best[key]] if best else [])])

@@ -20,7 +20,7 @@ from textual.containers import Horizontal
 from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.files.storage import QTable
-from taxi_tui.engine.rl.envs import decode_state
+from taxi_tui.engine.rl.envs import decode_state, penalty_names
 from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.tables import comparison_rows
@@ -28,7 +28,7 @@ from taxi_tui.engine.teaching.comparison import SideBySide
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import SideSource
-from taxi_tui.widgets.panel import signed
+from taxi_tui.widgets.panel import counted, signed
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 #: Steps of a random episode shown before the rest of it is fast-forwarded.
@@ -111,8 +111,7 @@ class CompareScreen(TaxiScreen):
         """Both agents finish the current episode at once."""
         if self.side.done:
             return
-        self.side.step(10_000)
-        skipped = self.side.fast_forward()
+        skipped = self.side.finish_episode()
         self.side.next_episode()
         self.note = (f"Episode {self.side.index} finished at once (n): the random agent's last {skipped:,} steps "
                      "were fast-forwarded, every one counted.")
@@ -121,7 +120,10 @@ class CompareScreen(TaxiScreen):
     def action_finish(self) -> None:
         """Every remaining episode, at once."""
         self.board.playing = False
+        before = self.side.fast_forwarded
         self.side.run_to_end()
+        self.note = (f"Every remaining episode played at once (f): {self.side.fast_forwarded - before:,} of the random "
+                     f"agent's steps fast-forwarded, {self.side.fast_forwarded:,} in all, every one counted.")
         self._show()
 
     def action_close(self) -> None:
@@ -135,10 +137,10 @@ class CompareScreen(TaxiScreen):
             grid.position = decode_state(side.env, episode.state)
             grid.done = episode.done
             grid.penalty = bool(episode.last is not None and episode.last.penalty)
-            t = episode.tally
+            t, names = episode.tally, penalty_names(side.config.family)
+            counts = [counted(t.timesteps, ("step", "steps"))] + ([counted(t.penalties, names)] if names else [])
             self.query_one(f"#stats-{key}", Static).update(
-                f"episode {min(side.index + 1, side.episodes)}: {t.timesteps:,} steps, {t.penalties:,} penalties, "
-                f"reward {signed(t.total_reward)}")
+                f"episode {min(side.index + 1, side.episodes)}: {', '.join(counts)}, reward {signed(t.total_reward)}")
         self.query_one("#compare-table", Static).update(self._table())
         done = "" if not side.done else (f"Done: {side.episodes} episodes. These are `taxi-tui eval --json --seed "
                                          f"{side.seed} --episodes {side.episodes}`'s figures for this table.")
@@ -153,7 +155,8 @@ class CompareScreen(TaxiScreen):
         if results is None:
             table.add_row("(the first episode is being played)", "", "", "")
             return table
-        rows = comparison_rows([r.to_json() for r in results], self.optimum.to_json(), short=self.size.width < 100)
+        rows = comparison_rows([r.to_json() for r in results], self.optimum.to_json(), short=self.size.width < 100,
+                               family=side.config.family)
         for row in rows:
             table.add_row(*row)
         return table

@@ -21,7 +21,7 @@ from textual.widgets import Footer, Header, Input
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
 from taxi_tui.engine.files.saves import describe_table
-from taxi_tui.engine.rl.envs import PENALTY_NAMES, action_names, family_of
+from taxi_tui.engine.rl.envs import action_names, family_of, penalty_names
 from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
@@ -92,7 +92,7 @@ class LearnScreen(TaxiScreen):
         return self.query_one(Board)
 
     def compose(self) -> ComposeResult:
-        penalty = PENALTY_NAMES.get(self.family_name, PENALTY_NAMES["taxi"])[1]
+        penalty = (penalty_names(self.family_name) or ("", "penalties"))[1]
         yield Header()
         yield StatusBar(id="status")
         with Board(self.source, speed=self._speed, clock=self._clock):

@@ -6,14 +6,9 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.rl.envs import PENALTY_NAMES
+from taxi_tui.engine.rl.envs import penalty_names
 from taxi_tui.engine.rl.episode import StepRecord
-from taxi_tui.widgets.panel import signed
-
-
-def counted(n: int, names: tuple[str, str]) -> str:
-    """``1 penalty``, ``2 penalties``."""
-    return f"{n:,} {names[0] if n == 1 else names[1]}"
+from taxi_tui.widgets.panel import counted, signed
 
 
 def outcome(family: str, last: StepRecord) -> tuple[str, bool]:
@@ -27,15 +22,28 @@ def outcome(family: str, last: StepRecord) -> tuple[str, bool]:
     return "Reached the goal!", True
 
 
-#: What the banner says while an episode runs: the goal and what it costs, per family.
+#: What the banner says while an episode runs: the goal and what it costs, per family, in two lines;
+#: the shorter wording where the longer would wrap and lose its last line to the banner's height.
 GOALS = {
-    "taxi": "Goal: pick the passenger ● up and drop them at ★ for +20.\n"
-            "Each step costs -1; a pickup or dropoff that is not allowed costs -10.",
-    "frozenlake": "Goal: cross the ice from S to G (reward 1) without falling into a hole ○.\n"
-                  "Steps are free; on slippery ice a move may slide to either side.",
-    "cliffwalking": "Goal: walk from S to G. Each step costs -1;\n"
-                    "stepping onto the cliff ▒ costs -100 and sends you back to the start.",
+    "taxi": ("Goal: pick the passenger ● up and drop them at ★ for +20.\n"
+             "Each step costs -1; a pickup or dropoff that is not allowed costs -10.",
+             "Goal: pick up ●, drop at ★: +20.\n"
+             "Step -1; pickup/dropoff not allowed -10."),
+    "frozenlake": ("Goal: cross the ice from S to G (reward 1) without falling into a hole ○.\n"
+                   "Steps are free; on slippery ice a move may slide to either side.",
+                   "Goal: S to G (reward 1), not into a hole ○.\n"
+                   "Steps free; the ice may slide you aside."),
+    "cliffwalking": ("Goal: walk from S to G. Each step costs -1;\n"
+                     "stepping onto the cliff ▒ costs -100 and sends you back to the start.",
+                     "Goal: walk from S to G. Step -1;\n"
+                     "the cliff ▒ costs -100, back to S."),
 }
+
+
+def goal_text(family: str, width: int) -> str:
+    """The longest wording of ``family``'s goal whose lines fit in ``width`` cells (else the shortest)."""
+    wordings = GOALS.get(family, ("",))
+    return next((text for text in wordings if max(map(len, text.split("\n"))) <= width), wordings[-1])
 
 
 class EpisodeBanner(Widget):
@@ -74,14 +82,16 @@ class EpisodeBanner(Widget):
     def render(self) -> Text:
         last = self.last
         if last is None or not (last.terminated or last.truncated):
-            return Text(GOALS.get(self.family, ""))
+            return Text(goal_text(self.family, self.content_size.width))
         headline, success = outcome(self.family, last)
         tally = last.tally
         mark = "✔ " if success else "✖ "
+        names = penalty_names(self.family)
+        counts = [counted(tally.timesteps, ("timestep", "timesteps"))]
+        if names is not None:
+            counts.append(counted(tally.penalties, names))
         return Text.assemble(
             (mark + headline, "bold"),
-            f"  {counted(tally.timesteps, ('timestep', 'timesteps'))} · "
-            f"{counted(tally.penalties, PENALTY_NAMES.get(self.family, PENALTY_NAMES['taxi']))} · "
-            f"reward {signed(tally.total_reward)} ({tally.reward_per_move:.2f} per move)\n",
+            f"  {' · '.join(counts)} · reward {signed(tally.total_reward)} ({tally.reward_per_move:.2f} per move)\n",
             (self.hint, "italic"),
         )

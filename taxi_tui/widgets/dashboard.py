@@ -90,11 +90,14 @@ class BoardFrame:
 
 
 def slip_text(env: gym.Env, last: StepRecord | None) -> str:
-    """``meant right, slid down``: the intended move and where the agent went instead."""
+    """``meant right, slid down``: the intended move and where the agent went instead. A slip that
+    leaves the agent where it was says so without "edge": it is a slip, not one of the Edge bumps."""
     if last is None or not last.slipped or last.intended is None:
         return ""
     names = action_names(env)
     here, meant, went = (decode_state(env, s) for s in (last.state, last.intended, last.next_state))
+    if last.next_state == last.state:
+        return f"meant {move_name(names, here, meant)}, slipped, stayed put"
     return f"meant {move_name(names, here, meant)}, slid {move_name(names, here, went)}"
 
 

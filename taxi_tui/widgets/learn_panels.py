@@ -8,7 +8,7 @@ from textual.content import Content
 from textual.reactive import reactive
 
 from taxi_tui.engine.rl.qlearning import Update
-from taxi_tui.widgets.panel import Panel, signed
+from taxi_tui.widgets.panel import Panel, counted, signed
 
 
 def num(value: float) -> str:
@@ -82,9 +82,10 @@ class LearnStats(Panel):
     greedy: reactive[float | None] = reactive(None)
     optimum: reactive[float | None] = reactive(None)
 
-    def __init__(self, penalty_name: str = "penalties", **kwargs) -> None:
+    def __init__(self, penalty_names: tuple[str, str] | None = ("penalty", "penalties"), **kwargs) -> None:
         super().__init__(**kwargs)
-        self.penalty_name = penalty_name
+        #: What the env's penalty counter counts (one, many), or None where it counts nothing.
+        self.penalty_names = penalty_names
 
     def rows(self) -> list[Content]:
         alpha, gamma, epsilon = self.schedule
@@ -98,7 +99,10 @@ class LearnStats(Panel):
         ]
         if self.last is not None:
             ret, steps, pens = self.last
-            rows.append(self.pair("Last episode", f"{signed(ret)} in {steps} steps, {pens} {self.penalty_name}"))
+            # Two rows, not one that wraps: the panel's height follows its number of rows.
+            rows.append(self.pair("Last episode", f"{signed(ret)} in {counted(steps, ('step', 'steps'))}"))
+            if self.penalty_names is not None:
+                rows.append(self.pair("", counted(pens, self.penalty_names)))
         if self.greedy is not None:
             best = "" if self.optimum is None else f" (optimum {self.optimum:.2f})"
             rows.append(self.pair("Greedy return", f"{self.greedy:.2f}{best}",

@@ -14,7 +14,7 @@ from textual.containers import Vertical, VerticalScroll
 from textual.reactive import reactive
 from textual.widget import Widget
 
-from taxi_tui.engine.rl.envs import PENALTY_NAMES, GridState, TaxiState, action_mask, action_names, decode_state, family_of
+from taxi_tui.engine.rl.envs import GridState, TaxiState, action_mask, action_names, decode_state, family_of, penalty_names
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.rl.qlearning import Update
@@ -107,7 +107,6 @@ class LearnView(Widget):
         self.set_reactive(LearnView.frame, frame)
 
     def compose(self) -> ComposeResult:
-        penalty = PENALTY_NAMES.get(self.family, PENALTY_NAMES["taxi"])[1]
         position = self.frame.position if self.frame is not None else None
         with Vertical(id="learn-left"):
             yield TaxiGrid(GridMap.from_env(self.env), position, id="grid")
@@ -115,7 +114,7 @@ class LearnView(Widget):
             yield MapLegend(id="map-legend")
         with VerticalScroll(id="learn-right", can_focus=False):
             yield UpdatePanel(self.names, self.updates_shown, id="updates")
-            yield LearnStats(penalty, id="learn-stats")
+            yield LearnStats(penalty_names(self.family), id="learn-stats")
             yield QValues(self.names, reward_scale(self.env), id="q-values")
 
     def on_mount(self) -> None:

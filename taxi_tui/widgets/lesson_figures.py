@@ -10,6 +10,7 @@ from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import Static
 
+from taxi_tui.engine.rl.envs import family_of
 from taxi_tui.engine.rl.qlearning import TrainResult
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.widgets.curves_plot import RunsPlot
@@ -39,9 +40,11 @@ def comparison_table(figures: dict) -> Table:
     """The comparison's figures (``Comparison.to_json()``) as the tutorial's table, row by row."""
     table = Table(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
                   title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
-    for head in ("measure", "random", "Q-agent", "optimum"):
-        table.add_column(head, justify="left" if head == "measure" else "right")
-    for row in comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True):
+    table.add_column("measure", no_wrap=True)
+    for head in ("random", "Q-agent", "optimum"):
+        table.add_column(head, justify="right")
+    for row in comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
+                               family=family_of(figures["env"]["id"])):
         table.add_row(*row)
     return table
 

@@ -71,7 +71,12 @@ class Panel(Widget):
         return Content.styled(text, self.style(style))
 
 
+def counted(n: int, names: tuple[str, str]) -> str:
+    """``1 penalty``, ``2 penalties``."""
+    return f"{n:,} {names[0] if n == 1 else names[1]}"
+
+
 def signed(value: float) -> str:
     """A reward as the tutorial prints it: whole numbers without a decimal point, a sign when positive."""
-    text = f"{value:+.0f}" if float(value).is_integer() else f"{value:+.2f}"
+    text = f"{value:+,.0f}" if float(value).is_integer() else f"{value:+,.2f}"
     return text if value > 0 else text.lstrip("+")

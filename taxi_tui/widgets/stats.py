@@ -5,7 +5,7 @@ from __future__ import annotations
 from textual.content import Content
 from textual.reactive import reactive
 
-from taxi_tui.engine.rl.envs import PENALTY_NAMES
+from taxi_tui.engine.rl.envs import penalty_names
 from taxi_tui.engine.rl.episode import StepRecord, Tally
 from taxi_tui.widgets.panel import Panel, signed
 
@@ -34,16 +34,17 @@ class StatsPanel(Panel):
         action = "-" if last is None else f"{self.action_names[last.action]} ({last.action})"
         rows = [
             self.pair("Episode", str(self.episode)),
-            self.pair("Timesteps", str(tally.timesteps)),
+            self.pair("Timesteps", f"{tally.timesteps:,}"),
         ]
-        if self.family != "frozenlake":  # FrozenLake has no penalty: a hole ends the episode
-            name = PENALTY_NAMES.get(self.family, PENALTY_NAMES["taxi"])[1].capitalize()
-            rows.append(self.pair(name, str(tally.penalties), value_style="bad" if tally.penalties else "value"))
+        names = penalty_names(self.family)
+        if names is not None:
+            rows.append(self.pair(names[1].capitalize(), f"{tally.penalties:,}",
+                                  value_style="bad" if tally.penalties else "value"))
         rows += [
             self.pair("Reward (last)", "-" if last is None else signed(last.reward)),
             self.pair("Reward (total)", signed(tally.total_reward)),
             self.pair("Reward per move", f"{tally.reward_per_move:.2f}"),
-            self.pair("Wall bumps" if self.family == "taxi" else "Edge bumps", str(tally.bumps)),
+            self.pair("Wall bumps" if self.family == "taxi" else "Edge bumps", f"{tally.bumps:,}"),
         ]
         if self.slippery:
             rows.append(self.pair("Slips", str(tally.slips)))

@@ -31,10 +31,10 @@ ACTION_NAMES: dict[str, tuple[str, ...]] = {
 }
 
 #: What the tutorial's penalty counter counts in each family: (one, many). CliffWalking's -100 is
-#: a fall off the cliff, not an illegal action.
+#: a fall off the cliff, not an illegal action; FrozenLake has nothing to count (a hole ends the
+#: episode), so it has no entry.
 PENALTY_NAMES: dict[str, tuple[str, str]] = {
     "taxi": ("penalty", "penalties"),
-    "frozenlake": ("penalty", "penalties"),
     "cliffwalking": ("fall", "falls"),
 }
 
@@ -370,6 +370,14 @@ def action_names(env: gym.Env) -> tuple[str, ...]:
     n = int(env.action_space.n)
     names = ACTION_NAMES.get(family_of(env.spec.id if env.spec else ""), ())
     return names if len(names) == n else tuple(f"action {i}" for i in range(n))
+
+
+def penalty_names(family: str) -> tuple[str, str] | None:
+    """What the penalty counter counts in ``family``, (one, many); None where it counts nothing
+    (FrozenLake), so that no screen shows "0 penalties" for an env that has none."""
+    if family not in PENALTY_NAME:
+        return None
+    return PENALTY_NAMES.get(family, PENALTY_NAMES["taxi"])
 
 
 def penalty_reward(config: EnvConfig) -> float | None:

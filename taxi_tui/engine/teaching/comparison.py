@@ -140,6 +140,14 @@ class SideBySide:
         self.fast_forwarded += taken
         return taken
 
+    def finish_episode(self) -> int:
+        """Play the current episode of both agents to its end at once; the random agent's steps that
+        took (all of them counted in ``fast_forwarded``: none was shown)."""
+        taken = self.fast_forward()
+        while not self.q_episode.done:
+            self.q_episode.step(self.greedy.act(self.q_episode.state))
+        return taken
+
     def next_episode(self) -> None:
         """Count the finished episode of both agents and start the next one (until all are done)."""
         if not self.episode_done or self.done:
@@ -153,8 +161,7 @@ class SideBySide:
     def run_to_end(self) -> None:
         """Play every remaining episode at once."""
         while not self.done:
-            self.step(10_000)
-            self.fast_forward()
+            self.finish_episode()
             self.next_episode()
 
     def results(self) -> tuple[EvalResult, EvalResult] | None:
