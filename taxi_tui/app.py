@@ -146,7 +146,9 @@ class TaxiApp(App[int]):
         session = getattr(screen, "session", None)
         family = session.config.family if session is not None else getattr(getattr(screen, "env", None), "family", "")
         text = getattr(screen, "help_text", lambda: "")()
-        self.push_screen(HelpScreen(bindings, family or "taxi", text))
+        # The Train screen has no grid: a legend there would explain marks that are nowhere.
+        has_grid = bool(screen.query("TaxiGrid"))
+        self.push_screen(HelpScreen(bindings, (family or "taxi") if has_grid else None, text))
 
     def action_open(self) -> None:
         """List the replays and Q-tables in the saves folder and open the chosen one."""

@@ -46,7 +46,8 @@ class CompareScreen(TaxiScreen):
         background: $background;
         #boards { height: 1fr; }
         .side { width: 1fr; height: 1fr; }
-        .side-title { height: 1; text-style: bold; color: $text-accent; padding: 0 1; }
+        /* Two lines each, the same on both sides (the grids stay level): who drives, then what with. */
+        .side-title { height: 2; text-style: bold; color: $text-accent; padding: 0 1; }
         .side-stats { height: 1; color: $text; padding: 0 1; }
         #compare-table { height: auto; padding: 0 1; }
         #compare-note { height: auto; color: $text-warning; padding: 0 1; }
@@ -76,8 +77,8 @@ class CompareScreen(TaxiScreen):
     def compose(self) -> ComposeResult:
         yield Header()
         with Horizontal(id="boards"):
-            for key, title in (("random", "Random agent (no time limit, as the tutorial ran it)"),
-                               ("q", f"Q-agent (greedy): {self.side.qtable.name}")):
+            for key, title in (("random", "Random agent\n(no time limit, as the tutorial ran it)"),
+                               ("q", f"Q-agent (greedy)\n{self.side.qtable.name}")):
                 board = Board(self.sources[key], speed=self._speed, clock=self._clock, id=f"board-{key}",
                               classes="side")
                 board.can_focus = key == "random"  # the one that plays both: its keys are the pair's

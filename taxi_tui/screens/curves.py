@@ -4,6 +4,7 @@ hyperparameters and evaluation side by side. The tutorial's "tune the hyperparam
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from rich.text import Text
@@ -18,10 +19,11 @@ from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.saves import list_qtables
 from taxi_tui.engine.files.storage import QTable, load_qtable
+from taxi_tui.engine.rl.evaluate import Summary
 from taxi_tui.widgets.curves_plot import RunsPlot
 
 MAX_RUNS = 4
-COLUMNS = ("run", "alpha", "gamma", "epsilon", "Q0", "episodes", "greedy return", "optimal starts")
+COLUMNS = ("run", "alpha", "gamma", "epsilon", "Q0", "episodes", "greedy return", "optimal")
 
 
 def run_label(table: QTable) -> str:
@@ -35,6 +37,16 @@ def run_label(table: QTable) -> str:
     return f"a{train.alpha.describe()} g{train.gamma.describe()} e{train.epsilon.describe()}"[:28]
 
 
+def greedy_cell(summary: Summary) -> str:
+    """The greedy policy's return: exact where the env is deterministic (the mean over every start
+    state), else the sampled mean with its episodes and a 95% interval. A sample of 100 episodes can
+    read 8.05 beside an optimum of 7.93; the exact figure never beats the optimum."""
+    if summary.sweep_return is not None:
+        return f"{summary.sweep_return:.2f} exact"
+    half = 1.96 * summary.std_return / math.sqrt(max(summary.eval_episodes, 1))
+    return f"{summary.mean_return:.2f} ± {half:.2f} (n={summary.eval_episodes})"
+
+
 def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
     train, summary = table.meta.train, table.meta.summary
     cells = [label]
@@ -43,7 +55,7 @@ def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
     else:
         cells += [train.alpha.describe(), train.gamma.describe(), train.epsilon.describe(), f"{train.q_init:g}"]
     cells.append("" if table.meta.episodes is None else f"{table.meta.episodes:,}")
-    cells.append("" if summary is None else f"{summary.mean_return:.2f}")
+    cells.append("" if summary is None else greedy_cell(summary))
     cells.append("" if summary is None or summary.optimal_starts is None
                  else f"{summary.optimal_starts}/{summary.total_starts}")
     return tuple(Text(printable(c)) for c in cells)
@@ -56,7 +68,8 @@ class CurvesScreen(Screen):
     CurvesScreen {
         background: $background;
         #curves-body { height: 1fr; }
-        #curves-pick { width: 46; height: 1fr; border: round $foreground 30%; }
+        /* Narrow enough that the table beside it shows its last column at 120 columns. */
+        #curves-pick { width: 34; height: 1fr; border: round $foreground 30%; }
         #curves-right { width: 1fr; height: 1fr; }
         #curves-runs { height: auto; max-height: 8; }
         #curves-note { height: auto; color: $text-muted; padding: 0 1; }
@@ -65,6 +78,8 @@ class CurvesScreen(Screen):
 
     BINDINGS = [
         Binding("g", "measure", "Greedy/training", tooltip="Plot the greedy return or the training return."),
+        Binding("x", "share", "Episodes/share",
+                tooltip="x axis: the episode, or each run's share of its own episodes (runs of different lengths)."),
         Binding("escape", "close", "Close", tooltip="Close the comparison of curves."),
     ]
 
@@ -127,7 +142,12 @@ class CurvesScreen(Screen):
         elif len(picked) < 2:
             note.update("Choose two to four runs on the left (space or a click). g: greedy or training return.")
         else:
-            note.update("g or a click on the plot: greedy return (exact) or training return (moving average).")
+            note.update("g or a click on the plot: greedy return (exact) or training return (moving average); "
+                        "x: episodes or each run's share of its own.")
+
+    def action_share(self) -> None:
+        plot = self.query_one(RunsPlot)
+        plot.share = not plot.share
 
     def action_measure(self) -> None:
         self.query_one(RunsPlot).next_measure()

@@ -35,8 +35,11 @@ from taxi_tui.widgets.lesson_page import LivePage
 #: The screen ``x`` opens for each kind of page.
 EXPLORE = {**{kind: "drive" for kind in DRIVE_KINDS}, "learn": "learn", "map": "learn", "train": "train",
            "hyper": "train", "compare": "compare"}
+TEXT = Binding.Group("Text", compact=True)
+#: Lines one press of j or k scrolls the page's text: a few, so the reader keeps their place.
+TEXT_STEP = 4
 #: The order of the footer: the presenter's keys, then the page's, then the board's.
-FOOTER_FIRST = ("page", "explore", "advance", "next_trip", "plot_next", "pickup", "dropoff")
+FOOTER_FIRST = ("page", "scroll_text", "explore", "advance", "next_trip", "plot_next", "pickup", "dropoff")
 
 
 def footer_rank(active: ActiveBinding) -> int:
@@ -64,6 +67,9 @@ class LessonScreen(TaxiScreen):
         Binding("pagedown", "page(1)", "Next", key_display="PgDn",
                 tooltip="The next page (a presentation clicker sends this)."),
         Binding("pageup", "page(-1)", "Prev", key_display="PgUp", tooltip="The previous page."),
+        Binding("j", "scroll_text(1)", "Text down", group=TEXT, key_display="j",
+                tooltip="Scroll the page's text down (the arrows are the board's, PageDown turns the page)."),
+        Binding("k", "scroll_text(-1)", "Text up", group=TEXT, key_display="k", tooltip="Scroll the page's text up."),
         Binding("x", "explore", "Explore", tooltip="Open this page's board full screen; closing it comes back here."),
         Binding("escape", "close", "Close", tooltip="Close the lesson and go back."),
     ]
@@ -178,6 +184,10 @@ class LessonScreen(TaxiScreen):
         if action == "page":
             return "This is the last page." if int(parameters[0]) > 0 else "This is the first page."
         return None
+
+    def action_scroll_text(self, direction: int) -> None:
+        """Scroll the page's text (a small terminal shows only part of it) ``direction`` steps down."""
+        self.query_one(LessonDeck).scroll_text(direction * TEXT_STEP)
 
     def action_explore(self) -> None:
         """Open the page's board full screen: the same session goes on there."""

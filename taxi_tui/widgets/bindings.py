@@ -5,6 +5,7 @@ widget up to the app). Help, the palette and the "why does this key do nothing" 
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cache
 
 from textual.actions import parse
@@ -18,12 +19,17 @@ FRAMEWORK_ACTIONS = {"app.focus_next", "app.focus_previous", "screen.copy_text",
 @cache
 def declared_bindings(cls: type[DOMNode]) -> tuple[Binding, ...]:
     """The bindings ``cls`` and its bases declare, one per action (a subclass's wins, in its base's
-    place), without Textual's framework keys."""
+    place), without Textual's framework keys. A binding of several keys (``plus,equals_sign``) keeps
+    them all in its ``key``: Textual splits it in one binding per key, and the last alone would say
+    that ``=`` is the only key."""
     found: dict[str, Binding] = {}
     for base in reversed(cls.__mro__):
+        own: dict[str, Binding] = {}
         for binding in Binding.make_bindings(base.__dict__.get("BINDINGS", [])):
             if not binding.system and binding.action not in FRAMEWORK_ACTIONS:
-                found[binding.action] = binding
+                first = own.get(binding.action)
+                own[binding.action] = binding if first is None else replace(first, key=f"{first.key},{binding.key}")
+        found.update(own)
     return tuple(found.values())
 
 

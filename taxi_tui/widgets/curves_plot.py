@@ -8,6 +8,8 @@ or its measure changes: a plotext drawing costs tens of milliseconds.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from textual.color import Color
 from textual.reactive import reactive
@@ -43,6 +45,41 @@ def thinned(x: np.ndarray, y: np.ndarray, points: int = MAX_POINTS) -> tuple[lis
         return x.tolist(), y.tolist()
     parts = np.array_split(np.arange(len(x)), points)
     return [float(x[p].mean()) for p in parts], [float(y[p].mean()) for p in parts]
+
+
+def round_ticks(low: float, high: float, most: int = 6) -> list[float]:
+    """At most ``most`` round values (1, 2 or 5 times a power of ten apart) from ``low`` to ``high``:
+    an axis reads 25,000 and 50,000, not 25015 and 50010."""
+    if not high > low:
+        return [low]
+    span = (high - low) / max(1, most - 1)
+    power = 10.0 ** math.floor(math.log10(span))
+    step = next(m * power for m in (1, 2, 5, 10) if m * power >= span)
+    first = math.ceil(low / step) * step
+    return [first + k * step for k in range(int((high - first) / step + 1e-9) + 1)]
+
+
+def tick_labels(ticks: list[float], unit: str = "") -> list[str]:
+    """The ticks' texts: thousands separated, as many decimals as their spacing needs (none for
+    episodes), ``unit`` after each."""
+    step = ticks[1] - ticks[0] if len(ticks) > 1 else 1.0
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9)) if step < 1 else 0
+    return [f"{t:,.{decimals}f}{unit}" for t in ticks]
+
+
+def set_round_xticks(plt, low: float, high: float, unit: str = "") -> None:
+    """Round ticks on the x axis of ``plt`` from ``low`` to ``high`` (``unit`` after each label)."""
+    ticks = round_ticks(low, high)
+    plt.xticks(ticks, tick_labels(ticks, unit))
+
+
+def set_round_yticks(plt, *series) -> None:
+    """Round ticks on the y axis of ``plt``, over the values of every series drawn."""
+    values = np.concatenate([np.asarray(s, dtype=np.float64).ravel() for s in series]) if series else np.empty(0)
+    values = values[np.isfinite(values)]
+    if len(values):
+        ticks = round_ticks(float(values.min()), float(values.max()), most=5)
+        plt.yticks(ticks, tick_labels(ticks))
 
 
 class MeasurePlot(PlotextPlot):
@@ -117,23 +154,30 @@ class CurvesPlot(MeasurePlot):
         values = np.asarray(getattr(curves, self.measure), dtype=np.float64)
         per = curves.per_point
         x = (np.arange(len(values)) + 0.5) * per if per > 1 else np.arange(1, len(values) + 1)
-        plt.plot(*thinned(x, values), color=self._colour("foreground-darken-3"),
-                 label="each episode" if per == 1 else f"means of {per}")
+        # No plotext legend: drawn inside the plot, it hides the lines under it (the optimum's). The
+        # title says what the lines are.
+        plt.plot(*thinned(x, values), color=self._colour("foreground-darken-3"))
         window = window_for(len(values))
+        lines = "each episode" if per == 1 else f"means of {per:,}"
         if window > 1:
             average = moving_average(values, window)
-            plt.plot(*thinned(x[window - 1:], average), color=self._colour("accent"), label=f"mean of {window * per:,}")
+            plt.plot(*thinned(x[window - 1:], average), color=self._colour("accent"))
+            lines += f", and their mean over {window * per:,}"
         if self.measure == "returns" and self.optimum is not None:
             plt.horizontal_line(self.optimum, color=self._colour("success"))
-        plt.title(title + (f" (optimum {self.optimum:.2f})" if self.measure == "returns" and self.optimum is not None
-                           else ""))
+        set_round_xticks(plt, float(x[0]), float(x[-1]))
+        set_round_yticks(plt, values, [self.optimum] if self.measure == "returns" and self.optimum is not None else [])
+        plt.title(f"{title} ({lines}" + (f"; optimum {self.optimum:.2f})" if self.measure == "returns"
+                                         and self.optimum is not None else ")"))
 
     def _draw_greedy(self, plt, curves: Curves, title: str) -> None:
         if curves.greedy_episodes is None or not len(curves.greedy_episodes):
             plt.title(f"{title}: not measured for this run")
             return
         plt.plot(curves.greedy_episodes.tolist(), curves.greedy_returns.tolist(), color=self._colour("accent"),
-                 marker="dot", label="greedy policy")
+                 marker="dot")
+        set_round_xticks(plt, float(curves.greedy_episodes[0]), float(curves.greedy_episodes[-1]))
+        set_round_yticks(plt, curves.greedy_returns, [] if self.optimum is None else [self.optimum])
         if self.optimum is not None:
             plt.horizontal_line(self.optimum, color=self._colour("success"))
             title += f", optimum {self.optimum:.2f}"
@@ -156,6 +200,12 @@ class RunsPlot(MeasurePlot):
 
     runs: reactive[tuple[tuple[str, Curves], ...]] = reactive(tuple, always_update=True, repaint=False)
     measure: reactive[str] = reactive("greedy", repaint=False)
+    #: Whether x is each run's share of its own length (runs of 1,000 and 100,000 episodes side by
+    #: side), not the episode number.
+    share: reactive[bool] = reactive(False, repaint=False)
+
+    def watch_share(self) -> None:
+        self._draw()
 
     def watch_runs(self) -> None:
         self._draw()
@@ -180,26 +230,34 @@ class RunsPlot(MeasurePlot):
             return
         plt = self.plt
         plt.clear_figure()
-        drawn = 0
-        for i, (label, curves) in enumerate(self.runs):
+        drawn, right, drawn_y = 0, 0.0, []
+        # No label: the legend is the screen's table of runs, each in its colour (inside, it hides lines).
+        for i, (_, curves) in enumerate(self.runs):
             colour = Color.parse(self.run_colour(i)).rgb
-            label = None  # the legend is the screen's table of runs, each in its colour: inside, it hides lines
+            length = max(1, len(curves.returns) * curves.per_point)
+            scale = 100.0 / length if self.share else 1.0
             if self.measure == "greedy":
                 if curves.greedy_episodes is None or not len(curves.greedy_episodes):
                     continue
-                plt.plot(curves.greedy_episodes.tolist(), curves.greedy_returns.tolist(), color=colour, label=label)
+                x, y = np.asarray(curves.greedy_episodes, dtype=np.float64), curves.greedy_returns
             else:
                 values = np.asarray(curves.returns, dtype=np.float64)
                 if not len(values):
                     continue
                 window = window_for(len(values))
-                x = np.arange(1, len(values) + 1) * curves.per_point
-                plt.plot(*thinned(x[window - 1:], moving_average(values, window)), color=colour, label=label)
+                x, y = (np.arange(1, len(values) + 1) * curves.per_point)[window - 1:], moving_average(values, window)
+            plt.plot(*thinned(x * scale, y), color=colour)
+            drawn_y.append(y)
+            right = max(right, float(x[-1]) * scale)
             drawn += 1
         if self.optimum is not None and drawn:
             plt.horizontal_line(self.optimum, color=Color.parse(self.app.theme_variables["foreground-darken-3"]).rgb)
         what = "greedy return (exact)" if self.measure == "greedy" else "training return (moving average)"
         plt.title(what + (f", optimum {self.optimum:.2f}" if self.optimum is not None else "")
                   + ("" if drawn else ": no curves in these tables"))
-        plt.xlabel("episode")
+        if drawn:
+            plt.xlim(0.0, right)
+            set_round_xticks(plt, 0.0, right, "%" if self.share else "")
+            set_round_yticks(plt, *drawn_y, [] if self.optimum is None else [self.optimum])
+        plt.xlabel("share of each run's episodes" if self.share else "episode")
         self.refresh()

@@ -157,6 +157,16 @@ class LessonDeck(Horizontal):
             build = self._builds[index] = asyncio.ensure_future(self._build(index))
         await asyncio.shield(build)
 
+    def _text(self) -> VerticalScroll | None:
+        shown = self.query_one("#lesson-texts", ContentSwitcher).visible_content
+        return shown if isinstance(shown, VerticalScroll) else None
+
+    def scroll_text(self, lines: int) -> None:
+        """Scroll the page's text ``lines`` down (up when negative), at once: a presenter's key."""
+        text = self._text()
+        if text is not None:
+            text.scroll_relative(y=lines, animate=False)
+
     async def _prebuild(self, index: int) -> None:
         if index >= len(self.pages) or not self.materials.ready_for(self.pages[index].live):
             return

@@ -13,6 +13,7 @@ from textual.widgets import Static
 from taxi_tui.engine.rl.envs import family_of
 from taxi_tui.engine.rl.qlearning import TrainResult
 from taxi_tui.engine.tables import comparison_rows
+from taxi_tui.engine.teaching.lesson import random_text
 from taxi_tui.widgets.curves_plot import RunsPlot
 
 #: The bars of the comparison page: (measure, its key, how it is written).
@@ -73,6 +74,7 @@ class ComparisonFigures(Vertical):
 
     def compose(self) -> ComposeResult:
         yield Static(comparison_table(self.figures), classes="lesson-figures")
+        yield Static(random_text(self.figures), classes="lesson-note")
         yield Static(comparison_bars(self.figures), classes="lesson-bars")
         yield Static("x plays both agents side by side, episode by episode.", classes="lesson-note")
 

@@ -38,15 +38,27 @@ class StatusBar(Widget):
     note: reactive[str] = reactive("")
 
     def render(self) -> Text:
+        width = self.content_size.width
+        parts = self._parts("  ·  ", "Time limit ")
+        if width and sum(len(text) for text, _ in parts) > width:
+            # Narrow (80 columns): tighter words first, then a shorter driver, so the seed stays.
+            parts = self._parts(" · ", "Limit ")
+            over = sum(len(text) for text, _ in parts) - width
+            driver = parts[1][0]
+            if over > 0 and len(driver) > 8:
+                parts[1] = (driver[:max(7, len(driver) - over - 1)] + "…", parts[1][1])
+        return Text.assemble(*parts)
+
+    def _parts(self, sep: str, limit_label: str) -> list[tuple[str, object]]:
         key = self.get_component_rich_style("status-bar--key")
         value = self.get_component_rich_style("status-bar--value")
         parts: list[tuple[str, object]] = [("Driver ", key), (self.driver, value)]
         if self.agent:
-            parts += [("  ·  ", key), ("▶ playing" if self.playing else "❚❚ paused", value),
-                      ("  ·  ", key), (speed_label(self.speed), value)]
+            parts += [(sep, key), ("▶ playing" if self.playing else "❚❚ paused", value),
+                      (sep, key), (speed_label(self.speed), value)]
         limit = f"{self.limit} steps" if self.limit else "none"
-        parts += [("  ·  Time limit ", key), (limit + (f" ({self.limit_note})" if self.limit_note else ""), value),
-                  ("  ·  Seed ", key), (str(self.seed), value)]
+        parts += [(sep + "Seed ", key), (str(self.seed), value),
+                  (sep + limit_label, key), (limit + (f" ({self.limit_note})" if self.limit_note else ""), value)]
         if self.note:
-            parts += [("  ·  ", key), (self.note, self.get_component_rich_style("status-bar--note"))]
-        return Text.assemble(*parts)
+            parts += [(sep, key), (self.note, self.get_component_rich_style("status-bar--note"))]
+        return parts

@@ -470,3 +470,35 @@ def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Mode
         total_starts=None if opt is None else opt.total_starts,
         sweep_return=None if opt is None else opt.mean_return,
     )
+
+
+@dataclass(frozen=True)
+class RandomExpectation:
+    """What the uniformly random agent takes per episode with no time limit, in expectation over
+    the start distribution and every draw: the figures a sample of episodes scatters around."""
+
+    steps: float
+    penalties: float
+
+
+def random_expectation(model: Model, penalty: float | None = None) -> RandomExpectation:
+    """The random agent's expected steps and penalties (rewards equal to ``penalty``) per episode
+    with no time limit: exact, by solving ``x = c + P x`` over the states, P the random policy's
+    transitions among them (an episode's end leads nowhere).
+
+    Raises:
+        TaxiTuiError: where the random agent may never end an episode (the system is singular).
+    """
+    n, actions = model.n_states, model.n_actions
+    flow = np.where(model.terminated, 0.0, model.probs) / actions
+    transitions = np.zeros((n, n))
+    rows = np.broadcast_to(np.arange(n)[:, None, None], model.next_states.shape)
+    np.add.at(transitions, (rows.ravel(), model.next_states.ravel()), flow.ravel())
+    costs = np.ones(n)
+    pens = np.zeros(n) if penalty is None else np.sum(model.probs * (model.rewards == penalty), axis=(1, 2)) / actions
+    system = np.eye(n) - transitions
+    try:
+        steps, penalties = np.linalg.solve(system, np.stack([costs, pens], axis=1)).T
+    except np.linalg.LinAlgError:
+        raise TaxiTuiError("the random agent may never end an episode here: no expectation") from None
+    return RandomExpectation(float(model.initial @ steps), float(model.initial @ penalties))

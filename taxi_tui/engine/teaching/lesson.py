@@ -24,9 +24,10 @@ from importlib import resources
 from pathlib import Path
 
 from taxi_tui.engine.teaching.comparison import compare
-from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import Optimum, optimum
+from taxi_tui.engine.rl.evaluate import Optimum, optimum, random_expectation
+from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.jobs import in_a_process
@@ -202,6 +203,21 @@ def optimum_text(config: EnvConfig) -> str:
     steps = "" if optimum.mean_steps is None else f", {optimum.mean_steps:.2f} steps"
     return (f"Exact optimum of {config.id}: mean return {optimum.mean_return:.2f}{steps} over its start "
             f"states. gymnasium's reward threshold: {threshold}. The taxi drives the optimal policy.")
+
+
+#: The random agent's means over the tutorial's own 100 episodes (steps, penalties), as it printed them.
+TUTORIAL_RANDOM = (2848, 920)
+
+
+def random_text(figures: dict) -> str:
+    """Why the random agent's figures in a comparison (``Comparison.to_json()``) are not the
+    tutorial's: each is a sample; the exact expectation, beside them."""
+    config = EnvConfig.from_json(figures["env"])
+    exact = random_expectation(env_model(config), penalty_reward(config))
+    sample = figures["random_unbounded"]
+    return (f"The random agent's {sample['mean_timesteps']:,.0f} steps and {sample['mean_penalties']:,.0f} "
+            f"penalties per trip are a sample of {figures['episodes']} episodes (the tutorial's were "
+            f"{TUTORIAL_RANDOM[0]:,} and {TUTORIAL_RANDOM[1]:,}): the exact expectation is {exact.steps:,.0f} steps and {exact.penalties:,.0f} penalties.")
 
 
 def page_session(page: Page, table: QTable | None = None) -> DriveSession | LearnSession | None:
