@@ -96,6 +96,10 @@ class CompareScreen(TaxiScreen):
         self._show()
         self.board.playing = True
 
+    def on_resize(self) -> None:
+        # The table's labels are the short ones on a narrow screen: a resize writes it again.
+        self.query_one("#compare-table", Static).update(self._table())
+
     @property
     def board(self) -> Board:
         """The random agent's Board: it plays both sides."""

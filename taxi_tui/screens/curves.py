@@ -114,6 +114,8 @@ class CurvesScreen(Screen):
         summaries = [t.meta.summary for t in self.tables if t.meta.summary is not None]
         self.query_one(RunsPlot).optimum = summaries[0].optimum_return if summaries else None
         self._show()
+        # The table's names are in the runs' colours on the plot, which follow the theme.
+        self.app.theme_changed_signal.subscribe(self, lambda _theme: self._show())
 
     @on(SelectionList.SelectedChanged)
     def _chosen(self) -> None:

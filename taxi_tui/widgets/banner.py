@@ -25,18 +25,15 @@ def outcome(family: str, last: StepRecord) -> tuple[str, bool]:
 #: What the banner says while an episode runs: the goal and what it costs, per family, in two lines;
 #: the shorter wording where the longer would wrap and lose its last line to the banner's height.
 GOALS = {
-    "taxi": ("Goal: pick the passenger ● up and drop them at ★ for +20.\n"
-             "Each step costs -1; a pickup or dropoff that is not allowed costs -10.",
-             "Goal: pick up ●, drop at ★: +20.\n"
-             "Step -1; wrong pickup or dropoff -10."),
-    "frozenlake": ("Goal: cross the ice from S to G (reward 1) without falling into a hole ○.\n"
-                   "Steps are free; on slippery ice a move may slide to either side.",
-                   "Goal: S to G (+1), not into a hole ○.\n"
-                   "Steps free; ice may slide you aside."),
-    "cliffwalking": ("Goal: walk from S to G. Each step costs -1;\n"
-                     "stepping onto the cliff ▒ costs -100 and sends you back to the start.",
-                     "Goal: walk from S to G. Step -1;\n"
-                     "the cliff ▒ costs -100, back to S."),
+    "taxi": (("Goal: pick the passenger ● up and drop them at ★ for +20.\n"
+              "Each step costs -1; a pickup or dropoff that is not allowed costs -10."),
+             "Goal: pick up ●, drop at ★: +20.\nStep -1; wrong pickup or dropoff -10."),
+    "frozenlake": (("Goal: cross the ice from S to G (reward 1) without falling into a hole ○.\n"
+                    "Steps are free; on slippery ice a move may slide to either side."),
+                   "Goal: S to G (+1), not into a hole ○.\nSteps free; ice may slide you aside."),
+    "cliffwalking": (("Goal: walk from S to G. Each step costs -1;\n"
+                      "stepping onto the cliff ▒ costs -100 and sends you back to the start."),
+                     "Goal: walk from S to G. Step -1;\nthe cliff ▒ costs -100, back to S."),
 }
 
 

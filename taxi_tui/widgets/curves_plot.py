@@ -94,6 +94,9 @@ class MeasurePlot(PlotextPlot):
         super().on_mount()
         # Not mounted yet while on_mount runs (_draw would skip): draw once it is.
         self.call_after_refresh(self._draw)
+        # The lines take the theme's colours when drawn: a new theme draws them again (or the
+        # screen's legend, in the new colours, would name lines still in the old ones).
+        self.app.theme_changed_signal.subscribe(self, lambda _theme: self._draw())
 
     def watch_measure(self) -> None:
         self._draw()

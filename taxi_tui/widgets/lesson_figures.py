@@ -41,11 +41,14 @@ def comparison_table(figures: dict) -> Table:
     """The comparison's figures (``Comparison.to_json()``) as the tutorial's table, row by row."""
     table = Table(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
                   title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
+    rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
+                           family=family_of(figures["env"]["id"]))
     table.add_column("measure", no_wrap=True)
-    for head in ("random", "Q-agent", "optimum"):
-        table.add_column(head, justify="right")
-    for row in comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
-                               family=family_of(figures["env"]["id"])):
+    for k, head in enumerate(("random", "Q-agent", "optimum"), start=1):
+        # A narrow page wraps "-9,469.86 ± 8,774.22" at its spaces, never inside a number.
+        widest = max(len(word) for row in rows for word in row[k].split())
+        table.add_column(head, justify="right", min_width=max(widest, len(head)))
+    for row in rows:
         table.add_row(*row)
     return table
 

@@ -56,9 +56,25 @@ class Frames(Tab):
             super().received(payload)
 
 
+def open_room(browser, room, width: int, height: int, route=None):
+    """A page of ``width`` x ``height`` pixels on ``room`` (``route``: what may load), the screen it
+    draws, and ``showing(text)``: whether that screen shows ``text`` now."""
+    page = browser.new_page(viewport={"width": width, "height": height})
+    if route is not None:
+        page.route("**/*", route)
+    screen = Frames()
+    page.on("websocket", screen.opened)
+    page.goto(f"{room.base}/?code={CODE}")
+
+    def showing(text: str) -> bool:
+        page.wait_for_timeout(100)
+        return text in screen.text
+
+    return page, screen, showing
+
+
 def test_a_student_drives_the_taxi_in_chromium_offline(classroom, browser, tmp_path):
     room = classroom(command=("play", "--seed", "0"))  # options pass through to each session
-    page = browser.new_page(viewport={"width": 1500, "height": 950})
     outside: list[str] = []
 
     def only_this_machine(route) -> None:
@@ -68,15 +84,7 @@ def test_a_student_drives_the_taxi_in_chromium_offline(classroom, browser, tmp_p
             outside.append(route.request.url)
             route.abort()
 
-    page.route("**/*", only_this_machine)
-    screen = Frames()
-    page.on("websocket", screen.opened)
-    page.goto(f"{room.base}/?code={CODE}")
-
-    def showing(text: str) -> bool:
-        page.wait_for_timeout(100)
-        return text in screen.text
-
+    page, screen, showing = open_room(browser, room, 1500, 950, only_this_machine)
     wait_until(lambda: showing("Timesteps"), 60, "the grid in the browser")
     assert counter(screen, "Timesteps") == "0" and counter(screen, "Penalties") == "0"
     page.focus("#terminal textarea")  # xterm.js's keyboard input (a click would land on the grid)

@@ -39,7 +39,10 @@ def test_counts_are_named_as_the_env_counts_them():
     assert penalty_names("frozenlake") is None  # a hole ends the episode: nothing to count
     assert penalty_names("cliffwalking") == ("fall", "falls")
     assert counted(1, penalty_names("taxi")) == "1 penalty" and counted(2, ("fall", "falls")) == "2 falls"
-    labels = lambda family, short=False: [r[0] for r in comparison_rows([AGENT], OPTIMUM, short, family)]  # noqa: E731
+
+    def labels(family: str, short: bool = False) -> list[str]:
+        return [r[0] for r in comparison_rows([AGENT], OPTIMUM, short, family)]
+
     assert "average number of falls per episode" in labels("cliffwalking")
     assert not any("penalt" in label for label in labels("frozenlake") + labels("frozenlake", True))
     assert "penalties/ep" in labels("taxi", True)

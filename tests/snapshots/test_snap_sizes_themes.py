@@ -1,0 +1,138 @@
+"""Every teaching screen at 80x24 and 120x40 in the three themes (issue 18): drive, learn, every
+lesson page, compare, curves and quiz. One app per screen (the lesson: two), resized and re-themed
+in place, so the 96 pictures cost seven app starts, not 96.
+
+Each picture is one SVG under ``__snapshots__/test_snap_sizes_themes/``, named
+``test[screen-WxH-theme]``. Update with ``pytest tests/snapshots/test_snap_sizes_themes.py
+--snapshot-update``; render the changed ones (``chromium --headless --screenshot``) and look at
+them before committing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import pytest
+from helpers import SIZE, FakeClock, wait_for
+from pytest_textual_snapshot import SVGImageExtension
+
+from taxi_tui.app import TaxiApp
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.rl.schedules import Schedule
+from taxi_tui.engine.teaching.comparison import SideBySide
+from taxi_tui.engine.teaching.lesson import load_pages
+from taxi_tui.engine.training import train_and_save
+from taxi_tui.screens.compare import CompareScreen
+from taxi_tui.screens.lesson import LessonScreen
+from taxi_tui.settings import LearnSettings, PlaySettings, TeachSettings
+
+SIZES = ((80, 24), SIZE)
+THEMES = ("textual-dark", "textual-light", "taxi-high-contrast")
+
+
+@pytest.fixture
+def svg(snapshot):
+    return snapshot.use_extension(SVGImageExtension)
+
+
+async def settle(pilot) -> None:
+    await pilot.pause()
+    await pilot.wait_for_scheduled_animations()
+    await pilot.pause()
+
+
+async def still(pilot) -> str:
+    """The screen once two pictures in a row agree: a page's Markdown and its layout settle a few
+    frames after it is shown (at most a second)."""
+    shown = pilot.app.export_screenshot(title="taxi-tui")
+    for _ in range(20):
+        await settle(pilot)
+        again = pilot.app.export_screenshot(title="taxi-tui")
+        if again == shown:
+            break
+        shown = again
+    return shown
+
+
+async def pictures(pilot, svg, name: str, show=None) -> None:
+    """``name`` at each size in each theme; ``show(pilot)`` brings each view (a lesson page) in turn
+    and returns its name, or None when there is no other."""
+    app = pilot.app
+    for width, height in SIZES:
+        await pilot.resize_terminal(width, height)
+        for theme in THEMES:
+            app.theme = theme
+            await settle(pilot)
+            views = [None] if show is None else show
+            for view in views:
+                label = name if view is None else await view(pilot)
+                app.clear_notifications()
+                assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
+
+
+async def test_drive(svg, isolated_saves, optimal_qtable):
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves, qtable=optimal_qtable))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("up", "left", "down", "down", "p", "up")
+        await pictures(pilot, svg, "drive")
+
+
+async def test_learn(svg, isolated_saves):
+    app = TaxiApp(LearnSettings(saves=isolated_saves, config=preset("tutorial", seed=0)))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press(*["n"] * 30)
+        await pictures(pilot, svg, "learn")
+
+
+async def lesson_pictures(svg, saves, materials, pages: range) -> None:
+    app = TaxiApp(PlaySettings(saves=saves))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = LessonScreen(load_pages(), start=pages.start, materials=materials, clock=FakeClock())
+        await app.push_screen(screen)
+
+        def page(index: int):
+            async def show(pilot) -> str:
+                await screen.action_page(index - screen.index)
+                await wait_for(pilot, lambda: screen._live() is not None, f"page {index + 1}")
+                return f"lesson-{index + 1:02d}"
+            return show
+
+        await pictures(pilot, svg, "lesson", [page(i) for i in pages])
+
+
+# The lesson in two halves: each half on its own worker.
+async def test_lesson_first_pages(svg, isolated_saves, lesson_materials):
+    await lesson_pictures(svg, isolated_saves, lesson_materials, range(0, 6))
+
+
+async def test_lesson_last_pages(svg, isolated_saves, lesson_materials):
+    await lesson_pictures(svg, isolated_saves, lesson_materials, range(6, len(load_pages())))
+
+
+async def test_compare(svg, isolated_saves, optimal_qtable):
+    app = TaxiApp(PlaySettings(saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = CompareScreen(SideBySide(EnvConfig(), optimal_qtable, 10, 0), clock=FakeClock())
+        await app.push_screen(screen)
+        screen.board.playing = False
+        screen.action_next_episode()
+        screen.board.play(8)
+        await pictures(pilot, svg, "compare")
+
+
+async def test_curves(svg, isolated_saves):
+    isolated_saves.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, alpha, episodes in (("tutorial", 0.1, 600), ("alpha-1", 1.0, 300)):
+        config = replace(preset("tutorial", seed=0, episodes=episodes), preset=None, alpha=Schedule(alpha))
+        paths.append(train_and_save(config, isolated_saves, path=isolated_saves / f"{name}.npz").table.path)
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="curves", env=EnvConfig(), chosen=tuple(paths)))
+    async with app.run_test(size=SIZE) as pilot:
+        await pictures(pilot, svg, "curves")
+
+
+async def test_quiz(svg, isolated_saves, optimal_qtable):
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="quiz", qtable=optimal_qtable, seed=1))
+    async with app.run_test(size=SIZE) as pilot:
+        await pictures(pilot, svg, "quiz")
