@@ -103,7 +103,7 @@ async def lesson_pictures(svg, saves, materials, pages: range) -> None:
 
 # The lesson in two halves: each half on its own worker.
 async def test_lesson_first_pages(svg, isolated_saves, lesson_materials):
-    await lesson_pictures(svg, isolated_saves, lesson_materials, range(0, 6))
+    await lesson_pictures(svg, isolated_saves, lesson_materials, range(6))
 
 
 async def test_lesson_last_pages(svg, isolated_saves, lesson_materials):
