@@ -44,7 +44,9 @@ class LessonDeck(Horizontal):
     LessonDeck {
         height: 1fr;
         #lesson-texts { width: 40%; min-width: 34; max-width: 76; height: 1fr; }
-        .lesson-text { height: 1fr; padding: 0 1 0 0; scrollbar-size-vertical: 1; }
+        /* The scrollbar's column kept whether or not it shows: a text that just fits would otherwise
+           wrap one way, need the bar, wrap the other way, and draw either one. */
+        .lesson-text { height: 1fr; padding: 0 1 0 0; scrollbar-size-vertical: 1; scrollbar-gutter: stable; }
         .lesson-text Markdown { margin: 0; padding: 0 1; }
         #live { width: 1fr; height: 1fr; }
         .live { width: 1fr; height: 1fr; }
