@@ -44,7 +44,9 @@ class LessonDeck(Horizontal):
     LessonDeck {
         height: 1fr;
         #lesson-texts { width: 40%; min-width: 34; max-width: 76; height: 1fr; }
-        .lesson-text { height: 1fr; padding: 0 1 0 0; scrollbar-size-vertical: 1; }
+        /* The scrollbar's column kept whether or not it shows: a text that just fits would otherwise
+           wrap one way, need the bar, wrap the other way, and draw either one. */
+        .lesson-text { height: 1fr; padding: 0 1 0 0; scrollbar-size-vertical: 1; scrollbar-gutter: stable; }
         .lesson-text Markdown { margin: 0; padding: 0 1; }
         #live { width: 1fr; height: 1fr; }
         .live { width: 1fr; height: 1fr; }
@@ -156,6 +158,16 @@ class LessonDeck(Horizontal):
         if build is None:
             build = self._builds[index] = asyncio.ensure_future(self._build(index))
         await asyncio.shield(build)
+
+    def _text(self) -> VerticalScroll | None:
+        shown = self.query_one("#lesson-texts", ContentSwitcher).visible_content
+        return shown if isinstance(shown, VerticalScroll) else None
+
+    def scroll_text(self, lines: int) -> None:
+        """Scroll the page's text ``lines`` down (up when negative), at once: a presenter's key."""
+        text = self._text()
+        if text is not None:
+            text.scroll_relative(y=lines, animate=False)
 
     async def _prebuild(self, index: int) -> None:
         if index >= len(self.pages) or not self.materials.ready_for(self.pages[index].live):

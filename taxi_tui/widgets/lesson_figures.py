@@ -10,8 +10,10 @@ from textual.app import ComposeResult
 from textual.containers import Vertical
 from textual.widgets import Static
 
+from taxi_tui.engine.rl.envs import family_of
 from taxi_tui.engine.rl.qlearning import TrainResult
 from taxi_tui.engine.tables import comparison_rows
+from taxi_tui.engine.teaching.lesson import random_text
 from taxi_tui.widgets.curves_plot import RunsPlot
 
 #: The bars of the comparison page: (measure, its key, how it is written).
@@ -39,9 +41,14 @@ def comparison_table(figures: dict) -> Table:
     """The comparison's figures (``Comparison.to_json()``) as the tutorial's table, row by row."""
     table = Table(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
                   title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
-    for head in ("measure", "random", "Q-agent", "optimum"):
-        table.add_column(head, justify="left" if head == "measure" else "right")
-    for row in comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True):
+    rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
+                           family=family_of(figures["env"]["id"]))
+    table.add_column("measure", no_wrap=True)
+    for k, head in enumerate(("random", "Q-agent", "optimum"), start=1):
+        # A narrow page wraps "-9,469.86 ± 8,774.22" at its spaces, never inside a number.
+        widest = max(len(word) for row in rows for word in row[k].split())
+        table.add_column(head, justify="right", min_width=max(widest, len(head)))
+    for row in rows:
         table.add_row(*row)
     return table
 
@@ -70,6 +77,7 @@ class ComparisonFigures(Vertical):
 
     def compose(self) -> ComposeResult:
         yield Static(comparison_table(self.figures), classes="lesson-figures")
+        yield Static(random_text(self.figures), classes="lesson-note")
         yield Static(comparison_bars(self.figures), classes="lesson-bars")
         yield Static("x plays both agents side by side, episode by episode.", classes="lesson-note")
 

@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from taxi_tui.engine.files import saves, saves_index, storage
+from taxi_tui.engine.files import saves_index, storage
 from taxi_tui.engine.files.saves import QTABLE_READER, pick_qtable, qtable_header
 from taxi_tui.engine.files.saves_index import INDEX_NAME, MAX_INDEX_ENTRIES, Reader, list_headers
 from taxi_tui.engine.rl.envs import EnvConfig
