@@ -1,7 +1,10 @@
 """Shared test set-up: every test gets its own saves folder, so none touches ./saves; deterministic,
-read-only Q-tables for the app's tests; and one numba cache for the whole run."""
+read-only Q-tables for the app's tests, computed once per run for all the workers; and one numba
+cache for the whole run."""
 
+import fcntl
 import os
+import pickle
 import shutil
 import subprocess
 import sys
@@ -46,6 +49,27 @@ def read_only(q):
     return q
 
 
+def computed_once(tmp_path_factory, name: str, compute):
+    """``compute()``, computed by the first xdist worker that asks for it and read by the others.
+
+    A session fixture is set up once per worker: the lesson's materials cost seconds of CPU, and
+    two workers on two cores computing the same thing each is a loss. The workers of one run share
+    the parent of their base temporary folders; a lock makes a worker that asks meanwhile wait for
+    the pickle instead of computing it as well.
+    """
+    root = tmp_path_factory.getbasetemp()
+    if "PYTEST_XDIST_WORKER" in os.environ:
+        root = root.parent
+    done = root / f"{name}.pickle"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if done.exists():
+            return pickle.loads(done.read_bytes())
+        value = compute()
+        done.write_bytes(pickle.dumps(value))
+        return value
+
+
 @pytest.fixture(autouse=True)
 def isolated_saves(tmp_path, monkeypatch):
     folder = tmp_path / "saves"
@@ -56,33 +80,41 @@ def isolated_saves(tmp_path, monkeypatch):
 @pytest.fixture(scope="session")
 def optimal_qtable(tmp_path_factory):
     """Taxi-v4's exact optimal Q (value iteration): a Q-table without training, the same on every run."""
+    from taxi_tui.engine.files.storage import load_qtable, save_qtable
     from taxi_tui.engine.rl.envs import EnvConfig, make_env
     from taxi_tui.engine.rl.evaluate import value_iteration
     from taxi_tui.engine.rl.model import compile_model
-    from taxi_tui.engine.files.storage import load_qtable, save_qtable
 
     config = EnvConfig()
-    q = value_iteration(compile_model(make_env(config)), config.time_limit()).q
-    path = tmp_path_factory.mktemp("qtables") / "qtable-optimal.npz"
-    save_qtable(path, q, {"env": config.to_json(), "train": None})
-    table = load_qtable(path, expect_env=config)
+
+    def saved():
+        q = value_iteration(compile_model(make_env(config)), config.time_limit()).q
+        path = tmp_path_factory.mktemp("qtables") / "qtable-optimal.npz"
+        save_qtable(path, q, {"env": config.to_json(), "train": None})
+        return path
+
+    table = load_qtable(computed_once(tmp_path_factory, "optimal-qtable", saved), expect_env=config)
     read_only(table.q)
     return table
 
 
 @pytest.fixture(scope="session")
-def lesson_materials():
+def lesson_materials(tmp_path_factory):
     """What the lesson computes when it opens (the tutorial's table, the comparison with it, three
     runs), computed once for the tests and in this process (the lesson runs the comparison in one
     of its own; ``test_lesson_engine`` checks the two agree)."""
-    from taxi_tui.engine.teaching.comparison import compare
-    from taxi_tui.engine.rl.envs import EnvConfig
-    from taxi_tui.engine.teaching.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
 
-    table = tutorial_table()
-    read_only(table.q)
-    hyper = hyper_runs()
-    for _, run in hyper:
+    def compute():
+        from taxi_tui.engine.rl.envs import EnvConfig
+        from taxi_tui.engine.teaching.comparison import compare
+        from taxi_tui.engine.teaching.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
+
+        table = tutorial_table()
+        return Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
+                         hyper=hyper_runs())
+
+    materials = computed_once(tmp_path_factory, "lesson-materials", compute)
+    read_only(materials.table.q)
+    for _, run in materials.hyper:
         read_only(run.q)
-    return Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
-                     hyper=hyper)
+    return materials

@@ -85,15 +85,12 @@ async def test_train_a_small_run_save_it_and_drive_with_it(make_app):
         assert drive.board.playing
 
 
-async def test_choosing_a_preset_refills_the_form(make_app):
-    app = make_app()
-    async with app.run_test(size=SIZE) as pilot:
-        screen = await open_train(app, pilot)
-        screen.query_one("#preset", Select).value = "tutorial"
-        await pilot.pause()
-        values = {f: screen.query_one(f"#{f}", Input).value for f in ("episodes", "alpha", "gamma", "epsilon")}
-        assert values == {"episodes": "100000", "alpha": "0.1", "gamma": "0.6", "epsilon": "0.1"}
-        assert screen.query_one("#epsilon-decay", Input).value == "constant"
+async def check_choosing_a_preset_refills_the_form(app, pilot, screen):
+    screen.query_one("#preset", Select).value = "tutorial"
+    await pilot.pause()
+    values = {f: screen.query_one(f"#{f}", Input).value for f in ("episodes", "alpha", "gamma", "epsilon")}
+    assert values == {"episodes": "100000", "alpha": "0.1", "gamma": "0.6", "epsilon": "0.1"}
+    assert screen.query_one("#epsilon-decay", Input).value == "constant"
 
 
 async def test_cancel_a_long_run_shows_the_cancelled_result(make_app):
@@ -115,40 +112,57 @@ async def test_cancel_a_long_run_shows_the_cancelled_result(make_app):
         assert screen.qtable is not None and not screen.training
 
 
-async def test_bad_input_gives_a_message_and_no_crash(make_app):
+async def check_bad_input_gives_a_message_and_no_crash(app, pilot, screen):
+    good = {"alpha": "1", "epsilon-decay": "constant", "episodes": "300"}
+    for field, value, words in (("alpha", "2", "alpha: Must be between 0.0 and 1.0"),
+                                ("epsilon-decay", "cosine", "epsilon schedule: bad schedule 'cosine'"),
+                                ("episodes", "0", "Episodes: Must be between 1 and 2000000")):
+        fill(screen, **{field: value})
+        await pilot.pause()
+        assert words in text(screen, "#form-problem")
+        assert screen.query_one(f"#{field}", Input).has_class("-invalid")
+        await pilot.press("ctrl+r")
+        await pilot.pause()
+        assert not screen.training and trained(screen) is None
+        assert isinstance(app.screen, TrainScreen) and app.focused is screen.query_one(f"#{field}")
+        fill(screen, **{field: good[field]})
+        await pilot.pause()
+        assert text(screen, "#form-problem") == ""
+
+
+async def check_every_action_is_in_the_footer_palette_and_help(app, pilot, screen):
+    commands = [c.title for c in app.get_system_commands(screen)]
+    assert any(c.startswith("Start (") for c in commands) and any(c.startswith("Close (") for c in commands)
+    screen.query_one("#train-start").focus()
+    await pilot.press("question_mark")
+    assert isinstance(app.screen, HelpScreen)
+    keys = text(app.screen, "#help-keys")
+    for label in ("Start", "Cancel", "Drive with it", "Search", "Close", "Train tab"):
+        assert label in keys
+    await pilot.press("escape")
+
+
+async def check_a_bad_search_list_is_refused(app, pilot, screen):
+    await pilot.press("f3")
+    screen.query_one(SearchPanel).set_values(alpha="0.1,x")
+    await pilot.press("ctrl+g")
+    await pilot.pause()
+    assert "alpha: expected comma-separated numbers" in text(screen, "#search-status")
+    assert not screen.searching
+
+
+async def test_the_form_refuses_bad_input_refills_from_a_preset_and_lists_every_action(make_app):
+    """Four checks of one Train screen, each on the form as the one before leaves it (one app,
+    not four: opening the screen is most of what each costs); the Close key comes last."""
     app = make_app()
     async with app.run_test(size=SIZE) as pilot:
         screen = await open_train(app, pilot)
-        good = {"alpha": "1", "epsilon-decay": "constant", "episodes": "300"}
-        for field, value, words in (("alpha", "2", "alpha: Must be between 0.0 and 1.0"),
-                                    ("epsilon-decay", "cosine", "epsilon schedule: bad schedule 'cosine'"),
-                                    ("episodes", "0", "Episodes: Must be between 1 and 2000000")):
-            fill(screen, **{field: value})
-            await pilot.pause()
-            assert words in text(screen, "#form-problem")
-            assert screen.query_one(f"#{field}", Input).has_class("-invalid")
-            await pilot.press("ctrl+r")
-            await pilot.pause()
-            assert not screen.training and trained(screen) is None
-            assert isinstance(app.screen, TrainScreen) and app.focused is screen.query_one(f"#{field}")
-            fill(screen, **{field: good[field]})
-            await pilot.pause()
-            assert text(screen, "#form-problem") == ""
-
-
-async def test_every_action_is_in_the_footer_palette_and_help(make_app):
-    app = make_app()
-    async with app.run_test(size=SIZE) as pilot:
-        screen = await open_train(app, pilot)
-        commands = [c.title for c in app.get_system_commands(screen)]
-        assert any(c.startswith("Start (") for c in commands) and any(c.startswith("Close (") for c in commands)
-        screen.query_one("#train-start").focus()
-        await pilot.press("question_mark")
-        assert isinstance(app.screen, HelpScreen)
-        keys = text(app.screen, "#help-keys")
-        for label in ("Start", "Cancel", "Drive with it", "Search", "Close", "Train tab"):
-            assert label in keys
-        await pilot.press("escape")
+        await check_bad_input_gives_a_message_and_no_crash(app, pilot, screen)
+        await check_choosing_a_preset_refills_the_form(app, pilot, screen)
+        await check_a_bad_search_list_is_refused(app, pilot, screen)
+        await pilot.press("f2")
+        await wait_for(pilot, lambda: screen.query_one(TabbedContent).active == "train-tab", "the Train tab")
+        await check_every_action_is_in_the_footer_palette_and_help(app, pilot, screen)
         await pilot.press("escape")
         assert isinstance(app.screen, DriveScreen)
 
@@ -178,15 +192,3 @@ async def test_grid_search_ranks_rows_and_a_row_fills_the_train_tab(make_app):
         assert screen.query_one("#epsilon", Input).value == "0.1"
         assert screen.query_one("#episodes", Input).value == "400"
         assert screen.query_one("#preset", Select).value == "custom"
-
-
-async def test_a_bad_search_list_is_refused(make_app):
-    app = make_app()
-    async with app.run_test(size=SIZE) as pilot:
-        screen = await open_train(app, pilot)
-        await pilot.press("f3")
-        screen.query_one(SearchPanel).set_values(alpha="0.1,x")
-        await pilot.press("ctrl+g")
-        await pilot.pause()
-        assert "alpha: expected comma-separated numbers" in text(screen, "#search-status")
-        assert not screen.searching
