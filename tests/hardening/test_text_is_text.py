@@ -56,13 +56,15 @@ def test_printable_leaves_no_control_character(name):
     assert no_control(shown) and "\n" not in shown
 
 
-@pytest.mark.parametrize("name", list(PACKED))
-async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_replay_json, name):
-    payload = PACKED[name]
+async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_replay_json):
+    # Every packed text in one saves folder: the open dialog lists them all at once, and one app
+    # opens each in the viewer in turn.
     saves = tmp_path / "saves"
     saves.mkdir()
-    data = {**good_replay_json, "taxi_tui_version": payload[:64], "created": payload[:64]}
-    path = write_replay(saves / f"replay-{file_safe(payload)}.json", data)
+    paths = {}
+    for name, payload in PACKED.items():
+        data = {**good_replay_json, "taxi_tui_version": payload[:64], "created": payload[:64]}
+        paths[name] = write_replay(saves / f"replay-{file_safe(payload)}.json", data)
     app = TaxiApp(PlaySettings(saves=saves))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("o")
@@ -70,45 +72,53 @@ async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_r
         await pilot.pause()
         assert no_control(screen_text(app))
         await pilot.press("escape")
-        app.open_path(path)
-        await wait_for(pilot, lambda: showing(app, ReplayViewer), "the replay viewer")
-        about = str(app.screen.query_one("#about").content)
-        assert printable(payload[:64]) in about  # shown as written, escaped where it must be
-        assert no_control(screen_text(app))
-        await app_survives(app, pilot)
+        for name, path in paths.items():
+            app.open_path(path)
+            await wait_for(pilot, lambda: showing(app, ReplayViewer) and app.screen.replay.path == path, name)
+            about = str(app.screen.query_one("#about").content)
+            assert printable(PACKED[name][:64]) in about, name  # shown as written, escaped where it must be
+            assert no_control(screen_text(app)), name
+            await app_survives(app, pilot)
+            await pilot.press("escape")
+            await wait_for(pilot, lambda: not isinstance(app.screen, ReplayViewer), "the drive screen")
     assert not os.path.exists("/tmp/x.svg") or "CLICKME" not in open("/tmp/x.svg", errors="replace").read()
 
 
-@pytest.mark.parametrize("name", list(PACKED))
-async def test_a_tables_meta_and_file_name_are_shown_as_text(tmp_path, good_table, name):
-    payload = PACKED[name]
-    saves = tmp_path / "saves"
-    saves.mkdir()
-    meta = {**good_table.meta.to_json(), "format": "taxi-tui-qtable", "format_version": 2,
-            "created": payload[:64], "taxi_tui_version": payload[:64]}
+async def test_a_tables_meta_and_file_name_are_shown_as_text(tmp_path, good_table):
+    # Every packed text in a table of one saves folder: the app starts with the first, the others
+    # are opened in turn, and each is shown on every screen that names it.
     from taxi_tui.engine.files.storage import QTABLE_VERSION, load_qtable
 
-    meta["format_version"] = QTABLE_VERSION
-    path = write_table(saves / f"qtable-{file_safe(payload)}.npz", good_table.q, meta)
-    table = load_qtable(path)
-    app = TaxiApp(PlaySettings(saves=saves, qtable=table, driver="q"))
+    saves = tmp_path / "saves"
+    saves.mkdir()
+    paths = {}
+    for name, payload in PACKED.items():
+        meta = {**good_table.meta.to_json(), "format": "taxi-tui-qtable", "format_version": QTABLE_VERSION,
+                "created": payload[:64], "taxi_tui_version": payload[:64]}
+        paths[name] = write_table(saves / f"qtable-{file_safe(payload)}.npz", good_table.q, meta)
+    first = next(iter(paths.values()))
+    app = TaxiApp(PlaySettings(saves=saves, qtable=load_qtable(first), driver="q"))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
-        assert no_control(screen_text(app))
-        await pilot.press("i")
-        await wait_for(pilot, lambda: showing(app, TableInfo), "the table's information")
-        assert no_control(screen_text(app))
-        await pilot.press("escape")
         await pilot.press("o")
         await wait_for(pilot, lambda: showing(app, OpenDialog), "the open dialog")
         assert no_control(screen_text(app))
         await pilot.press("escape")
-        for key in ("z", "c", "g"):  # the quiz, the comparison and the curves name the table too
-            await pilot.press(key)
-            await pilot.pause(0.2)
-            assert no_control(screen_text(app))
+        for name, path in paths.items():
+            if path != first:
+                app.open_path(path)
+            await wait_for(pilot, lambda: app.screen.session.qtable.path == path, name)
+            assert no_control(screen_text(app)), name
+            await pilot.press("i")
+            await wait_for(pilot, lambda: showing(app, TableInfo), "the table's information")
+            assert no_control(screen_text(app)), name
             await pilot.press("escape")
-            await pilot.pause()
+            for key in ("z", "c", "g"):  # the quiz, the comparison and the curves name the table too
+                await pilot.press(key)
+                await pilot.pause(0.2)
+                assert no_control(screen_text(app)), (name, key)
+                await pilot.press("escape")
+                await pilot.pause()
         await app_survives(app, pilot)
 
 
