@@ -74,7 +74,7 @@ async def test_a_replays_fields_and_file_name_are_shown_as_text(tmp_path, good_r
         await pilot.press("escape")
         for name, path in paths.items():
             app.open_path(path)
-            await wait_for(pilot, lambda: showing(app, ReplayViewer) and app.screen.replay.path == path, name)
+            await wait_for(pilot, lambda path=path: showing(app, ReplayViewer) and app.screen.replay.path == path, name)
             about = str(app.screen.query_one("#about").content)
             assert printable(PACKED[name][:64]) in about, name  # shown as written, escaped where it must be
             assert no_control(screen_text(app)), name
@@ -107,7 +107,7 @@ async def test_a_tables_meta_and_file_name_are_shown_as_text(tmp_path, good_tabl
         for name, path in paths.items():
             if path != first:
                 app.open_path(path)
-            await wait_for(pilot, lambda: app.screen.session.qtable.path == path, name)
+            await wait_for(pilot, lambda path=path: app.screen.session.qtable.path == path, name)
             assert no_control(screen_text(app)), name
             await pilot.press("i")
             await wait_for(pilot, lambda: showing(app, TableInfo), "the table's information")
