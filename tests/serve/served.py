@@ -93,7 +93,9 @@ class Tab(Client):
         if not await self.pump(seconds, lambda: text in self.text):
             raise AssertionError(f"{text!r} never appeared; the screen:\n{self.text}")
 
-    async def press(self, data: str, settle: float = 1.0) -> None:
+    async def press(self, data: str, settle: float = 0.0) -> None:
+        """Send ``data`` as the page sends a key, then read frames for ``settle`` seconds (a test
+        that waits for what the key does pumps until it shows: a fixed second is only idle)."""
         await self.send_key(data)
         await self.pump(settle)
 
