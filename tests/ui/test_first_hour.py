@@ -163,16 +163,10 @@ async def test_keys_that_cannot_act_say_why(make_app):
     app = make_app(start_state=328)
     async with app.run_test(size=SIZE, notifications=True) as pilot:
         await pilot.press("space", "b", "plus")
-
-        def both_said() -> bool:
-            said = messages(app)
-            return any("You are driving" in m for m in said) and any("Nothing to undo" in m for m in said)
-
-        await wait_for(pilot, both_said, "both reasons")  # a notification is a message of its own
-        assert both_said()
+        said = messages(app)
+        assert any("You are driving" in m for m in said) and any("Nothing to undo" in m for m in said)
         await pilot.press("up", "left", "down", "down", "p", "up", "up", "up", "up", "d", "down")
         assert app.screen.session.episode.tally.timesteps == 10
-        await wait_for(pilot, lambda: any("The episode is over" in m for m in messages(app)), "the reason")
         assert any("The episode is over" in m for m in messages(app))
 
 
