@@ -179,6 +179,8 @@ class CurvesPlot(MeasurePlot):
             return
         plt.plot(curves.greedy_episodes.tolist(), curves.greedy_returns.tolist(), color=self._colour("accent"),
                  marker="dot")
+        # The axis spans the run exactly: plotext's own range depends on what it drew before.
+        plt.xlim(float(curves.greedy_episodes[0]), float(curves.greedy_episodes[-1]))
         set_round_xticks(plt, float(curves.greedy_episodes[0]), float(curves.greedy_episodes[-1]))
         set_round_yticks(plt, curves.greedy_returns, [] if self.optimum is None else [self.optimum])
         if self.optimum is not None:

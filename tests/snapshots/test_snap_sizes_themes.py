@@ -15,6 +15,7 @@ from dataclasses import replace
 import pytest
 from helpers import SIZE, FakeClock, wait_for
 from pytest_textual_snapshot import SVGImageExtension
+from rich.text import Text
 
 from taxi_tui.app import TaxiApp
 from taxi_tui.engine.rl.envs import EnvConfig
@@ -26,6 +27,7 @@ from taxi_tui.engine.training import train_and_save
 from taxi_tui.screens.compare import CompareScreen
 from taxi_tui.screens.lesson import LessonScreen
 from taxi_tui.settings import LearnSettings, PlaySettings, TeachSettings
+from taxi_tui.widgets.curves_plot import CurvesPlot, RunsPlot
 
 SIZES = ((80, 24), SIZE)
 THEMES = ("textual-dark", "textual-light", "taxi-high-contrast")
@@ -85,7 +87,12 @@ async def test_learn(svg, isolated_saves):
         await pictures(pilot, svg, "learn")
 
 
-async def lesson_pictures(svg, saves, materials, pages: range) -> None:
+async def lesson_pictures(svg, saves, materials, pages: range, monkeypatch) -> None:
+    # A page's plot is shown as its place and size, not plotext's drawing: its tick labels differ
+    # from run to run at the same size (textual-plotext#5). The curves screen's pictures and tests
+    # check the plots themselves.
+    for plot in (CurvesPlot, RunsPlot):
+        monkeypatch.setattr(plot, "render", lambda self: Text(f"[a plot, {self.size.width}x{self.size.height}]"))
     app = TaxiApp(PlaySettings(saves=saves))
     async with app.run_test(size=SIZE) as pilot:
         screen = LessonScreen(load_pages(), start=pages.start, materials=materials, clock=FakeClock())
@@ -102,12 +109,12 @@ async def lesson_pictures(svg, saves, materials, pages: range) -> None:
 
 
 # The lesson in two halves: each half on its own worker.
-async def test_lesson_first_pages(svg, isolated_saves, lesson_materials):
-    await lesson_pictures(svg, isolated_saves, lesson_materials, range(6))
+async def test_lesson_first_pages(svg, isolated_saves, lesson_materials, monkeypatch):
+    await lesson_pictures(svg, isolated_saves, lesson_materials, range(6), monkeypatch)
 
 
-async def test_lesson_last_pages(svg, isolated_saves, lesson_materials):
-    await lesson_pictures(svg, isolated_saves, lesson_materials, range(6, len(load_pages())))
+async def test_lesson_last_pages(svg, isolated_saves, lesson_materials, monkeypatch):
+    await lesson_pictures(svg, isolated_saves, lesson_materials, range(6, len(load_pages())), monkeypatch)
 
 
 async def test_compare(svg, isolated_saves, optimal_qtable):
