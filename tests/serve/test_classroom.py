@@ -231,8 +231,14 @@ async def test_a_tab_whose_app_dies_is_told_why_and_its_slot_is_free_and_a_tab_h
         # the first is saved, the second is beyond the share.
         await tab.ws.send_str('["stdin", "\\u0013"]')
         await tab.wait_for("Saved", seconds=30)
-        await tab.ws.send_str('["stdin", "\\u0013"]')
-        await tab.wait_for("its share", seconds=30)
+        # Again until it is refused (under load a key can be lost to the storm filter: any number of
+        # tries beyond the share must all be refused). One word: the toast quotes the file's path,
+        # whose length (the test's temp folder) moves where its lines wrap.
+        for _ in range(10):
+            await tab.ws.send_str('["stdin", "\\u0013"]')
+            if await tab.pump(3, lambda: "share" in tab.text):
+                break
+        await tab.wait_for("share", seconds=5)
         assert len(list(room.saves.glob("replay-*.json"))) == 1
         os.kill(app, signal.SIGKILL)
         while (message := await tab.ws.receive(timeout=20)).type != aiohttp.WSMsgType.CLOSE:
