@@ -109,3 +109,12 @@ def test_the_quiz_asks_where_the_printed_values_tell_the_actions_apart():
     assert told_apart(q[clear[0]]) and not told_apart(q[other]) and not told_apart(np.zeros(6))
     asked = {quiz.draw() for _ in range(200)}
     assert asked <= set(clear) | {clear[0] + 4}
+
+
+def test_a_whole_value_has_the_decimals_of_the_values_beside_it():
+    # The first dropoff of a run: Q(114, dropoff) <- 0.90 * 0.00 + 0.10 * (-10 + 0.60 * 0.00) = -1.00,
+    # not "= -1" beside "-0.10" (issue 18); the reward stays whole, as rewards are.
+    line = formula(update(state=114, action=5, reward=-10.0, next_state=114, old_q=0.0, next_max=0.0,
+                          new_q=-1.0), NAMES)
+    assert line.endswith("(-10 + 0.60 * max Q(114) = 0.00) = -1.00"), line
+    assert "* 0.00 +" in line

@@ -76,7 +76,7 @@ def session_of(algorithm: str, q: np.ndarray, tables: np.ndarray | None = None) 
 def written(u):
     """A number as u's update line writes it: at the decimals its hand check needs."""
     decimals = line_decimals(u)
-    return lambda value: figure(value, decimals)
+    return lambda value, whole=False: figure(value, decimals, whole)
 
 
 NAMES = action_names(session_of("q-learning", start_table()).env)
@@ -93,7 +93,7 @@ def test_the_first_sarsa_update_by_hand_is_the_update_line():
     a2 = choose_action(q0[s2], 0.1, draws.random())[0]  # a' is drawn before Q(s, a) changes
     new = 0.5 * q0[s, a] + 0.5 * (u.reward + 0.5 * q0[s2, a2])
     assert (u.next_action, u.new_q, session.q[s, a]) == (a2, new, new)
-    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(q0[s, a])} + {n(0.5)} * ({n(u.reward)} "
+    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(q0[s, a])} + {n(0.5)} * ({n(u.reward, True)} "
                                  f"+ {n(0.5)} * Q({s2}, {NAMES[a2]}) = {n(q0[s2, a2])}) = {n(new)}")
     assert aside(u, NAMES).startswith(f"a' = {NAMES[a2]} drawn now")
     assert session.step().action == a2  # and then taken
@@ -109,7 +109,7 @@ def test_the_first_expected_sarsa_update_by_hand_is_the_update_line():
     expected = 0.1 * mean + 0.9 * best  # epsilon spread over all six actions, the rest on the best
     new = 0.5 * q0[s, a] + 0.5 * (u.reward + 0.5 * expected)
     assert u.next_max == pytest.approx(expected) and session.q[s, a] == pytest.approx(new)
-    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(q0[s, a])} + {n(0.5)} * ({n(u.reward)} "
+    assert formula(u, NAMES) == (f"Q({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(q0[s, a])} + {n(0.5)} * ({n(u.reward, True)} "
                                  f"+ {n(0.5)} * E Q({s2}) = {n(0.1)} * mean {n(mean)} + {n(0.9)} * max {n(best)} "
                                  f"= {n(expected)}) = {n(new)}")
 
@@ -133,7 +133,7 @@ def test_the_first_double_q_updates_by_hand_are_the_update_lines():
         new = 0.5 * old + 0.5 * (u.reward + 0.5 * other[s2, a_star])
         assert (u.table, u.next_action, u.new_q) == (which, a_star, new)
         me, ev = ("QA", "QB") if which == 0 else ("QB", "QA")
-        assert formula(u, NAMES) == (f"{me}({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(old)} + {n(0.5)} * ({n(u.reward)} "
+        assert formula(u, NAMES) == (f"{me}({s}, {NAMES[a]}) <- (1 - {n(0.5)}) * {n(old)} + {n(0.5)} * ({n(u.reward, True)} "
                                      f"+ {n(0.5)} * {ev}({s2}, argmax {me} = {NAMES[a_star]}) = "
                                      f"{n(other[s2, a_star])}) = {n(new)}")
         assert aside(u, NAMES).startswith(f"coin {u.coin:.2f}") and f"{me} learns, {ev} evaluates" in aside(u, NAMES)

@@ -24,21 +24,23 @@ def num(value: float) -> str:
 MAX_DECIMALS = 8
 
 
-def figure(value: float, decimals: int | None) -> str:
-    """``value`` at ``decimals`` (whole numbers without a point; a tiny value in two significant
-    digits); ``decimals`` None: exactly (the shortest text that reads back as the same float)."""
+def figure(value: float, decimals: int | None, whole: bool = False) -> str:
+    """``value`` at ``decimals`` (a tiny value in two significant digits; ``whole``: a whole number
+    without a point, as a reward is written); ``decimals`` None: exactly (the shortest text that
+    reads back as the same float). A value is written with as many decimals as the values beside
+    it: ``= -1.00`` beside ``-0.10``, not ``= -1``."""
     value = float(value)
     if decimals is None:
         return repr(value)
     if value.is_integer():
-        return f"{value:.0f}"
+        return f"{value:.0f}" if whole else f"{value:.{decimals}f}"
     if abs(value) < 0.5 * 10.0 ** -decimals:
         return f"{value:.2g}"
     return f"{value:.{decimals}f}"
 
 
 def _parts(u: Update, decimals: int | None) -> dict[str, str]:
-    return {name: figure(getattr(u, name), decimals)
+    return {name: figure(getattr(u, name), decimals, whole=name == "reward")
             for name in ("alpha", "old_q", "reward", "gamma", "next_max", "new_q")}
 
 
