@@ -4,11 +4,11 @@ cache for the whole run."""
 
 import fcntl
 import os
-import pickle
 import shutil
 import subprocess
 import sys
 import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -49,25 +49,20 @@ def read_only(q):
     return q
 
 
-def computed_once(tmp_path_factory, name: str, compute):
-    """``compute()``, computed by the first xdist worker that asks for it and read by the others.
-
-    A session fixture is set up once per worker: the lesson's materials cost seconds of CPU, and
-    two workers on two cores computing the same thing each is a loss. The workers of one run share
-    the parent of their base temporary folders; a lock makes a worker that asks meanwhile wait for
-    the pickle instead of computing it as well.
-    """
+def made_once(tmp_path_factory, name: str, make) -> Path:
+    """The file ``name``, written by ``make(path)`` in the first xdist worker that asks for it and
+    read by the others (a session fixture is set up once per worker; the workers of one run share
+    the parent of their base temporary folders, and a lock makes one that asks meanwhile wait).
+    A file of the project's own formats, never a pickle: nothing read from disk is code."""
     root = tmp_path_factory.getbasetemp()
     if "PYTEST_XDIST_WORKER" in os.environ:
         root = root.parent
-    done = root / f"{name}.pickle"
+    path = root / name
     with open(root / f"{name}.lock", "w") as lock:
         fcntl.flock(lock, fcntl.LOCK_EX)
-        if done.exists():
-            return pickle.loads(done.read_bytes())
-        value = compute()
-        done.write_bytes(pickle.dumps(value))
-        return value
+        if not path.exists():
+            make(path)
+    return path
 
 
 @pytest.fixture(autouse=True)
@@ -87,33 +82,27 @@ def optimal_qtable(tmp_path_factory):
 
     config = EnvConfig()
 
-    def saved():
+    def save(path):
         q = value_iteration(compile_model(make_env(config)), config.time_limit()).q
-        path = tmp_path_factory.mktemp("qtables") / "qtable-optimal.npz"
         save_qtable(path, q, {"env": config.to_json(), "train": None})
-        return path
 
-    table = load_qtable(computed_once(tmp_path_factory, "optimal-qtable", saved), expect_env=config)
+    table = load_qtable(made_once(tmp_path_factory, "qtable-optimal.npz", save), expect_env=config)
     read_only(table.q)
     return table
 
 
 @pytest.fixture(scope="session")
-def lesson_materials(tmp_path_factory):
+def lesson_materials():
     """What the lesson computes when it opens (the tutorial's table, the comparison with it, three
-    runs), computed once for the tests and in this process (the lesson runs the comparison in one
-    of its own; ``test_lesson_engine`` checks the two agree)."""
+    runs), computed once per worker and in its process (the lesson runs the comparison in one of
+    its own; ``test_lesson_engine`` checks the two agree)."""
+    from taxi_tui.engine.rl.envs import EnvConfig
+    from taxi_tui.engine.teaching.comparison import compare
+    from taxi_tui.engine.teaching.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
 
-    def compute():
-        from taxi_tui.engine.rl.envs import EnvConfig
-        from taxi_tui.engine.teaching.comparison import compare
-        from taxi_tui.engine.teaching.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
-
-        table = tutorial_table()
-        return Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
-                         hyper=hyper_runs())
-
-    materials = computed_once(tmp_path_factory, "lesson-materials", compute)
+    table = tutorial_table()
+    materials = Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
+                          hyper=hyper_runs())
     read_only(materials.table.q)
     for _, run in materials.hyper:
         read_only(run.q)
