@@ -247,6 +247,16 @@ async def _press_and_time(app, clock: _FrameClock, key: str, done, timeout: floa
     return None if clock.hit is None else clock.hit - start
 
 
+async def _until_opened(pilot, seconds: float = 30.0) -> None:
+    """Wait until the drive screen has made its env (it is deferred past the first frame; a loaded
+    machine may take a while), so that what is timed next is the step, not gymnasium's import."""
+    deadline = time.perf_counter() + seconds
+    while not getattr(pilot.app.screen, "session", None) or not pilot.app.screen.session.opened:
+        if time.perf_counter() > deadline:
+            raise RuntimeError("the drive screen did not make its env in time")
+        await pilot.pause(0.05)
+
+
 async def _key_latency(saves: Path, keys: int) -> dict[str, Any]:
     from taxi_tui.app import TaxiApp
     from taxi_tui.settings import PlaySettings
@@ -256,6 +266,7 @@ async def _key_latency(saves: Path, keys: int) -> dict[str, Any]:
     async with app.run_test(size=(120, 40)) as pilot:
         clock = _FrameClock(app)
         await pilot.pause(0.2)
+        await _until_opened(pilot)
         episode = app.screen.session.episode
         for i in range(keys):
             before = episode.tally.timesteps
@@ -318,6 +329,7 @@ async def _playback(saves: Path, speed: float, seconds: float, key_seconds: floa
     async with app.run_test(size=(120, 40)) as pilot:
         clock = _FrameClock(app)
         await pilot.pause(0.2)
+        await _until_opened(pilot)
         screen = app.screen
         finished = [0]  # steps of the episodes that ended during the run
 

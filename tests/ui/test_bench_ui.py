@@ -8,7 +8,7 @@ from __future__ import annotations
 def test_measure_ui_runs_headless_and_starts_without_numba():
     from taxi_tui.cli.bench_ui import format_ui, measure_ui
 
-    result = measure_ui(keys=4, playback_seconds=0.5, pty=False, key_seconds=0.5, lesson=False)
+    result = measure_ui(keys=4, playback_seconds=1.0, pty=False, key_seconds=0.5, lesson=False)
     assert result["startup_headless"]["numba_imported"] is False
     assert result["startup_headless"]["seconds"] < 10
     assert result["key_to_frame_ms"]["n"] == 4
