@@ -17,7 +17,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import decode_state, penalty_names
@@ -28,6 +28,7 @@ from taxi_tui.engine.teaching.comparison import SideBySide
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import SideSource
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.panel import counted, signed
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
@@ -88,7 +89,7 @@ class CompareScreen(TaxiScreen):
                     yield Static(id=f"stats-{key}", classes="side-stats", markup=False)
         yield Static(id="compare-table")
         yield Static(id="compare-note", markup=False)
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: the tutorial's comparison"

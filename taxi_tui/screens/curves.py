@@ -13,14 +13,15 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer, Header, SelectionList, Static
+from textual.widgets import DataTable, Header, SelectionList, Static
 
-from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.saves import list_qtables
 from taxi_tui.engine.files.storage import QTable, load_qtable
+from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.rl.evaluate import Summary
 from taxi_tui.widgets.curves_plot import RunsPlot
+from taxi_tui.widgets.key_footer import KeyFooter
 
 MAX_RUNS = 4
 COLUMNS = ("run", "alpha", "gamma", "epsilon", "Q0", "episodes", "greedy return", "optimal")
@@ -105,7 +106,7 @@ class CurvesScreen(Screen):
                 yield RunsPlot(id="curves-plot")
                 yield DataTable(id="curves-runs", cursor_type="none", zebra_stripes=True)
                 yield Static(id="curves-note", markup=False)
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: runs compared by their curves"

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
@@ -25,6 +25,7 @@ from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import DriveSource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import minimum_size
 from taxi_tui.widgets.train_runner import TrainRunner
@@ -146,7 +147,7 @@ class DriveScreen(TaxiScreen):
             yield Dashboard(s.facts, BoardFrame.of_drive(s) if s.opened else None, id="dashboard")
         yield Static(id="too-small", markup=False)
         yield TrainRunner()
-        yield Footer(compact=True, show_command_palette=False)
+        yield KeyFooter(compact=True, show_command_palette=False)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui"

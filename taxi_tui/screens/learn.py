@@ -17,7 +17,7 @@ import time
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.widgets import Footer, Header, Input, Select
+from textual.widgets import Header, Input, Select
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import rewards_field
@@ -31,6 +31,7 @@ from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
 from taxi_tui.widgets.curves_plot import CurvesPlot
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.learn_panels import UpdatePanel
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
 from taxi_tui.widgets.skip_row import SkipRow
@@ -112,7 +113,7 @@ class LearnScreen(TaxiScreen):
                             algorithm=self.session.config.algorithm, id="learn-body")
         yield CurvesPlot(optimum=self.optimum.mean_return, penalty_name=penalty, id="learn-plot")
         yield SkipRow(self.session, self.family_name, id="skip-row")
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: learn"

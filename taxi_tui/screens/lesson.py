@@ -20,7 +20,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.screen import ActiveBinding
-from textual.widgets import Button, Footer, Header, Static
+from textual.widgets import Button, Header, Static
 
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.rl.learning import LearnSession
@@ -28,6 +28,7 @@ from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import DRIVE_KINDS, Materials, Page, page_config
 from taxi_tui.messages import ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.lesson_board import LessonBoard
 from taxi_tui.widgets.lesson_deck import LessonDeck
 from taxi_tui.widgets.lesson_page import LivePage
@@ -118,7 +119,7 @@ class LessonScreen(TaxiScreen):
                 button.can_focus = False  # the page's keys (space, arrows) stay the board's
                 yield button
         yield LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     async def on_mount(self) -> None:
         self.title = "taxi-tui: lesson"

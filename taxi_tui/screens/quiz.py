@@ -14,7 +14,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding
@@ -24,6 +24,7 @@ from taxi_tui.engine.teaching.quiz import Answer, Quiz
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import QuizSource
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.state_panel import StatePanel
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -83,7 +84,7 @@ class QuizScreen(TaxiScreen):
                     yield QValues(self.names, id="q-values")
                     yield Static(id="quiz-verdict", markup=False)
                     yield Static(id="quiz-score", markup=False)
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: what would the agent do?"

@@ -8,26 +8,26 @@ with the dashboard and the timeline in it; the screen adds the jumps (home, end,
 
 from __future__ import annotations
 
-
 from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
-from taxi_tui.engine.rl.agents import DRIVER_LABELS
-from taxi_tui.engine.rl.envs import make_env, shape_of
-from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.replay import Replay, ReplayCheck
 from taxi_tui.engine.files.replay_cursor import ReplayCursor
 from taxi_tui.engine.files.storage import QTable, load_qtable
+from taxi_tui.engine.rl.agents import DRIVER_LABELS
+from taxi_tui.engine.rl.envs import make_env, shape_of
+from taxi_tui.engine.rl.episode import Tally
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import ReplaySource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.timeline import Timeline
 
@@ -128,7 +128,7 @@ class ReplayViewer(TaxiScreen):
                 yield Timeline(self.length, id="timeline")
         yield Static(id="verdict", markup=False)
         yield Static(id="about", markup=False)
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         r = self.replay

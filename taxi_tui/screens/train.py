@@ -10,11 +10,12 @@ from __future__ import annotations
 from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.widgets import Footer, Header, TabbedContent, TabPane
+from textual.widgets import Header, TabbedContent, TabPane
 
-from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.files.storage import QTable
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.search_panel import SearchPanel
 from taxi_tui.widgets.train_panel import TrainPanel
 
@@ -91,7 +92,7 @@ class TrainScreen(TaxiScreen):
                 yield TrainPanel(self.env, self.app.saves, id="train-panel")
             with TabPane("Grid search", id=SEARCH_TAB):
                 yield SearchPanel(self.env, workers=self.workers_default, id="search-panel")
-        yield Footer(compact=True)
+        yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: train"

@@ -61,14 +61,15 @@ async def pictures(pilot, svg, name: str, show=None) -> None:
     """``name`` at each size in each theme; ``show(pilot)`` brings each view (a lesson page) in turn
     and returns its name, or None when there is no other."""
     app = pilot.app
-    for width, height in SIZES:
-        await pilot.resize_terminal(width, height)
-        for theme in THEMES:
-            app.theme = theme
-            await settle(pilot)
-            views = [None] if show is None else show
-            for view in views:
-                label = name if view is None else await view(pilot)
+    # Each view is shown once, then resized and re-themed: showing a lesson page builds its live
+    # board (most of what a picture costs), and a page must follow a resize as a teacher makes it.
+    for view in [None] if show is None else show:
+        label = name if view is None else await view(pilot)
+        for width, height in SIZES:
+            await pilot.resize_terminal(width, height)
+            for theme in THEMES:
+                app.theme = theme
+                await settle(pilot)
                 app.clear_notifications()
                 assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
 

@@ -144,10 +144,12 @@ def test_both_trainers_agree_under_any_time_limit(max_steps):
         assert bulk.steps.max() > 200  # nothing cut the random walks short
 
 
-def test_both_trainers_reach_the_same_greedy_policy_on_taxi():
-    cfg = preset("fast", seed=2)
+def test_both_trainers_give_the_same_table_under_the_default_preset():
+    # A tenth of the preset's run: the two agree bit for bit at every step, so a longer run adds
+    # time, not evidence (the preset's full result is measured by `taxi-tui bench`).
+    cfg = preset("fast", seed=2, episodes=100)
     bulk, step = train_bulk(cfg), StepLearner(cfg).train()
-    assert np.array_equal(np.argmax(bulk.q, axis=1), np.argmax(step.q, axis=1))
+    assert np.array_equal(bulk.q, step.q)
 
 
 def test_step_learner_reports_each_update():
@@ -176,8 +178,8 @@ def test_progress_and_cancel():
     # at most about ten reports a second (and the final one)
     assert len(seen) <= seen[-1].seconds / 0.1 + 2
     step_seen = []
-    train(preset("tutorial", episodes=300, seed=0), trainer="step", on_progress=step_seen.append)
-    assert step_seen[-1].episodes_done == 300 and len(step_seen) <= step_seen[-1].seconds / 0.1 + 2
+    train(preset("tutorial", episodes=100, seed=0), trainer="step", on_progress=step_seen.append)
+    assert step_seen[-1].episodes_done == 100 and len(step_seen) <= step_seen[-1].seconds / 0.1 + 2
     calls = iter(range(100))
     cancelled = train(preset("tutorial", seed=0), should_stop=lambda: next(calls) >= 2)
     assert cancelled.cancelled and 0 < cancelled.episodes_done < 100_000

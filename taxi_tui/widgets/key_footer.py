@@ -1,0 +1,34 @@
+"""Textual's Footer, rebuilt only when the keys it shows change.
+
+The Footer recomposes (unmounts and mounts a widget per key) each time the screen's bindings are
+refreshed. A screen refreshes them whenever what can act may have changed: on a start, on every key
+that changes state, on the map and the editor. Most of those refreshes show the same keys, and a
+rebuild costs more than the step it follows (a 560-key burst spent a third of its time rebuilding the
+footer). This one compares what it would show with what it shows, and keeps its widgets when equal.
+"""
+
+from __future__ import annotations
+
+from textual.screen import Screen
+from textual.widgets import Footer
+
+
+class KeyFooter(Footer):
+    """A Footer that skips a rebuild that would show the same keys."""
+
+    _shown: tuple | None = None
+
+    def _keys_shown(self, screen: Screen) -> tuple:
+        return tuple(
+            (binding.key, binding.action, binding.description, enabled, tooltip, binding.group)
+            for _, binding, enabled, tooltip in screen.active_bindings.values()
+            if binding.show
+        )
+
+    def bindings_changed(self, screen: Screen) -> None:
+        if self.is_attached and screen is self.screen and screen.app.app_focus:
+            shown = self._keys_shown(screen)
+            if shown == self._shown:
+                return
+            self._shown = shown
+        super().bindings_changed(screen)

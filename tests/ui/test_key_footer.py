@@ -1,0 +1,27 @@
+"""The footer keeps its widgets when a refresh of the bindings shows the same keys (a rebuild
+mounts a widget per key: a burst of keys once spent a third of its time there)."""
+
+from __future__ import annotations
+
+from helpers import SIZE
+
+from taxi_tui.app import TaxiApp
+from taxi_tui.settings import PlaySettings
+from taxi_tui.widgets.key_footer import KeyFooter
+
+
+async def test_the_footer_is_rebuilt_only_when_its_keys_change(isolated_saves):
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        footer = app.screen.query_one(KeyFooter)
+        shown = list(footer.children)
+        assert shown
+        for _ in range(3):
+            app.screen.refresh_bindings()
+            await pilot.pause()
+        assert list(footer.children) == shown  # the same widgets: nothing was rebuilt
+        await pilot.press("v")  # the map's keys appear
+        await pilot.pause()
+        assert list(footer.children) != shown
+        assert "map_passenger" in {key.action for key in footer.query("FooterKey")}
