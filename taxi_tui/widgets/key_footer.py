@@ -5,6 +5,7 @@ refreshed. A screen refreshes them whenever what can act may have changed: on a 
 that changes state, on the map and the editor. Most of those refreshes show the same keys, and a
 rebuild costs more than the step it follows (a 560-key burst spent a third of its time rebuilding the
 footer). This one compares what it would show with what it shows, and keeps its widgets when equal.
+It also shows its keys from the start in an app without focus (a browser tab that loads unfocused).
 """
 
 from __future__ import annotations
@@ -26,9 +27,16 @@ class KeyFooter(Footer):
         )
 
     def bindings_changed(self, screen: Screen) -> None:
-        if self.is_attached and screen is self.screen and screen.app.app_focus:
-            shown = self._keys_shown(screen)
-            if shown == self._shown:
-                return
-            self._shown = shown
+        if not (self.is_attached and screen is self.screen):
+            return
+        if not screen.app.app_focus and self._shown is not None:
+            return  # as Textual's: an app without focus keeps the keys it shows
+        shown = self._keys_shown(screen)
+        if shown == self._shown:
+            return
+        self._shown = shown
         super().bindings_changed(screen)
+        if not screen.app.app_focus:
+            # Textual's Footer waits for the app to have focus before its first keys: a browser tab
+            # that loads without focus showed an empty footer until its first key.
+            self.call_after_refresh(self.recompose)

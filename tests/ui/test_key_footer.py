@@ -25,3 +25,13 @@ async def test_the_footer_is_rebuilt_only_when_its_keys_change(isolated_saves):
         await pilot.pause()
         assert list(footer.children) != shown
         assert "map_passenger" in {key.action for key in footer.query("FooterKey")}
+
+
+async def test_an_app_without_focus_shows_its_keys_from_the_start(isolated_saves):
+    """A browser tab loads without focus: Textual's Footer stayed empty there until a key."""
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
+    app.set_reactive(TaxiApp.app_focus, False)  # as a tab that loads without focus
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        await pilot.pause()
+        assert app.screen.query_one(KeyFooter).query("FooterKey")
