@@ -127,8 +127,8 @@ class Dashboard(Widget):
         &.-narrow #panels > Horizontal { layout: vertical; }
         &.-short GridLegend { display: none; }
         MapLegend { display: none; }
-        &.-map MapLegend { display: block; }
-        &.-map GridLegend { display: none; }
+        MapLegend.-on { display: block; }
+        GridLegend.-off { display: none; }
     }
     """
 
@@ -208,13 +208,16 @@ class Dashboard(Widget):
 
     def show_map_legend(self, view: MapView | None) -> None:
         """The map's legend in place of the grid's, while the map is shown."""
-        self.set_class(view is not None, "-map")
+        # The classes go on the two legends, not on the dashboard: a class on the dashboard restyles
+        # every widget in it (a quarter of a second per v on a loaded machine).
+        self.query_one(GridLegend).set_class(view is not None, "-off")
         shown = self.query(MapLegend)
         if shown:
             shown.first().view = view
+            shown.first().set_class(view is not None, "-on")
         elif view is not None:
             # Mounted when the map is first shown: hidden, it would still cost the first frame its styling.
-            legend = MapLegend(id="map-legend")
+            legend = MapLegend(id="map-legend", classes="-on")
             legend.set_reactive(MapLegend.view, view)
             self.query_one("#grid-column").mount(legend, after="#legend")
 

@@ -89,8 +89,8 @@ class LearnView(Widget):
         #learn-left { width: 1fr; height: 1fr; }
         #learn-right { width: 58; height: 1fr; scrollbar-size-vertical: 1; }
         MapLegend { display: none; }
-        &.-map MapLegend { display: block; }
-        &.-map GridLegend { display: none; }
+        MapLegend.-on { display: block; }
+        GridLegend.-off { display: none; }
         &.-short GridLegend { display: none; }
     }
     """
@@ -138,8 +138,11 @@ class LearnView(Widget):
     def show_map(self, view: MapView | None) -> None:
         """Draw ``view`` on the grid with its legend in place of the grid's (None: take it away)."""
         self.query_one(TaxiGrid).policy = view
-        self.set_class(view is not None, "-map")
-        self.query_one(MapLegend).view = view
+        # On the legends, not on this view: a class here would restyle every widget in it.
+        self.query_one(GridLegend).set_class(view is not None, "-off")
+        legend = self.query_one(MapLegend)
+        legend.view = view
+        legend.set_class(view is not None, "-on")
 
     def _show(self, f: LearnFrame | None) -> None:
         if f is None:

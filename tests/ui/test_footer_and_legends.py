@@ -1,5 +1,5 @@
 """The footer keeps its widgets when a refresh of the bindings shows the same keys (a rebuild
-mounts a widget per key: a burst of keys once spent a third of its time there)."""
+mounts a widget per key: a burst of keys once spent a third of its time there); v swaps legends."""
 
 from __future__ import annotations
 
@@ -35,3 +35,21 @@ async def test_an_app_without_focus_shows_its_keys_from_the_start(isolated_saves
         await pilot.pause()
         await pilot.pause()
         assert app.screen.query_one(KeyFooter).query("FooterKey")
+
+
+async def test_v_swaps_the_grids_legend_for_the_maps_and_back(isolated_saves):
+    """The swap is a class on each legend (a class on the dashboard restyled all of it per v)."""
+    from taxi_tui.widgets.legend import GridLegend
+    from taxi_tui.widgets.map_legend import MapLegend
+
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        grid_legend = app.screen.query_one(GridLegend)
+        assert grid_legend.display and not app.screen.query(MapLegend)
+        await pilot.press("v")
+        await pilot.pause()
+        assert app.screen.query_one(MapLegend).display and not grid_legend.display
+        await pilot.press("v")
+        await pilot.pause()
+        assert grid_legend.display and not app.screen.query_one(MapLegend).display
