@@ -4,15 +4,23 @@ from __future__ import annotations
 
 import argparse
 
-from taxi_tui.cli.common import add_saves_option, path_arg
+from taxi_tui.cli.common import add_saves_option, add_theme_option, float_in, path_arg
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("path", type=path_arg, metavar="PATH", help="a replay .json file")
     parser.add_argument("--check", action="store_true",
                         help="re-simulate without opening the viewer: exit 0 if the file matches, 1 if not")
+    parser.add_argument("--export", type=path_arg, metavar="OUT",
+                        help="write the replay instead of opening the viewer: OUT.gif (every step), OUT.cast "
+                             "(asciinema, the viewer playing it) or OUT.svg (one step, see --step)")
+    parser.add_argument("--step", type=int, metavar="K", help="--export to .svg: the step drawn (default: the last)")
+    parser.add_argument("--speed", type=float_in(0.5, 50, "speed"), default=4.0, metavar="N",
+                        help="--export to .gif or .cast: steps per second (default 4)")
+    add_theme_option(parser)
     add_saves_option(parser)
-    parser.epilog = "example: taxi-tui replay saves/replay-taxi-v4-q-20250101-120000-seed0.json"
+    parser.epilog = ("example: taxi-tui replay saves/replay-taxi-v4-q-20250101-120000-seed0.json   "
+                     "(--export episode.gif for slides)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -24,6 +32,12 @@ def run(args: argparse.Namespace) -> int:
     saves = saves_dir(args.saves)
     replay = load_replay(args.path, saves=saves)
     check = resimulate(replay)
+    if args.export is not None:
+        from taxi_tui.export.replay_export import export_replay
+
+        print(export_replay(replay, check, args.export, step=args.step, theme=args.theme, speed=args.speed,
+                            saves=saves))
+        return 0
     if args.check:
         s = replay.summary
         drivers = "+".join(d.kind for d in replay.drivers)

@@ -1,0 +1,95 @@
+"""An asciinema v2 recording of the replay viewer: the viewer runs without a terminal, going to
+each step in turn, and what it would have written to the terminal is kept with the moment of the
+replay it shows (a step every ``1 / speed`` seconds), not the wall clock, so a cast is the same
+every time.
+
+The format (https://docs.asciinema.org/manual/asciicast/v2/): a JSON header line, then one JSON
+array per line, ``[seconds, "o", text written]``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from pathlib import Path
+
+from textual.drivers.headless_driver import HeadlessDriver
+
+from taxi_tui.app import TaxiApp
+from taxi_tui.engine.files.replay import Replay, ReplayCheck
+from taxi_tui.settings import ReplaySettings
+
+#: The terminal the viewer is recorded in (columns, rows): the size the app is tested at.
+CAST_SIZE = (120, 40)
+#: How long the first and the last frame stay, in seconds.
+HOLD = 1.5
+#: Shown before the viewer's first frame: hide the cursor, clear the screen.
+PRELUDE = "\x1b[?25l\x1b[2J\x1b[H"
+
+
+class Tape:
+    """What was written, by the moment (seconds) it is to be shown at; ``now`` is that moment."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+        self.events: list[tuple[float, str]] = [(0.0, PRELUDE)]
+
+    def write(self, data: str) -> None:
+        if not data:
+            return
+        when, text = self.events[-1]
+        if when >= self.now:
+            self.events[-1] = (when, text + data)  # one event per moment, so times only increase
+        else:
+            self.events.append((self.now, data))
+
+
+class TapeDriver(HeadlessDriver):
+    """Textual's headless driver, but the screen is drawn (``is_headless`` False) onto its ``tape``."""
+
+    tape: Tape
+
+    @property
+    def is_headless(self) -> bool:
+        return False
+
+    def write(self, data: str) -> None:
+        self.tape.write(data)
+
+
+class RecordedApp(TaxiApp):
+    """The app with a :class:`TapeDriver` of its own ``tape`` (set before Textual asks for the driver)."""
+
+    def __init__(self, settings: ReplaySettings, tape: Tape) -> None:
+        self.tape = tape
+        super().__init__(settings)
+
+    def get_driver_class(self):
+        return type("BoundTapeDriver", (TapeDriver,), {"tape": self.tape})
+
+
+def record_cast(replay: Replay, check: ReplayCheck, saves: Path, speed: float) -> str:
+    """The replay viewer playing ``replay`` at ``speed`` steps per second, as asciicast v2 text."""
+    tape = Tape()
+    settings = ReplaySettings(saves=saves, replay=replay, check=check, speed=speed)
+    asyncio.run(_record(RecordedApp(settings, tape), tape, speed))
+    width, height = CAST_SIZE
+    end = tape.events[-1][0] + HOLD
+    header = {"version": 2, "width": width, "height": height, "duration": round(end, 3),
+              "title": f"taxi-tui replay: {replay.env.id}, {len(replay.steps)} steps",
+              "env": {"TERM": "xterm-256color"}}
+    lines = [json.dumps(header)]
+    lines += [json.dumps([round(when, 3), "o", text]) for when, text in tape.events]
+    # Ends on a last, empty write, so players hold the final frame before they stop.
+    lines.append(json.dumps([round(end, 3), "o", ""]))
+    return "\n".join(lines) + "\n"
+
+
+async def _record(app: RecordedApp, tape: Tape, speed: float) -> None:
+    async with app.run_test(headless=False, size=CAST_SIZE) as pilot:
+        viewer = app.screen
+        await pilot.pause()
+        for position in range(1, viewer.length + 1):
+            tape.now = HOLD + (position - 1) / speed
+            viewer.seek(position)
+            await pilot.pause()

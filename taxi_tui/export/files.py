@@ -1,0 +1,37 @@
+"""Writing a picture: atomically (readers see the old file or the whole new one), a failure in one
+line."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import BinaryIO, Callable
+
+from taxi_tui.engine.errors import TaxiTuiError, printable
+from taxi_tui.engine.files.atomic import write_atomic
+from taxi_tui.engine.files.reading import describe_os_error
+
+
+class ExportError(TaxiTuiError):
+    """A picture that cannot be made or written."""
+
+
+def write_picture(path: Path, write: Callable[[BinaryIO], None]) -> Path:
+    """Write ``path`` through ``write(file)`` atomically; an OSError becomes an :class:`ExportError`."""
+    try:
+        return write_atomic(Path(path), write)
+    except OSError as exc:
+        raise ExportError(f"cannot write {printable(path)}: {describe_os_error(exc)}") from None
+
+
+def write_text_picture(path: Path, text: str) -> Path:
+    """Write an SVG (or any text) atomically, UTF-8."""
+    return write_picture(path, lambda f: f.write(text.encode("utf-8")))
+
+
+def suffix_of(path: Path, known: tuple[str, ...], option: str) -> str:
+    """The suffix of ``path`` (lower case) when it is one of ``known``, else an ExportError."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in known:
+        shown = printable(Path(path).suffix) or "none"
+        raise ExportError(f"{option} {printable(path)}: unknown suffix {shown}; use {', '.join(known)}")
+    return suffix

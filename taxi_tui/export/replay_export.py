@@ -1,0 +1,51 @@
+"""``taxi-tui replay FILE --export OUT``: the replay as an animated GIF, an asciinema cast of the
+replay viewer, or one step as an SVG."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from taxi_tui.engine.errors import printable
+from taxi_tui.engine.files.replay import Replay, ReplayCheck
+from taxi_tui.export.files import ExportError, suffix_of, write_picture, write_text_picture
+from taxi_tui.export.palette import palette
+from taxi_tui.export.replay_frames import ReplayFrames
+
+SUFFIXES = (".gif", ".cast", ".svg")
+#: How long a GIF shows its last frame before it loops, in milliseconds.
+LAST_FRAME_MS = 2500
+
+
+def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | None, theme: str, speed: float,
+                  saves: Path) -> str:
+    """Write ``replay`` to ``out`` (by its suffix); returns what was written, in one line.
+
+    Raises:
+        ExportError: for an unknown suffix, a ``step`` out of range or given for no SVG, a failed write.
+    """
+    suffix = suffix_of(out, SUFFIXES, "--export")
+    n = len(replay.steps)
+    if step is not None and suffix != ".svg":
+        raise ExportError(f"--step picks the one frame of an .svg; a {suffix} shows every step")
+    if step is not None and not 0 <= step <= n:
+        raise ExportError(f"--step {step}: the replay has steps 0 (the start) to {n}")
+    if suffix == ".cast":
+        from taxi_tui.export.cast import record_cast
+
+        write_text_picture(out, record_cast(replay, check, saves, speed))
+        return f"wrote {printable(out)}: an asciinema recording of the viewer, {n} steps at {speed:g} a second"
+    frames = ReplayFrames(replay, palette(theme))
+    if suffix == ".svg":
+        from taxi_tui.export.vector import svg_text
+
+        position = n if step is None else step
+        title = f"{replay.env.id}: step {position} of {n}"
+        write_text_picture(out, svg_text(frames.scene(position), title))
+        return f"wrote {printable(out)}: step {position} of {n}, {frames.width} x {frames.height} px"
+    from taxi_tui.export.raster import require_pillow, write_gif
+
+    require_pillow()
+    scenes = [frames.scene(p) for p in range(n + 1)]
+    durations = [int(round(1000 / speed))] * n + [LAST_FRAME_MS]
+    write_picture(out, lambda f: write_gif(f, scenes, durations))
+    return f"wrote {printable(out)}: {n + 1} frames, {frames.width} x {frames.height} px"
