@@ -91,6 +91,8 @@ class TaxiApp(App[int]):
         Binding("question_mark", "help", "Help", key_display="?", tooltip="Show every key and the grid's legend."),
         Binding("t", "toggle_theme", "Theme", tooltip="Switch theme: dark, light, high contrast."),
         Binding("o", "open", "Open", tooltip="Open a replay or a Q-table from the saves folder."),
+        Binding("w", "save_screenshot", "Screenshot", show=False,
+                tooltip="Save the screen as an SVG picture into the saves folder (for slides)."),
     ]
 
     def __init__(self, settings: Settings | None = None) -> None:
@@ -221,6 +223,23 @@ class TaxiApp(App[int]):
         # The Train screen has no grid: a legend there would explain marks that are nowhere.
         has_grid = bool(screen.query("TaxiGrid"))
         self.push_screen(HelpScreen(bindings, (family or "taxi") if has_grid else None, text))
+
+    def action_save_screenshot(self) -> None:
+        """Save the screen as SVG into the saves folder and say where (Textual's own screenshot
+        command writes into the working folder, not atomically and past a served session's quota)."""
+        # After the next refresh: the keys just before this one may not have reached the screen yet.
+        self.call_after_refresh(self._save_screenshot)
+
+    def _save_screenshot(self) -> None:
+        from taxi_tui.export.screenshot import save_screenshot_svg
+
+        try:
+            path = save_screenshot_svg(self.export_screenshot(), self.saves,
+                                       type(self.screen).__name__.removesuffix("Screen"))
+        except TaxiTuiError as exc:
+            self.notify(str(exc), title="Screenshot", severity="error")
+            return
+        self.notify(f"Saved the screen to {path}", title="Screenshot")
 
     def action_open(self) -> None:
         """List the replays and Q-tables in the saves folder and open the chosen one."""

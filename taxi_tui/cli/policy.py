@@ -8,8 +8,9 @@ or a list of names on a tie) and ``values`` (rows x columns: max Q).
 from __future__ import annotations
 
 import argparse
+import sys
 
-from taxi_tui.cli.common import add_env_options, add_saves_option, env_config, path_arg
+from taxi_tui.cli.common import add_env_options, add_saves_option, add_theme_option, env_config, path_arg
 from taxi_tui.engine.rl.policy import PASSENGER_PLACES
 
 DESTINATIONS = PASSENGER_PLACES[:4]
@@ -26,6 +27,9 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--optimal", action="store_true",
                         help="the exact optimum's map (value iteration) instead of a table's")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of the grid")
+    parser.add_argument("--svg", type=path_arg, metavar="OUT", help="also write the map as an SVG picture")
+    parser.add_argument("--png", type=path_arg, metavar="OUT", help="also write the map as a PNG picture")
+    add_theme_option(parser)
     add_saves_option(parser)
     parser.epilog = "example: taxi-tui policy --passenger Y --destination R   (the slice of state 328)"
 
@@ -61,6 +65,12 @@ def run(args: argparse.Namespace) -> int:
         start = None if table.meta.train is None else table.meta.train.q_init
         cut = policy_slice(env, table.q, passenger, destination, start)
         differs, source = disagreements(cut, optimal), printable(table.name)
+    for out, kind in ((args.svg, ".svg"), (args.png, ".png")):
+        if out is not None:
+            from taxi_tui.export.policy_export import export_policy
+
+            written = export_policy(env, cut, differs, f"{config.id}: {source}", out, kind, args.theme)
+            print(written, file=sys.stderr if args.json else sys.stdout)
     if args.json:
         data = cut.to_json()
         data["source"] = "optimal" if table is None else str(table.path)

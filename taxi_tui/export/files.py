@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import BinaryIO, Callable
 
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.files.atomic import write_atomic
+from taxi_tui.engine.files.atomic import NameTaken, write_atomic
 from taxi_tui.engine.files.reading import describe_os_error
 
 
@@ -15,17 +15,20 @@ class ExportError(TaxiTuiError):
     """A picture that cannot be made or written."""
 
 
-def write_picture(path: Path, write: Callable[[BinaryIO], None]) -> Path:
-    """Write ``path`` through ``write(file)`` atomically; an OSError becomes an :class:`ExportError`."""
+def write_picture(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bool = True) -> Path:
+    """Write ``path`` through ``write(file)`` atomically; an OSError becomes an :class:`ExportError`
+    (but :class:`~taxi_tui.engine.files.atomic.NameTaken`, with ``overwrite=False``, stays itself)."""
     try:
-        return write_atomic(Path(path), write)
+        return write_atomic(Path(path), write, overwrite=overwrite)
+    except NameTaken:
+        raise
     except OSError as exc:
         raise ExportError(f"cannot write {printable(path)}: {describe_os_error(exc)}") from None
 
 
-def write_text_picture(path: Path, text: str) -> Path:
+def write_text_picture(path: Path, text: str, *, overwrite: bool = True) -> Path:
     """Write an SVG (or any text) atomically, UTF-8."""
-    return write_picture(path, lambda f: f.write(text.encode("utf-8")))
+    return write_picture(path, lambda f: f.write(text.encode("utf-8")), overwrite=overwrite)
 
 
 def suffix_of(path: Path, known: tuple[str, ...], option: str) -> str:

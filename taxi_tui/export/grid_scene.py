@@ -52,13 +52,15 @@ def draw_tiles(scene: Scene, grid: GridMap, box: GridBox, pal: Palette, letters:
                 scene.add(Label(x + c * 0.82, y + c * 0.2, DESTINATION, pal["destination"], c * 0.3, bold=True))
 
 
-def draw_letter(scene: Scene, grid: GridMap, box: GridBox, row: int, col: int, pal: Palette) -> None:
-    """A tile's letter in its top-left corner (Taxi's pads; the grid worlds' S, H, G, C)."""
+def draw_letter(scene: Scene, grid: GridMap, box: GridBox, row: int, col: int, pal: Palette,
+                colour: str | None = None) -> None:
+    """A tile's letter in its top-left corner (Taxi's pads; the grid worlds' S, H, G, C), in its
+    tile's colour unless ``colour`` is given."""
     tile = grid.tile(row, col)
     named = bool(tile.strip()) and tile != "." and (grid.family == "taxi" or tile in "SGHC")
     if named:
         x, y = box.corner(row, col)
-        scene.add(Label(x + box.cell * 0.2, y + box.cell * 0.2, tile, ink_of(pal, tile_class(grid, tile)),
+        scene.add(Label(x + box.cell * 0.2, y + box.cell * 0.2, tile, colour or ink_of(pal, tile_class(grid, tile)),
                         box.cell * 0.3, bold=True))
 
 
@@ -100,11 +102,7 @@ def draw_pieces(scene: Scene, grid: GridMap, box: GridBox, pieces: Pieces, pal: 
     c = box.cell
     pos = pieces.position
     if isinstance(pos, TaxiState):
-        if pos.passenger != TAXI_IN_TAXI:
-            x, y = box.corner(*grid.locs[pos.passenger])
-            scene.add(Label(x + c / 2, y + c * 0.8, PASSENGER, pal["passenger"], c * 0.32, bold=True))
-        x, y = box.corner(*grid.locs[pos.destination])
-        scene.add(Label(x + c * 0.8, y + c * 0.2, DESTINATION, pal["destination"], c * 0.38, bold=True))
+        draw_marks(scene, grid, box, pos.passenger, pos.destination, pal)
     x, y = box.corner(pos.row, pos.col)
     text, fill = _body(pieces, pal)
     width = c * (0.8 if len(text) > 2 else 0.5)
@@ -112,6 +110,16 @@ def draw_pieces(scene: Scene, grid: GridMap, box: GridBox, pieces: Pieces, pal: 
               Label(x + c / 2, y + c / 2, text, pal["ink"] if fill != pal["error"] else pal["text"], c * 0.22,
                     bold=True))
     _draw_bump(scene, box, pieces, pal)
+
+
+def draw_marks(scene: Scene, grid: GridMap, box: GridBox, passenger: int, destination: int, pal: Palette) -> None:
+    """Taxi's waiting passenger ``●`` (none when aboard) and the destination ``★``."""
+    c = box.cell
+    if passenger != TAXI_IN_TAXI:
+        x, y = box.corner(*grid.locs[passenger])
+        scene.add(Label(x + c / 2, y + c * 0.8, PASSENGER, pal["passenger"], c * 0.32, bold=True))
+    x, y = box.corner(*grid.locs[destination])
+    scene.add(Label(x + c * 0.8, y + c * 0.2, DESTINATION, pal["destination"], c * 0.38, bold=True))
 
 
 def _body(pieces: Pieces, pal: Palette) -> tuple[str, str]:

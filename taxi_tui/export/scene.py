@@ -45,6 +45,15 @@ class Label:
     anchor: str = "m"
 
 
+#: The advance of a monospace character (DejaVu Sans Mono's), as a share of the text size.
+CHAR_WIDTH = 0.61
+
+
+def text_width(text: str, size: float) -> float:
+    """About how wide ``text`` is at ``size``, in pixels (monospace), for making room for it."""
+    return CHAR_WIDTH * size * len(text)
+
+
 @dataclass
 class Scene:
     """A picture of ``width`` x ``height`` pixels on ``background``; ``items`` painted in order."""
