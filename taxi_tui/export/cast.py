@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import asyncio
 import json
+import time
 from pathlib import Path
 
 from textual.drivers.headless_driver import HeadlessDriver
@@ -25,6 +26,9 @@ CAST_SIZE = (120, 40)
 HOLD = 1.5
 #: Shown before the viewer's first frame: hide the cursor, clear the screen.
 PRELUDE = "\x1b[?25l\x1b[2J\x1b[H"
+#: Waiting for a frame: how often to look, how long without a write means it is done, and the most
+#: to wait for one (a step that changes nothing on screen writes nothing).
+POLL, QUIET, FRAME_TIMEOUT = 0.005, 0.04, 2.0
 
 
 class Tape:
@@ -33,10 +37,15 @@ class Tape:
     def __init__(self) -> None:
         self.now = 0.0
         self.events: list[tuple[float, str]] = [(0.0, PRELUDE)]
+        #: How many writes came, and the wall clock of the last one (to tell when a frame is done).
+        self.writes = 0
+        self.last_write = time.monotonic()
 
     def write(self, data: str) -> None:
         if not data:
             return
+        self.writes += 1
+        self.last_write = time.monotonic()
         when, text = self.events[-1]
         if when >= self.now:
             self.events[-1] = (when, text + data)  # one event per moment, so times only increase
@@ -86,10 +95,21 @@ def record_cast(replay: Replay, check: ReplayCheck, saves: Path, speed: float) -
 
 
 async def _record(app: RecordedApp, tape: Tape, speed: float) -> None:
-    async with app.run_test(headless=False, size=CAST_SIZE) as pilot:
+    async with app.run_test(headless=False, size=CAST_SIZE):
         viewer = app.screen
-        await pilot.pause()
+        await _drawn(tape, 0)
         for position in range(1, viewer.length + 1):
             tape.now = HOLD + (position - 1) / speed
+            before = tape.writes
             viewer.seek(position)
-            await pilot.pause()
+            await _drawn(tape, before)
+
+
+async def _drawn(tape: Tape, before: int) -> None:
+    """Return once the screen has written since ``before`` writes and then gone quiet for a moment
+    (Textual draws a change within a frame or two; a busy machine only makes this wait longer)."""
+    deadline = time.monotonic() + FRAME_TIMEOUT
+    while time.monotonic() < deadline:
+        await asyncio.sleep(POLL)
+        if tape.writes > before and time.monotonic() - tape.last_write >= QUIET:
+            return

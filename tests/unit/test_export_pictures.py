@@ -1,0 +1,92 @@
+"""``--export``, ``--svg`` and ``--png``: pictures that open (Pillow, xml.etree) with what they must show."""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from helpers import run_cli
+
+PIL = pytest.importorskip("PIL.Image")
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+REPLAY = ASSETS / "replay-taxi-v4-human-from-328.json"
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def texts(path: Path) -> list[str]:
+    """The text of every ``<text>`` of an SVG (parsing it is the check that it is well-formed)."""
+    return [t.text or "" for t in ET.parse(path).getroot().iter(f"{SVG}text")]
+
+
+def test_a_replay_becomes_a_gif_with_a_frame_per_step(capsys, tmp_path):
+    out = tmp_path / "episode.gif"
+    result = run_cli(capsys, "replay", REPLAY, "--export", out)
+    assert result.returncode == 0, result.stderr
+    with PIL.open(out) as gif:
+        assert gif.format == "GIF" and gif.n_frames == 13  # the start and each of the 12 steps
+        assert gif.size[0] >= 300
+        gif.seek(gif.n_frames - 1)
+        assert gif.info["duration"] > 1000  # the end stays on screen before the loop
+    assert "13 frames" in result.stdout
+    assert not list(tmp_path.glob(".*.tmp"))  # written through a temporary name
+
+
+def test_one_step_of_a_replay_as_svg_shows_the_counter_the_marks_and_the_pads(capsys, tmp_path):
+    out = tmp_path / "step.svg"
+    assert run_cli(capsys, "replay", REPLAY, "--export", out, "--step", 2, "--theme", "taxi-high-contrast").returncode == 0
+    shown = texts(out)
+    # Step 2 is the wrong pickup: -1 then -10.
+    assert "Step 2 / 12" in shown and "reward -11" in shown and "1 penalty" in shown
+    assert {"R", "G", "Y", "B", "●", "★", "taxi!"} <= set(shown)
+    assert "pickup -10 (penalty)" in shown
+
+
+@pytest.mark.parametrize(("args", "says"), [
+    (("--export", "x.mp4"), "unknown suffix .mp4"),
+    (("--export", "x.gif", "--step", "3"), "--step picks the one frame of an .svg"),
+    (("--export", "x.svg", "--step", "13"), "steps 0 (the start) to 12"),
+    (("--export", "x.svg", "--theme", "solarized"), "no theme 'solarized'"),
+])
+def test_a_wrong_export_is_one_line_and_exit_2(capsys, tmp_path, args, says):
+    args = [str(tmp_path / a) if a.startswith("x.") else a for a in args]
+    result = run_cli(capsys, "replay", REPLAY, *args)
+    assert result.returncode == 2 and says in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not any(tmp_path.iterdir())
+
+
+def test_the_policy_map_as_svg_and_png(capsys, tmp_path, optimal_qtable):
+    svg, png = tmp_path / "map.svg", tmp_path / "map.png"
+    result = run_cli(capsys, "policy", "--qtable", optimal_qtable.path, "--svg", svg, "--png", png)
+    assert result.returncode == 0, result.stderr
+    shown = texts(svg)
+    assert "passenger at Y, destination R" in shown
+    assert "p" in shown and "15.0" in shown  # Y: pick up, worth the 20 less the 5 steps after it
+    assert {"R", "G", "Y", "B"} <= set(shown)
+    with PIL.open(png) as image:
+        assert image.format == "PNG" and image.size[0] >= 300
+
+
+def test_curves_as_svg_plot_each_run_and_name_it(capsys, tmp_path, optimal_qtable):
+    from taxi_tui.engine.files.storage import save_qtable
+    from taxi_tui.engine.rl.qlearning import Curves
+
+    returns = np.linspace(-400.0, 7.0, 200)
+    curves = Curves(returns, np.full(200, 20), np.zeros(200, dtype=np.int64),
+                    greedy_episodes=np.arange(20, 201, 20), greedy_returns=np.linspace(-200.0, 7.9, 10))
+    meta = {"env": optimal_qtable.env.to_json(), "train": None}
+    tables = [save_qtable(tmp_path / f"run{i}.npz", optimal_qtable.q, meta, curves=curves) for i in (1, 2)]
+    out = tmp_path / "curves.svg"
+    result = run_cli(capsys, "curves", *tables, "--svg", out)
+    assert result.returncode == 0, result.stderr
+    shown = " ".join(texts(out))
+    assert "greedy return (exact)" in shown and "training return (moving average)" in shown
+    assert "run1.npz" in shown and "run2.npz" in shown
+    lines = ET.parse(out).getroot().iter(f"{SVG}polyline")
+    # A line per run on each of the two plots (and the axes and grid lines besides).
+    assert sum(1 for line in lines if line.get("stroke-width") == "2.5") == 4
+    assert run_cli(capsys, "curves", *tables, "--svg", tmp_path / "c.png").returncode == 2
