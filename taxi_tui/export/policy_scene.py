@@ -20,12 +20,12 @@ SCALE_WIDTH = 2 * 16 + 52 + 5 * 54 + 90
 def policy_scene(view: MapView, grid: GridMap, title: str, pal: Palette) -> Scene:
     """``view`` on ``grid``, ``title`` above it and the colour scale under it."""
     cell = cell_size(grid)
-    box = GridBox(MARGIN, HEADER, cell)
     cut = view.cut
     marks = MARKS + ("; * not optimal" if view.differs is not None else "")
     texts = ((title, TITLE), (cut.title(), SUBTITLE), (marks, NOTE))
     width = int(max(2 * MARGIN + grid.cols * cell, SCALE_WIDTH, *(2 * MARGIN + text_width(t, size) for t, size in texts)))
     scene = Scene(width, int(HEADER + grid.rows * cell + FOOTER), pal["background"])
+    box = GridBox((width - grid.cols * cell) / 2, HEADER, cell)
     # FrozenLake's values lie within 0 and 1: one decimal would show most cells alike.
     places = 2 if view.edges[-1] - view.edges[0] < 5 else 1
     for row in range(grid.rows):
