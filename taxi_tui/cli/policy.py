@@ -10,7 +10,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from taxi_tui.cli.common import add_env_options, add_saves_option, add_theme_option, env_config, path_arg
+from taxi_tui.cli.common import (
+    add_env_options,
+    add_saves_option,
+    add_theme_option,
+    env_config,
+    path_arg,
+)
 from taxi_tui.engine.rl.policy import PASSENGER_PLACES
 
 DESTINATIONS = PASSENGER_PLACES[:4]

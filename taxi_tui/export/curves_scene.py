@@ -11,7 +11,14 @@ import numpy as np
 from taxi_tui.engine.rl.qlearning import Curves
 from taxi_tui.export.palette import Palette
 from taxi_tui.export.scene import Label, Line, Rect, Scene, text_width
-from taxi_tui.widgets.curves_plot import RUN_COLOURS, moving_average, round_ticks, thinned, tick_labels, window_for
+from taxi_tui.widgets.curves_plot import (
+    RUN_COLOURS,
+    moving_average,
+    round_ticks,
+    thinned,
+    tick_labels,
+    window_for,
+)
 
 WIDTH, PANEL, MARGIN, LEFT = 900, 300, 16, 90
 TITLE, TICK, LEGEND = 17, 13, 15

@@ -3,8 +3,9 @@ line."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
-from typing import BinaryIO, Callable
+from typing import BinaryIO
 
 from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.files.atomic import NameTaken, write_atomic

@@ -8,9 +8,10 @@ the glyphs but keeps the letters and numbers.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO, Sequence
+from typing import TYPE_CHECKING, BinaryIO
 
 from taxi_tui.export.files import ExportError
 from taxi_tui.export.scene import Label, Line, Rect, Scene
@@ -61,20 +62,20 @@ def paint(scene: Scene) -> Image.Image:
     for item in scene.items:
         if isinstance(item, Rect):
             box = (item.x, item.y, item.x + item.w, item.y + item.h)
-            width = int(round(item.width))
+            width = round(item.width)
             if item.radius:
                 draw.rounded_rectangle(box, item.radius, fill=item.fill, outline=item.outline, width=width)
             else:
                 draw.rectangle(box, fill=item.fill, outline=item.outline, width=width)
         elif isinstance(item, Line):
-            width = max(1, int(round(item.width)))
+            width = max(1, round(item.width))
             for start, end in zip(item.points, item.points[1:]):
                 if item.dash:
                     _dashed(draw, start, end, item.colour, width)
                 else:
                     draw.line((start, end), fill=item.colour, width=width)
         elif isinstance(item, Label):
-            draw.text((item.x, item.y), item.text, fill=item.colour, font=font(int(round(item.size)), item.bold),
+            draw.text((item.x, item.y), item.text, fill=item.colour, font=font(round(item.size), item.bold),
                       anchor=f"{item.anchor}m")
     return image
 

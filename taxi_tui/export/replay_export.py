@@ -7,7 +7,12 @@ from pathlib import Path
 
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.replay import Replay, ReplayCheck
-from taxi_tui.export.files import ExportError, suffix_of, write_picture, write_text_picture
+from taxi_tui.export.files import (
+    ExportError,
+    suffix_of,
+    write_picture,
+    write_text_picture,
+)
 from taxi_tui.export.palette import palette
 from taxi_tui.export.replay_frames import ReplayFrames
 
@@ -46,6 +51,6 @@ def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | 
 
     require_pillow()
     scenes = [frames.scene(p) for p in range(n + 1)]
-    durations = [int(round(1000 / speed))] * n + [LAST_FRAME_MS]
+    durations = [round(1000 / speed)] * n + [LAST_FRAME_MS]
     write_picture(out, lambda f: write_gif(f, scenes, durations))
     return f"wrote {printable(out)}: {n + 1} frames, {frames.width} x {frames.height} px"

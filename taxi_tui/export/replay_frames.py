@@ -9,7 +9,13 @@ from taxi_tui.engine.rl.envs import action_names, decode_state, make_env, penalt
 from taxi_tui.engine.rl.episode import StepRecord, Tally
 from taxi_tui.engine.rl.evaluate import reached_goal
 from taxi_tui.engine.rl.grid_map import DIRECTIONS, GridMap
-from taxi_tui.export.grid_scene import GridBox, cell_size, draw_lines, draw_pieces, draw_tiles
+from taxi_tui.export.grid_scene import (
+    GridBox,
+    cell_size,
+    draw_lines,
+    draw_pieces,
+    draw_tiles,
+)
 from taxi_tui.export.palette import Palette
 from taxi_tui.export.scene import Label, Scene
 from taxi_tui.widgets.grid_pieces import Pieces

@@ -14,8 +14,8 @@ ANCHORS = {"l": "start", "m": "middle", "r": "end"}
 
 def svg_text(scene: Scene, title: str = "") -> str:
     """``scene`` as an SVG document; ``title`` (shown by viewers on hover) is text, never markup."""
-    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{scene.width}" height="{scene.height}" '
-           f'viewBox="0 0 {scene.width} {scene.height}" font-family="{FONTS}">']
+    out = [(f'<svg xmlns="http://www.w3.org/2000/svg" width="{scene.width}" height="{scene.height}" '
+            f'viewBox="0 0 {scene.width} {scene.height}" font-family="{FONTS}">')]
     if title:
         out.append(f"<title>{escape(printable(title))}</title>")
     out.append(f'<rect width="100%" height="100%" fill="{scene.background}"/>')

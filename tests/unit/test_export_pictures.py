@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from helpers import run_cli
 
 PIL = pytest.importorskip("PIL.Image")
