@@ -33,8 +33,13 @@ def run(args: argparse.Namespace) -> int:
     replay = load_replay(args.path, saves=saves)
     check = resimulate(replay)
     if args.export is not None:
+        import sys
+
         from taxi_tui.export.replay_export import export_replay
 
+        if args.export.suffix.lower() == ".cast" and sys.stderr.isatty():
+            # No progress bar: the viewer being recorded holds stderr while it runs.
+            print(f"recording the replay viewer, {len(replay.steps)} steps, one at a time ...", file=sys.stderr)
         print(export_replay(replay, check, args.export, step=args.step, theme=args.theme, speed=args.speed,
                             saves=saves))
         return 0

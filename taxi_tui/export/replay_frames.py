@@ -23,6 +23,8 @@ from taxi_tui.widgets.grid_pieces import Pieces
 MARGIN, HEADER, FOOTER = 16, 76, 40
 #: Text sizes in pixels: the counter, the figures beside and under it.
 BIG, SMALL = 22, 17
+#: How an episode's end is told where "the goal" or "the end" says too little.
+ENDINGS = {("taxi", True): ": delivered", ("frozenlake", False): ": a hole"}
 
 
 class ReplayFrames:
@@ -88,7 +90,7 @@ class ReplayFrames:
             text += " (a wall)" if self.grid.family == "taxi" else " (the edge)"
         if last.terminated:
             goal = reached_goal(self.replay.env, last)
-            text += ": delivered" if goal and self.grid.family == "taxi" else ": the goal" if goal else ": the end"
+            text += ENDINGS.get((self.grid.family, goal), ": the goal" if goal else ": the end")
         elif last.truncated:
             text += ": out of time"
         return text
