@@ -97,39 +97,38 @@ def write_png(handle: BinaryIO, scene: Scene) -> None:
 def write_gif(handle: BinaryIO, scenes: Sequence[Scene], durations: Sequence[int]) -> None:
     """An animated GIF of ``scenes``, each shown ``durations`` milliseconds, looping.
 
-    Every frame takes one palette, made once from every colour the scenes name and a few frames
-    (for the shades of the text's edges): quantizing each frame on its own costs ten times more,
-    and a palette from one frame alone misses the colours that come later (the loaded taxi).
+    Every frame takes one palette, made once from every colour the scenes name and the first and
+    last frames (for the shades of the text's edges): quantizing each frame on its own costs ten
+    times more, and a palette from one frame alone misses the colours that come later (the loaded
+    taxi). Each frame is kept only in that palette (a byte a pixel, not three).
     """
     from PIL import Image
 
-    images = [paint(s) for s in scenes]
-    shared = _palette_image(images, scenes)
-    frames = [image.quantize(palette=shared, dither=Image.Dither.NONE) for image in images]
+    shared = _palette_image([paint(scenes[0]), paint(scenes[-1])], scenes)
+    frames = [paint(scene).quantize(palette=shared, dither=Image.Dither.NONE) for scene in scenes]
     frames[0].save(handle, format="GIF", save_all=True, append_images=frames[1:], duration=list(durations),
                    loop=0, disposal=1)
 
 
-#: Frames sampled for the palette's shades (and the last one), and the side of a named colour's block in it.
-PALETTE_FRAMES, SWATCH = 1, 24
+#: The side of a named colour's block in the palette's picture.
+SWATCH = 24
 
 
-def _palette_image(images: list[Image.Image], scenes: Sequence[Scene]) -> Image.Image:
+def _palette_image(sample: list[Image.Image], scenes: Sequence[Scene]) -> Image.Image:
+    """A picture of ``sample`` and of every colour ``scenes`` name, quantized: the GIF's palette."""
     from PIL import Image
 
     named = sorted({scene.background for scene in scenes} | {c for scene in scenes for item in scene.items
                                                              for c in _colours(item) if c})
-    step = max(1, len(images) // PALETTE_FRAMES)
-    sample = images[::step][:PALETTE_FRAMES] + [images[-1]]
     width = max(image.width for image in sample)
     # The named colours in large blocks, so the quantizer keeps each of them exactly.
-    rows = -(-len(named) * SWATCH // width)
+    per_row = width // SWATCH
+    rows = -(-len(named) // per_row)
     board = Image.new("RGB", (width, sum(i.height for i in sample) + rows * SWATCH * 8), scenes[0].background)
     y = 0
     for image in sample:
         board.paste(image, (0, y))
         y += image.height
-    per_row = width // SWATCH
     for i, colour in enumerate(named):
         x, row = (i % per_row) * SWATCH, i // per_row
         board.paste(colour, (x, y + row * SWATCH * 8, x + SWATCH, y + (row + 1) * SWATCH * 8))

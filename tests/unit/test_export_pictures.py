@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
+from taxi_tui.export.palette import palette
+
 PIL = pytest.importorskip("PIL.Image")
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
@@ -21,6 +23,10 @@ def texts(path: Path) -> list[str]:
     return [t.text or "" for t in ET.parse(path).getroot().iter(f"{SVG}text")]
 
 
+def _rgb(colour: str) -> tuple[int, int, int]:
+    return tuple(int(colour[i:i + 2], 16) for i in (1, 3, 5))
+
+
 def test_a_replay_becomes_a_gif_with_a_frame_per_step(capsys, tmp_path):
     out = tmp_path / "episode.gif"
     result = run_cli(capsys, "replay", REPLAY, "--export", out)
@@ -28,6 +34,9 @@ def test_a_replay_becomes_a_gif_with_a_frame_per_step(capsys, tmp_path):
     with PIL.open(out) as gif:
         assert gif.format == "GIF" and gif.n_frames == 13  # the start and each of the 12 steps
         assert gif.size[0] >= 300
+        gif.seek(7)  # the passenger aboard: the loaded taxi's colour, exactly, though the first frame lacks it
+        colours = {colour for _, colour in gif.convert("RGB").getcolors(1 << 16)}
+        assert _rgb(palette("textual-dark")["taxi-loaded"]) in colours
         gif.seek(gif.n_frames - 1)
         assert gif.info["duration"] > 1000  # the end stays on screen before the loop
     assert "13 frames" in result.stdout
