@@ -2,12 +2,14 @@
 
 Pillow is imported here only, and this module only where a raster is asked for, so the app and the
 other commands never load it. The text is set in DejaVu Sans Mono where it is installed (it has
-the terminal's ``●``, ``★`` and box glyphs); without it, in Pillow's own font, which lacks some of
-the glyphs but keeps the letters and numbers.
+the terminal's ``●``, ``★``, arrows and blocks); without it, in Pillow's own font, which lacks
+them: the passenger and the destination are drawn as shapes then, and the other marks as the
+nearest ASCII, so the letters and numbers stay and no mark becomes an empty box.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
@@ -23,6 +25,9 @@ FONT_FOLDERS = ("/usr/share/fonts/truetype/dejavu", "/usr/share/fonts/dejavu", "
                 "/usr/local/share/fonts", "/Library/Fonts", str(Path.home() / ".fonts"))
 FONT_FILES = {False: "DejaVuSansMono.ttf", True: "DejaVuSansMono-Bold.ttf"}
 DASH = 4
+#: Without DejaVu: what stands for the marks Pillow's own font has no glyph for.
+ASCII_MARKS = str.maketrans({"●": "o", "★": "*", "○": "o", "▒": "#", "■": "#", "·": ".", "↑": "^", "↓": "v",
+                             "←": "<", "→": ">"})
 
 
 def require_pillow() -> None:
@@ -75,9 +80,28 @@ def paint(scene: Scene) -> Image.Image:
                 else:
                     draw.line((start, end), fill=item.colour, width=width)
         elif isinstance(item, Label):
-            draw.text((item.x, item.y), item.text, fill=item.colour, font=font(round(item.size), item.bold),
-                      anchor=f"{item.anchor}m")
+            _text(draw, item)
     return image
+
+
+def _text(draw, item: Label) -> None:
+    text, size = item.text, round(item.size)
+    if font_file(item.bold) is None and font_file(False) is None:
+        if text in ("●", "★"):
+            _mark(draw, text, item.x, item.y, size * 0.35, item.colour)
+            return
+        text = text.translate(ASCII_MARKS)
+    draw.text((item.x, item.y), text, fill=item.colour, font=font(size, item.bold), anchor=f"{item.anchor}m")
+
+
+def _mark(draw, glyph: str, x: float, y: float, r: float, colour: str) -> None:
+    """``●`` as a disc, ``★`` as a five-pointed star, of radius ``r`` around (x, y)."""
+    if glyph == "●":
+        draw.ellipse((x - r, y - r, x + r, y + r), fill=colour)
+        return
+    points = [(x + (r if k % 2 == 0 else r * 0.45) * math.sin(k * math.pi / 5),
+               y - (r if k % 2 == 0 else r * 0.45) * math.cos(k * math.pi / 5)) for k in range(10)]
+    draw.polygon(points, fill=colour)
 
 
 def _dashed(draw, start: tuple[float, float], end: tuple[float, float], colour: str, width: int) -> None:

@@ -98,3 +98,18 @@ def test_curves_as_svg_plot_each_run_and_name_it(capsys, tmp_path, optimal_qtabl
     # A line per run on each of the two plots (and the axes and grid lines besides).
     assert sum(1 for line in lines if line.get("stroke-width") == "2.5") == 4
     assert run_cli(capsys, "curves", *tables, "--svg", tmp_path / "c.png").returncode == 2
+
+
+def test_without_dejavu_the_marks_are_shapes_and_ascii_not_empty_boxes(monkeypatch):
+    from taxi_tui.export import raster
+    from taxi_tui.export.scene import Label, Scene
+
+    monkeypatch.setattr(raster, "font_file", lambda bold: None)
+    raster.font.cache_clear()
+    try:
+        scene = Scene(120, 40, "#000000", [Label(20, 20, "★", "#ff00ff", 30), Label(80, 20, "taxi●", "#ffffff", 14)])
+        image = raster.paint(scene)
+    finally:
+        raster.font.cache_clear()
+    assert image.getpixel((20, 20)) == (255, 0, 255)  # the star's middle, filled
+    assert "taxi●".translate(raster.ASCII_MARKS) == "taxio"
