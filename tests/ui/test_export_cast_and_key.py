@@ -42,11 +42,11 @@ async def test_w_saves_the_screen_as_svg_into_the_saves_folder(isolated_saves):
     said, notify = [], app.notify
     app.notify = lambda message, **kwargs: (said.append(message), notify(message, **kwargs))
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.press("n", "n", "w", "w")
-        await wait_for(pilot, lambda: len(list(isolated_saves.glob("screenshot-*.svg"))) == 2, "two screenshots")
-        saved = sorted(isolated_saves.glob("screenshot-*.svg"))
-        # The two within one second do not overwrite each other; none is left half written.
-        assert saved[0].name.startswith("screenshot-replayviewer-") and not list(isolated_saves.glob(".*.tmp"))
-        root = ET.parse(saved[0]).getroot()
-        assert "Step\xa02\xa0/\xa012" in "".join(root.itertext())  # the keys before it are on it
-        assert any(str(isolated_saves) in m and m.startswith("Saved the screen to") for m in said)
+        app.screen.seek(2)
+        await pilot.press("w")
+        await wait_for(pilot, lambda: any(isolated_saves.glob("screenshot-*.svg")), "the screenshot")
+        (saved,) = isolated_saves.glob("screenshot-*.svg")
+        assert saved.name.startswith("screenshot-replayviewer-") and not list(isolated_saves.glob(".*.tmp"))
+        root = ET.parse(saved).getroot()
+        assert "Step\xa02\xa0/\xa012" in "".join(root.itertext())  # what changed just before is on it
+        assert any(str(saved) in m and m.startswith("Saved the screen to") for m in said)

@@ -113,3 +113,15 @@ def test_without_dejavu_the_marks_are_shapes_and_ascii_not_empty_boxes(monkeypat
         raster.font.cache_clear()
     assert image.getpixel((20, 20)) == (255, 0, 255)  # the star's middle, filled
     assert "taxi●".translate(raster.ASCII_MARKS) == "taxio"
+
+
+def test_two_screenshots_in_one_second_get_two_names(tmp_path):
+    from datetime import datetime
+
+    from taxi_tui.export.screenshot import save_screenshot_svg
+
+    when = datetime(2025, 1, 2, 3, 4, 5)
+    first, second = (save_screenshot_svg(f"<svg>{i}</svg>", tmp_path, "DriveScreen", when) for i in (1, 2))
+    assert (first.name, second.name) == ("screenshot-drivescreen-20250102-030405.svg",
+                                         "screenshot-drivescreen-20250102-030405-2.svg")
+    assert first.read_text() == "<svg>1</svg>"
