@@ -157,5 +157,5 @@ def add_theme_option(parser: argparse.ArgumentParser) -> None:
     """``--theme``: the colours of an exported picture (checked by :mod:`taxi_tui.export.palette`,
     so that parsing does not load Textual's themes)."""
     parser.add_argument("--theme", default="textual-dark", metavar="NAME",
-                        help="the colours of an exported picture: textual-dark (default), textual-light or "
-                             "taxi-high-contrast (for projectors)")
+                        help="the colours of an exported picture: textual-dark (default), textual-light, "
+                             "taxi-high-contrast (for projectors) or another of Textual's themes (nord ...)")

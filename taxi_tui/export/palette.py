@@ -14,9 +14,6 @@ from textual.theme import BUILTIN_THEMES, Theme
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 
-#: The themes a picture can take (the ones ``t`` cycles through in the app).
-PICTURE_THEMES = THEMES
-
 
 @dataclass(frozen=True)
 class Palette:
@@ -30,11 +27,14 @@ class Palette:
 
 
 def theme_of(name: str) -> Theme:
-    """The Textual theme called ``name`` (Textual's own, or taxi-tui's high contrast)."""
+    """The Textual theme called ``name``: taxi-tui's high contrast, or any of Textual's own."""
     if name == HIGH_CONTRAST.name:
         return HIGH_CONTRAST
-    if name not in BUILTIN_THEMES:
-        raise TaxiTuiError(f"no theme {name!r}: choose one of {', '.join(PICTURE_THEMES)}")
+    # The ANSI themes are the terminal's own colours, which no picture can know.
+    known = sorted(n for n in BUILTIN_THEMES if n not in THEMES and not n.startswith("ansi-"))
+    if name not in known and name not in THEMES:
+        raise TaxiTuiError(f"no theme {name!r} for a picture: choose {', '.join(THEMES)} or another of "
+                           f"Textual's ({', '.join(known[:4])} ...)")
     return BUILTIN_THEMES[name]
 
 
