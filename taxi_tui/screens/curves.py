@@ -24,7 +24,8 @@ from taxi_tui.widgets.curves_plot import RunsPlot
 from taxi_tui.widgets.key_footer import KeyFooter
 
 MAX_RUNS = 4
-COLUMNS = ("run", "alpha", "gamma", "epsilon", "Q0", "episodes", "greedy return", "optimal")
+#: The results first after the run's name: at 80 columns they are what stays in view.
+COLUMNS = ("run", "greedy return", "optimal", "episodes", "alpha", "gamma", "epsilon", "Q0")
 
 
 def run_label(table: QTable) -> str:
@@ -50,15 +51,14 @@ def greedy_cell(summary: Summary) -> str:
 
 def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
     train, summary = table.meta.train, table.meta.summary
-    cells = [label]
+    cells = [label, "" if summary is None else greedy_cell(summary),
+             "" if summary is None or summary.optimal_starts is None
+             else f"{summary.optimal_starts}/{summary.total_starts}",
+             "" if table.meta.episodes is None else f"{table.meta.episodes:,}"]
     if train is None:
         cells += ["", "", "", ""]
     else:
         cells += [train.alpha.describe(), train.gamma.describe(), train.epsilon.describe(), f"{train.q_init:g}"]
-    cells.append("" if table.meta.episodes is None else f"{table.meta.episodes:,}")
-    cells.append("" if summary is None else greedy_cell(summary))
-    cells.append("" if summary is None or summary.optimal_starts is None
-                 else f"{summary.optimal_starts}/{summary.total_starts}")
     return tuple(Text(printable(c)) for c in cells)
 
 

@@ -17,6 +17,7 @@ from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.tables import comparison_rows
+from taxi_tui.screens.curves import COLUMNS
 from taxi_tui.engine.teaching.lesson import load_pages
 from taxi_tui.engine.training import train_and_save
 from taxi_tui.screens.help import HelpScreen, key_displays
@@ -111,9 +112,15 @@ async def test_the_curves_table_shows_its_last_column_and_an_exact_greedy_return
         await pilot.pause()
         grid = app.screen.query_one(DataTable)
         assert grid.virtual_size.width <= grid.scrollable_content_region.width
-        assert str(grid.get_row_at(0)[6]).endswith("exact")
+        assert str(grid.get_row_at(0)[COLUMNS.index("greedy return")]).endswith("exact")
         await pilot.press("x")
         assert app.screen.query_one(RunsPlot).share
+        # At 80x24 the table scrolls sideways: the results come first, in view beside the run's name.
+        await pilot.resize_terminal(80, 24)
+        await pilot.pause()
+        results = COLUMNS.index("optimal") + 1
+        shown = sum(column.get_render_width(grid) for column in list(grid.columns.values())[:results])
+        assert shown <= grid.scrollable_content_region.width
 
 
 class StatsApp(App):
