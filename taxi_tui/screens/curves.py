@@ -5,6 +5,7 @@ hyperparameters and evaluation side by side. The tutorial's "tune the hyperparam
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from pathlib import Path
 
 from rich.text import Text
@@ -12,6 +13,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
+from textual.message import Message
 from textual.screen import Screen
 from textual.widgets import DataTable, Header, SelectionList, Static
 
@@ -24,6 +26,8 @@ from taxi_tui.widgets.curves_plot import RunsPlot
 from taxi_tui.widgets.key_footer import KeyFooter
 
 MAX_RUNS = 4
+#: Tables listed from the saves folder, the newest first (a class's folder can hold hundreds).
+MAX_LISTED = 200
 #: The results first after the run's name: at 80 columns they are what stays in view.
 COLUMNS = ("run", "greedy return", "optimal", "episodes", "alpha", "gamma", "epsilon", "Q0")
 
@@ -84,23 +88,43 @@ class CurvesScreen(Screen):
         Binding("escape", "close", "Close", tooltip="Close the comparison of curves."),
     ]
 
+    @dataclass
+    class TablesRead(Message):
+        """The saves folder's other tables of the env, read in a thread."""
+
+        tables: list[QTable]
+
     def __init__(self, env: EnvConfig, folder: Path, chosen: tuple[Path, ...] = ()) -> None:
         super().__init__()
         self.env = env
-        self.tables: list[QTable] = []
-        for path in [*chosen, *(p for p in list_qtables(folder) if p not in chosen)]:
+        self.folder = folder
+        # The tables named on the command line (at most four) are read now, the folder's later.
+        self.tables: list[QTable] = self._read(chosen)
+        self.chosen = {str(p) for p in chosen}
+        self.reading = True
+
+    def _read(self, paths) -> list[QTable]:
+        tables = []
+        for path in paths:
             try:
                 table = load_qtable(path)
             except SaveError:
                 continue
-            if table.env.same_env(env):
-                self.tables.append(table)
-        self.chosen = {str(p) for p in chosen}
+            if table.env.same_env(self.env):
+                tables.append(table)
+        return tables
+
+    def _read_folder(self) -> None:
+        # A class's saves folder can hold hundreds of tables: read in a thread, the newest first, so
+        # the screen answers meanwhile (reading them all on the UI thread held its first frame).
+        known = {Path(p) for p in self.chosen}
+        paths = [p for p in list_qtables(self.folder) if p not in known][:MAX_LISTED]
+        self.post_message(self.TablesRead(self._read(paths)))
 
     def compose(self) -> ComposeResult:
         yield Header()
         with Horizontal(id="curves-body"):
-            yield SelectionList[int](*((Text(f"{run_label(t)}: {t.name}"), i, str(t.path) in self.chosen)
+            yield SelectionList[int](*((Text(f"{run_label(t)}: {t.name}"), i, True)
                                        for i, t in enumerate(self.tables)), id="curves-pick")
             with Vertical(id="curves-right"):
                 yield RunsPlot(id="curves-plot")
@@ -112,11 +136,25 @@ class CurvesScreen(Screen):
         self.title = "taxi-tui: runs compared by their curves"
         self.sub_title = describe_env(self.env)
         self.query_one(DataTable).add_columns(*COLUMNS)
-        summaries = [t.meta.summary for t in self.tables if t.meta.summary is not None]
-        self.query_one(RunsPlot).optimum = summaries[0].optimum_return if summaries else None
+        self._set_optimum()
         self._show()
         # The table's names are in the runs' colours on the plot, which follow the theme.
         self.app.theme_changed_signal.subscribe(self, lambda _theme: self._show())
+        self.run_worker(self._read_folder, thread=True, exclusive=True, name="read the saved tables")
+
+    def _set_optimum(self) -> None:
+        summaries = [t.meta.summary for t in self.tables if t.meta.summary is not None]
+        self.query_one(RunsPlot).optimum = summaries[0].optimum_return if summaries else None
+
+    def on_curves_screen_tables_read(self, message: TablesRead) -> None:
+        self.reading = False
+        picker = self.query_one(SelectionList)
+        first = len(self.tables)
+        self.tables.extend(message.tables)
+        picker.add_options((Text(f"{run_label(t)}: {t.name}"), first + i, False)
+                           for i, t in enumerate(message.tables))
+        self._set_optimum()
+        self._show()
 
     @on(SelectionList.SelectedChanged)
     def _chosen(self) -> None:
@@ -140,7 +178,9 @@ class CurvesScreen(Screen):
             first = Text(f"■ {cells[0].plain}", style=colour) if colour else Text(f"  {cells[0].plain} (no curves)")
             grid.add_row(first, *cells[1:])
         note = self.query_one("#curves-note", Static)
-        if not self.tables:
+        if not self.tables and self.reading:
+            note.update("Reading the saved tables…")
+        elif not self.tables:
             note.update(f"No saved tables for {describe_env(self.env)} yet: train some (ctrl+t, taxi-tui train).")
         elif len(picked) < 2:
             note.update("Choose two to four runs on the left (space or a click). g: greedy or training return.")

@@ -20,7 +20,7 @@ from taxi_tui.engine.files.storage import load_qtable
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.engine.training import train_and_save
 from taxi_tui.screens.compare import CompareScreen
-from taxi_tui.screens.curves import CurvesScreen
+from taxi_tui.screens.curves import COLUMNS, CurvesScreen
 from taxi_tui.screens.quiz import QuizScreen
 from taxi_tui.settings import TeachSettings
 from taxi_tui.widgets.curves_plot import RunsPlot
@@ -104,7 +104,7 @@ async def test_three_runs_compared_by_their_curves(isolated_saves):
             assert np.array_equal(curves.greedy_returns, load_qtable(table.path).curves.greedy_returns)
         grid = screen.query_one(DataTable)
         assert grid.row_count == 3
-        alphas = [str(grid.get_row_at(i)[1]) for i in range(3)]
+        alphas = [str(grid.get_row_at(i)[COLUMNS.index("alpha")]) for i in range(3)]
         assert alphas == ["0.1", "1", "1"]
         # Deselecting one takes it off the plot and the table.
         screen.query_one(SelectionList).deselect(2)
@@ -175,3 +175,18 @@ async def test_a_comparison_without_a_table_says_how_to_get_one(make_app):
 def test_quiz_env_is_the_tables(optimal_qtable):
     screen = QuizScreen(make_env(optimal_qtable.env), optimal_qtable)
     assert screen.quiz.q is optimal_qtable.q
+
+
+async def test_the_curves_screen_reads_the_folder_in_a_thread_and_lists_it_after(isolated_saves):
+    """The tables named are shown at once; the saves folder's others come when read (off the UI thread)."""
+    isolated_saves.mkdir(parents=True, exist_ok=True)
+    named, other = saved_run(isolated_saves, "named"), saved_run(isolated_saves, "other", alpha=1.0)
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="curves", env=EnvConfig(), chosen=(named.path,)))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        assert [t.path for t in screen.tables[:1]] == [named.path]
+        await wait_for(pilot, lambda: not screen.reading, "the folder's tables")
+        await pilot.pause()
+        picker = screen.query_one(SelectionList)
+        assert [t.path for t in screen.tables] == [named.path, other.path]
+        assert picker.option_count == 2 and picker.selected == [0]
