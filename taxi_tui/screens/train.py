@@ -90,8 +90,9 @@ class TrainScreen(TaxiScreen):
         with TabbedContent(initial=TRAIN_TAB):
             with TabPane("Train", id=TRAIN_TAB):
                 yield TrainPanel(self.env, self.app.saves, id="train-panel")
-            with TabPane("Grid search", id=SEARCH_TAB):
-                yield SearchPanel(self.env, workers=self.workers_default, id="search-panel")
+            # The search tab is filled when first shown: most visits only train, and its form
+            # and table were a third of what the screen cost to open.
+            yield TabPane("Grid search", id=SEARCH_TAB)
         yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
@@ -105,7 +106,25 @@ class TrainScreen(TaxiScreen):
 
     @property
     def searching(self) -> bool:
-        return self.query_one(SearchPanel).running
+        search = self._search()
+        return search is not None and search.running
+
+    def _search(self) -> SearchPanel | None:
+        """The search tab's panel, once the tab has been shown."""
+        found = self.query(SearchPanel)
+        return found.first() if found else None
+
+    async def _open_search(self) -> SearchPanel:
+        search = self._search()
+        if search is None:
+            search = SearchPanel(self.env, workers=self.workers_default, id="search-panel")
+            await self.query_one(f"#{SEARCH_TAB}", TabPane).mount(search)
+        return search
+
+    def _cancel_search(self) -> None:
+        search = self._search()
+        if search is not None:
+            search.cancel()
 
     @property
     def qtable(self) -> QTable | None:
@@ -140,17 +159,17 @@ class TrainScreen(TaxiScreen):
 
     def action_close(self) -> None:
         self.query_one(TrainPanel).cancel()
-        self.query_one(SearchPanel).cancel()
+        self._cancel_search()
         self.dismiss(None)
 
-    def action_show_tab(self, tab: str) -> None:
+    async def action_show_tab(self, tab: str) -> None:
         """Show a tab and focus its first field.
 
         Focus moves first: a focused widget inside the old pane would switch the tabs back.
         """
         self.set_focus(None)
+        panel = self.query_one(TrainPanel) if tab == TRAIN_TAB else await self._open_search()
         self.query_one(TabbedContent).active = tab
-        panel = self.query_one(TrainPanel) if tab == TRAIN_TAB else self.query_one(SearchPanel)
         self.call_after_refresh(panel.focus_first)
 
     def action_start(self) -> None:
@@ -158,19 +177,19 @@ class TrainScreen(TaxiScreen):
         self.query_one(TrainPanel).start()
         self.refresh_bindings()
 
-    def action_search(self) -> None:
+    async def action_search(self) -> None:
         """Run the grid search with the search tab's lists."""
-        self.query_one(SearchPanel).start()
+        (await self._open_search()).start()
         self.refresh_bindings()
 
     def action_cancel(self) -> None:
         self.query_one(TrainPanel).cancel()
-        self.query_one(SearchPanel).cancel()
+        self._cancel_search()
 
     def action_drive(self) -> None:
         """Hand the trained table to the screen below, for the Q-agent to drive with."""
         if self.qtable is not None:
-            self.query_one(SearchPanel).cancel()
+            self._cancel_search()
             self.dismiss(self.qtable)
 
     @on(TrainPanel.Trained)
@@ -180,13 +199,15 @@ class TrainScreen(TaxiScreen):
         self.refresh_bindings()
 
     @on(SearchPanel.ConfigChosen)
-    def _config_chosen(self, event: SearchPanel.ConfigChosen) -> None:
+    async def _config_chosen(self, event: SearchPanel.ConfigChosen) -> None:
         self.query_one(TrainPanel).fill(event.config)
-        self.action_show_tab(TRAIN_TAB)
+        await self.action_show_tab(TRAIN_TAB)
         c = event.config
         self.notify(f"alpha {c.alpha.describe()}, gamma {c.gamma.describe()}, epsilon {c.epsilon.describe()}, "
                     f"Q starts at {c.q_init:g}", title="Copied into the Train tab", timeout=4)
 
     @on(TabbedContent.TabActivated)
-    def _tab_activated(self) -> None:
+    async def _tab_activated(self, event: TabbedContent.TabActivated) -> None:
+        if event.pane.id == SEARCH_TAB:  # a click on the tab, not f3
+            await self._open_search()
         self.refresh_bindings()

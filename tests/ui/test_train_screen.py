@@ -13,7 +13,7 @@ from textual.widgets import DataTable, Input, Select, Static, TabbedContent
 
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.help import HelpScreen
-from taxi_tui.screens.train import TrainScreen
+from taxi_tui.screens.train import SEARCH_TAB, TrainScreen
 from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.search_panel import SearchPanel
 from taxi_tui.widgets.train_panel import TrainPanel
@@ -216,3 +216,14 @@ async def test_grid_search_ranks_rows_and_a_row_fills_the_train_tab(make_app):
         assert screen.query_one("#epsilon", Input).value == "0.1"
         assert screen.query_one("#episodes", Input).value == "400"
         assert screen.query_one("#preset", Select).value == "custom"
+
+
+async def test_the_search_tab_is_filled_when_first_shown(make_app):
+    """Opening the screen to train builds no search form (a third of the screen's opening cost)."""
+    app = make_app()
+    async with app.run_test(size=SIZE) as pilot:
+        screen = await open_train(app, pilot)
+        assert not screen.query(SearchPanel) and not screen.searching
+        await pilot.click(f"#--content-tab-{SEARCH_TAB}")  # a click on the tab, not f3
+        await pilot.pause()
+        assert screen.query_one(TabbedContent).active == SEARCH_TAB and screen.query(SearchPanel)
