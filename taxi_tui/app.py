@@ -100,8 +100,18 @@ class TaxiApp(App[int]):
         self.settings = settings or PlaySettings()
         self.register_theme(HIGH_CONTRAST)
         self.key_filter = KeyStormFilter()
+        self._lesson_materials = None
         #: Until when each notification shown (message, title, severity) stays on screen.
         self._showing: dict[tuple[str, str, str], float] = {}
+
+    def lesson_materials(self):
+        """What the lesson computes (its table, the comparison, the runs), once per app: the
+        lesson opened again shows its pages at once instead of computing them again."""
+        if self._lesson_materials is None:
+            from taxi_tui.engine.teaching.lesson import Materials  # not for the first frame
+
+            self._lesson_materials = Materials()
+        return self._lesson_materials
 
     def run(self, *args, headless: bool = False, **kwargs):
         """Run the app in a terminal; ends within a bounded time however it ends (see

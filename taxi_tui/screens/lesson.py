@@ -79,7 +79,7 @@ class LessonScreen(TaxiScreen):
         super().__init__()
         self.pages = pages
         self.index = min(max(start, 0), len(pages) - 1)
-        self.materials = materials or Materials()
+        self.materials = materials
         self.clock = clock
 
     @property
@@ -118,6 +118,9 @@ class LessonScreen(TaxiScreen):
                 button = Button(label, id=button_id, compact=True)
                 button.can_focus = False  # the page's keys (space, arrows) stay the board's
                 yield button
+        if self.materials is None:
+            shared = getattr(self.app, "lesson_materials", None)
+            self.materials = shared() if shared is not None else Materials()
         yield LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
         yield KeyFooter(compact=True)
 

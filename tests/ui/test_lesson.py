@@ -225,3 +225,19 @@ async def test_a_teachers_own_pages_are_text_not_markup(make_app, tmp_path, less
         assert title(screen) == "Page 1 of 1 · [b]Mine[/b]"
         markdown = screen.query_one(Markdown)
         assert "[red]class[/red]" in markdown.source and "\x1b" not in markdown.source
+
+
+async def test_the_lesson_opened_again_reuses_what_it_computed(make_app, lesson_materials):
+    """h, esc, h: the second lesson has the first one's table, comparison and runs (it once computed
+    them all again: seconds before the pages that show them could be drawn)."""
+    app = make_app()
+    async with app.run_test(size=SMALL) as pilot:
+        first = app.lesson_materials()
+        first.table, first.comparison, first.hyper = (lesson_materials.table, lesson_materials.comparison,
+                                                      lesson_materials.hyper)
+        for _ in range(2):
+            await pilot.press("h")
+            await wait_for(pilot, lambda: isinstance(app.screen, LessonScreen), "the lesson")
+            assert app.screen.materials is first
+            await pilot.press("escape")
+            await wait_for(pilot, lambda: isinstance(app.screen, DriveScreen), "back to the drive screen")
