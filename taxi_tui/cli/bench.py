@@ -36,6 +36,9 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve, then a "
                              "rebinding attempt and a flood of malformed requests while a tab plays (needs "
                              "taxi-tui[serve]; about two minutes)")
+    parser.add_argument("--presets", action="store_true",
+                        help="also search each env family's default preset and check it on 100 held-out seeds "
+                             "(greedy policy against the exact optimum; the README's table; minutes)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.epilog = "example: taxi-tui bench --ui"
 
@@ -130,6 +133,11 @@ def run(args: argparse.Namespace) -> int:
 
         say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames; a rebinding and a flood ...")
         data["serve"] = measure_serve(flood_size=FLOOD)
+    if args.presets:
+        from taxi_tui.cli.bench_presets import measure_presets
+
+        say("  default presets: a grid per env family on seeds 0-4, then the default on held-out seeds ...")
+        data["presets"] = measure_presets(say=say)
     if args.json:
         print_json(data)
         return 0
@@ -148,6 +156,10 @@ def run(args: argparse.Namespace) -> int:
 
         for line in format_ui(data["ui"]):
             print(f"app: {line}")
+    if "presets" in data:
+        from taxi_tui.cli.bench_presets import format_presets
+
+        print("\n".join(format_presets(data["presets"])))
     if "serve" in data:
         from taxi_tui.cli.bench_serve import format_serve
 

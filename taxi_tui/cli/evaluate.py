@@ -44,6 +44,12 @@ def table_lines(data: dict) -> tuple[str, list[str], list[list[str]], str | None
     if opt:
         note = (f"Q-agent optimal from {opt['optimal_starts']}/{opt['total_starts']} start states "
                 f"(greedy mean return {opt['mean_return']:.2f}, optimum {opt['optimum_return']:.2f})")
+    elif data.get("greedy_return") is not None:
+        from taxi_tui.engine.rl.evaluate import attainment
+
+        value, best = data["greedy_return"], data["optimum"]["mean_return"]
+        note = (f"Q-agent's greedy policy: exact expected return {value:.3f}, optimum {best:.3f} "
+                f"({attainment(value, best):.0%}, within {data['optimum']['horizon']} steps)")
     from taxi_tui.engine.rl.envs import family_of
 
     return title, headers, comparison_rows(columns, data["optimum"], family=family_of(data["env"]["id"])), note

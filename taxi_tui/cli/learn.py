@@ -10,7 +10,7 @@ from taxi_tui.cli.train import add_hyperparameter_options, config_from_args
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     add_env_options(parser)
-    add_hyperparameter_options(parser, default_preset="tutorial")
+    add_hyperparameter_options(parser, default_help="tutorial on Taxi; elsewhere the env's own, as for train")
     add_seed_option(parser)
     parser.add_argument("--qtable", type=path_arg, metavar="PATH",
                         help="go on learning from this table (default: start from the initial Q)")
@@ -30,9 +30,10 @@ def settings_from_args(args: argparse.Namespace):
     from taxi_tui.engine.rl.envs import space_sizes
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.engine.files.storage import load_qtable
+    from taxi_tui.engine.rl.qlearning import learning_preset
     from taxi_tui.settings import LearnSettings
 
-    config = config_from_args(args)
+    config = config_from_args(args, choose=learning_preset)
     qtable = None
     if args.qtable is not None:
         qtable = load_qtable(args.qtable, expect_env=config.env, shape=space_sizes(config.env))

@@ -47,19 +47,20 @@ def report(pick: Pick, config: EnvConfig) -> None:
 
 def find_or_train_qtable(path: Path | None, config: EnvConfig, saves: Path, seed: int | None = None,
                          quiet: bool = False) -> QTable:
-    """As :func:`find_qtable`, but with nothing found, train one with the default preset and save it.
+    """As :func:`find_qtable`, but with nothing found, train one with the env's default preset and save it.
 
     That makes ``eval`` and ``record --agent q`` work on a fresh clone; stderr says what happened.
     """
     found = find_qtable(path, config, saves, quiet)
     if found is not None:
         return found
-    from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
+    from taxi_tui.engine.rl.qlearning import default_config
     from taxi_tui.engine.training import train_and_save
 
+    train = default_config(config, seed=seed)
     if not quiet:
-        say(f"no Q-table for {config.id} in {saves}: training one with the {DEFAULT_PRESET!r} preset")
-    trained = train_and_save(preset(DEFAULT_PRESET, env=config, seed=seed), saves)
+        say(f"no Q-table for {config.id} in {saves}: training one with the {train.preset!r} preset")
+    trained = train_and_save(train, saves)
     if not quiet:
         say(f"trained {trained.result.episodes_done:,} episodes in {trained.result.seconds:.2f} s; "
             f"saved {describe_table(trained.table)}")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import replace
+from typing import Callable
 
 from taxi_tui.cli.common import (
     MAX_EVAL_EPISODES,
@@ -17,11 +18,12 @@ from taxi_tui.cli.common import (
     unit_float,
 )
 from taxi_tui.engine.rl.algorithms import ALGORITHMS, DEFAULT_ALGORITHM
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.rl.qlearning import (
-    DEFAULT_PRESET,
     MAX_EPISODES,
     PRESETS,
     TrainConfig,
+    default_preset,
     preset,
 )
 from taxi_tui.engine.rl.schedules import Schedule
@@ -29,10 +31,11 @@ from taxi_tui.engine.rl.schedules import Schedule
 SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
 
 
-def add_hyperparameter_options(parser: argparse.ArgumentParser, default_preset: str = DEFAULT_PRESET) -> None:
+def add_hyperparameter_options(parser: argparse.ArgumentParser, default_help: str = "the env's own: fast on "
+                               "Taxi, taxi-rainy in the rain, frozenlake, frozenlake-8x8, cliffwalking-slippery") -> None:
     """Options that build a TrainConfig from a preset (shared with ``learn``)."""
-    parser.add_argument("--preset", default=default_preset, metavar="NAME",
-                        help=f"starting point: {', '.join(PRESETS)} (default {default_preset})")
+    parser.add_argument("--preset", metavar="NAME",
+                        help=f"starting point: {', '.join(PRESETS)} (default {default_help})")
     parser.add_argument("--episodes", type=bounded_int(1, MAX_EPISODES, "episodes"), metavar="N",
                         help=f"training episodes (1 to {MAX_EPISODES:,})")
     for name in ("alpha", "gamma", "epsilon"):
@@ -48,9 +51,11 @@ def add_algorithm_option(parser: argparse.ArgumentParser) -> None:
                         help=f"what learns: {', '.join(ALGORITHMS)} (default {DEFAULT_ALGORITHM})")
 
 
-def config_from_args(args: argparse.Namespace) -> TrainConfig:
-    """The preset named by ``--preset`` with the given options replacing its values."""
-    base = preset(args.preset, env=env_config(args))
+def config_from_args(args: argparse.Namespace, choose: Callable[[EnvConfig], str] = default_preset) -> TrainConfig:
+    """The preset named by ``--preset`` (none named: the one ``choose`` picks for the env) with
+    the given options replacing its values."""
+    env = env_config(args)
+    base = preset(args.preset or choose(env), env=env)
     changes: dict = {}
     if args.episodes is not None:
         changes["episodes"] = args.episodes

@@ -343,7 +343,7 @@ class DriveScreen(TaxiScreen):
 
     def start_training(self) -> None:
         """Train a table with the default preset on the spot, for a Q-agent asked to drive."""
-        from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
+        from taxi_tui.engine.rl.qlearning import default_config
 
         if self._training:
             return
@@ -352,10 +352,11 @@ class DriveScreen(TaxiScreen):
             return
         self._training = True
         s = self.session
-        self.notify(f"No Q-table for {s.config.id} in {self.saves}: training one now (default preset).",
+        config = default_config(s.config, seed=s.seed)
+        self.notify(f"No Q-table for {s.config.id} in {self.saves}: training one now (preset {config.preset}).",
                     title="Q-agent", timeout=4)
         self._show_status(note="training 0%")
-        self.query_one(TrainRunner).start(preset(DEFAULT_PRESET, env=s.config, seed=s.seed), self.saves)
+        self.query_one(TrainRunner).start(config, self.saves)
 
     @on(TrainRunner.Progressed)
     def _training_progressed(self, event: TrainRunner.Progressed) -> None:

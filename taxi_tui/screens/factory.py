@@ -95,16 +95,17 @@ def _drive(settings: Settings, env, session, table) -> Screen:
 
 def _learn(settings: Settings, env, session, table) -> Screen:
     from taxi_tui.engine.rl.learning import LearnSession
-    from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
+    from taxi_tui.engine.rl.envs import EnvConfig
+    from taxi_tui.engine.rl.qlearning import learning_config
     from taxi_tui.screens.learn import LearnScreen
 
     if isinstance(settings, LearnSettings):
         start = None if settings.qtable is None else settings.qtable
-        session = LearnSession(settings.config or preset(DEFAULT_PRESET), start and start.q,
+        session = LearnSession(settings.config or learning_config(env or EnvConfig()), start and start.q,
                                start and start.tables)
         return LearnScreen(session, speed=settings.speed, autoplay=settings.autoplay)
     if not isinstance(session, LearnSession):
-        session = LearnSession(preset("tutorial", env=env))
+        session = LearnSession(learning_config(env))
     return LearnScreen(session)
 
 

@@ -22,7 +22,7 @@ from textual.widgets import Button, ProgressBar, Static
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.fields import FormError
-from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainConfig, preset
+from taxi_tui.engine.rl.qlearning import TrainConfig, default_config
 from taxi_tui.engine.tables import summary_rows, summary_title
 from taxi_tui.engine.training import TrainedTable
 from taxi_tui.widgets.curves_plot import CurvesPlot
@@ -78,7 +78,7 @@ class TrainPanel(Horizontal):
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="train-left"):
-            yield TrainForm(self.env, preset(DEFAULT_PRESET, env=self.env), id="train-form")
+            yield TrainForm(self.env, default_config(self.env), id="train-form")
             with Horizontal(classes="buttons"):
                 yield Button("Start", id="train-start", variant="primary", action="screen.start")
                 yield Button("Cancel", id="train-cancel", disabled=True, action="screen.cancel")

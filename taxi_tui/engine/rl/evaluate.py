@@ -16,7 +16,7 @@ from typing import Any, Callable
 import numpy as np
 
 from taxi_tui.engine.rl.agents import GreedyAgent
-from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward
+from taxi_tui.engine.rl.envs import EnvConfig, is_exact_table, make_env, penalty_reward
 from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError
@@ -286,6 +286,18 @@ def greedy_return(model: Model, q: np.ndarray, horizon: int) -> float:
     return float(model.initial @ values)
 
 
+def attainment(value: float, best: float) -> float:
+    """How much of the optimum ``best`` a policy's expected return ``value`` reaches: 1 at the
+    optimum, lower the worse it does. Where the optimum is a cost (CliffWalking's -13), its share is
+    ``best / value``: a policy twice as costly reaches 0.5, one that never pays back (a return of 0
+    or more against a negative optimum) cannot be worse than the optimum and counts as 1."""
+    if best > 0:
+        return value / best
+    if best < 0:
+        return best / value if value < 0 else 1.0
+    return 1.0 if value >= 0 else 0.0
+
+
 @dataclass(frozen=True, eq=False)
 class Sweep:
     """The greedy policy of a Q-table run once from each start state (deterministic envs)."""
@@ -381,7 +393,9 @@ MAX_FIGURE = 1e12
 class Summary:
     """What a Q-table is worth: its greedy evaluation, the exact optimum, and optimality where defined.
 
-    ``optimal_starts`` is None on stochastic envs (no sweep: the sampled evaluation stands alone).
+    ``optimal_starts`` is None on stochastic envs (no sweep); ``greedy_value`` is the greedy
+    policy's exact expected return there and everywhere ``P`` holds the dynamics (None where it
+    does not: fickle Taxi, and files written before it was kept).
     """
 
     eval_episodes: int
@@ -397,6 +411,12 @@ class Summary:
     optimal_starts: int | None = None
     total_starts: int | None = None
     sweep_return: float | None = None
+    greedy_value: float | None = None
+
+    @property
+    def attained(self) -> float | None:
+        """The share of the optimum the greedy policy reaches in expectation (see :func:`attainment`)."""
+        return None if self.greedy_value is None else attainment(self.greedy_value, self.optimum_return)
 
     @property
     def optimal(self) -> bool | None:
@@ -422,7 +442,7 @@ class Summary:
                 "std_return": self.std_return, "success_rate": self.success_rate,
             },
             "optimum": {"mean_return": self.optimum_return, "mean_timesteps": self.optimum_timesteps,
-                        "horizon": self.horizon},
+                        "horizon": self.horizon, "greedy_return": self.greedy_value},
             "optimality": optimality_json,
         }
 
@@ -451,7 +471,7 @@ def _build_summary(f: dict[str, Any]) -> Summary:
         optimum_return=best["mean_return"], optimum_timesteps=best["mean_timesteps"], horizon=best["horizon"],
         optimal_starts=None if opt is None else opt["optimal_starts"],
         total_starts=None if opt is None else opt["total_starts"],
-        sweep_return=None if opt is None else opt["mean_return"],
+        sweep_return=None if opt is None else opt["mean_return"], greedy_value=best["greedy_return"],
     )
 
 
@@ -463,7 +483,8 @@ SUMMARY_SPEC = Fields(
             "success_rate": Num(0, 1),
         }),
         "optimum": Fields(required={"mean_return": _figure(), "horizon": Int(0)},
-                          optional={"mean_timesteps": (Maybe(Num(0, MAX_FIGURE)), None)}),
+                          optional={"mean_timesteps": (Maybe(Num(0, MAX_FIGURE)), None),
+                                    "greedy_return": (Maybe(_figure()), None)}),
     },
     optional={"optimality": (Maybe(Fields(required={
         "optimal_starts": Int(0), "total_starts": Int(0), "mean_return": _figure()})), None)},
@@ -473,8 +494,8 @@ SUMMARY_SPEC = Fields(
 
 def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Model | None = None,
               env: Any = None) -> Summary:
-    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, and optimality
-    (on ``config``'s ``model`` and made ``env`` when the caller has them)."""
+    """Greedy evaluation of ``q`` over ``episodes`` seeded episodes, the optimum, optimality, and
+    the greedy policy's exact value (on ``config``'s ``model`` and made ``env`` when the caller has them)."""
     model = model or env_model(config)
     greedy = evaluate(config, lambda _seed: GreedyAgent(q), episodes, seed=SUMMARY_SEED, name="q", env=env)
     best = optimum(config, model)
@@ -487,6 +508,7 @@ def summarise(config: EnvConfig, q: np.ndarray, episodes: int = 100, model: Mode
         optimal_starts=None if opt is None else opt.optimal_starts,
         total_starts=None if opt is None else opt.total_starts,
         sweep_return=None if opt is None else opt.mean_return,
+        greedy_value=greedy_return(model, q, best.horizon) if is_exact_table(config) else None,
     )
 
 

@@ -120,13 +120,19 @@ TRAIN_SPEC = Fields(
 )
 
 
-#: Named starting points. ``fast`` is the default: on Taxi-v4 its greedy policy is optimal from all
+#: Named starting points. ``fast`` is the default on Taxi: its greedy policy is optimal from all
 #: 300 start states for 1,000 of 1,000 held-out seeds (2,000,000-2,000,999) after 1,000 episodes;
 #: it was chosen on seeds 0-19,999 (see the README). It explores at random 95% of the time the
 #: whole run: Q-learning learns the greedy policy whatever the agent does (it is off-policy), and
 #: random moves cover the map, while the other 5% follow what is already learned. So its training
 #: returns stay low while its greedy policy becomes optimal. The tutorial's own settings need
 #: about 50,000 episodes.
+#:
+#: Where moves slip, ``fast`` fails (alpha 1 keeps only the last outcome seen), so each slippery
+#: family has its own default, found by ``taxi-tui bench --presets`` (a grid search on seeds 0-4,
+#: then 100 held-out seeds; the README's table): alpha falls linearly so the values average over
+#: the outcomes, and gamma stays below 1 (at 1, FrozenLake's moves that never fall in a hole are
+#: all worth 1, and the first of them may walk in circles until the time runs out).
 PRESETS: dict[str, TrainConfig] = {
     "tutorial": TrainConfig(
         episodes=100_000, alpha=Schedule(0.1), gamma=Schedule(0.6), epsilon=Schedule(0.1), preset="tutorial"
@@ -139,8 +145,26 @@ PRESETS: dict[str, TrainConfig] = {
         q_init=0.0,
         preset="fast",
     ),
+    "frozenlake": TrainConfig(
+        episodes=5_000, alpha=Schedule(0.5, "linear", end=0.01), gamma=Schedule(0.99),
+        epsilon=Schedule(1.0, "linear", end=0.1), preset="frozenlake",
+    ),
+    "frozenlake-8x8": TrainConfig(
+        episodes=200_000, alpha=Schedule(0.2, "linear", end=0.002), gamma=Schedule(0.99),
+        epsilon=Schedule(1.0, "linear", end=0.3), preset="frozenlake-8x8",
+    ),
+    "cliffwalking-slippery": TrainConfig(
+        episodes=10_000, alpha=Schedule(0.5, "linear", end=0.01), gamma=Schedule(0.99),
+        epsilon=Schedule(0.1), preset="cliffwalking-slippery",
+    ),
+    "taxi-rainy": TrainConfig(
+        episodes=20_000, alpha=Schedule(0.5, "linear", end=0.01), gamma=Schedule(0.99),
+        epsilon=Schedule(1.0, "linear", end=0.1), preset="taxi-rainy",
+    ),
 }
 DEFAULT_PRESET = "fast"
+#: A FrozenLake map larger than the 4x4 one learns with the 8x8 map's preset.
+SMALL_LAKE_CELLS = 16
 
 
 def preset(name: str, **changes: Any) -> TrainConfig:
@@ -150,6 +174,43 @@ def preset(name: str, **changes: Any) -> TrainConfig:
     except KeyError:
         raise TaxiTuiError(f"unknown preset {name!r} (known: {', '.join(PRESETS)})") from None
     return replace(base, **changes)
+
+
+def default_preset(env: EnvConfig) -> str:
+    """The preset a table of ``env`` trains with when none is named: ``fast`` where no move slips,
+    else the slippery family's own (see :data:`PRESETS`). A lake larger than 4x4 takes the 8x8
+    one even without ice: 1,000 episodes of random moves rarely find its goal."""
+    kwargs = env.kwargs
+    if env.family == "frozenlake":
+        desc = kwargs.get("desc")
+        rows = [desc] if isinstance(desc, str) else desc if isinstance(desc, (list, tuple)) else None
+        cells = (sum(len(row) for row in rows) if rows
+                 else 64 if kwargs.get("map_name") == "8x8" else SMALL_LAKE_CELLS)
+        if cells > SMALL_LAKE_CELLS:
+            return "frozenlake-8x8"
+        return "frozenlake" if kwargs.get("is_slippery", True) else DEFAULT_PRESET
+    if env.family == "cliffwalking" and kwargs.get("is_slippery", False):
+        return "cliffwalking-slippery"
+    if env.family == "taxi" and kwargs.get("is_rainy", False):
+        return "taxi-rainy"
+    return DEFAULT_PRESET
+
+
+def learning_preset(env: EnvConfig) -> str:
+    """The preset the Learn screen starts from when none is named: the tutorial's own on plain Taxi
+    (the lesson it follows), else the env's default (the tutorial's gamma 0.6 fails a slippery lake)."""
+    name = default_preset(env)
+    return "tutorial" if name == DEFAULT_PRESET and env.family == "taxi" else name
+
+
+def default_config(env: EnvConfig, **changes: Any) -> TrainConfig:
+    """``env``'s default preset (:func:`default_preset`) for ``env``, with ``changes``."""
+    return preset(default_preset(env), env=env, **changes)
+
+
+def learning_config(env: EnvConfig, **changes: Any) -> TrainConfig:
+    """The Learn screen's starting preset (:func:`learning_preset`) for ``env``, with ``changes``."""
+    return preset(learning_preset(env), env=env, **changes)
 
 
 def q_update(

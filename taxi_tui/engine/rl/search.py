@@ -12,9 +12,11 @@ import numpy as np
 
 from taxi_tui.engine.rl.agents import GreedyAgent
 from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
-from taxi_tui.engine.rl.envs import EnvConfig, penalty_reward
+from taxi_tui.engine.rl.envs import EnvConfig, is_exact_table, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.rl.evaluate import SUMMARY_SEED, evaluate, greedy_sweep, optimality, optimum
+from taxi_tui.engine.rl.evaluate import (
+    SUMMARY_SEED, attainment, evaluate, greedy_return, greedy_sweep, optimality, optimum,
+)
 from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.jobs import in_processes
 from taxi_tui.engine.rl.qlearning import StopFn, TrainConfig
@@ -82,6 +84,12 @@ class SearchRow:
     all_optimal_seeds: int | None
     env_steps: int
     train_seconds: float
+    #: The greedy policies' exact expected return, and the share of the optimum it reaches (see
+    #: :func:`~taxi_tui.engine.rl.evaluate.attainment`): the mean and the worst over the seeds.
+    #: None where ``P`` does not hold the dynamics (fickle Taxi).
+    greedy_return: float | None = None
+    attained: float | None = None
+    attained_worst: float | None = None
 
     def label(self) -> dict[str, Any]:
         c = self.config
@@ -101,6 +109,9 @@ class SearchRow:
             "all_optimal_seeds": self.all_optimal_seeds,
             "env_steps": self.env_steps,
             "train_seconds": self.train_seconds,
+            "greedy_return": self.greedy_return,
+            "attained": self.attained,
+            "attained_worst": self.attained_worst,
         }
 
 
@@ -127,14 +138,18 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     else:
         ev = evaluate(env, lambda _s: GreedyAgent(result.q), 200, seed=SUMMARY_SEED)
         rpm, pens, steps, share = ev.reward_per_move, ev.mean_penalties, ev.mean_steps, None
+    value = greedy_return(model, result.q, best.horizon) if is_exact_table(env) else None
     return {"reward_per_move": rpm, "penalties": pens, "timesteps": steps, "share": share,
-            "env_steps": result.env_steps, "seconds": result.seconds}
+            "env_steps": result.env_steps, "seconds": result.seconds, "greedy_return": value,
+            "attained": None if value is None else attainment(value, best.mean_return)}
 
 
 def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
     rpm = np.array([r["reward_per_move"] for r in runs])
     shares = [r["share"] for r in runs]
     has_share = all(s is not None for s in shares)
+    exact = all(r.get("greedy_return") is not None for r in runs)
+    attained = [r["attained"] for r in runs] if exact else None
     return SearchRow(
         config=config,
         seeds=len(runs),
@@ -146,6 +161,9 @@ def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
         all_optimal_seeds=sum(s >= 1.0 for s in shares) if has_share else None,
         env_steps=int(sum(r["env_steps"] for r in runs)),
         train_seconds=float(sum(r["seconds"] for r in runs)),
+        greedy_return=float(np.mean([r["greedy_return"] for r in runs])) if exact else None,
+        attained=float(np.mean(attained)) if attained else None,
+        attained_worst=float(np.min(attained)) if attained else None,
     )
 
 
@@ -169,7 +187,23 @@ def run_search(
         TaxiTuiError: for a grid that cannot run, or any failure of a run (one line).
     """
     configs = space.configs()
-    seeds = range(space.first_seed, space.first_seed + space.seeds)
+    return rank(run_configs(configs, range(space.first_seed, space.first_seed + space.seeds), workers,
+                            on_progress, should_stop))
+
+
+def run_configs(
+    configs: list[TrainConfig],
+    seeds: range,
+    workers: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+    should_stop: StopFn | None = None,
+) -> list[SearchRow]:
+    """Train and score each config with each of ``seeds``, as :func:`run_search` does; one row per
+    config that ran, in the order of ``configs``.
+
+    Raises:
+        TaxiTuiError: for any failure of a run (one line).
+    """
     jobs = [(i, replace(c, seed=seed).to_json()) for i, c in enumerate(configs) for seed in seeds]
     results: dict[int, list[dict[str, Any]]] = {i: [] for i in range(len(configs))}
     workers = max(1, min(workers or os.cpu_count() or 1, len(jobs), MAX_WORKERS))
@@ -183,8 +217,7 @@ def run_search(
         raise
     except Exception as exc:  # noqa: BLE001 - whatever a worker raised, the caller gets one line
         raise TaxiTuiError(f"the search failed: {type(exc).__name__}: {printable(exc)[:160]}") from None
-    rows = [_aggregate(configs[i], got) for i, got in results.items() if got]
-    return rank(rows)
+    return [_aggregate(configs[i], got) for i, got in results.items() if got]
 
 
 def _indexed_job(job: tuple[int, dict[str, Any]]) -> tuple[int, dict[str, Any]]:

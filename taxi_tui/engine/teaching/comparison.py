@@ -9,10 +9,10 @@ from typing import Any
 import numpy as np
 
 from taxi_tui.engine.rl.agents import GreedyAgent, RandomAgent, agent_rng
-from taxi_tui.engine.rl.envs import EnvConfig, make_env, penalty_reward, shape_of
+from taxi_tui.engine.rl.envs import EnvConfig, is_exact_table, make_env, penalty_reward, shape_of
 from taxi_tui.engine.rl.episode import Episode
 from taxi_tui.engine.rl.evaluate import (
-    EvalResult, Optimality, Optimum, evaluate, optimality, optimum, reached_goal,
+    EvalResult, Optimality, Optimum, evaluate, greedy_return, optimality, optimum, reached_goal,
 )
 from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.files.storage import QTable
@@ -31,6 +31,8 @@ class Comparison:
     q: EvalResult
     optimum: Optimum
     optimality: Optimality | None
+    #: The greedy Q-agent's exact expected return within the horizon (None where ``P`` is not exact).
+    greedy_value: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -43,6 +45,7 @@ class Comparison:
             "q": self.q.to_json(),
             "optimum": self.optimum.to_json(),
             "optimality": None if self.optimality is None else self.optimality.to_json(),
+            "greedy_return": self.greedy_value,
         }
 
 
@@ -64,6 +67,7 @@ def compare(config: EnvConfig, qtable: QTable, episodes: int = 100, seed: int = 
         q=evaluate(config, lambda _s: GreedyAgent(qtable.q), episodes, seed, name="q"),
         optimum=best,
         optimality=optimality(model, qtable.q, best, penalty_reward(config)),
+        greedy_value=greedy_return(model, qtable.q, best.horizon) if is_exact_table(config) else None,
     )
 
 

@@ -32,7 +32,7 @@ from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.jobs import in_a_process
-from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainResult, preset
+from taxi_tui.engine.rl.qlearning import TrainResult, default_config, learning_config, preset
 from taxi_tui.engine.files.saves import list_files
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.session import DriveSession
@@ -278,9 +278,9 @@ def page_session(page: Page, table: QTable | None = None) -> DriveSession | Lear
     config = page_config(page)
     # Seed 0 throughout: the lesson runs the same every time, as the teacher prepared it.
     if page.live == "learn":
-        return LearnSession(preset("tutorial", env=config, seed=0))
+        return LearnSession(learning_config(config, seed=0))
     if page.live == "map":
-        return LearnSession(preset(DEFAULT_PRESET, env=config, seed=0))
+        return LearnSession(default_config(config, seed=0))
     if page.live not in DRIVE_KINDS:
         return None
     if page.live == "optimum":
