@@ -222,7 +222,8 @@ SEARCH_FIELDS = {key: (field.label, field.default) for key, field in SEARCH_TABL
 
 
 def build_space(env: EnvConfig, values: dict[str, str]) -> tuple[SearchSpace, int | None]:
-    """The grid and the number of worker processes (None: all cores) the fields describe.
+    """The grid and the number of worker processes (None: all cores) the fields describe;
+    ``values["s-algorithm"]`` (Q-learning when absent) is what learns at every grid point.
 
     Raises:
         TaxiTuiError: for a field that does not parse, or a grid point the config refuses.
@@ -231,7 +232,7 @@ def build_space(env: EnvConfig, values: dict[str, str]) -> tuple[SearchSpace, in
     space = SearchSpace(
         env=env, episodes=read["s-episodes"], alphas=read["s-alpha"], gammas=read["s-gamma"],
         epsilons=read["s-epsilon"], epsilon_decays=read["s-epsilon-decay"], q_inits=read["s-q-init"],
-        seeds=read["s-seeds"],
+        seeds=read["s-seeds"], algorithm=values.get("s-algorithm", DEFAULT_ALGORITHM),
     )
     space.configs()  # every grid point is checked before any process starts
     return space, read["s-workers"]

@@ -15,12 +15,13 @@ from textual import on, work
 from textual.app import ComposeResult
 from textual.containers import Grid, Horizontal, Vertical
 from textual.message import Message
-from textual.widgets import Button, DataTable, Input, Label, ProgressBar, Static
+from textual.widgets import Button, DataTable, Input, Label, ProgressBar, Select, Static
 from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError, printable
-from taxi_tui.engine.fields import SEARCH_FIELDS, build_space
+from taxi_tui.engine.fields import ALGORITHM_CHOICES, SEARCH_FIELDS, build_space
+from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.qlearning import TrainConfig
 from taxi_tui.engine.rl.search import SearchRow, SearchSpace
 from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
@@ -73,6 +74,8 @@ class SearchPanel(Vertical):
                     default = str(self.workers_default)
                 yield Input(default, id=field, placeholder=f"all {os.cpu_count() or 1} cores"
                             if field == "s-workers" else "")
+            yield Label("algorithm")
+            yield Select(ALGORITHM_CHOICES, allow_blank=False, value=DEFAULT_ALGORITHM, id="s-algorithm")
         with Horizontal(classes="buttons"):
             yield Button("Run search", id="search-run", variant="primary", action="screen.search")
             yield Button("Cancel", id="search-cancel", action="screen.cancel", disabled=True)
@@ -93,7 +96,9 @@ class SearchPanel(Vertical):
         return self._searching
 
     def values(self) -> dict[str, str]:
-        return {field: self.query_one(f"#{field}", Input).value for field in SEARCH_FIELDS}
+        """The fields as typed, and the algorithm chosen (``s-algorithm``)."""
+        return {**{field: self.query_one(f"#{field}", Input).value for field in SEARCH_FIELDS},
+                "s-algorithm": str(self.query_one("#s-algorithm", Select).value)}
 
     def set_values(self, **values: str) -> None:
         """Set fields by id without the ``s-`` prefix and with ``_`` for ``-`` (``q_init="0,3"``)."""

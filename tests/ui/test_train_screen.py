@@ -199,9 +199,11 @@ async def test_grid_search_ranks_rows_and_a_row_fills_the_train_tab(make_app):
         assert screen.query_one(TabbedContent).active == "search-tab"
         screen.query_one(SearchPanel).set_values(alpha="0.5,1", gamma="0.9", epsilon="0.1", epsilon_decay="constant",
                                                   q_init="0", episodes="400", seeds="1", workers="1")
+        screen.query_one("#s-algorithm", Select).value = "expected-sarsa"
         await pilot.press("ctrl+g")
         table = screen.query_one("#search-table", DataTable)
         await wait_for(pilot, lambda: table.row_count == 2 and not screen.searching, "the ranked rows", timeout=60)
+        assert {row.config.algorithm for row in screen.query_one(SearchPanel).rows} == {"expected-sarsa"}
         first = table.get_row_at(0)
         assert first[0] == "1" and {first[1], table.get_row_at(1)[1]} == {"0.5", "1"}
         assert float(first[5]) >= float(table.get_row_at(1)[5])
@@ -216,3 +218,4 @@ async def test_grid_search_ranks_rows_and_a_row_fills_the_train_tab(make_app):
         assert screen.query_one("#epsilon", Input).value == "0.1"
         assert screen.query_one("#episodes", Input).value == "400"
         assert screen.query_one("#preset", Select).value == "custom"
+        assert screen.query_one("#algorithm", Select).value == "expected-sarsa"
