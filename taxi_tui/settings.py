@@ -80,3 +80,5 @@ class TeachSettings(Settings):
     seed: int = 0
     speed: float = 30.0
     chosen: tuple[Path, ...] = ()
+    #: The two algorithms the side-by-side run ("race") learns with.
+    algorithms: tuple[str, ...] = ("sarsa", "q-learning")  # engine.teaching.race.RACE_PAIR, without importing it

@@ -136,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     if args.presets:
         from taxi_tui.cli.bench_presets import measure_presets
 
-        say("  default presets: a grid per env family on seeds 0-4, then the default on held-out seeds ...")
+        say("  default presets: a grid per env family on seeds 0-9, then the default on held-out seeds ...")
         data["presets"] = measure_presets(say=say)
     if args.json:
         print_json(data)

@@ -19,7 +19,7 @@ from taxi_tui.engine.rl.qlearning import default_config, default_preset
 from taxi_tui.engine.rl.search import SearchRow, SearchSpace, run_configs
 
 #: Seeds the grids are ranked on, and the first of the held-out seeds the defaults are checked on.
-TUNING_SEEDS = 5
+TUNING_SEEDS = 10
 HELD_OUT_FIRST = 1_000
 HELD_OUT = 100
 
@@ -37,18 +37,17 @@ _LINEAR = ("linear:0.01",)
 FAMILIES = (
     Family(EnvConfig("Taxi-v4"), (1_000,), {"alphas": (0.5, 1.0), "gammas": (0.9, 0.99), "epsilons": (0.95,)}),
     Family(EnvConfig("Taxi-v4", {"is_rainy": True}), (5_000, 20_000),
-           {"alphas": (0.5, 1.0), "alpha_decays": _LINEAR, "gammas": (0.95, 0.99), "epsilons": (0.1, 0.95, 1.0),
+           {"alphas": (0.5, 1.0), "alpha_decays": _LINEAR, "gammas": (0.99,), "epsilons": (0.95, 1.0),
             "epsilon_decays": ("constant", "linear:0.1")}),
-    Family(EnvConfig("FrozenLake-v1"), (2_000, 5_000),
-           {"alphas": (0.1, 0.5), "alpha_decays": ("constant", *_LINEAR), "gammas": (0.95, 0.99, 1.0),
-            "epsilons": (1.0,), "epsilon_decays": ("constant", "linear:0.1")}),
+    Family(EnvConfig("FrozenLake-v1"), (5_000, 20_000),
+           {"alphas": (0.2, 0.5), "alpha_decays": _LINEAR, "gammas": (0.99, 1.0), "epsilons": (1.0,),
+            "epsilon_decays": ("constant", "linear:0.1")}),
     Family(EnvConfig("FrozenLake-v1", {"map_name": "8x8"}), (100_000, 200_000),
-           {"alphas": (0.2, 0.5), "alpha_decays": ("linear:0.01", "linear:0.002"), "gammas": (0.98, 0.99),
-            "epsilons": (1.0,), "epsilon_decays": ("constant", "linear:0.3")}),
+           {"alphas": (0.2, 0.5), "alpha_decays": ("linear:0.002",), "gammas": (0.98, 0.99), "epsilons": (1.0,),
+            "epsilon_decays": ("constant", "linear:0.3")}),
     Family(EnvConfig("CliffWalking-v1"), (1_000,), {"alphas": (0.5, 1.0), "gammas": (0.9, 0.99), "epsilons": (0.95,)}),
     Family(EnvConfig("CliffWalking-v1", {"is_slippery": True}), (2_000, 10_000),
-           {"alphas": (0.1, 0.5), "alpha_decays": ("constant", *_LINEAR), "gammas": (0.99, 1.0),
-            "epsilons": (0.1, 1.0), "epsilon_decays": ("constant", "linear:0.1")}),
+           {"alphas": (0.1, 0.5), "alpha_decays": _LINEAR, "gammas": (0.99, 1.0), "epsilons": (0.1,)}),
 )
 
 

@@ -10,6 +10,9 @@ from taxi_tui.cli.common import add_saves_option, bounded_int, open_app, path_ar
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.add_argument("--pages", type=path_arg, metavar="DIR",
                         help="a folder of your own pages (NN-name.md files; default: the lesson in the package)")
+    parser.add_argument("--lesson", choices=("tutorial", "cliff"), default="tutorial",
+                        help="which of the package's lessons: the tutorial's Taxi, or chapter 6's cliff (SARSA "
+                             "against Q-learning); default tutorial")
     parser.add_argument("--page", type=bounded_int(1, 100, "a page"), default=1, metavar="N",
                         help="start at page N (default 1)")
     add_saves_option(parser)
@@ -27,7 +30,7 @@ def settings_from_args(args: argparse.Namespace):
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.settings import TeachSettings
 
-    pages = load_pages(args.pages)
+    pages = load_pages(args.pages, args.lesson)
     if not 1 <= args.page <= len(pages):
         raise LessonError(f"--page {args.page}: the lesson has pages 1 to {len(pages)}")
     return TeachSettings(saves=saves_dir(args.saves), screen="lesson", pages=tuple(pages), start=args.page - 1)

@@ -98,6 +98,8 @@ class DriveScreen(TaxiScreen):
                 tooltip="The guided lesson: the tutorial's story, page by page, beside a live board."),
         Binding("c", "open_screen('compare')", "Compare", show=False,
                 tooltip="The random agent and the Q-agent side by side; the tutorial's table fills in."),
+        Binding("A", "open_screen('race')", "Algorithms", show=False,
+                tooltip="SARSA and Q-learning learning side by side on this env, from the same seed (the cliff lesson)."),
         Binding("g", "open_screen('curves')", "Curves", show=False,
                 tooltip="Saved runs of this env compared by their learning curves."),
         Binding("z", "open_screen('quiz')", "Quiz", show=False,

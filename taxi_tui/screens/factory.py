@@ -151,6 +151,13 @@ def _compare(settings: Settings, env, session, table) -> Screen:
     return CompareScreen.of(s.env, table_for(s.env, s.saves, s.qtable), s.episodes, s.seed, s.speed)
 
 
+def _race(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.race import RaceScreen
+
+    s = _teaching(settings, "race", env, table)
+    return RaceScreen(s.env, s.algorithms, s.seed, speed=s.speed)
+
+
 def _curves(settings: Settings, env, session, table) -> Screen:
     from taxi_tui.screens.curves import CurvesScreen
 
@@ -178,5 +185,5 @@ def _lesson(settings: Settings, env, session, table) -> Screen:
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
     "drive": _drive, "learn": _learn, "train": _train, "replay": _replay, "table": _table, "open": _open,
-    "compare": _compare, "curves": _curves, "quiz": _quiz, "lesson": _lesson,
+    "compare": _compare, "race": _race, "curves": _curves, "quiz": _quiz, "lesson": _lesson,
 }

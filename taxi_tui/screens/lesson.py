@@ -34,7 +34,7 @@ from taxi_tui.widgets.lesson_page import LivePage
 
 #: The screen ``x`` opens for each kind of page.
 EXPLORE = {**{kind: "drive" for kind in DRIVE_KINDS}, "learn": "learn", "map": "learn", "train": "train",
-           "hyper": "train", "compare": "compare"}
+           "hyper": "train", "compare": "compare", "race": "race"}
 TEXT = Binding.Group("Text", compact=True)
 #: Lines one press of j or k scrolls the page's text: a few, so the reader keeps their place.
 TEXT_STEP = 4
@@ -177,7 +177,7 @@ class LessonScreen(TaxiScreen):
             return 0 <= self.index + int(parameters[0]) < len(self.pages)
         if action == "explore":
             kind = self.page.live
-            return kind in EXPLORE and (self.board is not None or kind in ("hyper", "compare"))
+            return kind in EXPLORE and (self.board is not None or kind in ("hyper", "compare", "race"))
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
@@ -195,7 +195,7 @@ class LessonScreen(TaxiScreen):
         live.leave()
         kind, session = self.page.live, live.session
         config = session.config.env if isinstance(session, LearnSession) else page_config(self.page)
-        self.post_message(ScreenRequested(EXPLORE[kind], config, session=session if kind not in ("train", "hyper")
+        self.post_message(ScreenRequested(EXPLORE[kind], config, session=session if kind not in ("train", "hyper", "race")
                                           else None, table=self.materials.table))
 
     def action_close(self) -> None:

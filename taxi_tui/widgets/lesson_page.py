@@ -20,14 +20,16 @@ from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, EnvConfig
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import (
-    DRIVE_KINDS, HUMAN_KINDS, LEARN_KINDS, Materials, Page, optimum_table, optimum_text, page_session,
+    DRIVE_KINDS, HUMAN_KINDS, LEARN_KINDS, Materials, Page, optimum_table, optimum_text, page_config, page_session,
 )
+from taxi_tui.engine.teaching.race import RACE_PAIR
 from taxi_tui.widgets.board import Board, BoardMessage
 from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
 from taxi_tui.widgets.lesson_board import LessonBoard, LessonDriveSource, LessonLearnSource
 from taxi_tui.widgets.lesson_figures import ComparisonFigures, HyperFigures
+from taxi_tui.widgets.race_figures import RaceFigures
 
 #: Which panels a board page shows: (on a small terminal, on a large one).
 PANELS = {
@@ -144,6 +146,8 @@ class LivePage(Vertical):
             yield ComparisonFigures(materials.comparison)
         elif page.live == "hyper":
             yield HyperFigures(materials.hyper, optimum_return(EnvConfig()))
+        elif page.live == "race":
+            yield RaceFigures(page_config(page), RACE_PAIR)
 
     # Entering and leaving.
     def enter(self) -> None:

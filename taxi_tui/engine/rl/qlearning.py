@@ -129,7 +129,7 @@ TRAIN_SPEC = Fields(
 #: about 50,000 episodes.
 #:
 #: Where moves slip, ``fast`` fails (alpha 1 keeps only the last outcome seen), so each slippery
-#: family has its own default, found by ``taxi-tui bench --presets`` (a grid search on seeds 0-4,
+#: family has its own default, found by ``taxi-tui bench --presets`` (a grid search on seeds 0-9,
 #: then 100 held-out seeds; the README's table): alpha falls linearly so the values average over
 #: the outcomes, and gamma stays below 1 (at 1, FrozenLake's moves that never fall in a hole are
 #: all worth 1, and the first of them may walk in circles until the time runs out).
@@ -146,7 +146,7 @@ PRESETS: dict[str, TrainConfig] = {
         preset="fast",
     ),
     "frozenlake": TrainConfig(
-        episodes=5_000, alpha=Schedule(0.5, "linear", end=0.01), gamma=Schedule(0.99),
+        episodes=20_000, alpha=Schedule(0.5, "linear", end=0.01), gamma=Schedule(0.99),
         epsilon=Schedule(1.0, "linear", end=0.1), preset="frozenlake",
     ),
     "frozenlake-8x8": TrainConfig(

@@ -9,8 +9,9 @@ A page is a file ``NN-name.md`` (pages are in file-name order)::
     ---
     Some Markdown, in the teacher's own words.
 
-``live`` is one of :data:`LIVE_KINDS`; ``env`` (a gymnasium id), ``state``, ``speed`` and ``map``
-(true/false) are optional. The lesson in the package is one such folder; ``--pages DIR`` loads a
+``live`` is one of :data:`LIVE_KINDS`; ``env`` (a gymnasium id), ``state``, ``speed``, ``map``
+(true/false) and ``algorithm`` (a learn page then learns with it and the book's settings, as the
+side-by-side run does: :mod:`taxi_tui.engine.teaching.race`) are optional. The lesson in the package is one such folder; ``--pages DIR`` loads a
 teacher's own, and a broken file is refused with one line naming it and what is wrong.
 """
 
@@ -24,7 +25,9 @@ import numpy as np
 from importlib import resources
 from pathlib import Path
 
+from taxi_tui.engine.rl.algorithms import ALGORITHMS
 from taxi_tui.engine.teaching.comparison import compare
+from taxi_tui.engine.teaching.race import race_config
 from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.rl.evaluate import Optimum, optimum, random_expectation
@@ -41,7 +44,7 @@ from taxi_tui.engine.training import GREEDY_POINTS, train, training_meta
 
 #: What a page's live board can do: drive it, edit its state, watch an agent, learn, train ...
 LIVE_KINDS = ("drive", "editor", "reward", "random", "learn", "train", "map", "compare", "hyper", "optimum",
-              "next")
+              "next", "race")
 #: The kinds whose board is a drive session (a human or an agent at the wheel) ...
 DRIVE_KINDS = ("drive", "editor", "reward", "random", "train", "optimum", "next")
 #: ... where a human drives ...
@@ -50,6 +53,8 @@ HUMAN_KINDS = ("drive", "editor", "reward")
 LEARN_KINDS = ("learn", "map")
 #: The kinds that need the tutorial's table (trained when the lesson opens).
 TABLE_KINDS = ("train", "compare")
+#: The package's lessons: the tutorial's (the pages in ``lessons/``) and chapter 6's cliff (``lessons/cliff/``).
+LESSONS = ("tutorial", "cliff")
 #: A page is a short text; a lesson a handful of them.
 MAX_PAGE_BYTES = 64 * 1024
 MAX_PAGES = 100
@@ -77,6 +82,7 @@ class Page:
     speed: float = 10.0
     map: bool = False
     name: str = ""
+    algorithm: str | None = None
 
 
 def parse_page(raw: str, name: str = "page") -> Page:
@@ -100,9 +106,12 @@ def parse_page(raw: str, name: str = "page") -> Page:
         if not sep:
             raise fail(f"header line {printable(line.strip())[:40]!r} is not 'key: value'")
         header[key.strip().lower()] = value.strip()
-    unknown = sorted(set(header) - {"title", "live", "env", "state", "speed", "map"})
+    unknown = sorted(set(header) - {"title", "live", "env", "state", "speed", "map", "algorithm"})
     if unknown:
-        raise fail(f"unknown header field(s) {', '.join(unknown)} (use title, live, env, state, speed, map)")
+        raise fail(f"unknown header field(s) {', '.join(unknown)} (use title, live, env, state, speed, map, algorithm)")
+    algorithm = header.get("algorithm") or None
+    if algorithm is not None and algorithm not in ALGORITHMS:
+        raise fail(f"algorithm: {printable(algorithm)[:20]!r} is not one of {', '.join(ALGORITHMS)}")
     title = header.get("title", "")
     if not title:
         raise fail("the header has no title")
@@ -116,7 +125,7 @@ def parse_page(raw: str, name: str = "page") -> Page:
     return Page(title=title[:80], text=text, live=live,
                 env=header.get("env") or DEFAULT_ENV_ID, state=_number(header, "state", int, fail),
                 speed=_number(header, "speed", float, fail) or 10.0,
-                map=header.get("map", "false").lower() in ("true", "yes", "on", "1"), name=name)
+                map=header.get("map", "false").lower() in ("true", "yes", "on", "1"), name=name, algorithm=algorithm)
 
 
 _BLOCK_START = re.compile(r"(#{1,6}\s|[-*+]\s|\d{1,9}[.)]\s|>)")
@@ -167,14 +176,18 @@ def _number(header: dict[str, str], key: str, kind, fail):
     return value
 
 
-def load_pages(folder: Path | None = None) -> list[Page]:
-    """The pages of ``folder`` (the package's own lesson when None), in file-name order.
+def load_pages(folder: Path | None = None, lesson: str = LESSONS[0]) -> list[Page]:
+    """The pages of ``folder`` (with None, the package's own ``lesson``: one of :data:`LESSONS`), in
+    file-name order.
 
     Raises:
         LessonError: for a folder without pages, or the first page that cannot be used.
     """
     if folder is None:
+        if lesson not in LESSONS:
+            raise LessonError(f"no lesson {printable(lesson)[:20]!r} in the package (there are {', '.join(LESSONS)})")
         root = resources.files("taxi_tui") / "lessons"
+        root = root if lesson == LESSONS[0] else root / lesson
         files = sorted((p for p in root.iterdir() if p.name.endswith(".md")), key=lambda p: p.name)
         return [parse_page(p.read_text(encoding="utf-8"), p.name) for p in files]
     folder = Path(folder)
@@ -277,6 +290,8 @@ def page_session(page: Page, table: QTable | None = None) -> DriveSession | Lear
     """
     config = page_config(page)
     # Seed 0 throughout: the lesson runs the same every time, as the teacher prepared it.
+    if page.live == "learn" and page.algorithm is not None:
+        return LearnSession(race_config(config, page.algorithm, 0))
     if page.live == "learn":
         return LearnSession(learning_config(config, seed=0))
     if page.live == "map":
