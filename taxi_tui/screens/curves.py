@@ -39,10 +39,13 @@ def run_label(table: QTable) -> str:
 
 def greedy_cell(summary: Summary) -> str:
     """The greedy policy's return: exact where the env is deterministic (the mean over every start
-    state), else the sampled mean with its episodes and a 95% interval. A sample of 100 episodes can
-    read 8.05 beside an optimum of 7.93; the exact figure never beats the optimum."""
+    state) or its table ``P`` is exact (policy evaluation), else the sampled mean with its episodes
+    and a 95% interval. A sample of 100 episodes can read 8.05 beside an optimum of 7.93; the exact
+    figure never beats the optimum."""
     if summary.sweep_return is not None:
         return f"{summary.sweep_return:.2f} exact"
+    if summary.greedy_value is not None:
+        return f"{summary.greedy_value:.2f} exact"
     half = 1.96 * summary.std_return / math.sqrt(max(summary.eval_episodes, 1))
     return f"{summary.mean_return:.2f} ± {half:.2f} (n={summary.eval_episodes})"
 
@@ -56,8 +59,9 @@ def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
         cells += [train.alpha.describe(), train.gamma.describe(), train.epsilon.describe(), f"{train.q_init:g}"]
     cells.append("" if table.meta.episodes is None else f"{table.meta.episodes:,}")
     cells.append("" if summary is None else greedy_cell(summary))
-    cells.append("" if summary is None or summary.optimal_starts is None
-                 else f"{summary.optimal_starts}/{summary.total_starts}")
+    cells.append("" if summary is None else f"{summary.optimal_starts}/{summary.total_starts}"
+                 if summary.optimal_starts is not None else "" if summary.attained is None
+                 else f"{summary.attained:.0%} of it")
     return tuple(Text(printable(c)) for c in cells)
 
 

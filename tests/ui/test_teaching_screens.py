@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 from helpers import FakeClock, wait_for
-from textual.widgets import DataTable, SelectionList
+from textual.widgets import DataTable, SelectionList, Static
 
 from taxi_tui.__main__ import main
 from taxi_tui.app import TaxiApp
@@ -175,3 +175,28 @@ async def test_a_comparison_without_a_table_says_how_to_get_one(make_app):
 def test_quiz_env_is_the_tables(optimal_qtable):
     screen = QuizScreen(make_env(optimal_qtable.env), optimal_qtable)
     assert screen.quiz.q is optimal_qtable.q
+
+
+async def test_two_algorithms_learn_side_by_side_and_one_key_plays_both(isolated_saves):
+    from taxi_tui.screens.race import RaceScreen
+    from taxi_tui.widgets.race_figures import RaceFigures
+
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="race", env=EnvConfig("CliffWalking-v1"),
+                                algorithms=("sarsa", "q-learning"), seed=3))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        assert isinstance(screen, RaceScreen)
+        left, right = screen.boards
+        assert left.map_on and right.map_on
+        assert [s.config.algorithm for s in screen.sessions] == ["sarsa", "q-learning"]
+        assert {s.config.seed for s in screen.sessions} == {3}
+        await pilot.press("n")
+        assert "Q(36, " in str(screen.query_one("#race-update-0").content)
+        assert str(screen.query_one("#race-update-1").content) == ""
+        await pilot.press("space")
+        assert left.playing and right.playing
+        await pilot.press("space")
+        assert not left.playing and not right.playing
+        figures = screen.query_one(RaceFigures)
+        await wait_for(pilot, lambda: figures.figures is not None, "the averaged runs", timeout=60)
+        assert "SARSA: online return over the last 100 episodes" in str(figures.query_one(Static).content)

@@ -11,6 +11,7 @@ from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.rl.qlearning import default_config, default_preset, learning_preset
 from taxi_tui.engine.tables import evaluation_rows
 from taxi_tui.engine.training import train
+from taxi_tui.screens.curves import greedy_cell
 
 LAKE = "FrozenLake-v1"
 CLIFF = "CliffWalking-v1"
@@ -68,3 +69,4 @@ def test_a_stochastic_summary_shows_the_greedy_value_beside_the_optimum():
     label, text = evaluation_rows(summary)[-1]
     assert label == "optimum" and f"greedy policy {summary.greedy_value:.3f} of optimum {summary.optimum_return:.3f}" in text
     assert type(summary).from_json(summary.to_json()).greedy_value == summary.greedy_value
+    assert greedy_cell(summary) == f"{summary.greedy_value:.2f} exact"
