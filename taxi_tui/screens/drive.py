@@ -98,8 +98,6 @@ class DriveScreen(TaxiScreen):
                 tooltip="The guided lesson: the tutorial's story, page by page, beside a live board."),
         Binding("c", "open_screen('compare')", "Compare", show=False,
                 tooltip="The random agent and the Q-agent side by side; the tutorial's table fills in."),
-        Binding("A", "open_screen('race')", "Algorithms", show=False,
-                tooltip="SARSA and Q-learning learning side by side on this env, from the same seed (the cliff lesson)."),
         Binding("g", "open_screen('curves')", "Curves", show=False,
                 tooltip="Saved runs of this env compared by their learning curves."),
         Binding("z", "open_screen('quiz')", "Quiz", show=False,
@@ -353,8 +351,7 @@ class DriveScreen(TaxiScreen):
             self.notify("No Q-table for this env: run taxi-tui train first.", severity="warning")
             return
         self._training = True
-        s = self.session
-        config = default_config(s.config, seed=s.seed)
+        s, config = self.session, default_config(self.session.config, seed=self.session.seed)
         self.notify(f"No Q-table for {s.config.id} in {self.saves}: training one now (preset {config.preset}).",
                     title="Q-agent", timeout=4)
         self._show_status(note="training 0%")

@@ -9,7 +9,7 @@ A page is a file ``NN-name.md`` (pages are in file-name order)::
     ---
     Some Markdown, in the teacher's own words.
 
-``live`` is one of :data:`LIVE_KINDS`; ``env`` (a gymnasium id), ``state``, ``speed``, ``map``
+``live`` is one of :data:`PAGE_KINDS`; ``env`` (a gymnasium id), ``state``, ``speed``, ``map``
 (true/false) and ``algorithm`` (a learn page then learns with it and the book's settings, as the
 side-by-side run does: :mod:`taxi_tui.engine.teaching.race`) are optional. The lesson in the package is one such folder; ``--pages DIR`` loads a
 teacher's own, and a broken file is refused with one line naming it and what is wrong.
@@ -44,7 +44,11 @@ from taxi_tui.engine.training import GREEDY_POINTS, train, training_meta
 
 #: What a page's live board can do: drive it, edit its state, watch an agent, learn, train ...
 LIVE_KINDS = ("drive", "editor", "reward", "random", "learn", "train", "map", "compare", "hyper", "optimum",
-              "next", "race")
+              "next")
+#: ... the tutorial's lesson shows each of those; the cliff lesson adds two learners side by side (their
+#: averaged figures, ``x`` opens the two boards).
+RACE_KIND = "race"
+PAGE_KINDS = (*LIVE_KINDS, RACE_KIND)
 #: The kinds whose board is a drive session (a human or an agent at the wheel) ...
 DRIVE_KINDS = ("drive", "editor", "reward", "random", "train", "optimum", "next")
 #: ... where a human drives ...
@@ -116,8 +120,8 @@ def parse_page(raw: str, name: str = "page") -> Page:
     if not title:
         raise fail("the header has no title")
     live = header.get("live", "")
-    if live not in LIVE_KINDS:
-        raise fail(f"live: {printable(live)[:20]!r} is not one of {', '.join(LIVE_KINDS)}")
+    if live not in PAGE_KINDS:
+        raise fail(f"live: {printable(live)[:20]!r} is not one of {', '.join(PAGE_KINDS)}")
     text = "\n".join(lines[end + 1:]).strip()
     problem = text_too_big(text)
     if problem:
