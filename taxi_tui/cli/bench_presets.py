@@ -20,7 +20,7 @@ from taxi_tui.engine.rl.search import SearchRow, SearchSpace, run_configs
 
 #: Seeds the grids are ranked on, and the first of the held-out seeds the defaults are checked on.
 TUNING_SEEDS = 10
-HELD_OUT_FIRST = 1_000
+HELD_OUT_FIRST = 2_000
 HELD_OUT = 100
 
 
@@ -53,8 +53,9 @@ FAMILIES = (
 
 def preset_rank(row: SearchRow) -> tuple:
     """Best first: the worst seed's share of the optimum, then the mean share (each to 0.1%, so
-    noise does not decide), then the fewest seconds."""
-    return (-round(row.attained_worst or 0.0, 3), -round(row.attained or 0.0, 3),
+    noise does not decide), then the most episodes (ten tuning seeds cannot see a failure one seed
+    in a hundred has; a longer run has fewer), then the fewest seconds."""
+    return (-round(row.attained_worst or 0.0, 3), -round(row.attained or 0.0, 3), -row.config.episodes,
             row.train_seconds / max(row.seeds, 1))
 
 

@@ -70,3 +70,29 @@ def test_a_stochastic_summary_shows_the_greedy_value_beside_the_optimum():
     assert label == "optimum" and f"greedy policy {summary.greedy_value:.3f} of optimum {summary.optimum_return:.3f}" in text
     assert type(summary).from_json(summary.to_json()).greedy_value == summary.greedy_value
     assert greedy_cell(summary) == f"{summary.greedy_value:.2f} exact"
+
+
+def test_the_preset_search_ranks_by_the_worst_seed_and_a_tie_goes_to_the_longer_run():
+    from dataclasses import replace
+
+    from taxi_tui.cli.bench_presets import format_presets, preset_rank
+    from taxi_tui.engine.rl.search import SearchRow
+
+    def row(episodes: int, worst: float, seconds: float) -> SearchRow:
+        config = replace(default_config(EnvConfig(LAKE)), episodes=episodes)
+        return SearchRow(config, 10, 0.0, 0.0, 0.0, 0.0, None, None, 0, seconds, 0.7, worst + 0.001, worst)
+
+    rows = [row(5_000, 0.995, 0.1), row(20_000, 0.995, 0.4), row(2_000, 0.99, 0.05)]
+    assert [r.config.episodes for r in sorted(rows, key=preset_rank)] == [20_000, 5_000, 2_000]
+    line = format_presets([{"env": LAKE, "preset": "frozenlake", "episodes": 20_000, "seconds": 0.1,
+                            "attained": 0.995, "attained_worst": 0.99, "held_out_seeds": 100}])[-1]
+    assert line == f"| {LAKE} | `frozenlake` | 20,000 | 0.10 | 0.995, 0.990 (100 seeds) |"
+
+
+def test_eval_trains_with_the_envs_default_and_shows_the_exact_greedy_value(capsys, tmp_path):
+    from helpers import run_cli
+
+    done = run_cli(capsys, "eval", "--env", LAKE, "--episodes", "5", "--saves", tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "training one with the 'frozenlake' preset" in done.stderr
+    assert "Q-agent's greedy policy: exact expected return" in done.stdout and "optimum 0.744" in done.stdout

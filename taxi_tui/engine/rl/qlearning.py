@@ -150,7 +150,7 @@ PRESETS: dict[str, TrainConfig] = {
         epsilon=Schedule(1.0, "linear", end=0.1), preset="frozenlake",
     ),
     "frozenlake-8x8": TrainConfig(
-        episodes=200_000, alpha=Schedule(0.2, "linear", end=0.002), gamma=Schedule(0.99),
+        episodes=100_000, alpha=Schedule(0.2, "linear", end=0.002), gamma=Schedule(0.98),
         epsilon=Schedule(1.0, "linear", end=0.3), preset="frozenlake-8x8",
     ),
     "cliffwalking-slippery": TrainConfig(
@@ -159,7 +159,7 @@ PRESETS: dict[str, TrainConfig] = {
     ),
     "taxi-rainy": TrainConfig(
         episodes=20_000, alpha=Schedule(0.5, "linear", end=0.01), gamma=Schedule(0.99),
-        epsilon=Schedule(1.0, "linear", end=0.1), preset="taxi-rainy",
+        epsilon=Schedule(0.95), preset="taxi-rainy",
     ),
 }
 DEFAULT_PRESET = "fast"
