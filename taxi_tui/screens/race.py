@@ -119,7 +119,7 @@ class RaceScreen(TaxiScreen):
         self.query_one(f"#race-stats-{i}", Static).update(
             f"episode {min(session.episode + 1, session.config.episodes)}: "
             + ("" if last is None else f"last return {last:,.0f}; ")
-            + f"greedy path {len(path) - 1} steps, expected return {value:,.1f}")
+            + f"{path.describe()}, expected return {value:,.1f}")
         recent = session.recent[-1] if session.recent else None
         self.query_one(f"#race-update-{i}", Static).update("" if recent is None else formula(recent, self.names))
 

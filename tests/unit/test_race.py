@@ -20,7 +20,7 @@ def test_sarsa_does_better_while_learning_and_q_learning_learns_the_edge():
     assert len(sarsa.online) == len(q.online) == 500 and len(sarsa.tail) == 3
     # The book: about -25 against -50 per episode at the end of 500 episodes.
     assert sarsa.tail.mean() > q.tail.mean() + 10
-    assert list(q.path_steps) == [13, 13, 13] and np.all(q.greedy == -13.0)
+    assert list(q.path_steps) == [13, 13, 13] and q.path_ends.all() and np.all(q.greedy == -13.0)
     assert q.to_json()[f"online_last_{TAIL}"] == [float(x) for x in q.tail]
 
 
@@ -28,7 +28,9 @@ def test_the_greedy_path_of_the_optimum_walks_the_edge():
     model = env_model(CLIFF)
     best = optimum(CLIFF, model)
     path = greedy_path(model, best.q, best.horizon)
-    assert path[0] == 36 and path[-1] == 47 and len(path) == 14 and set(path[1:-1]) == set(range(24, 36))
+    assert path.ends and path.steps == 13 and path.describe() == "greedy path 13 steps to the end"
+    assert path.states[0] == 36 and path.states[-1] == 47 and set(path.states[1:-1]) == set(range(24, 36))
+    assert not greedy_path(model, np.zeros_like(best.q), best.horizon).ends  # "up" from the start, into the wall
 
 
 def test_the_cliff_lesson_learns_with_the_books_settings():
