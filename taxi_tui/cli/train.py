@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from dataclasses import replace
-from typing import Callable
 
 from taxi_tui.cli.common import (
     MAX_EVAL_EPISODES,
@@ -93,8 +93,8 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 
 def refuse_bad_target(path) -> None:
     """A device or a FIFO as ``--out`` is refused before training, not after it."""
-    from taxi_tui.engine.files.atomic import NotAFileTarget, check_target
     from taxi_tui.engine.errors import SaveError, printable
+    from taxi_tui.engine.files.atomic import NotAFileTarget, check_target
 
     try:
         check_target(path)

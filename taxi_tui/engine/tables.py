@@ -65,11 +65,11 @@ def evaluation_rows(summary: Summary | None) -> list[tuple[str, str]]:
                                    f"{verdict} (mean return {summary.sweep_return:.2f}, "
                                    f"optimum {summary.optimum_return:.2f})"))
     elif summary.greedy_value is not None:
-        rows.append(("optimum", f"greedy policy {summary.greedy_value:.3f} of optimum {summary.optimum_return:.3f} "
-                                f"({summary.attained:.0%}; exact expected returns within {summary.horizon} steps)"))
+        rows.append(("optimum", (f"greedy policy {summary.greedy_value:.3f} of optimum {summary.optimum_return:.3f} "
+                                 f"({summary.attained:.0%}; exact expected returns within {summary.horizon} steps)")))
     else:
-        rows.append(("optimum", f"mean return {summary.optimum_return:.3f} (the greedy policy's value is "
-                                "not exact here: sampled eval above)"))
+        rows.append(("optimum", (f"mean return {summary.optimum_return:.3f} (the greedy policy's value is "
+                                 "not exact here: sampled eval above)")))
     return rows
 
 

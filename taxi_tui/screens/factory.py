@@ -94,8 +94,8 @@ def _drive(settings: Settings, env, session, table) -> Screen:
 
 
 def _learn(settings: Settings, env, session, table) -> Screen:
-    from taxi_tui.engine.rl.learning import LearnSession
     from taxi_tui.engine.rl.envs import EnvConfig
+    from taxi_tui.engine.rl.learning import LearnSession
     from taxi_tui.engine.rl.qlearning import learning_config
     from taxi_tui.screens.learn import LearnScreen
 

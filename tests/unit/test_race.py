@@ -7,8 +7,8 @@ from helpers import run_cli
 
 from taxi_tui.cli.compare import algorithm_pair
 from taxi_tui.engine.rl.envs import EnvConfig
-from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.rl.evaluate import optimum
+from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.teaching.lesson import load_pages, page_session
 from taxi_tui.engine.teaching.race import TAIL, greedy_path, race
 
