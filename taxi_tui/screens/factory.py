@@ -94,17 +94,18 @@ def _drive(settings: Settings, env, session, table) -> Screen:
 
 
 def _learn(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.engine.rl.envs import EnvConfig
     from taxi_tui.engine.rl.learning import LearnSession
-    from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, preset
+    from taxi_tui.engine.rl.qlearning import learning_config
     from taxi_tui.screens.learn import LearnScreen
 
     if isinstance(settings, LearnSettings):
         start = None if settings.qtable is None else settings.qtable
-        session = LearnSession(settings.config or preset(DEFAULT_PRESET), start and start.q,
+        session = LearnSession(settings.config or learning_config(env or EnvConfig()), start and start.q,
                                start and start.tables)
         return LearnScreen(session, speed=settings.speed, autoplay=settings.autoplay)
     if not isinstance(session, LearnSession):
-        session = LearnSession(preset("tutorial", env=env))
+        session = LearnSession(learning_config(env))
     return LearnScreen(session)
 
 
@@ -150,6 +151,13 @@ def _compare(settings: Settings, env, session, table) -> Screen:
     return CompareScreen.of(s.env, table_for(s.env, s.saves, s.qtable), s.episodes, s.seed, s.speed)
 
 
+def _race(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.race import RaceScreen
+
+    s = _teaching(settings, "race", env, table)
+    return RaceScreen(s.env, s.algorithms, s.seed, speed=s.speed)
+
+
 def _curves(settings: Settings, env, session, table) -> Screen:
     from taxi_tui.screens.curves import CurvesScreen
 
@@ -177,5 +185,5 @@ def _lesson(settings: Settings, env, session, table) -> Screen:
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
     "drive": _drive, "learn": _learn, "train": _train, "replay": _replay, "table": _table, "open": _open,
-    "compare": _compare, "curves": _curves, "quiz": _quiz, "lesson": _lesson,
+    "compare": _compare, "race": _race, "curves": _curves, "quiz": _quiz, "lesson": _lesson,
 }
