@@ -80,7 +80,10 @@ class LearnSession:
 
     @property
     def shown_state(self) -> int:
-        """The state the grid shows: the agent's, or where the last episode ended."""
+        """The state the grid shows: the agent's (where ``env.step`` took it, before the update), or
+        where the last episode ended."""
+        if self.learner.phase == "step":
+            return self.learner.outcome[0]
         if self.learner.state is not None:
             return self.learner.state
         return self.recent[-1].next_state if self.recent else 0
@@ -136,7 +139,34 @@ class LearnSession:
         Raises:
             TaxiTuiError: once every episode of the run is done.
         """
-        update = self.learner.step()
+        return self._record(self.learner.step())
+
+    def step_phase(self) -> str:
+        """One phase of the loop (see :data:`~taxi_tui.engine.rl.qlearning.PHASES`), for the code
+        view; an update is kept and measured as :meth:`step` keeps it. Returns the phase run.
+
+        Raises:
+            TaxiTuiError: once every episode of the run is done.
+        """
+        phase = self.learner.step_phase()
+        if phase == "update":
+            self._record(self.learner.last_update)
+        return phase
+
+    def advance_phases(self, phases: int) -> int:
+        """Up to ``phases`` phases, stopping when the run is done; how many were run."""
+        taken = 0
+        while taken < phases and not (self.done and self.learner.next_phase() != "end"):
+            self.step_phase()
+            taken += 1
+        return taken
+
+    @property
+    def mid_update(self) -> bool:
+        """Whether an update is under way: its action chosen (and maybe taken), not yet learned from."""
+        return self.learner.phase in ("choose", "step")
+
+    def _record(self, update: Update) -> Update:
         self.touched[update.state, update.action] = True
         self.recent.append(update)
         if update.terminated or update.truncated:
@@ -222,6 +252,8 @@ class LearnSession:
             EnvError: for a state out of range.
         """
         decode_state(self.env, state)
+        if self.mid_update:
+            self.step()  # the action under way is taken and learned from first: its draws are spent
         learner = self.learner
         if learner.state is None:
             learner.state = learner._reset()

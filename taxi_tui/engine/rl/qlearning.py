@@ -287,6 +287,9 @@ class TrainResult:
 
 
 ProgressFn = Callable[[Progress], None]
+#: The phases of one pass of the learning loop, in order: the episode's reset (at its start), the
+#: epsilon-greedy choice, ``env.step``, the update, and the end of the episode (when it ended).
+PHASES = ("reset", "choose", "step", "update", "end")
 StopFn = Callable[[], bool]
 
 #: Seconds between progress reports (about ten a second).
@@ -341,6 +344,15 @@ class StepLearner:
         self.greedy_returns: list[float] = []
         #: The compiled model the greedy policy is measured on (compiled when first needed).
         self._model = model
+        #: The last phase run (see :data:`PHASES`; None before the first), and what the phases of the
+        #: update under way found: the choice (action, explored, draw, ties), the env's answer
+        #: (next state, reward, terminated, truncated) and the update once made.
+        self.phase: str | None = None
+        self.choice: tuple[int, bool, float, tuple[int, ...]] = (0, False, 0.0, ())
+        self.outcome: tuple[int, float, bool, bool] = (0, 0.0, False, False)
+        self.last_update: Update | None = None
+        #: Whether the last choice drew its action then (SARSA takes the one its update drew before).
+        self.drew = True
 
     def measure_greedy(self) -> float | None:
         """Record the greedy policy's exact expected return after the episodes so far (None where
@@ -365,25 +377,64 @@ class StepLearner:
         seed = self.config.seed if self.episode == 0 else None
         state, _ = self.env.reset(seed=seed)
         self.t, self.episode_return, self.episode_penalties = 0, 0.0, 0
+        self.phase = "reset"
         return int(state)
 
+    def next_phase(self) -> str:
+        """The phase :meth:`step_phase` runs next (one of :data:`PHASES`)."""
+        if self.state is None:
+            return "end" if self.phase == "update" else "reset"
+        return {"choose": "step", "step": "update"}.get(self.phase or "", "choose")
+
+    def step_phase(self) -> str:
+        """Run the next phase of the loop (reset, choose, step, update, end) alone; its name.
+
+        :meth:`step` runs them up to the update, so stepping by phases learns the same table. The
+        end only leaves the episode's loop (the update did its bookkeeping): nothing changes.
+
+        Raises:
+            TaxiTuiError: once every episode of the run is done.
+        """
+        phase = self.next_phase()
+        if self.done and phase != "end":
+            raise TaxiTuiError("training is finished: all episodes have been run")
+        if phase == "reset":
+            self.state = self._reset()
+        elif phase == "choose":
+            self._choose()
+        elif phase == "step":
+            a = self.choice[0]
+            s2, r, terminated, truncated, _ = self.env.step(a)
+            self.outcome = (int(s2), float(r), bool(terminated), bool(truncated))
+        elif phase == "update":
+            self.last_update = self._update()
+        self.phase = phase
+        return phase
+
     def step(self) -> Update:
-        """Take one action and learn from it; starts the next episode after one ends."""
+        """Take one action and learn from it (the phases left up to the update); starts the next
+        episode after one ends."""
         if self.done:
             raise TaxiTuiError("training is finished: all episodes have been run")
-        if self.state is None:
-            self.state = self._reset()
-        ep, s = self.episode, self.state
-        alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
+        while self.step_phase() != "update":
+            pass
+        return self.last_update
+
+    def _choose(self) -> None:
+        s, eps = self.state, float(self.epsilons[self.episode])
+        self.drew = self.pending is None
         if self.pending is not None:
-            a, explored, u, tied = self.pending
-            self.pending = None
+            self.choice, self.pending = self.pending, None
         else:
             u = float(self.rng.random())
             a, explored = choose_action(self.q[s], eps, u)
-            tied = _ties(self.q[s], explored)
-        s2, r, terminated, truncated, _ = self.env.step(a)
-        s2, r, terminated = int(s2), float(r), bool(terminated)
+            self.choice = (a, explored, u, _ties(self.q[s], explored))
+
+    def _update(self) -> Update:
+        ep, s = self.episode, self.state
+        alpha, gamma, eps = float(self.alphas[ep]), float(self.gammas[ep]), float(self.epsilons[ep])
+        a, explored, u, tied = self.choice
+        s2, r, terminated, truncated = self.outcome
         extra: dict[str, Any] = {}
         if self.algorithm == "q-learning":
             old, next_max, new = q_update(self.q, s, a, r, s2, terminated, alpha, gamma)
@@ -401,7 +452,7 @@ class StepLearner:
         self.env_steps += 1
         self.episode_return += r
         self.episode_penalties += int(r == self.penalty)
-        update = Update(ep, self.t, s, a, r, s2, terminated, bool(truncated), explored,
+        update = Update(ep, self.t, s, a, r, s2, terminated, truncated, explored,
                         alpha, gamma, eps, old, next_max, new, u, self.algorithm,
                         tied=tied if len(tied) > 1 else (), **extra)
         if terminated or truncated:
