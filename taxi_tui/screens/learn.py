@@ -51,7 +51,8 @@ HELP = (
     "over with another algorithm: SARSA bootstraps on Q(s', a') for the next action, already drawn and then "
     "taken; Expected SARSA on the epsilon-greedy expectation, epsilon * mean Q(s') + (1 - epsilon) * max Q(s'); "
     "Double Q keeps two tables, a coin picks the one that learns, which chooses argmax at s' while the other "
-    "evaluates it, and the agent acts on their mean."
+    "evaluates it, and the agent acts on their mean. c shows the loop itself, the code that runs: the line just run "
+    "is highlighted with the values it made, and n then runs one line at a time."
 )
 
 
@@ -79,6 +80,8 @@ class LearnScreen(TaxiScreen):
     BINDINGS = [
         Binding("k", "skip", "Skip ahead", tooltip="Run the episodes in the skip field with the compiled trainer."),
         Binding("g", "plot_next", "Plot", tooltip="Plot the next measure: return, steps, penalties, greedy return."),
+        Binding("c", "code_view", "Code", tooltip="Show the loop that runs, the line just run highlighted with its "
+                "values (n then runs one line: choose, env.step, update, episode end); again to hide it."),
         Binding("x", "exact_digits", "Exact", tooltip="The update line's numbers with every digit (again: just "
                 "enough digits for the arithmetic to give the result)."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
@@ -186,6 +189,16 @@ class LearnScreen(TaxiScreen):
 
     def action_plot_next(self) -> None:
         self.query_one(CurvesPlot).next_measure()
+
+    def action_code_view(self) -> None:
+        """Show or hide the loop that runs; while it shows, a step is one phase of the loop."""
+        view = self.query_one(LearnView)
+        shown = not view.showing_code
+        self.source.by_phase = shown
+        view.show_code(shown)
+        self._show()
+        self.notify("The loop that runs: n runs its next line (choose, env.step, update, end); c hides it."
+                    if shown else "Back to the panels: n takes a whole update again.", title="Code", timeout=4)
 
     def action_exact_digits(self) -> None:
         """Every digit of the update line's numbers, or just enough for its arithmetic."""

@@ -231,6 +231,8 @@ class LearnSource(BoardSource):
         self.session = session
         self.optimum = optimum_q
         self.busy = False
+        #: While the code view is open, a step is one phase of the loop (the line it highlights).
+        self.by_phase = False
 
     def state(self) -> int:
         return self.session.shown_state
@@ -245,6 +247,9 @@ class LearnSource(BoardSource):
         return not self.session.done and not self.busy
 
     def play(self, steps: int) -> Played:
+        if self.by_phase:
+            taken = self.session.advance_phases(steps)
+            return Played(taken, self.session.learner.phase == "end")
         taken = self.session.advance(steps)
         last = self.session.recent[-1] if self.session.recent else None
         return Played(taken, last is not None and (last.terminated or last.truncated))

@@ -19,6 +19,8 @@ from taxi_tui.engine.rl.envs import GridState, TaxiState, action_mask, action_na
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.rl.qlearning import Update
+from taxi_tui.engine.teaching.code_view import CodeFrame, code_frame
+from taxi_tui.widgets.code_panel import CodePanel
 from taxi_tui.widgets.learn_panels import LearnStats, UpdatePanel
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.map_layer import MapView
@@ -47,6 +49,8 @@ class LearnFrame:
     q_mask: tuple[int, ...]
     #: The action whose value the last update changed (None in the editor or before the first).
     changed: int | None
+    #: Where the learner stands in the loop the code view shows.
+    code: CodeFrame | None = None
 
     @classmethod
     def of(cls, session: LearnSession, editing_state: int | None = None) -> LearnFrame:
@@ -70,6 +74,7 @@ class LearnFrame:
             q_values=tuple(float(v) for v in s.q[state]),
             q_mask=tuple(int(b) for b in action_mask(env, state)),
             changed=None if editing or last is None else last.action,
+            code=code_frame(learner, action_names(env)),
         )
 
 
@@ -92,8 +97,16 @@ class LearnView(Widget):
         &.-map MapLegend { display: block; }
         &.-map GridLegend { display: none; }
         &.-short GridLegend { display: none; }
+        CodePanel { display: none; width: 80; }
+        &.-code CodePanel { display: block; }
+        &.-code #learn-right { display: none; }
+        &.-code.-narrow #learn-left { display: none; }
+        &.-code.-narrow CodePanel { width: 1fr; }
     }
     """
+
+    #: Beside the code, the grid needs at least this many columns (else the code takes them all).
+    GRID_ROOM = 24
 
     frame: reactive[LearnFrame | None] = reactive(None, always_update=True, repaint=False)
 
@@ -118,10 +131,24 @@ class LearnView(Widget):
             yield UpdatePanel(self.names, self.updates_shown, self.algorithm, id="updates")
             yield LearnStats(penalty_names(self.family), id="learn-stats")
             yield QValues(self.names, reward_scale(self.env), id="q-values")
+        yield CodePanel(id="code")
 
     def on_mount(self) -> None:
         self.query_one(LearnStats).optimum = self.optimum
         self._show(self.frame)
+
+    def on_resize(self) -> None:
+        self.set_class(self.size.width < 80 + self.GRID_ROOM, "-narrow")
+
+    @property
+    def showing_code(self) -> bool:
+        return self.has_class("-code")
+
+    def show_code(self, shown: bool) -> None:
+        """Show the loop that runs in place of the panels (and of the grid, where there is no room)."""
+        self.set_class(shown, "-code")
+        if shown and self.frame is not None:
+            self.query_one(CodePanel).frame = self.frame.code
 
     def watch_frame(self, frame: LearnFrame | None) -> None:
         if self.is_mounted:
@@ -146,6 +173,8 @@ class LearnView(Widget):
             return
         grid = self.query_one(TaxiGrid)
         grid.position, grid.penalty, grid.done = f.position, f.penalty, f.done
+        if self.showing_code:
+            self.query_one(CodePanel).frame = f.code
         self.query_one(UpdatePanel).updates = f.updates
         stats = self.query_one(LearnStats)
         stats.episode, stats.episodes, stats.step = f.episode, f.episodes, f.step

@@ -167,3 +167,26 @@ async def test_another_algorithm_starts_the_run_over_and_writes_its_own_updates(
         fresh = LearnSession(replace(preset("tutorial", seed=0), algorithm="double-q"))
         fresh.advance(3)
         assert np.array_equal(fresh.q, screen.session.q)  # as if it had started with Double Q
+
+
+async def test_the_code_view_runs_the_loop_one_line_at_a_time(isolated_saves):
+    from taxi_tui.widgets.code_panel import CodePanel
+
+    app = learn_app(isolated_saves)
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        panel = screen.query_one(CodePanel)
+        assert not panel.display
+        await pilot.press("c")
+        assert panel.display and not screen.query_one("#learn-right").display
+        program = panel.frame.program
+        assert panel.frame.line == program.marks["reset"]  # the first episode has been reset
+        for phase in ("choose", "step", "update"):
+            await pilot.press("n")
+            assert screen.session.learner.phase == phase
+            assert panel.frame.line == program.marks[phase]
+        u = screen.session.recent[-1]
+        assert screen.session.learner.env_steps == 1 and u.t == 1
+        assert f"Q[{u.state}, {u.action}" in panel.render().plain  # the update's values beside its line
+        await pilot.press("c", "n")  # hidden, a step is a whole update again
+        assert not panel.display and screen.session.learner.env_steps == 2

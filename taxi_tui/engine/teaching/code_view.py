@@ -18,7 +18,7 @@ from taxi_tui.engine.teaching.update_lines import num
 
 _HEAD = """\
 for episode in range(episodes):
-    alpha, gamma, epsilon = alphas[episode], gammas[episode], epsilons[episode]
+    alpha, gamma, epsilon = schedules[episode]
     state, _ = env.reset(seed=seed if episode == 0 else None)
 """
 _CHOOSE = """\
@@ -41,13 +41,15 @@ _SOURCES = {
         q[state, action] = (1 - alpha) * q[state, action] + alpha * target
 """ + _TAIL,
     "sarsa": _HEAD + """\
-    action = epsilon_greedy(q[state], epsilon, rng.random())
+    u = rng.random()
+    action = epsilon_greedy(q[state], epsilon, u)
     while True:
 """ + _STEP + """\
         if terminated:
             future = 0.0
         else:
-            next_action = epsilon_greedy(q[next_state], epsilon, rng.random())
+            u = rng.random()
+            next_action = epsilon_greedy(q[next_state], epsilon, u)
             future = q[next_state, next_action]
         target = reward + gamma * future
         q[state, action] = (1 - alpha) * q[state, action] + alpha * target
@@ -65,18 +67,25 @@ _SOURCES = {
         q[state, action] = (1 - alpha) * q[state, action] + alpha * target
 """ + _TAIL,
     "double-q": _HEAD + "    while True:\n" + _CHOOSE + _STEP + """\
-        mine, other = (qa, qb) if rng.random() < 0.5 else (qb, qa)
-        best = mine[next_state].argmax()
-        future = 0.0 if terminated else other[next_state, best]
+        q1, q2 = (qa, qb) if rng.random() < 0.5 else (qb, qa)
+        best = q1[next_state].argmax()
+        future = 0.0 if terminated else q2[next_state, best]
         target = reward + gamma * future
-        mine[state, action] = (1 - alpha) * mine[state, action] + alpha * target
+        q1[state, action] = (1 - alpha) * q1[state, action] + alpha * target
         q[state, action] = 0.5 * (qa[state, action] + qb[state, action])
 """ + _TAIL,
 }
 
 #: What names in the loops stand for, said once under the code.
-GLOSSARY = ("epsilon_greedy(row, epsilon, u): u < epsilon explores (a random action), else the best "
-            "action of the row (ties broken at random). rng is the agent's generator, apart from the env's.")
+GLOSSARY = {
+    "q-learning": "",
+    "sarsa": "SARSA bootstraps on the next action, drawn now and taken next.",
+    "expected-sarsa": "Expected SARSA bootstraps on the epsilon-greedy mean of Q(s').",
+    "double-q": "Double Q: a coin picks the table that learns (q1); the other (q2) values its best action; "
+                "the agent acts on q, their mean.",
+}
+EPSILON_GREEDY = ("epsilon_greedy(row, epsilon, u): u < epsilon explores (a random action), else the row's "
+                  "best action (ties broken at random); rng is the agent's own generator, apart from the env's.")
 
 
 @dataclass(frozen=True)
@@ -143,7 +152,7 @@ def run_program(program: Program, env, config, q, tables=None) -> dict[str, Any]
     """
     alphas, gammas, epsilons = config.schedule_arrays()
     names: dict[str, Any] = {
-        "episodes": config.episodes, "alphas": alphas, "gammas": gammas, "epsilons": epsilons, "env": env,
+        "episodes": config.episodes, "schedules": list(zip(alphas, gammas, epsilons)), "env": env,
         "seed": config.seed, "rng": agent_rng(config.seed), "q": q, "epsilon_greedy": epsilon_greedy,
     }
     if tables is not None:
@@ -179,7 +188,7 @@ def code_frame(learner, action_names: tuple[str, ...]) -> CodeFrame:
     episode = last.episode if last is not None else min(learner.episode, learner.config.episodes - 1)
     notes[0] = f"episode = {episode}"
     alpha, gamma, eps = (float(x[episode]) for x in (learner.alphas, learner.gammas, learner.epsilons))
-    notes[1] = f"alpha = {num(alpha)}, gamma = {num(gamma)}, epsilon = {num(eps)}"
+    notes[1] = f"{num(alpha)}, {num(gamma)}, {num(eps)}"
     if phase == "reset":
         notes[program.marks["reset"]] = f"state = {learner.state}"
     ran = _PASS[:_PASS.index(phase) + 1] if phase in _PASS else ()
@@ -187,12 +196,10 @@ def code_frame(learner, action_names: tuple[str, ...]) -> CodeFrame:
         how = "explored" if explored else "greedy"
         line = program.line_of("choose", drew)
         if not drew:
-            notes[line] = f"state = {learner.state}, action = {name(a)} (drawn at the update before)"
-        elif program.algorithm == "sarsa":
-            notes[line] = f"u = {u:.3f} -> action = {name(a)} ({how})"
+            notes[line] = f"state = {learner.state}, action = {name(a)} (drawn by the update before)"
         else:
             notes[line - 1] = f"u = {u:.3f}" + (" < epsilon" if explored else "")
-            notes[line] = f"action = {name(a)} ({how})"
+            notes[line] = f"action = {name(a)}, {how}"
     if "step" in ran:
         s2, r, terminated, truncated = learner.outcome
         notes[program.marks["step"]] = (f"next_state = {s2}, reward = {r:g}"
@@ -217,12 +224,14 @@ def _update_notes(program: Program, u, name) -> dict[int, str]:
              program.marks["update"]: f"Q[{u.state}, {name(u.action)}]: {num(u.old_q)} -> {num(u.new_q)}"}
     if program.algorithm == "sarsa":
         if not u.terminated:
-            notes[find("next_action = ")] = f"next_action = {name(u.next_action)} (u = {u.next_draw:.3f})"
+            line = find("next_action = ")
+            notes[line - 1] = f"u = {u.next_draw:.3f}" + (" < epsilon" if u.next_explored else "")
+            notes[line] = f"next_action = {name(u.next_action)}, {'explored' if u.next_explored else 'greedy'}"
             notes[find("future = q[")] = f"future = {num(u.next_max)}"
         else:
             notes[find("future = 0.0")] = "future = 0"
     elif program.algorithm == "double-q":
-        notes[find("mine, other")] = f"updates {'qa' if u.table == 0 else 'qb'} (coin {u.coin:.3f})"
+        notes[find("q1, q2 = ")] = f"q1 = {'qa' if u.table == 0 else 'qb'} (coin {u.coin:.3f})"
         if not u.terminated:
             notes[find("best = ")] = f"best = {name(u.next_action)}"
         notes[find("future = ")] = f"future = {num(u.next_max)}"
