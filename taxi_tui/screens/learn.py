@@ -80,7 +80,8 @@ class LearnScreen(TaxiScreen):
     BINDINGS = [
         Binding("k", "skip", "Skip ahead", tooltip="Run the episodes in the skip field with the compiled trainer."),
         Binding("g", "plot_next", "Plot", tooltip="Plot the next measure: return, steps, penalties, greedy return."),
-        Binding("c", "code_view", "Code", tooltip="Show the loop that runs, the line just run highlighted with its "
+        # Off the footer, which is full at 80 columns (the help and the palette list it).
+        Binding("c", "code_view", "Code", show=False, tooltip="Show the loop that runs, the line just run highlighted with its "
                 "values (n then runs one line: choose, env.step, update, episode end); again to hide it."),
         Binding("x", "exact_digits", "Exact", tooltip="The update line's numbers with every digit (again: just "
                 "enough digits for the arithmetic to give the result)."),
