@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, DEFAULT_ALGORITHM
-from taxi_tui.engine.rl.envs import EnvConfig, describe_env
+from taxi_tui.engine.rl.envs import EnvConfig, arg_text, describe_env
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files import QTABLE_SUFFIX
 from taxi_tui.engine.files.reading import describe_os_error
@@ -103,7 +103,7 @@ def qtable_path(folder: Path, env: EnvConfig, label: str, seed: int | None) -> P
 
 def env_slug(env: EnvConfig) -> str:
     """The env as part of a file name: id, arguments and changed rewards (``taxi-v4-rewards-step-0``)."""
-    parts = [env.id, *(f"{k}-{v}" for k, v in sorted(env.kwargs.items()))]
+    parts = [env.id, *(f"{k}-{arg_text(k, v) if k == 'desc' else v}" for k, v in sorted(env.kwargs.items()))]
     if env.rewards:
         parts += ["rewards", *(f"{k}-{v:g}" for k, v in sorted(env.rewards.items()))]
     return slug("-".join(parts))[:100]

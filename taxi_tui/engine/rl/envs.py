@@ -120,17 +120,20 @@ def _coerce(text: str) -> Any:
 
 
 def parse_env_args(pairs: list[str] | None) -> dict[str, Any]:
-    """Parse ``KEY=VALUE`` strings into typed keyword arguments (bools, numbers, strings).
+    """Parse ``KEY=VALUE`` strings into typed keyword arguments (bools, numbers, strings); ``desc``
+    (FrozenLake's map) names a text file of rows, or gives the rows inline (``desc=SFF,FHF,FFG``).
 
     Raises:
-        EnvError: if a pair has no ``=`` or an empty key.
+        EnvError: if a pair has no ``=`` or an empty key, or for a map that cannot be read or used.
     """
+    from taxi_tui.engine.rl.lake_maps import map_arg
+
     kwargs: dict[str, Any] = {}
     for pair in pairs or []:
         key, sep, value = pair.partition("=")
         if not sep or not key.strip():
             raise EnvError(f"--env-arg expects KEY=VALUE, got {pair!r}")
-        kwargs[key.strip()] = _coerce(value)
+        kwargs[key.strip()] = map_arg(value) if key.strip() == "desc" else _coerce(value)
     return kwargs
 
 
@@ -232,10 +235,19 @@ ENV_SPEC = Fields(
 
 def describe_env(config: EnvConfig) -> str:
     """``Taxi-v4``, ``Taxi-v4 (is_rainy=True)`` or ``Taxi-v4 (rewards step=0)``: one short line."""
-    parts = [f"{k}={_short(v)}" for k, v in config.kwargs.items()]
+    parts = [f"{k}={arg_text(k, v)}" for k, v in config.kwargs.items()]
     if config.rewards:
         parts.append("rewards " + " ".join(f"{k}={v:g}" for k, v in config.rewards.items()))
     return f"{config.id} ({', '.join(parts)})" if parts else config.id
+
+
+def arg_text(key: str, value: Any) -> str:
+    """An env argument's value in a few words: a map (``desc``) by its size and a digest of its rows."""
+    if key == "desc" and isinstance(value, (list, tuple)) and value:
+        from taxi_tui.engine.rl.lake_maps import map_label
+
+        return map_label(value)
+    return _short(value)
 
 
 def _short(value: Any, limit: int = 30) -> str:
