@@ -1,9 +1,9 @@
-"""The two messages between the app and its screens (screens never import each other or the app).
+"""The messages between the app and its screens (screens never import each other or the app).
 
 A screen asks for another with :class:`ScreenRequested`; the app makes it (in
 :mod:`taxi_tui.screens.factory`) and pushes it. A table comes back to a screen as
 :class:`QTableOpened`: one the user opened, or one the screen it asked for handed back (the
-Train screen's "Drive with it").
+Train screen's "Drive with it"). A map drawn in the map editor comes back as :class:`MapDrawn`.
 """
 
 from __future__ import annotations
@@ -46,3 +46,12 @@ class ScreenRequested(Message):
     _: KW_ONLY
     session: object | None = None
     table: QTable | None = None
+    #: The new screen takes the asking one's place (a drawn map's), instead of opening over it.
+    replace: bool = False
+
+
+@dataclass(eq=False)
+class MapDrawn(Message):
+    """The map editor the screen asked for was left with a map to use: ``env`` is the env on it."""
+
+    env: EnvConfig

@@ -174,8 +174,16 @@ def _lesson(settings: Settings, env, session, table) -> Screen:
     return LessonScreen(list(s.pages) or load_pages(), start=s.start)
 
 
+def _map(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.map_editor import MapEditor
+
+    if env is None or env.family != "frozenlake":
+        raise TaxiTuiError("the map editor draws FrozenLake maps: open it on a FrozenLake env")
+    return MapEditor.of(env)
+
+
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
     "drive": _drive, "learn": _learn, "train": _train, "replay": _replay, "table": _table, "open": _open,
-    "compare": _compare, "curves": _curves, "quiz": _quiz, "lesson": _lesson,
+    "compare": _compare, "curves": _curves, "quiz": _quiz, "lesson": _lesson, "map": _map,
 }

@@ -135,3 +135,74 @@ def map_label(rows) -> str:
     rows = [str(r) for r in rows]
     digest = hashlib.sha256("\n".join(rows).encode()).hexdigest()[:6]
     return f"{len(rows)}x{len(rows[0]) if rows else 0}-map-{digest}"
+
+
+class MapDraft:
+    """A map being drawn: its tiles, the cursor, and what is wrong with it so far (the editor's model).
+
+    Args:
+        rows: the map to start from (the env's, or :func:`empty_map`'s).
+    """
+
+    def __init__(self, rows) -> None:
+        self.tiles = [list(str(r).upper()) for r in rows]
+        self.row = self.col = 0
+
+    @property
+    def size(self) -> tuple[int, int]:
+        return len(self.tiles), len(self.tiles[0])
+
+    @property
+    def rows(self) -> tuple[str, ...]:
+        return tuple("".join(r) for r in self.tiles)
+
+    def move(self, rows: int, cols: int) -> None:
+        """Move the cursor, stopping at the edges."""
+        height, width = self.size
+        self.row = min(max(self.row + rows, 0), height - 1)
+        self.col = min(max(self.col + cols, 0), width - 1)
+
+    def paint(self, tile: str, row: int | None = None, col: int | None = None) -> None:
+        """Put ``tile`` under the cursor (or at ``row``, ``col``, where the cursor then goes). A start
+        moves the start: a map has one."""
+        if row is not None and col is not None:
+            self.row, self.col = row, col
+        if tile == "S":
+            self.tiles = [["F" if t == "S" else t for t in r] for r in self.tiles]
+        self.tiles[self.row][self.col] = tile
+
+    def cycle(self, row: int, col: int) -> None:
+        """A click: the next tile at (``row``, ``col``), in the order of ``TILES`` after F."""
+        order = "FHGS"
+        self.paint(order[(order.index(self.tiles[row][col]) + 1) % len(order)], row, col)
+
+    def resize(self, size: int) -> None:
+        """``size`` x ``size`` from the top left: new cells frozen, cut ones gone (the cursor stays inside)."""
+        size = max(2, min(size, MAX_SIDE))
+        self.tiles = [(r + ["F"] * size)[:size] for r in self.tiles[:size]]
+        self.tiles += [["F"] * size for _ in range(size - len(self.tiles))]
+        self.move(0, 0)
+
+    def clear(self) -> None:
+        """An empty lake of the same size (the start top left, the goal bottom right)."""
+        self.tiles = [list(r) for r in empty_map(max(self.size))]
+        self.move(0, 0)
+
+    def problem(self) -> str | None:
+        """Why the map cannot be used yet (None: it can)."""
+        try:
+            check_map(self.rows)
+        except MapError as exc:
+            return str(exc)
+        return None
+
+
+def env_map(config) -> tuple[str, ...]:
+    """The rows of the map of ``config``'s env (a FrozenLake :class:`~taxi_tui.engine.rl.envs.EnvConfig`)."""
+    from taxi_tui.engine.rl.envs import make_env
+
+    env = make_env(config)
+    try:
+        return tuple(b"".join(row).decode() for row in env.unwrapped.desc)
+    finally:
+        env.close()
