@@ -89,3 +89,22 @@ def test_tables_and_replays_record_the_map(capsys, tmp_path):
     lake.write_text("SFG\n")  # the replay holds its map, not the file's name
     done = run_cli(capsys, "replay", "--check", replay)
     assert done.returncode == 0 and "re-simulated step for step" in done.stdout, done.stderr
+
+
+def test_a_lesson_page_ships_its_lake_beside_it(tmp_path):
+    from taxi_tui.engine.teaching.lesson import LessonError, load_pages, page_config, page_session
+
+    (tmp_path / "lake.txt").write_text("\n".join(DRAWN))
+    page = "---\ntitle: My lake\nlive: drive\nlake: {lake}\nslippery: false\n---\nCross it."
+    (tmp_path / "01-lake.md").write_text(page.format(lake="lake.txt"))
+    (first,) = load_pages(tmp_path)
+    config = page_config(first)
+    assert config == EnvConfig("FrozenLake-v1", {"desc": list(DRAWN), "is_slippery": False})
+    assert page_session(first).config == config
+    for lake, words in (("none.txt", "no such file"), ("../lake.txt", "beside the page")):
+        (tmp_path / "01-lake.md").write_text(page.format(lake=lake))
+        with pytest.raises(LessonError, match=words):
+            load_pages(tmp_path)
+    (tmp_path / "01-lake.md").write_text(page.format(lake="lake.txt").replace("live: drive", "live: drive\nenv: Taxi-v4"))
+    with pytest.raises(LessonError, match="for FrozenLake"):
+        load_pages(tmp_path)

@@ -10,8 +10,10 @@ A page is a file ``NN-name.md`` (pages are in file-name order)::
     Some Markdown, in the teacher's own words.
 
 ``live`` is one of :data:`LIVE_KINDS`; ``env`` (a gymnasium id), ``state``, ``speed`` and ``map``
-(true/false) are optional. The lesson in the package is one such folder; ``--pages DIR`` loads a
-teacher's own, and a broken file is refused with one line naming it and what is wrong.
+(true/false) are optional. ``lake: FILE`` names a FrozenLake map file beside the page (rows of S, F,
+H and G, see :mod:`taxi_tui.engine.rl.lake_maps`), and ``slippery`` (true/false) says whether its ice
+slips: a teacher's lesson ships its worlds. The lesson in the package is one such folder; ``--pages
+DIR`` loads a teacher's own, and a broken file is refused with one line naming it and what is wrong.
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from taxi_tui.engine.teaching.comparison import compare
 from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig, penalty_reward
 from taxi_tui.engine.errors import TaxiTuiError, printable
 from taxi_tui.engine.rl.evaluate import Optimum, optimum, random_expectation
+from taxi_tui.engine.rl.lake_maps import MapError, read_map
 from taxi_tui.engine.rl.model import env_model
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 from taxi_tui.engine.rl.learning import LearnSession
@@ -61,6 +64,12 @@ MAX_TABLE_COLUMNS = 8
 MAX_TABLE_ROWS = 40
 
 
+#: The fields a page's header may have.
+HEADER_FIELDS = ("title", "live", "env", "state", "speed", "map", "lake", "slippery")
+#: The env of a page that names a lake file and no env.
+LAKE_ENV_ID = "FrozenLake-v1"
+
+
 class LessonError(TaxiTuiError):
     """A lesson folder or page that cannot be used (one line)."""
 
@@ -77,10 +86,14 @@ class Page:
     speed: float = 10.0
     map: bool = False
     name: str = ""
+    #: The map of the lake file the page names (empty: the env's own map).
+    desc: tuple[str, ...] = ()
+    #: Whether the ice slips (None: the env's default).
+    slippery: bool | None = None
 
 
-def parse_page(raw: str, name: str = "page") -> Page:
-    """A page from its file's text.
+def parse_page(raw: str, name: str = "page", folder: Path | None = None) -> Page:
+    """A page from its file's text; ``folder``: where it lies (a ``lake:`` file is read there).
 
     Raises:
         LessonError: naming the page and what is wrong.
@@ -100,9 +113,9 @@ def parse_page(raw: str, name: str = "page") -> Page:
         if not sep:
             raise fail(f"header line {printable(line.strip())[:40]!r} is not 'key: value'")
         header[key.strip().lower()] = value.strip()
-    unknown = sorted(set(header) - {"title", "live", "env", "state", "speed", "map"})
+    unknown = sorted(set(header) - set(HEADER_FIELDS))
     if unknown:
-        raise fail(f"unknown header field(s) {', '.join(unknown)} (use title, live, env, state, speed, map)")
+        raise fail(f"unknown header field(s) {', '.join(unknown)} (use {', '.join(HEADER_FIELDS)})")
     title = header.get("title", "")
     if not title:
         raise fail("the header has no title")
@@ -113,10 +126,33 @@ def parse_page(raw: str, name: str = "page") -> Page:
     problem = text_too_big(text)
     if problem:
         raise fail(problem)
-    return Page(title=title[:80], text=text, live=live,
-                env=header.get("env") or DEFAULT_ENV_ID, state=_number(header, "state", int, fail),
+    desc = _lake(header.get("lake", ""), folder, fail)
+    env = header.get("env") or (LAKE_ENV_ID if desc else DEFAULT_ENV_ID)
+    if desc and not env.split("/")[-1].lower().startswith("frozenlake"):
+        raise fail(f"lake: a map is for FrozenLake, not {printable(env)[:40]}")
+    slippery = header.get("slippery")
+    return Page(title=title[:80], text=text, live=live, env=env, state=_number(header, "state", int, fail),
                 speed=_number(header, "speed", float, fail) or 10.0,
-                map=header.get("map", "false").lower() in ("true", "yes", "on", "1"), name=name)
+                map=_flag(header.get("map", "false")), name=name, desc=desc,
+                slippery=None if slippery is None else _flag(slippery))
+
+
+def _flag(text: str) -> bool:
+    return text.lower() in ("true", "yes", "on", "1")
+
+
+def _lake(file_name: str, folder: Path | None, fail) -> tuple[str, ...]:
+    """The map of the lake file ``file_name`` beside the page (nothing when none is named)."""
+    if not file_name:
+        return ()
+    if folder is None:
+        raise fail("lake: a map file is read beside a page in a folder of pages (--pages DIR)")
+    if Path(file_name).name != file_name or file_name.startswith("."):
+        raise fail(f"lake: {printable(file_name)[:40]!r} must be a file beside the page (a name, no folders)")
+    try:
+        return read_map(folder / file_name)
+    except MapError as exc:
+        raise fail(str(exc)) from None
 
 
 _BLOCK_START = re.compile(r"(#{1,6}\s|[-*+]\s|\d{1,9}[.)]\s|>)")
@@ -196,7 +232,7 @@ def load_pages(folder: Path | None = None) -> list[Page]:
             text = raw.decode("utf-8-sig")
         except UnicodeDecodeError:
             raise LessonError(f"{printable(path)}: not UTF-8 text") from None
-        pages.append(parse_page(text, str(path)))
+        pages.append(parse_page(text, str(path), folder))
     return pages
 
 
@@ -230,8 +266,13 @@ def hyper_runs(config: EnvConfig | None = None, seed: int = 0) -> list[tuple[str
 
 
 def page_config(page: Page) -> EnvConfig:
-    """The env a page's board runs."""
-    return EnvConfig(id=page.env)
+    """The env a page's board runs (on the page's lake, where it names one)."""
+    kwargs: dict = {}
+    if page.desc:
+        kwargs["desc"] = list(page.desc)
+    if page.slippery is not None:
+        kwargs["is_slippery"] = page.slippery
+    return EnvConfig(id=page.env, kwargs=kwargs)
 
 
 @lru_cache(maxsize=16)
