@@ -9,10 +9,11 @@ the new :class:`~taxi_tui.engine.rl.envs.EnvConfig`), escape leaves it as it was
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import ClassVar
 
 from textual import on
 from textual.app import ComposeResult
-from textual.binding import Binding
+from textual.binding import Binding, BindingType
 from textual.containers import Vertical
 from textual.screen import ModalScreen
 from textual.widgets import Static
@@ -20,7 +21,7 @@ from textual.widgets import Static
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.envs import EnvConfig, make_env
 from taxi_tui.engine.rl.lake_maps import MapDraft, env_map
-from taxi_tui.widgets.lake_canvas import LakeCanvas
+from taxi_tui.widgets.lake_canvas import CELL, LakeCanvas
 
 KEYS = ("arrows move · s f h g: start, frozen, hole, goal (or click a cell) · + - size · e empty · "
         "enter: make it the env · esc: leave it")
@@ -41,7 +42,7 @@ class MapEditor(ModalScreen[EnvConfig | None]):
     }
     """
 
-    BINDINGS = [
+    BINDINGS: ClassVar[list[BindingType]] = [
         Binding("up", "navigate(-1, 0)", "Up", show=False),
         Binding("down", "navigate(1, 0)", "Down", show=False),
         Binding("left", "navigate(0, -1)", "Left", show=False),
@@ -81,7 +82,7 @@ class MapEditor(ModalScreen[EnvConfig | None]):
         problem = self.draft.problem()
         rows, cols = self.draft.size
         canvas = self.query_one(LakeCanvas)
-        canvas.styles.height = rows  # the box fits the lake
+        canvas.styles.height, canvas.styles.width = rows, cols * CELL  # the box fits the lake
         canvas.refresh()
         check = self.query_one("#map-check", Static)
         check.update(f"{rows} x {cols}: " + (problem or "ready (enter makes it the env)"))

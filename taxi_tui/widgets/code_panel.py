@@ -36,7 +36,7 @@ class CodePanel(Panel):
         f = self.frame
         if f is None:
             return []
-        width = max(20, self.size.width - 2)
+        width = max(20, self.size.width)  # the content's width: border and padding are outside it
         rows: list[Content] = []
         current = 0
         for i, line in enumerate(f.program.lines):
@@ -56,7 +56,7 @@ class CodePanel(Panel):
                                                    subsequent_indent=indent + "  ")]
         glossary = " ".join(part for part in (GLOSSARY[f.program.algorithm], EPSILON_GREEDY) if part)
         said = [self.line(part, "muted") for part in textwrap.wrap(glossary, width)]
-        room = max(1, self.size.height - 2)
+        room = max(1, self.size.height)
         if len(rows) + len(said) <= room:
             return rows + said
         if len(rows) > room:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from rich.segment import Segment
 from textual import events
@@ -21,7 +22,7 @@ CLASSES = {"S": "lake-canvas--start", "F": "lake-canvas--ice", "H": "lake-canvas
 class LakeCanvas(Widget):
     """Draws a :class:`~taxi_tui.engine.rl.lake_maps.MapDraft`; refresh it after changing the draft."""
 
-    COMPONENT_CLASSES = {*CLASSES.values(), "lake-canvas--cursor"}
+    COMPONENT_CLASSES: ClassVar[set[str]] = {*CLASSES.values(), "lake-canvas--cursor"}
 
     DEFAULT_CSS = f"""
     LakeCanvas {{

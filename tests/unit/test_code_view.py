@@ -12,7 +12,12 @@ from taxi_tui.engine.rl.algorithms import ALGORITHMS
 from taxi_tui.engine.rl.envs import EnvConfig, make_env
 from taxi_tui.engine.rl.qlearning import StepLearner, TrainConfig, preset
 from taxi_tui.engine.rl.schedules import Schedule
-from taxi_tui.engine.teaching.code_view import PROGRAMS, code_frame, program_for, run_program
+from taxi_tui.engine.teaching.code_view import (
+    PROGRAMS,
+    code_frame,
+    program_for,
+    run_program,
+)
 
 NAMES = ("south", "north", "east", "west", "pickup", "dropoff")
 

@@ -12,7 +12,14 @@ from helpers import run_cli
 
 from taxi_tui.engine.rl.envs import EnvConfig, make_env, parse_env_args, start_states
 from taxi_tui.engine.rl.evaluate import optimum
-from taxi_tui.engine.rl.lake_maps import MapError, check_map, empty_map, map_arg, parse_map, read_map
+from taxi_tui.engine.rl.lake_maps import (
+    MapError,
+    check_map,
+    empty_map,
+    map_arg,
+    parse_map,
+    read_map,
+)
 
 DRAWN = ("SFFH", "FHFF", "FFFH", "HFFG")
 
@@ -92,7 +99,12 @@ def test_tables_and_replays_record_the_map(capsys, tmp_path):
 
 
 def test_a_lesson_page_ships_its_lake_beside_it(tmp_path):
-    from taxi_tui.engine.teaching.lesson import LessonError, load_pages, page_config, page_session
+    from taxi_tui.engine.teaching.lesson import (
+        LessonError,
+        load_pages,
+        page_config,
+        page_session,
+    )
 
     (tmp_path / "lake.txt").write_text("\n".join(DRAWN))
     page = "---\ntitle: My lake\nlive: drive\nlake: {lake}\nslippery: false\n---\nCross it."
