@@ -34,7 +34,7 @@ from taxi_tui.exit_guard import (
     lingering_threads,
 )
 from taxi_tui.key_filter import KeyStormFilter, noting_keys
-from taxi_tui.messages import MapDrawn, QTableOpened, ScreenRequested
+from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import help_bindings
 from taxi_tui.screens.factory import first_screen, make_screen
 from taxi_tui.screens.help import HelpScreen
@@ -263,9 +263,9 @@ class TaxiApp(App[int]):
         """Push the screen a screen asked for; one it cannot have becomes a notification.
 
         A table the pushed screen is dismissed with (the Train screen's) goes back to the screen
-        that asked, as :class:`QTableOpened` with ``drive`` set; an env (the map editor's), as
-        :class:`MapDrawn`. A screen asked for with ``replace`` takes the asking one's place (over the
-        first screen, it opens over it).
+        that asked, as :class:`QTableOpened` with ``drive`` set. A screen asked for with ``replace``
+        takes the asking one's place (the map editor's screen on the drawn map; over the first
+        screen, it opens over it).
         """
         try:
             screen = make_screen(event.name, Settings(saves=self.saves), env=event.env, session=event.session,
@@ -274,7 +274,6 @@ class TaxiApp(App[int]):
             self.notify(str(exc), title="Cannot open", severity="error", timeout=6)
             return
         from taxi_tui.engine.files.storage import QTable
-        from taxi_tui.engine.rl.envs import EnvConfig
 
         if event.replace and len(self.screen_stack) > 1:
             # The first screen cannot be switched away (it has no result callback): the new one
@@ -286,8 +285,6 @@ class TaxiApp(App[int]):
         def handed_back(result: object) -> None:
             if isinstance(result, QTable):
                 requester.post_message(QTableOpened(result, drive=True))
-            elif isinstance(result, EnvConfig):
-                requester.post_message(MapDrawn(result))
 
         self.push_screen(screen, handed_back)
 

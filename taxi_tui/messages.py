@@ -3,7 +3,7 @@
 A screen asks for another with :class:`ScreenRequested`; the app makes it (in
 :mod:`taxi_tui.screens.factory`) and pushes it. A table comes back to a screen as
 :class:`QTableOpened`: one the user opened, or one the screen it asked for handed back (the
-Train screen's "Drive with it"). A map drawn in the map editor comes back as :class:`MapDrawn`.
+Train screen's "Drive with it").
 """
 
 from __future__ import annotations
@@ -49,9 +49,3 @@ class ScreenRequested(Message):
     #: The new screen takes the asking one's place (a drawn map's), instead of opening over it.
     replace: bool = False
 
-
-@dataclass(eq=False)
-class MapDrawn(Message):
-    """The map editor the screen asked for was left with a map to use: ``env`` is the env on it."""
-
-    env: EnvConfig

@@ -20,7 +20,7 @@ from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
 from taxi_tui.engine.session import DriveSession
-from taxi_tui.messages import MapDrawn, QTableOpened, ScreenRequested
+from taxi_tui.messages import QTableOpened, ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import DriveSource
@@ -102,8 +102,6 @@ class DriveScreen(TaxiScreen):
                 tooltip="Saved runs of this env compared by their learning curves."),
         Binding("z", "open_screen('quiz')", "Quiz", show=False,
                 tooltip="What would the agent do? Guess the trained agent's action, then see its Q-values."),
-        Binding("w", "draw_map", "Draw map", show=False, tooltip="FrozenLake: draw the lake (arrows, s f h g, "
-                "or clicks), from this map or an empty one up to 12 x 12; enter makes it the env."),
         Binding("escape", "close", "Close", tooltip="Close this screen and go back."),
     ]
 
@@ -245,8 +243,6 @@ class DriveScreen(TaxiScreen):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "table_info" and self.session.qtable is None:
             return None
-        if action == "draw_map":
-            return True if self.session.config.family == "frozenlake" else None
         if action == "close":
             return self.stacked
         return True
@@ -344,17 +340,6 @@ class DriveScreen(TaxiScreen):
         screen's table comes back as :class:`QTableOpened`."""
         self.board.playing = False
         self.post_message(ScreenRequested(name, self.session.config, table=self.session.qtable))
-
-    def action_draw_map(self) -> None:
-        """Open the map editor on this lake; the map drawn comes back as :class:`MapDrawn`."""
-        self.board.playing = False
-        self.post_message(ScreenRequested("map", self.session.config))
-
-    @on(MapDrawn)
-    def _map_drawn(self, event: MapDrawn) -> None:
-        """Drive on the drawn map: a drive screen on it takes this one's place (no table fits it yet)."""
-        event.stop()
-        self.post_message(ScreenRequested("drive", event.env, replace=True))
 
     def start_training(self) -> None:
         """Train a table with the default preset on the spot, for a Q-agent asked to drive."""

@@ -179,7 +179,7 @@ def _map(settings: Settings, env, session, table) -> Screen:
 
     if env is None or env.family != "frozenlake":
         raise TaxiTuiError("the map editor draws FrozenLake maps: open it on a FrozenLake env")
-    return MapEditor.of(env)
+    return MapEditor.of(env, session)
 
 
 #: Every screen by name: each builder takes (settings, env, session, table).

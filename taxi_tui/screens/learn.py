@@ -13,7 +13,6 @@ the editor) holding the learning view, with the curves and the skip row (which r
 from __future__ import annotations
 
 import time
-from dataclasses import replace
 
 from textual import on
 from textual.app import ComposeResult
@@ -28,7 +27,6 @@ from taxi_tui.engine.rl.envs import action_names, family_of, penalty_names
 from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
-from taxi_tui.messages import MapDrawn, ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
@@ -88,8 +86,6 @@ class LearnScreen(TaxiScreen):
         Binding("x", "exact_digits", "Exact", tooltip="The update line's numbers with every digit (again: just "
                 "enough digits for the arithmetic to give the result)."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
-        Binding("w", "draw_map", "Draw map", show=False, tooltip="FrozenLake: draw the lake (arrows, s f h g, "
-                "or clicks), from this map or an empty one up to 12 x 12; enter makes it the env."),
         Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
         Binding("a", "next_algorithm", "Algorithm", show=False,
                 tooltip="Start the run over with the next algorithm: Q-learning, SARSA, Expected SARSA, Double Q."),
@@ -156,8 +152,6 @@ class LearnScreen(TaxiScreen):
             return True if self.source.can_play() and not self.board.editing else None
         if action == "next_algorithm":
             return True if not self.source.busy and not self.board.editing else None
-        if action == "draw_map":
-            return True if self.session.config.env.family == "frozenlake" and not self.source.busy else None
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
@@ -296,23 +290,6 @@ class LearnScreen(TaxiScreen):
         self.board.show_map()
         self._show(plot=True)
         self.refresh_bindings()
-
-    def action_draw_map(self) -> None:
-        """Open the map editor on this lake; the map drawn comes back as :class:`MapDrawn`."""
-        self.board.playing = False
-        self.post_message(ScreenRequested("map", self.session.config.env))
-
-    @on(MapDrawn)
-    def _map_drawn(self, event: MapDrawn) -> None:
-        """Learn on the drawn map from the start (the same algorithm and settings), with its own optimum:
-        a Learn screen on it takes this one's place."""
-        event.stop()
-        try:
-            session = LearnSession(replace(self.session.config, env=event.env))
-        except TaxiTuiError as exc:
-            self.notify(str(exc), title="Map", severity="error")
-            return
-        self.post_message(ScreenRequested("learn", event.env, session=session, replace=True))
 
     def action_save_table(self) -> None:
         """Save the table learned so far, with its curves and a summary."""

@@ -2,8 +2,9 @@
 
 Arrows move the cursor, ``s`` ``f`` ``h`` ``g`` put a start, frozen ice, a hole or a goal there (a
 click puts the next tile), ``+`` and ``-`` make the lake larger or smaller (up to 12 x 12), ``e``
-empties it. The map is checked as it is drawn; enter makes it the env (the screen is dismissed with
-the new :class:`~taxi_tui.engine.rl.envs.EnvConfig`), escape leaves it as it was.
+empties it. The map is checked as it is drawn; enter makes it the env: the screen that asked is made
+again on it (the Learn screen with the same run's settings, learning from the start), in its place.
+Escape leaves everything as it was.
 """
 
 from __future__ import annotations
@@ -20,15 +21,19 @@ from textual.widgets import Static
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.envs import EnvConfig, make_env
-from taxi_tui.engine.rl.lake_maps import MapDraft, env_map
+from taxi_tui.engine.rl.grid_map import GridMap
+from taxi_tui.engine.rl.lake_maps import MapDraft
+from taxi_tui.engine.rl.learning import LearnSession
+from taxi_tui.messages import ScreenRequested
 from taxi_tui.widgets.lake_canvas import CELL, LakeCanvas
 
 KEYS = ("arrows move · s f h g: start, frozen, hole, goal (or click a cell) · + - size · e empty · "
         "enter: make it the env · esc: leave it")
 
 
-class MapEditor(ModalScreen[EnvConfig | None]):
-    """Draw the lake of ``config`` (a FrozenLake env); dismissed with the env on the drawn map, or None."""
+class MapEditor(ModalScreen[None]):
+    """Draw the lake of ``config`` (a FrozenLake env) for the screen of ``session`` (a drive session or
+    a learner), which is made again on the drawn map."""
 
     DEFAULT_CSS = """
     MapEditor {
@@ -58,15 +63,20 @@ class MapEditor(ModalScreen[EnvConfig | None]):
         Binding("escape", "cancel", "Leave", tooltip="Leave the editor; the env keeps its map."),
     ]
 
-    def __init__(self, config: EnvConfig, rows) -> None:
+    def __init__(self, config: EnvConfig, rows, session: object | None = None) -> None:
         super().__init__()
         self.config = config
+        self.session = session
         self.draft = MapDraft(rows)
 
     @classmethod
-    def of(cls, config: EnvConfig) -> MapEditor:
+    def of(cls, config: EnvConfig, session: object | None = None) -> MapEditor:
         """The editor over ``config``'s own map."""
-        return cls(config, env_map(config))
+        env = make_env(config)
+        try:
+            return cls(config, GridMap.from_env(env).tiles, session)
+        finally:
+            env.close()
 
     def compose(self) -> ComposeResult:
         with Vertical(id="map-box"):
@@ -111,7 +121,7 @@ class MapEditor(ModalScreen[EnvConfig | None]):
         self._changed()
 
     def action_apply(self) -> None:
-        """Dismiss with the env on the drawn map, once it can be used."""
+        """Make the screen that asked again on the drawn map, once it can be used."""
         problem = self.draft.problem()
         if problem is not None:
             self.notify(problem, title="Map", severity="warning")
@@ -120,10 +130,21 @@ class MapEditor(ModalScreen[EnvConfig | None]):
         config = replace(self.config, kwargs={**kwargs, "desc": list(self.draft.rows)})
         try:
             make_env(config).close()
+            request = self._screen_on(config)
         except TaxiTuiError as exc:
             self.notify(str(exc), title="Map", severity="error")
             return
-        self.dismiss(config)
+        # Handled once this editor is gone: the new screen takes the place of the one that asked.
+        self.app.post_message(request)
+        self.dismiss(None)
+
+    def _screen_on(self, config: EnvConfig) -> ScreenRequested:
+        """The request for the asking screen made again on ``config``: a learner learns from the start
+        with the same run's settings (and seed); a drive starts with you at the wheel (no table fits yet)."""
+        if isinstance(self.session, LearnSession):
+            session = LearnSession(replace(self.session.config, env=config))
+            return ScreenRequested("learn", config, session=session, replace=True)
+        return ScreenRequested("drive", config, replace=True)
 
     def action_cancel(self) -> None:
         self.dismiss(None)

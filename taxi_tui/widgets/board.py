@@ -31,7 +31,8 @@ from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.pacer import MAX_TICKS_PER_SECOND, Pacer, faster, slower
 from taxi_tui.widgets.bindings import key_reason
 from taxi_tui.widgets.board_editing import MapAndEditor
-from taxi_tui.widgets.board_keys import BOARD_KEYS, action_bindings, direction_action
+from taxi_tui.messages import ScreenRequested
+from taxi_tui.widgets.board_keys import BOARD_KEYS, DRAW_MAP_KEY, action_bindings, direction_action
 from taxi_tui.widgets.board_map import BoardMap, StateEditor
 from taxi_tui.widgets.board_sources import AGENT_ACTIONS, ENV_ACTIONS, BoardSource, Played
 from taxi_tui.widgets.map_layer import MapView
@@ -49,6 +50,8 @@ def board_type(names: tuple[str, ...], family: str, source: type[BoardSource]) -
         keys.append(Binding("n", "advance", source.STEP[0], tooltip=source.STEP[1]))
     if source.BACK is not None:
         keys.append(Binding("b", "back", source.BACK[0], tooltip=source.BACK[1]))
+    if source.DRAWS_MAP and family == "frozenlake":
+        keys.append(DRAW_MAP_KEY)
     return type(f"{family.capitalize()}{source.__name__.removesuffix('Source')}Board", (Board,), {"BINDINGS": keys})
 
 
@@ -168,6 +171,8 @@ class Board(MapAndEditor, Widget, can_focus=True):
             return source.EDITABLE
         if action in ("edit_apply", "edit_cancel"):
             return self.editing
+        if action == "draw_map":
+            return None if self.editing or getattr(source, "busy", False) else True
         if self.editing:
             return action in EDITOR_KEYS or (action not in ENV_ACTIONS | AGENT_ACTIONS and source.check(action))
         if action == "toggle_play" and self.playing:
@@ -282,6 +287,11 @@ class Board(MapAndEditor, Widget, can_focus=True):
             self.post_message(self.SteppedBack(self))
 
     # The env's action keys: the editor's keys while it is open, else the source's take.
+    def action_draw_map(self) -> None:
+        """Open the map editor on this lake (it makes the screen again on the map drawn)."""
+        self.playing = False
+        self.post_message(ScreenRequested("map", self.source.config, session=self.source.session))
+
     def take(self, action: int) -> None:
         try:
             played = self.source.take(action)

@@ -29,6 +29,11 @@ MAP_KEYS = [
     Binding("escape", "edit_cancel", "Leave editor", show=False, tooltip="Leave the state editor."),
 ]
 
+#: The map editor, on a FrozenLake board whose screen can be made again on the drawn map.
+DRAW_MAP_KEY = Binding("w", "draw_map", "Draw map", show=False,
+                       tooltip="Draw the lake (arrows, s f h g, or clicks), from this map or an empty one up to "
+                               "12 x 12; enter makes it the env.")
+
 #: Every Board's own keys, after the env's and before ``n`` and ``b`` (the footer's order).
 BOARD_KEYS = [
     Binding("space", "toggle_play", "Play", tooltip="Start or pause playback."),

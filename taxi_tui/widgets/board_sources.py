@@ -52,6 +52,8 @@ class BoardSource:
     MAPS: ClassVar[bool] = True
     #: The ``n`` and ``b`` keys' (description, tooltip); None: the source has no such key.
     STEP: ClassVar[tuple[str, str] | None] = None
+    #: Whether ``w`` opens the map editor on a FrozenLake board (its screen is made again on the drawn map).
+    DRAWS_MAP: ClassVar[bool] = False
     BACK: ClassVar[tuple[str, str] | None] = None
 
     def __init__(self, env: gym.Env, config: EnvConfig) -> None:
@@ -125,6 +127,7 @@ class DriveSource(BoardSource):
 
     STEP = ("Step", "Let the agent take one step.")
     BACK = ("Back", "Step back through the episode's history, counters and all.")
+    DRAWS_MAP = True
 
     def __init__(self, session) -> None:
         # Not the base's: a deferred session makes its env after the Board's first frame.
@@ -225,6 +228,7 @@ class LearnSource(BoardSource):
     """
 
     STEP = ("Update", "One epsilon-greedy step and its Q-update.")
+    DRAWS_MAP = True
 
     def __init__(self, session, optimum_q: np.ndarray) -> None:
         super().__init__(session.env, session.config.env)

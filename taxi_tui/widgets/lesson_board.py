@@ -30,6 +30,7 @@ class LessonDriveSource(DriveSource):
     """A page's drive session: you drive it (``drive``, ``editor``, ``reward``) or an agent does."""
 
     STEP = STEP_KEY
+    DRAWS_MAP = False  # the page's board keeps the page's map
     BACK = None
 
     def __init__(self, session: DriveSession, kind: str, clock: Callable[[], float]) -> None:
@@ -99,6 +100,7 @@ class LessonLearnSource(LearnSource):
     """A page's learner: it learns as long as it plays (``map``: one whole episode per step)."""
 
     STEP = STEP_KEY
+    DRAWS_MAP = False  # the page's board keeps the page's map
 
     def __init__(self, session: LearnSession, kind: str) -> None:
         super().__init__(session, optimum_table(session.config.env)[0].q)

@@ -38,3 +38,6 @@ async def test_a_drawn_map_becomes_the_env(isolated_saves):
         assert drawn.kwargs == {"is_slippery": False, "desc": ["SFF", "FHH", "FFG"]}
         assert screen.session.config.seed == 3 and screen.session.q.shape == (9, 4)
         assert screen.optimum.mean_return == optimum(drawn).mean_return == 1.0
+        await pilot.press("w", "e", "enter")  # drawn again: the screen on it takes this one's place
+        await pilot.pause()
+        assert len(app.screen_stack) == 2 and app.screen.session.config.env.kwargs["desc"] == ["SFF", "FFF", "FFG"]

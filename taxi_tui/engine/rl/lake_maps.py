@@ -196,13 +196,3 @@ class MapDraft:
             return str(exc)
         return None
 
-
-def env_map(config) -> tuple[str, ...]:
-    """The rows of the map of ``config``'s env (a FrozenLake :class:`~taxi_tui.engine.rl.envs.EnvConfig`)."""
-    from taxi_tui.engine.rl.envs import make_env
-
-    env = make_env(config)
-    try:
-        return tuple(b"".join(row).decode() for row in env.unwrapped.desc)
-    finally:
-        env.close()
