@@ -29,9 +29,9 @@ from textual.widget import Widget
 
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.pacer import MAX_TICKS_PER_SECOND, Pacer, faster, slower
+from taxi_tui.messages import ScreenRequested
 from taxi_tui.widgets.bindings import key_reason
 from taxi_tui.widgets.board_editing import MapAndEditor
-from taxi_tui.messages import ScreenRequested
 from taxi_tui.widgets.board_keys import BOARD_KEYS, DRAW_MAP_KEY, action_bindings, direction_action
 from taxi_tui.widgets.board_map import BoardMap, StateEditor
 from taxi_tui.widgets.board_sources import AGENT_ACTIONS, ENV_ACTIONS, BoardSource, Played
