@@ -403,11 +403,9 @@ class StepLearner:
         elif phase == "choose":
             self._choose()
         elif phase == "step":
-            a = self.choice[0]
-            s2, r, terminated, truncated, _ = self.env.step(a)
-            self.outcome = (int(s2), float(r), bool(terminated), bool(truncated))
+            self._env_step()
         elif phase == "update":
-            self.last_update = self._update()
+            self._update()
         self.phase = phase
         return phase
 
@@ -416,9 +414,19 @@ class StepLearner:
         episode after one ends."""
         if self.done:
             raise TaxiTuiError("training is finished: all episodes have been run")
-        while self.step_phase() != "update":
-            pass
-        return self.last_update
+        # The phases in line, not through step_phase: this is the step-wise trainer's inner loop.
+        if self.state is None:
+            self.state = self._reset()
+        if self.phase not in ("choose", "step"):
+            self._choose()
+        if self.phase != "step":
+            self._env_step()
+        return self._update()
+
+    def _env_step(self) -> None:
+        s2, r, terminated, truncated, _ = self.env.step(self.choice[0])
+        self.outcome = (int(s2), float(r), bool(terminated), bool(truncated))
+        self.phase = "step"
 
     def _choose(self) -> None:
         s, eps = self.state, float(self.epsilons[self.episode])
@@ -429,6 +437,7 @@ class StepLearner:
             u = float(self.rng.random())
             a, explored = choose_action(self.q[s], eps, u)
             self.choice = (a, explored, u, _ties(self.q[s], explored))
+        self.phase = "choose"
 
     def _update(self) -> Update:
         ep, s = self.episode, self.state
@@ -464,6 +473,7 @@ class StepLearner:
             self.state = None
         else:
             self.state = s2
+        self.phase, self.last_update = "update", update
         return update
 
     def _sarsa(self, s: int, a: int, r: float, s2: int, terminated: bool, alpha: float, gamma: float,
