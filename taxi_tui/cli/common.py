@@ -64,7 +64,8 @@ def add_env_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--env", default=DEFAULT_ENV_ID, metavar="ID",
                         help=f"gymnasium id (default {DEFAULT_ENV_ID}; also FrozenLake-v1, CliffWalking-v1)")
     parser.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
-                        help="env keyword argument, repeatable (e.g. is_rainy=true, map_name=8x8)")
+                        help="env keyword argument, repeatable (e.g. is_rainy=true, map_name=8x8; desc=FILE: "
+                             "a FrozenLake map, a text file of rows of S F H G, or the rows inline: desc=SFF,FHF,FFG)")
     parser.add_argument("--reward", action="append", default=[], metavar="NAME=VALUE",
                         help=f"change a reward, repeatable (e.g. step=0); the names are {reward_help()}")
 
