@@ -292,7 +292,9 @@ class TaxiApp(App[int]):
         """Push the screen a screen asked for; one it cannot have becomes a notification.
 
         A table the pushed screen is dismissed with (the Train screen's) goes back to the screen
-        that asked, as :class:`QTableOpened` with ``drive`` set.
+        that asked, as :class:`QTableOpened` with ``drive`` set. A screen asked for with ``replace``
+        takes the asking one's place (the map editor's screen on the drawn map; over the first
+        screen, it opens over it).
         """
         try:
             screen = make_screen(event.name, Settings(saves=self.saves), env=event.env, session=event.session,
@@ -302,6 +304,11 @@ class TaxiApp(App[int]):
             return
         from taxi_tui.engine.files.storage import QTable
 
+        if event.replace and len(self.screen_stack) > 1:
+            # The first screen cannot be switched away (it has no result callback): the new one
+            # opens over it instead, and escape goes back to it.
+            self.switch_screen(screen)
+            return
         requester = self.screen
 
         def handed_back(result: object) -> None:

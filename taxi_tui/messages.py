@@ -1,4 +1,4 @@
-"""The two messages between the app and its screens (screens never import each other or the app).
+"""The messages between the app and its screens (screens never import each other or the app).
 
 A screen asks for another with :class:`ScreenRequested`; the app makes it (in
 :mod:`taxi_tui.screens.factory`) and pushes it. A table comes back to a screen as
@@ -46,3 +46,6 @@ class ScreenRequested(Message):
     _: KW_ONLY
     session: object | None = None
     table: QTable | None = None
+    #: The new screen takes the asking one's place (a drawn map's), instead of opening over it.
+    replace: bool = False
+

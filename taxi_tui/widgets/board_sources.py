@@ -52,6 +52,8 @@ class BoardSource:
     MAPS: ClassVar[bool] = True
     #: The ``n`` and ``b`` keys' (description, tooltip); None: the source has no such key.
     STEP: ClassVar[tuple[str, str] | None] = None
+    #: Whether ``w`` opens the map editor on a FrozenLake board (its screen is made again on the drawn map).
+    DRAWS_MAP: ClassVar[bool] = False
     BACK: ClassVar[tuple[str, str] | None] = None
 
     def __init__(self, env: gym.Env, config: EnvConfig) -> None:
@@ -125,6 +127,7 @@ class DriveSource(BoardSource):
 
     STEP = ("Step", "Let the agent take one step.")
     BACK = ("Back", "Step back through the episode's history, counters and all.")
+    DRAWS_MAP = True
 
     def __init__(self, session) -> None:
         # Not the base's: a deferred session makes its env after the Board's first frame.
@@ -225,12 +228,15 @@ class LearnSource(BoardSource):
     """
 
     STEP = ("Update", "One epsilon-greedy step and its Q-update.")
+    DRAWS_MAP = True
 
     def __init__(self, session, optimum_q: np.ndarray) -> None:
         super().__init__(session.env, session.config.env)
         self.session = session
         self.optimum = optimum_q
         self.busy = False
+        #: While the code view is open, a step is one phase of the loop (the line it highlights).
+        self.by_phase = False
 
     def state(self) -> int:
         return self.session.shown_state
@@ -245,6 +251,9 @@ class LearnSource(BoardSource):
         return not self.session.done and not self.busy
 
     def play(self, steps: int) -> Played:
+        if self.by_phase:
+            taken = self.session.advance_phases(steps)
+            return Played(taken, self.session.learner.phase == "end")
         taken = self.session.advance(steps)
         last = self.session.recent[-1] if self.session.recent else None
         return Played(taken, last is not None and (last.terminated or last.truncated))
