@@ -13,13 +13,17 @@ from taxi_tui.cli.common import (
     bounded_int,
     env_config,
     finite_float,
+    float_in,
     path_arg,
     unit_float,
 )
 from taxi_tui.engine.rl.algorithms import ALGORITHMS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.qlearning import (
     DEFAULT_PRESET,
+    MAX_ENV_STEPS,
     MAX_EPISODES,
+    MAX_PLAN_STEPS,
+    MAX_Q_INIT,
     PRESETS,
     TrainConfig,
     preset,
@@ -40,6 +44,25 @@ def add_hyperparameter_options(parser: argparse.ArgumentParser, default_preset: 
         parser.add_argument(f"--{name}-decay", metavar="SPEC", help=f"{name} schedule per episode: {SCHEDULE_HELP}")
     parser.add_argument("--q-init", type=finite_float, metavar="V", help="initial Q value (optimistic start > 0)")
     add_algorithm_option(parser)
+    add_planning_options(parser)
+
+
+def add_planning_options(parser: argparse.ArgumentParser) -> None:
+    """The planners' options (dyna-q, prioritized-sweeping) and ``--env-steps``, shared with ``search``."""
+    parser.add_argument("--env-steps", type=bounded_int(1, MAX_ENV_STEPS, "env steps"), metavar="N",
+                        help="stop after N real env steps (the episode under way ends there)")
+    parser.add_argument("--plan-steps", type=bounded_int(0, MAX_PLAN_STEPS, "planning steps"), metavar="N",
+                        help="planning updates per real step (prioritized sweeping: at most N)")
+    parser.add_argument("--threshold", type=float_in(0.0, MAX_Q_INIT), metavar="X",
+                        help="prioritized sweeping queues a pair whose value would change by more than X")
+    parser.add_argument("--optimism", type=finite_float, metavar="V",
+                        help="the planners value every pair not tried yet at V (R-max-like exploration)")
+
+
+def planning_changes(args: argparse.Namespace) -> dict:
+    """The config fields the planning options set."""
+    names = ("env_steps", "plan_steps", "threshold", "optimism")
+    return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
 
 
 def add_algorithm_option(parser: argparse.ArgumentParser) -> None:
@@ -64,6 +87,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
             changes[name] = replace(sched, start=start)
     if args.q_init is not None:
         changes["q_init"] = args.q_init
+    changes.update(planning_changes(args))
     if args.seed is not None:
         changes["seed"] = args.seed
     if changes:
@@ -108,10 +132,13 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         refuse_bad_target(args.out)
     trainer = pick_trainer(config, args.trainer)
-    with progress(f"training ({trainer})", config.episodes, args.quiet) as update:
+    # A limit on env steps is what ends such a run (its episodes are only a cap): the bar counts them.
+    by_steps = config.env_steps is not None
+    with progress(f"training ({trainer})", config.env_steps if by_steps else config.episodes, args.quiet) as update:
         trained = train_and_save(
             config, saves_dir(args.saves), trainer=trainer, eval_episodes=args.eval_episodes, path=args.out,
-            on_progress=lambda p: update(p.episodes_done, f"{p.env_steps:,} steps"),
+            on_progress=lambda p: update(p.env_steps if by_steps else p.episodes_done,
+                                         f"{p.episodes_done:,} episodes" if by_steps else f"{p.env_steps:,} steps"),
         )
     print_pairs(summary_title(trained), summary_rows(trained))
     print(f"saved {printable(trained.path)}")

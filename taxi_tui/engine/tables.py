@@ -12,6 +12,8 @@ from taxi_tui.engine.rl.envs import describe_env, penalty_names
 from taxi_tui.engine.rl.evaluate import Summary
 
 if TYPE_CHECKING:  # the search module (process pools) and the pipeline are not needed to format them
+    from taxi_tui.engine.rl.planning import PlanningStats
+    from taxi_tui.engine.rl.qlearning import TrainConfig
     from taxi_tui.engine.rl.search import SearchRow
     from taxi_tui.engine.training import TrainedTable
 
@@ -45,11 +47,24 @@ def summary_rows(trained: TrainedTable, *, timing: bool = True) -> list[tuple[st
         ("hyperparameters", f"alpha {cfg.alpha.describe()}; gamma {cfg.gamma.describe()}; "
                             f"epsilon {cfg.epsilon.describe()}; Q starts at {cfg.q_init:g}"),
         ("episodes", f"{result.episodes_done:,}" + (f" of {cfg.episodes:,} (cancelled)" if result.cancelled else "")),
-        ("env steps", f"{result.env_steps:,}"),
+        ("env steps", f"{result.env_steps:,}" + ("" if cfg.env_steps is None else f" (limit {cfg.env_steps:,})")),
     ]
+    if result.planning is not None:
+        rows += planning_rows(cfg, result.planning)
     if timing:
         rows.append(("seconds", f"{result.seconds:.3f} ({result.steps_per_second / 1e6:.2f} million steps/s)"))
     return rows + evaluation_rows(trained.summary)
+
+
+def planning_rows(cfg: TrainConfig, planning: PlanningStats) -> list[tuple[str, str]]:
+    """(label, value) rows of a planner's run: its options, its planning updates, what its model is."""
+    queue = f"; priority threshold {cfg.threshold:g}" if cfg.algorithm == "prioritized-sweeping" else ""
+    optimism = "" if cfg.optimism is None else f"; untried pairs valued {cfg.optimism:g}"
+    model = (f"{planning.pairs_seen:,} pairs tried; up to {planning.most_outcomes} outcomes a pair, so the model "
+             f"is an estimate from their counts" if planning.estimated else
+             f"{planning.pairs_seen:,} pairs tried, each with one outcome: the model is what was seen")
+    updates = f"{planning.updates:,} planning updates (up to {cfg.plan_steps} a real step{queue}{optimism})"
+    return [("planning", updates), ("model", model)]
 
 
 def evaluation_rows(summary: Summary | None) -> list[tuple[str, str]]:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from taxi_tui.engine.rl.agents import agent_rng, choose_action
-from taxi_tui.engine.rl.algorithms import ALGORITHMS
+from taxi_tui.engine.rl.algorithms import ALGORITHMS, PLANNERS
 from taxi_tui.engine.rl.bulk import train_bulk
 from taxi_tui.engine.rl.envs import EnvConfig, action_names
 from taxi_tui.engine.rl.learning import LearnSession
@@ -21,6 +21,10 @@ ENVS = {
 }
 
 
+#: The planners have their own, shorter runs (tests/unit/test_planning.py): step by step they plan slowly.
+MODEL_FREE = tuple(a for a in ALGORITHMS if a not in PLANNERS)
+
+
 def short_run(env: EnvConfig, algorithm: str, episodes: int = 200) -> TrainConfig:
     return TrainConfig(env=env, episodes=episodes, alpha=Schedule(0.5, "exp", rate=0.99, end=0.1),
                        gamma=Schedule(0.9), epsilon=Schedule(0.5, "linear", end=0.05), q_init=0.5, seed=7,
@@ -28,7 +32,7 @@ def short_run(env: EnvConfig, algorithm: str, episodes: int = 200) -> TrainConfi
 
 
 @pytest.mark.parametrize("env", ENVS.values(), ids=ENVS.keys())
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", MODEL_FREE)
 def test_both_trainers_give_the_same_tables_bit_for_bit(algorithm, env):
     cfg = short_run(env, algorithm, 300 if env.id == "FrozenLake-v1" else 120)
     bulk, step = train_bulk(cfg), StepLearner(cfg).train()
@@ -43,11 +47,11 @@ def test_both_trainers_give_the_same_tables_bit_for_bit(algorithm, env):
 
 
 def test_the_four_algorithms_learn_four_different_tables():
-    tables = [train_bulk(short_run(ENVS["cliff"], a)).q for a in ALGORITHMS]
+    tables = [train_bulk(short_run(ENVS["cliff"], a)).q for a in MODEL_FREE]
     assert all(not np.array_equal(tables[i], tables[j]) for i in range(4) for j in range(i))
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS[1:])
+@pytest.mark.parametrize("algorithm", MODEL_FREE[1:])
 def test_skipping_ahead_mid_episode_equals_watching(algorithm):
     config = short_run(ENVS["cliff"], algorithm, 60)
     watched, skipped = LearnSession(config), LearnSession(config)

@@ -13,6 +13,9 @@ All four move ``Q(s,a)`` towards ``r + gamma * v(s')`` with step ``alpha`` and d
   ``s'``, and the other evaluates it. The agent acts on their mean (it picks exactly what their sum
   picks: halving is exact), and that mean is the table every reader sees.
 
+Two more learn from the real step as Q-learning does and then plan on a model of what they have
+seen (chapter 8, see :mod:`~taxi_tui.engine.rl.planning`): Dyna-Q and prioritized sweeping.
+
 The compiled kernel writes the same arithmetic in the same order, so both trainers agree bit for bit.
 """
 
@@ -25,11 +28,14 @@ from taxi_tui.engine.errors import TaxiTuiError
 if TYPE_CHECKING:  # the names are read before the first frame, which comes before numpy is loaded
     import numpy as np
 
-ALGORITHMS = ("q-learning", "sarsa", "expected-sarsa", "double-q")
+ALGORITHMS = ("q-learning", "sarsa", "expected-sarsa", "double-q", "dyna-q", "prioritized-sweeping")
 DEFAULT_ALGORITHM = "q-learning"
+#: The algorithms that plan on a learned model between real steps.
+PLANNERS = ("dyna-q", "prioritized-sweeping")
 #: How the summaries and the Learn screen name each algorithm.
 ALGORITHM_LABELS = {"q-learning": "Q-learning", "sarsa": "SARSA", "expected-sarsa": "Expected SARSA",
-                    "double-q": "Double Q-learning"}
+                    "double-q": "Double Q-learning", "dyna-q": "Dyna-Q",
+                    "prioritized-sweeping": "Prioritized sweeping"}
 #: The compiled kernel's code for each algorithm (its position in ``ALGORITHMS``).
 KERNEL_CODES = {name: code for code, name in enumerate(ALGORITHMS)}
 #: Below this coin draw Double Q updates table A (evaluated by B), else B (evaluated by A).

@@ -61,7 +61,7 @@ class LearnSession:
         #: Q-cells (state, action) that have been updated at least once in this session.
         self.touched = np.zeros(shape, dtype=bool)
         self.recent: deque[Update] = deque(maxlen=RECENT)
-        self.start_value = None if q is not None else self.config.q_init
+        self.start_value = None if q is not None else self.config.start_value
         #: The table (and Double Q's two) the run started from, for :meth:`restart`.
         self.first_table = None if q is None else np.array(q, dtype=np.float64)
         self.first_tables = None if tables is None else np.array(tables, dtype=np.float64)
@@ -139,7 +139,7 @@ class LearnSession:
         update = self.learner.step()
         self.touched[update.state, update.action] = True
         self.recent.append(update)
-        if update.terminated or update.truncated:
+        if self.learner.state is None:  # the episode ended (or the run's env steps ran out)
             self.learner.measure_greedy()
         return update
 
@@ -171,7 +171,7 @@ class LearnSession:
         steps = self.finish_episode()
         left = self.config.episodes - self.learner.episode
         count = max(0, min(int(episodes) - finished, left))
-        if count == 0:
+        if count == 0 or self.done:
             return Skipped(finished, steps, "step", time.perf_counter() - start)
         if is_exact_table(self.config.env):
             run = self._skip_compiled(count, on_progress, should_stop)
@@ -196,9 +196,11 @@ class LearnSession:
         first = learner.episode
         before = learner.q.copy()
         run = run_compiled(learner._model, learner.q, self.config, learner.env.unwrapped.np_random, learner.rng,
-                           first, first + count, on_progress, should_stop, tables=learner.tables)
+                           first, first + count, on_progress, should_stop, tables=learner.tables,
+                           learned=learner.learned, steps_before=learner.env_steps)
         learner.episode += run.episodes_done
         learner.env_steps += run.env_steps
+        learner.planning_updates += run.planning_updates
         learner.steps.extend(int(x) for x in run.steps)
         learner.returns.extend(float(x) for x in run.returns)
         learner.penalties.extend(int(x) for x in run.penalties)
@@ -258,9 +260,9 @@ def save_learned(session: LearnSession, folder: Path, path: Path | None = None) 
         SaveError: when the file cannot be written.
     """
     learner = session.learner
-    config = replace(session.config, preset=None) if session.episode < session.config.episodes else session.config
+    config = session.config if session.done else replace(session.config, preset=None)
     meta = TableMeta(env=config.env, train=config, episodes=session.episode, trainer="step",
-                     env_steps=learner.env_steps, cancelled=session.episode < session.config.episodes,
+                     env_steps=learner.env_steps, cancelled=not session.done,
                      taxi_tui_version=__version__, summary=summarise(config.env, session.q))
     curves = session.curves()
     target = path or qtable_path(folder, config.env, "learned", config.seed)

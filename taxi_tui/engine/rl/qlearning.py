@@ -17,13 +17,14 @@ import numpy as np
 
 from taxi_tui.engine.rl.agents import agent_rng, choose_action
 from taxi_tui.engine.rl.algorithms import (
-    ALGORITHMS, DEFAULT_ALGORITHM, check_algorithm, double_q_update, expected_sarsa_update, sarsa_update,
+    ALGORITHMS, DEFAULT_ALGORITHM, PLANNERS, check_algorithm, double_q_update, expected_sarsa_update, sarsa_update,
 )
 from taxi_tui.engine.rl.envs import (
     ENV_SPEC, MAX_SEED, EnvConfig, fresh_seed, is_exact_table, make_env, penalty_reward, shape_of,
 )
 from taxi_tui.engine.rl.evaluate import greedy_return
 from taxi_tui.engine.rl.model import Model, compile_model
+from taxi_tui.engine.rl.planning import LearnedModel, Planned, PlanningStats, plan, planning_stats, real_update
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.schedules import SCHEDULE_SPEC, Schedule
 from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError, Str
@@ -33,6 +34,9 @@ from taxi_tui.engine.files.schema import Fields, Int, Maybe, Num, SchemaError, S
 MAX_EPISODES = 2_000_000
 #: Initial Q-values beyond this are no start values these envs can use, and cannot be shown sanely.
 MAX_Q_INIT = 1e6
+#: The most env steps a run may be limited to, and the most planning updates per real step.
+MAX_ENV_STEPS = 10**9
+MAX_PLAN_STEPS = 100_000
 
 
 @dataclass(frozen=True)
@@ -49,11 +53,27 @@ class TrainConfig:
     preset: str | None = None
     #: One of :data:`~taxi_tui.engine.rl.algorithms.ALGORITHMS`; a preset names the hyperparameters only.
     algorithm: str = DEFAULT_ALGORITHM
+    #: Stop after this many real env steps (the episode under way ends there); None: no limit.
+    env_steps: int | None = None
+    #: The planners' updates per real step (prioritized sweeping: at most that many).
+    plan_steps: int = 5
+    #: Prioritized sweeping queues a pair whose target differs from its value by more than this.
+    threshold: float = 1e-4
+    #: The planners' value of a pair not tried yet (R-max-like optimism); None: untried pairs start at q_init.
+    optimism: float | None = None
 
     def __post_init__(self) -> None:
         check_algorithm(self.algorithm)
         if not 1 <= self.episodes <= MAX_EPISODES:
             raise TaxiTuiError(f"episodes must be within 1..{MAX_EPISODES:,}, got {self.episodes:,}")
+        if self.env_steps is not None and not 1 <= self.env_steps <= MAX_ENV_STEPS:
+            raise TaxiTuiError(f"env steps must be within 1..{MAX_ENV_STEPS:,}, got {self.env_steps:,}")
+        if not 0 <= self.plan_steps <= MAX_PLAN_STEPS:
+            raise TaxiTuiError(f"planning steps must be within 0..{MAX_PLAN_STEPS:,}, got {self.plan_steps:,}")
+        if not (math.isfinite(self.threshold) and 0.0 <= self.threshold <= MAX_Q_INIT):
+            raise TaxiTuiError(f"the priority threshold must be a number within 0..{MAX_Q_INIT:g}, got {self.threshold:g}")
+        if self.optimism is not None and not (math.isfinite(self.optimism) and abs(self.optimism) <= MAX_Q_INIT):
+            raise TaxiTuiError(f"optimism must be a number within +-{MAX_Q_INIT:g}, got {self.optimism:g}")
         for name in ("alpha", "gamma", "epsilon"):
             sched: Schedule = getattr(self, name)
             for value in (sched.start, sched.end):
@@ -74,6 +94,16 @@ class TrainConfig:
             return self
         return replace(self, seed=fresh_seed())
 
+    @property
+    def start_value(self) -> float:
+        """What every Q-value starts at: the planners' optimism where it is set, else ``q_init``."""
+        return self.optimism if self.optimism is not None and self.algorithm in PLANNERS else self.q_init
+
+    def fresh_value(self) -> float:
+        """Where a planner's first real update of a pair starts: ``q_init`` once untried pairs hold
+        the optimism, else NaN (from the table's own value)."""
+        return self.q_init if self.start_value != self.q_init else math.nan
+
     def schedule_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(alphas, gammas, epsilons), one value per episode, shared by both trainers."""
         n = self.episodes
@@ -90,6 +120,10 @@ class TrainConfig:
             "seed": self.seed,
             "preset": self.preset,
             "algorithm": self.algorithm,
+            "env_steps": self.env_steps,
+            "plan_steps": self.plan_steps,
+            "threshold": self.threshold,
+            "optimism": self.optimism,
         }
 
     @classmethod
@@ -115,7 +149,9 @@ TRAIN_SPEC = Fields(
     optional={"q_init": (Num(-MAX_Q_INIT, MAX_Q_INIT), 0.0), "seed": (Maybe(Int(0, MAX_SEED)), None),
               "preset": (Maybe(Str(64)), None),
               # Files written before there were four algorithms hold Q-learning tables.
-              "algorithm": (Str(32, ALGORITHMS), DEFAULT_ALGORITHM)},
+              "algorithm": (Str(32, ALGORITHMS), DEFAULT_ALGORITHM),
+              "env_steps": (Maybe(Int(1, MAX_ENV_STEPS)), None), "plan_steps": (Int(0, MAX_PLAN_STEPS), 5),
+              "threshold": (Num(0.0, MAX_Q_INIT), 1e-4), "optimism": (Maybe(Num(-MAX_Q_INIT, MAX_Q_INIT)), None)},
     build=_build_config,
 )
 
@@ -200,6 +236,10 @@ class Update:
     coin: float = 0.0
     #: The actions tied for the best value that a greedy choice drew among (empty: no tie, or explored).
     tied: tuple[int, ...] = ()
+    #: The planners: the planning this step triggered (None for the others).
+    planned: Planned | None = None
+    #: The planners with optimism: this was the pair's first try, so it started from q_init, not from the optimism.
+    first_try: bool = False
 
 
 @dataclass(frozen=True)
@@ -212,10 +252,14 @@ class Progress:
     seconds: float
     #: The curves of the episodes done so far (for plots that grow while a run goes on).
     curves: Curves | None = None
+    #: The run's limit on env steps, when it has one.
+    env_steps_total: int | None = None
 
     @property
     def fraction(self) -> float:
-        return self.episodes_done / max(self.episodes_total, 1)
+        """How far the run is: by episodes, or by env steps where that limit comes first."""
+        by_steps = self.env_steps / self.env_steps_total if self.env_steps_total else 0.0
+        return max(self.episodes_done / max(self.episodes_total, 1), by_steps)
 
 
 @dataclass(frozen=True, eq=False)
@@ -276,6 +320,8 @@ class TrainResult:
     greedy_returns: np.ndarray | None = None
     #: Double Q's two tables, shape (2, states, actions); ``q`` is their mean (None for the others).
     tables: np.ndarray | None = None
+    #: The planners' planning updates and model (None for the others).
+    planning: PlanningStats | None = None
 
     @property
     def steps_per_second(self) -> float:
@@ -300,6 +346,11 @@ def double_tables(q: np.ndarray, tables: np.ndarray | None = None) -> np.ndarray
     return np.stack([q, q]).astype(np.float64)
 
 
+def table_width(env: gym.Env) -> int:
+    """The most outcomes any (state, action) has in the env's table ``P``."""
+    return max(len(outcomes) for row in env.unwrapped.P.values() for outcomes in row.values())
+
+
 def _ties(row: np.ndarray, explored: bool) -> tuple[int, ...]:
     """The actions tied for the row's best value (choose_action's own exact test); none when it explored."""
     return () if explored else tuple(int(b) for b in np.flatnonzero(row == row.max()))
@@ -317,8 +368,12 @@ class StepLearner:
         self.config = config.with_seed()
         self.env = make_env(self.config.env) if env is None else env
         n_s, n_a = shape_of(self.env)
-        self.q = np.full((n_s, n_a), self.config.q_init, dtype=np.float64) if q is None else q
+        self.q = np.full((n_s, n_a), self.config.start_value, dtype=np.float64) if q is None else q
         self.algorithm = self.config.algorithm
+        #: The planners' model of what they have seen (None for the others), and their planning updates so far.
+        self.learned = LearnedModel(n_s, n_a, table_width(self.env)) if self.algorithm in PLANNERS else None
+        self.planning_updates = 0
+        self.fresh = self.config.fresh_value()
         #: Double Q's two tables (``q`` is kept their mean); None for the other algorithms.
         self.tables = double_tables(self.q, tables) if self.algorithm == "double-q" else None
         if self.tables is not None:
@@ -359,7 +414,12 @@ class StepLearner:
 
     @property
     def done(self) -> bool:
-        return self.episode >= self.config.episodes
+        return self.episode >= self.config.episodes or self.out_of_steps
+
+    @property
+    def out_of_steps(self) -> bool:
+        """Whether the run's limit on env steps is reached."""
+        return self.config.env_steps is not None and self.env_steps >= self.config.env_steps
 
     def _reset(self) -> int:
         seed = self.config.seed if self.episode == 0 else None
@@ -392,6 +452,13 @@ class StepLearner:
         elif self.algorithm == "expected-sarsa":
             old, mean, best, next_max, new = expected_sarsa_update(self.q, s, a, r, s2, terminated, alpha, gamma, eps)
             extra = {"next_mean": mean, "next_best": best}
+        elif self.learned is not None:
+            extra = {"first_try": bool(self.learned.totals[s, a] == 0 and not math.isnan(self.fresh))}
+            old, next_max, new = real_update(self.q, self.learned, s, a, r, s2, terminated, alpha, gamma, self.fresh)
+            cfg = self.config
+            extra["planned"] = plan(self.q, self.learned, self.algorithm, s, a, alpha, gamma, cfg.plan_steps,
+                                    cfg.threshold, self.rng)
+            self.planning_updates += extra["planned"].count
         else:
             coin = float(self.rng.random())
             which, a_star, old, next_max, new = double_q_update(self.tables, self.q, s, a, r, s2, terminated,
@@ -404,7 +471,7 @@ class StepLearner:
         update = Update(ep, self.t, s, a, r, s2, terminated, bool(truncated), explored,
                         alpha, gamma, eps, old, next_max, new, u, self.algorithm,
                         tied=tied if len(tied) > 1 else (), **extra)
-        if terminated or truncated:
+        if terminated or truncated or self.out_of_steps:
             self.pending = None  # a' drawn at a truncated step is never taken: the next episode draws its own
             self.steps.append(self.t)
             self.returns.append(self.episode_return)
@@ -449,10 +516,11 @@ class StepLearner:
                         break
                     if on_progress is not None:
                         on_progress(Progress(self.episode, self.config.episodes, self.env_steps, now - start,
-                                             self.result(0.0).curves))
+                                             self.result(0.0).curves, self.config.env_steps))
         seconds = time.perf_counter() - start - measuring  # measuring the greedy policy is not training
         if on_progress is not None and not cancelled:
-            on_progress(Progress(self.episode, self.config.episodes, self.env_steps, seconds, self.result(seconds).curves))
+            on_progress(Progress(self.episode, self.config.episodes, self.env_steps, seconds, self.result(seconds).curves,
+                                 self.config.env_steps))
         return self.result(seconds, cancelled)
 
     def result(self, seconds: float, cancelled: bool = False) -> TrainResult:
@@ -470,4 +538,5 @@ class StepLearner:
             greedy_episodes=np.array(self.greedy_episodes, dtype=np.int64) if self.greedy_episodes else None,
             greedy_returns=np.array(self.greedy_returns, dtype=np.float64) if self.greedy_episodes else None,
             tables=None if self.tables is None else self.tables.copy(),
+            planning=None if self.learned is None else planning_stats(self.learned, self.planning_updates),
         )
