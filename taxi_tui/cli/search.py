@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from taxi_tui.cli.common import add_env_options, env_config, positive_int, seed_arg
-from taxi_tui.cli.train import add_algorithm_option
+from taxi_tui.cli.train import add_algorithm_option, add_planning_options, planning_changes
 from taxi_tui.engine import fields
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.search import SearchSpace
@@ -28,6 +28,7 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
         parser.add_argument(field.flag, type=option_type(field), default=field.read(field.default),
                             metavar=field.metavar, help=f"{field.help} (default {field.default or 'all cores'})")
     add_algorithm_option(parser)
+    add_planning_options(parser)
     parser.add_argument("--first-seed", type=seed_arg, default=SearchSpace().first_seed, metavar="S",
                         help="train each configuration with seeds S .. S+K-1 (default 0): a held-out range")
     parser.add_argument("--top", type=positive_int, default=20, metavar="N", help="rows to print (default 20)")
@@ -46,6 +47,8 @@ def run(args: argparse.Namespace) -> int:
         env=env_config(args), episodes=args.episodes, alphas=args.alpha, gammas=args.gamma,
         epsilons=args.epsilon, alpha_decays=args.alpha_decay, epsilon_decays=args.epsilon_decay,
         q_inits=args.q_init, seeds=args.seeds, first_seed=args.first_seed, algorithm=args.algorithm,
+        env_steps=args.env_steps,
+        planning=tuple((k, v) for k, v in planning_changes(args).items() if k != "env_steps"),
     )
     configs = space.configs()  # validates every grid point before any process starts
     total = len(configs) * args.seeds
@@ -55,8 +58,9 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json([row.to_json() for row in rows])
         return 0
+    budget = "" if space.env_steps is None else f" (at most {space.env_steps:,} env steps)"
     title = (f"{space.env.id}, {ALGORITHM_LABELS[space.algorithm]}: {len(configs)} configurations x {args.seeds} seeds, {args.episodes:,} episodes "
-             "each; ranked by reward per timestep (the tutorial's criterion)")
+             f"each{budget}; ranked by reward per timestep (the tutorial's criterion)")
     print_table(title, [t for t, _, _ in SEARCH_COLUMNS],
                 [search_row_cells(i, row) for i, row in enumerate(rows[:args.top], 1)],
                 right=[i for i, (_, _, r) in enumerate(SEARCH_COLUMNS) if r],

@@ -43,7 +43,7 @@ def add_hyperparameter_options(parser: argparse.ArgumentParser, default_preset: 
         parser.add_argument(f"--{name}", type=unit_float, metavar=name[0].upper(), help=f"start value of {name}")
         parser.add_argument(f"--{name}-decay", metavar="SPEC", help=f"{name} schedule per episode: {SCHEDULE_HELP}")
     parser.add_argument("--q-init", type=finite_float, metavar="V", help="initial Q value (optimistic start > 0)")
-    add_algorithm_option(parser)
+    add_algorithm_option(parser, None)
     add_planning_options(parser)
 
 
@@ -65,10 +65,11 @@ def planning_changes(args: argparse.Namespace) -> dict:
     return {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
 
 
-def add_algorithm_option(parser: argparse.ArgumentParser) -> None:
-    """``--algorithm``, shared by ``train``, ``learn`` and ``search``."""
-    parser.add_argument("--algorithm", choices=ALGORITHMS, default=DEFAULT_ALGORITHM,
-                        help=f"what learns: {', '.join(ALGORITHMS)} (default {DEFAULT_ALGORITHM})")
+def add_algorithm_option(parser: argparse.ArgumentParser, default: str | None = DEFAULT_ALGORITHM) -> None:
+    """``--algorithm``, shared by ``train``, ``learn`` and ``search``; None: the preset's."""
+    said = default or f"the preset's: {DEFAULT_ALGORITHM}, prioritized-sweeping for planning"
+    parser.add_argument("--algorithm", choices=ALGORITHMS, default=default,
+                        help=f"what learns: {', '.join(ALGORITHMS)} (default {said})")
 
 
 def config_from_args(args: argparse.Namespace) -> TrainConfig:
@@ -93,7 +94,7 @@ def config_from_args(args: argparse.Namespace) -> TrainConfig:
     if changes:
         changes.setdefault("preset", None if set(changes) - {"seed"} else base.preset)
     # A preset names hyperparameters, whatever learns with them: the algorithm keeps its name.
-    return replace(base, algorithm=args.algorithm, **changes)
+    return replace(base, algorithm=args.algorithm or base.algorithm, **changes)
 
 
 def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:

@@ -10,7 +10,7 @@ from typing import Any, Callable
 from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, ALGORITHMS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.engine.rl.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
+from taxi_tui.engine.rl.qlearning import MAX_ENV_STEPS, MAX_EPISODES, PRESETS, TrainConfig, preset
 from taxi_tui.engine.rl.rewards import REWARDS, RewardError, check_rewards, parse_reward_text
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.rl.search import SearchSpace
@@ -19,7 +19,7 @@ SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
 CUSTOM = "custom"
 #: Field id -> label, in the order the form shows them (and reports problems).
 LABELS = {
-    "episodes": "Episodes", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
+    "episodes": "Episodes", "env-steps": "Env steps", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
     "gamma": "gamma", "gamma-decay": "schedule", "epsilon": "epsilon", "epsilon-decay": "schedule",
     "q-init": "Initial Q", "rewards": "Rewards",
 }
@@ -76,6 +76,9 @@ def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> Tr
     episodes = number("episodes", int)
     if episodes is not None and not 1 <= episodes <= MAX_EPISODES:
         problems.append(("episodes", f"Episodes: must be within 1..{MAX_EPISODES:,}, got {episodes:,}"))
+    env_steps = None if not values.get("env-steps", "").strip() else number("env-steps", int)
+    if env_steps is not None and not 1 <= env_steps <= MAX_ENV_STEPS:
+        problems.append(("env-steps", f"Env steps: must be within 1..{MAX_ENV_STEPS:,}, got {env_steps:,}"))
     try:
         env = replace(env, rewards=rewards_field(env.family, values.get("rewards", "")))
         base = replace(base, env=env)
@@ -99,7 +102,7 @@ def build_config(env: EnvConfig, preset_name: str, values: dict[str, str]) -> Tr
         raise FormError(problems)
     try:
         config = replace(base, episodes=episodes, q_init=q_init, seed=seed, preset=None, algorithm=algorithm,
-                         **schedules)
+                         env_steps=env_steps, **schedules)
     except TaxiTuiError as exc:
         raise FormError([("", str(exc))]) from None
     if preset_name in PRESETS and replace(config, seed=None, algorithm=base.algorithm) == replace(base, preset=None):

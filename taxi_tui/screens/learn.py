@@ -51,7 +51,10 @@ HELP = (
     "over with another algorithm: SARSA bootstraps on Q(s', a') for the next action, already drawn and then "
     "taken; Expected SARSA on the epsilon-greedy expectation, epsilon * mean Q(s') + (1 - epsilon) * max Q(s'); "
     "Double Q keeps two tables, a coin picks the one that learns, which chooses argmax at s' while the other "
-    "evaluates it, and the agent acts on their mean."
+    "evaluates it, and the agent acts on their mean. Dyna-Q and prioritized sweeping think between steps: after "
+    "the real update they update pairs they have tried from a model of what those did (Dyna-Q pairs drawn at "
+    "random, prioritized sweeping the largest change first, from a queue), and with optimism an untried pair "
+    "looks worth trying until it is tried: the policy map fills in after a handful of episodes."
 )
 
 
@@ -84,7 +87,8 @@ class LearnScreen(TaxiScreen):
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
         Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
         Binding("a", "next_algorithm", "Algorithm", show=False,
-                tooltip="Start the run over with the next algorithm: Q-learning, SARSA, Expected SARSA, Double Q."),
+                tooltip="Start the run over with the next algorithm: Q-learning, SARSA, Expected SARSA, Double Q, "
+                        "Dyna-Q, prioritized sweeping."),
     ]
 
     def __init__(self, session: LearnSession, *, speed: float = 5.0, autoplay: bool = False, clock=None) -> None:

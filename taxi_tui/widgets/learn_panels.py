@@ -74,6 +74,8 @@ class LearnStats(Panel):
     last: reactive[tuple[float, int, int] | None] = reactive(None)
     greedy: reactive[float | None] = reactive(None)
     optimum: reactive[float | None] = reactive(None)
+    #: The planners: (env steps, planning updates, pairs tried, queue or -1).
+    planning: reactive[tuple[int, int, int, int] | None] = reactive(None)
 
     def __init__(self, penalty_names: tuple[str, str] | None = ("penalty", "penalties"), **kwargs) -> None:
         super().__init__(**kwargs)
@@ -92,6 +94,11 @@ class LearnStats(Panel):
             self.pair("epsilon", num(epsilon)),
             self.pair("Cells visited", f"{done:,} of {cells:,} ({done / max(cells, 1):.0%})"),
         ]
+        if self.planning is not None:
+            steps, planned, pairs, queued = self.planning
+            # Real steps and planning updates are counted apart: planning costs no env step.
+            rows.append(self.pair("Env steps", f"{steps:,}; planned {planned:,} updates"))
+            rows.append(self.pair("Model", f"{pairs:,} pairs tried" + ("" if queued < 0 else f", {queued:,} queued")))
         if self.last is not None:
             ret, steps, pens = self.last
             # Two rows, not one that wraps: the panel's height follows its number of rows.

@@ -47,6 +47,8 @@ class LearnFrame:
     q_mask: tuple[int, ...]
     #: The action whose value the last update changed (None in the editor or before the first).
     changed: int | None
+    #: The planners: (env steps, planning updates, pairs tried, queue or -1); None for the others.
+    planning: tuple[int, int, int, int] | None = None
 
     @classmethod
     def of(cls, session: LearnSession, editing_state: int | None = None) -> LearnFrame:
@@ -62,7 +64,8 @@ class LearnFrame:
             penalty=bool(last is not None and last.reward == learner.penalty and not editing),
             done=bool(last is not None and learner.state is None and not editing),
             updates=tuple(s.recent),
-            episode=s.episode, episodes=s.config.episodes, step=s.t,
+            # A run its env steps ended is done before its last episode: "all N done" then too.
+            episode=s.episode, episodes=s.episode if s.done else s.config.episodes, step=s.t,
             schedule=s.schedule_now(), visited=(s.visited, s.q.size),
             last=(learner.returns[-1], learner.steps[-1], learner.penalties[-1]) if learner.returns else None,
             greedy=learner.greedy_returns[-1] if learner.greedy_returns else None,
@@ -70,6 +73,9 @@ class LearnFrame:
             q_values=tuple(float(v) for v in s.q[state]),
             q_mask=tuple(int(b) for b in action_mask(env, state)),
             changed=None if editing or last is None else last.action,
+            planning=None if learner.learned is None else (
+                learner.env_steps, learner.planning_updates, learner.learned.pairs_seen,
+                learner.learned.queued if s.config.algorithm == "prioritized-sweeping" else -1),
         )
 
 
@@ -149,7 +155,7 @@ class LearnView(Widget):
         self.query_one(UpdatePanel).updates = f.updates
         stats = self.query_one(LearnStats)
         stats.episode, stats.episodes, stats.step = f.episode, f.episodes, f.step
-        stats.schedule, stats.visited = f.schedule, f.visited
+        stats.schedule, stats.visited, stats.planning = f.schedule, f.visited, f.planning
         if f.last is not None:
             stats.last = f.last
         if f.greedy is not None:

@@ -5,19 +5,22 @@ The fields are parsed by :mod:`taxi_tui.engine.fields`, the same rules ``taxi-tu
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from textual import on
 from textual.app import ComposeResult
 from textual.containers import Grid, Vertical
 from textual.validation import Integer, Number, ValidationResult, Validator
 from textual.widgets import Input, Label, Select, Static
 
+from taxi_tui.engine.rl.algorithms import PLANNERS
 from taxi_tui.engine.rl.envs import MAX_USER_SEED, EnvConfig
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.fields import (
     ALGORITHM_CHOICES, CUSTOM, LABELS, SCHEDULE_HELP, FormError, build_config, rewards_field, schedule_spec,
 )
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
-from taxi_tui.engine.rl.qlearning import MAX_EPISODES, PRESETS, TrainConfig, preset
+from taxi_tui.engine.rl.qlearning import MAX_ENV_STEPS, MAX_EPISODES, PRESETS, TrainConfig, preset
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.training import TRAINERS
 
@@ -68,6 +71,9 @@ class TrainForm(Vertical):
             yield Select([(name, name) for name in TRAINERS], allow_blank=False, value="auto", id="trainer")
             yield Label("Episodes")
             yield Input(type="integer", validators=[Integer(minimum=1, maximum=MAX_EPISODES)], id="episodes")
+            yield Label("Env steps")
+            yield Input(type="integer", placeholder="no limit", valid_empty=True,
+                        validators=[Integer(minimum=1, maximum=MAX_ENV_STEPS)], id="env-steps")
             yield Label("Seed")
             yield Input(type="integer", placeholder="random", valid_empty=True,
                         validators=[Integer(minimum=0, maximum=MAX_USER_SEED)], id="seed")
@@ -93,6 +99,7 @@ class TrainForm(Vertical):
     def fill(self, config: TrainConfig, preset_name: str | None = None) -> None:
         """Show ``config``'s values (the seed only when it has one); the preset shows ``preset_name``."""
         values = {"episodes": str(config.episodes), "q-init": f"{config.q_init:g}",
+                  "env-steps": "" if config.env_steps is None else str(config.env_steps),
                   "rewards": reward_text(config.env.family, config.env.rewards)}
         for name in ("alpha", "gamma", "epsilon"):
             sched: Schedule = getattr(config, name)
@@ -158,7 +165,9 @@ class TrainForm(Vertical):
     def _preset_chosen(self, event: Select.Changed) -> None:
         if event.value in PRESETS:
             seed = self.query_one("#seed", Input).value
-            # A preset names hyperparameters: the algorithm chosen stays.
+            # A preset names hyperparameters: the algorithm chosen stays, unless the preset is a
+            # planner's (its hyperparameters are what planning needs).
             algorithm = str(self.query_one("#algorithm", Select).value)
-            self.fill(preset(str(event.value), env=self.env, algorithm=algorithm))
+            base = preset(str(event.value), env=self.env)
+            self.fill(base if base.algorithm in PLANNERS else replace(base, algorithm=algorithm))
             self.query_one("#seed", Input).value = seed

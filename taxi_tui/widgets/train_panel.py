@@ -75,6 +75,7 @@ class TrainPanel(Horizontal):
         self.saves = Path(saves)
         self.trained: TrainedTable | None = None
         self._plotted = 0.0
+        self._by_steps = False
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="train-left"):
@@ -117,8 +118,11 @@ class TrainPanel(Horizontal):
             self.notify(str(exc), title="Cannot train", severity="error")
             return False
         self.trained = None
-        self.query_one("#train-progress", ProgressBar).update(total=config.episodes, progress=0)
-        self._live(f"Training {config.episodes:,} episodes (seed {config.seed}, {form.trainer} trainer)…")
+        # A limit on env steps is what ends such a run (its episodes are only a cap): the bar counts them.
+        self._by_steps = config.env_steps is not None
+        self.query_one("#train-progress", ProgressBar).update(total=config.env_steps or config.episodes, progress=0)
+        limit = "" if config.env_steps is None else f" or {config.env_steps:,} env steps"
+        self._live(f"Training {config.episodes:,} episodes{limit} (seed {config.seed}, {form.trainer} trainer)…")
         self.query_one("#train-summary", Static).update("")
         self.query_one("#train-saved", Static).update("")
         for plot in self.query(CurvesPlot):
@@ -150,7 +154,7 @@ class TrainPanel(Horizontal):
     @on(TrainRunner.Progressed)
     def _progress(self, event: TrainRunner.Progressed) -> None:
         p = event.progress
-        self.query_one("#train-progress", ProgressBar).update(progress=p.episodes_done)
+        self.query_one("#train-progress", ProgressBar).update(progress=p.env_steps if self._by_steps else p.episodes_done)
         now = time.monotonic()
         if p.curves is not None and now - self._plotted >= PLOT_EVERY:
             self._plotted = now
@@ -178,7 +182,8 @@ class TrainPanel(Horizontal):
     def _trained(self, trained: TrainedTable, problem: str | None) -> None:
         result = trained.result
         self.trained = trained
-        self.query_one("#train-progress", ProgressBar).update(progress=result.episodes_done)
+        self.query_one("#train-progress", ProgressBar).update(
+            progress=result.env_steps if self._by_steps else result.episodes_done)
         self.query_one("#train-summary", Static).update(summary_table(trained))
         state = "Cancelled" if result.cancelled else "Done"
         self._live(f"{state}: {result.episodes_done:,} episodes · {result.env_steps:,} env steps in "

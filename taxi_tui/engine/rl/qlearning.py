@@ -175,6 +175,19 @@ PRESETS: dict[str, TrainConfig] = {
         q_init=0.0,
         preset="fast",
     ),
+    "planning": TrainConfig(
+        episodes=1_000,
+        alpha=Schedule(1.0),
+        gamma=Schedule(0.99),
+        epsilon=Schedule(0.0),
+        q_init=0.0,
+        algorithm="prioritized-sweeping",
+        env_steps=5_000,
+        plan_steps=100,
+        threshold=1e-4,
+        optimism=20.0,
+        preset="planning",
+    ),
 }
 DEFAULT_PRESET = "fast"
 

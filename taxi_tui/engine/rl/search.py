@@ -44,6 +44,10 @@ class SearchSpace:
     first_seed: int = 0
     #: What learns at every grid point.
     algorithm: str = DEFAULT_ALGORITHM
+    #: Every run stops after this many env steps (None: after its episodes).
+    env_steps: int | None = None
+    #: The planners' options, the same at every grid point: ``TrainConfig`` fields by name.
+    planning: tuple[tuple[str, Any], ...] = ()
 
     def configs(self) -> list[TrainConfig]:
         """One TrainConfig per grid point (seed left unset).
@@ -62,7 +66,7 @@ class SearchSpace:
         ):
             out.append(TrainConfig(env=self.env, episodes=self.episodes, alpha=Schedule.parse(a, ad),
                                    gamma=Schedule(g), epsilon=Schedule.parse(e, ed), q_init=qi,
-                                   algorithm=self.algorithm))
+                                   algorithm=self.algorithm, env_steps=self.env_steps, **dict(self.planning)))
         if not out:
             raise TaxiTuiError("the search grid is empty")
         return out
@@ -82,6 +86,8 @@ class SearchRow:
     all_optimal_seeds: int | None
     env_steps: int
     train_seconds: float
+    #: The planners' planning updates over the seeds (counted apart from the env steps).
+    planning_updates: int = 0
 
     def label(self) -> dict[str, Any]:
         c = self.config
@@ -101,6 +107,7 @@ class SearchRow:
             "all_optimal_seeds": self.all_optimal_seeds,
             "env_steps": self.env_steps,
             "train_seconds": self.train_seconds,
+            "planning_updates": self.planning_updates,
         }
 
 
@@ -128,7 +135,8 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
         ev = evaluate(env, lambda _s: GreedyAgent(result.q), 200, seed=SUMMARY_SEED)
         rpm, pens, steps, share = ev.reward_per_move, ev.mean_penalties, ev.mean_steps, None
     return {"reward_per_move": rpm, "penalties": pens, "timesteps": steps, "share": share,
-            "env_steps": result.env_steps, "seconds": result.seconds}
+            "env_steps": result.env_steps, "seconds": result.seconds,
+            "planning_updates": 0 if result.planning is None else result.planning.updates}
 
 
 def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
@@ -146,6 +154,7 @@ def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
         all_optimal_seeds=sum(s >= 1.0 for s in shares) if has_share else None,
         env_steps=int(sum(r["env_steps"] for r in runs)),
         train_seconds=float(sum(r["seconds"] for r in runs)),
+        planning_updates=int(sum(r["planning_updates"] for r in runs)),
     )
 
 

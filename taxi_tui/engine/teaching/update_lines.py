@@ -1,8 +1,8 @@
 """Each learning update written out with its numbers put in, as the Learn screen and the lesson show it.
 
 One rule per algorithm (see :mod:`taxi_tui.engine.rl.algorithms`): the target names what it
-bootstraps on, and a second line says what only that algorithm draws (SARSA's next action, Double
-Q's coin). Plain strings: the panels style them.
+bootstraps on, and a second line says what only that algorithm draws or does (SARSA's next action,
+Double Q's coin, the planners' planning updates). Plain strings: the panels style them.
 """
 
 from __future__ import annotations
@@ -108,8 +108,34 @@ def _draw(explored: bool, draw: float, epsilon: float) -> str:
     return f"greedy: draw {shown} >= epsilon {eps}"
 
 
+def planning_line(u: Update, names: tuple[str, ...]) -> str:
+    """What a planner did after its real update: ``planned 5 updates (queue 12); largest Q(12, South)
+    -1.00 -> -2.98, ...``, each change written with the decimals it needs to show."""
+    p = u.planned
+    queue = "" if p.queued < 0 else f" (queue {p.queued:,})"
+    how = "on the model, pairs drawn at random" if u.algorithm == "dyna-q" else "on the model, largest change first"
+    if p.count == 0:
+        return f"planned nothing{queue}: " + ("no change above the threshold" if p.queued >= 0 else "no planning steps")
+    changes = "; ".join(f"Q({s}, {names[a]}) {_change(old, new)}" for s, a, old, new in p.largest)
+    return f"planned {counted_updates(p.count)} {how}{queue}; largest {changes}"
+
+
+def counted_updates(n: int) -> str:
+    return f"{n:,} update" + ("" if n == 1 else "s")
+
+
+def _change(old: float, new: float) -> str:
+    """``old -> new`` at the fewest decimals (two at least) that show them apart (when they differ)."""
+    d = next((d for d in range(2, MAX_DECIMALS) if figure(old, d) != figure(new, d) or old == new), None)
+    return f"{figure(old, d)} -> {figure(new, d)}"
+
+
 def aside(u: Update, names: tuple[str, ...]) -> str | None:
-    """What this algorithm drew besides the action, or None: SARSA's a' (taken next), Double Q's coin."""
+    """What this algorithm drew or did besides the update, or None: SARSA's a' (taken next), Double
+    Q's coin, the planners' planning (and a pair's first try, with optimism)."""
+    if u.planned is not None:
+        first = "first try: from q-init, not the optimism it held; " if u.first_try else ""
+        return first + planning_line(u, names)
     if u.algorithm == "sarsa" and u.next_action >= 0:
         ends = "the episode ends here, so it is not taken" if u.truncated else "it is the next step's action"
         return f"a' = {names[u.next_action]} drawn now ({_draw(u.next_explored, u.next_draw, u.epsilon)}); {ends}"

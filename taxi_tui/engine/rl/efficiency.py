@@ -1,0 +1,104 @@
+"""Sample efficiency: how many real env steps a learner needs before its greedy policy is optimal.
+
+The compiled trainer runs one episode at a time, and after each the greedy policy is checked: on
+a deterministic env, optimal from every start state (as :func:`optimality` finds); on a
+stochastic one, an exact expected return within ``TOLERANCE`` of the optimal policy's (the greedy
+policy of the optimum's Q). A run stops where its config stops (episodes or env steps).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from taxi_tui.engine.rl.agents import agent_rng
+from taxi_tui.engine.rl.algorithms import PLANNERS
+from taxi_tui.engine.rl.bulk import check_exact, run_compiled
+from taxi_tui.engine.rl.evaluate import greedy_return, optimum
+from taxi_tui.engine.rl.model import Model, env_model
+from taxi_tui.engine.rl.planning import LearnedModel
+from taxi_tui.engine.rl.qlearning import TrainConfig, double_tables
+
+#: On a stochastic env, how close to the optimal policy's exact return counts as optimal (a share of it).
+TOLERANCE = 0.01
+
+
+@dataclass(frozen=True)
+class Reached:
+    """One seed's run: env steps (and planning updates) when the greedy policy was first optimal
+    (None: not within the run), and the seconds of training it took to get there."""
+
+    seed: int
+    env_steps: int | None
+    planning_updates: int | None
+    seconds: float
+
+
+@dataclass(frozen=True)
+class Efficiency:
+    """Many seeds' runs of one config: the env steps to optimal, over the seeds that got there."""
+
+    config: TrainConfig
+    runs: tuple[Reached, ...]
+
+    @property
+    def reached(self) -> list[int]:
+        return [r.env_steps for r in self.runs if r.env_steps is not None]
+
+    @property
+    def share(self) -> float:
+        """The share of seeds whose run reached optimal."""
+        return len(self.reached) / max(len(self.runs), 1)
+
+    def quantile(self, q: float) -> float | None:
+        """A quantile of the env steps to optimal, counting a seed that never got there as infinite."""
+        steps = np.array([np.inf if r.env_steps is None else r.env_steps for r in self.runs], dtype=np.float64)
+        return None if not len(steps) else float(np.quantile(steps, q, method="higher"))
+
+    @property
+    def seconds(self) -> float:
+        """The most training seconds one seed took to reach optimal (or to end its run)."""
+        return max((r.seconds for r in self.runs), default=0.0)
+
+
+def optimal_check(model: Model, config: TrainConfig):
+    """A test of a Q-table: is its greedy policy optimal (see the module's note)?"""
+    best, horizon = optimum(config.env, model), config.env.horizon()
+    if model.deterministic:
+        # The mean over the start states is optimal only where every start is (none can do better
+        # than its optimum, and each weighs): the same verdict as the sweep, ten times cheaper.
+        return lambda q: greedy_return(model, q, horizon) >= best.mean_return - 1e-9 * max(1.0, abs(best.mean_return))
+    target = greedy_return(model, best.q, horizon)
+    return lambda q: greedy_return(model, q, horizon) >= target - TOLERANCE * abs(target)
+
+
+def steps_to_optimal(config: TrainConfig, model: Model, is_optimal) -> Reached:
+    """Train ``config`` (with its seed) an episode at a time until ``is_optimal`` says so."""
+    q = np.full((model.n_states, model.n_actions), config.start_value, dtype=np.float64)
+    tables = double_tables(q) if config.algorithm == "double-q" else None
+    learned = LearnedModel(model.n_states, model.n_actions, model.next_states.shape[2]) \
+        if config.algorithm in PLANNERS else None
+    env_rng, agent = np.random.default_rng(config.seed), agent_rng(config.seed)
+    steps = planned = 0
+    seconds = 0.0
+    for ep in range(config.episodes):
+        t0 = time.perf_counter()
+        run = run_compiled(model, q, config, env_rng, agent, ep, ep + 1, tables=tables, learned=learned,
+                           steps_before=steps)
+        seconds += time.perf_counter() - t0 - run.compile_seconds
+        steps, planned = steps + run.env_steps, planned + run.planning_updates
+        if run.episodes_done == 0:
+            break
+        if is_optimal(q):
+            return Reached(int(config.seed), steps, planned, seconds)
+    return Reached(int(config.seed), None, None, seconds)
+
+
+def measure(config: TrainConfig, seeds: range, model: Model | None = None) -> Efficiency:
+    """Env steps to optimal of ``config`` for each seed of ``seeds``."""
+    check_exact(config)
+    model = model or env_model(config.env)
+    is_optimal = optimal_check(model, config)
+    return Efficiency(config, tuple(steps_to_optimal(replace(config, seed=s), model, is_optimal) for s in seeds))
