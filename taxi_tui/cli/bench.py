@@ -36,6 +36,13 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve, then a "
                              "rebinding attempt and a flood of malformed requests while a tab plays (needs "
                              "taxi-tui[serve]; about two minutes)")
+    parser.add_argument("--planning", action="store_true",
+                        help="also measure env steps to optimal: Q-learning, Dyna-Q, prioritized sweeping over "
+                             "held-out seeds, and the planning preset's own check (minutes)")
+    parser.add_argument("--planning-seeds", type=bounded_int(1, 10_000, "seeds"), default=100, metavar="N",
+                        help="seeds for --planning (default 100, from seed 1000)")
+    parser.add_argument("--planning-env", action="append", metavar="ID",
+                        help="env for --planning, repeatable (default Taxi-v4; also FrozenLake-v1, CliffWalking-v1)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.epilog = "example: taxi-tui bench --ui"
 
@@ -130,6 +137,11 @@ def run(args: argparse.Namespace) -> int:
 
         say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames; a rebinding and a flood ...")
         data["serve"] = measure_serve(flood_size=FLOOD)
+    if args.planning:
+        from taxi_tui.cli.bench_planning import measure_planning
+
+        say("  env steps to optimal: Q-learning, Dyna-Q, prioritized sweeping ...")
+        data["planning"] = measure_planning(args.planning_env or ["Taxi-v4"], args.planning_seeds)
     if args.json:
         print_json(data)
         return 0
@@ -153,4 +165,9 @@ def run(args: argparse.Namespace) -> int:
 
         for line in format_serve(data["serve"]):
             print(f"serve: {line}")
+    if "planning" in data:
+        from taxi_tui.cli.bench_planning import format_planning
+
+        for line in format_planning(data["planning"]):
+            print(f"planning: {line}")
     return 0
