@@ -19,9 +19,9 @@ SCHEDULE_HELP = "constant, linear:END[:EPISODES] or exp:RATE[:FLOOR]"
 CUSTOM = "custom"
 #: Field id -> label, in the order the form shows them (and reports problems).
 LABELS = {
-    "episodes": "Episodes", "env-steps": "Env steps", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
+    "episodes": "Episodes", "seed": "Seed", "alpha": "alpha", "alpha-decay": "schedule",
     "gamma": "gamma", "gamma-decay": "schedule", "epsilon": "epsilon", "epsilon-decay": "schedule",
-    "q-init": "Initial Q", "rewards": "Rewards",
+    "q-init": "Initial Q", "rewards": "Rewards", "env-steps": "Env steps",
 }
 #: The algorithm field's choices, (label, value), as the Train form and the Learn screen offer them.
 ALGORITHM_CHOICES = tuple((ALGORITHM_LABELS[name], name) for name in ALGORITHMS)

@@ -71,9 +71,6 @@ class TrainForm(Vertical):
             yield Select([(name, name) for name in TRAINERS], allow_blank=False, value="auto", id="trainer")
             yield Label("Episodes")
             yield Input(type="integer", validators=[Integer(minimum=1, maximum=MAX_EPISODES)], id="episodes")
-            yield Label("Env steps")
-            yield Input(type="integer", placeholder="no limit", valid_empty=True,
-                        validators=[Integer(minimum=1, maximum=MAX_ENV_STEPS)], id="env-steps")
             yield Label("Seed")
             yield Input(type="integer", placeholder="random", valid_empty=True,
                         validators=[Integer(minimum=0, maximum=MAX_USER_SEED)], id="seed")
@@ -90,6 +87,9 @@ class TrainForm(Vertical):
             yield Label("Rewards")
             yield Input(validators=[RewardsSpec(self.env.family)], valid_empty=True, id="rewards",
                         placeholder="NAME=VALUE ...")
+            yield Label("Env steps")
+            yield Input(type="integer", placeholder="no limit", valid_empty=True,
+                        validators=[Integer(minimum=1, maximum=MAX_ENV_STEPS)], id="env-steps")
         yield Static("", id="form-problem", markup=False)
         yield Static(f"Schedules: {SCHEDULE_HELP}, per episode.", id="form-hint")
 
