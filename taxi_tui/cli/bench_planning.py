@@ -38,8 +38,8 @@ def _median(values: list[int | None]) -> int | None:
 def format_planning(data: dict) -> list[str]:
     """The figures as lines: one table per env, then the preset's check."""
     first, last = data["seeds"]
-    lines = [f"env steps until the greedy policy is optimal, seeds {first}-{last} (inf: not within the run); "
-             "seconds: the slowest seed's training until then; planned: median planning updates"]
+    lines = [(f"env steps until the greedy policy is optimal, seeds {first}-{last} (inf: not within the run); "
+              "seconds: the slowest seed's training until then; planned: median planning updates")]
     for env_id, rows in data["envs"].items():
         lines.append(f"  {env_id:<22}{'preset':<10}{'optimal':>8}{'median':>10}{'worst':>10}{'seconds':>9}"
                      f"{'planned':>10}")

@@ -5,7 +5,11 @@ from __future__ import annotations
 import argparse
 
 from taxi_tui.cli.common import add_env_options, env_config, positive_int, seed_arg
-from taxi_tui.cli.train import add_algorithm_option, add_planning_options, planning_changes
+from taxi_tui.cli.train import (
+    add_algorithm_option,
+    add_planning_options,
+    planning_changes,
+)
 from taxi_tui.engine import fields
 from taxi_tui.engine.errors import TaxiTuiError
 from taxi_tui.engine.rl.search import SearchSpace

@@ -20,7 +20,12 @@ from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.rl.evaluate import greedy_return, optimality, optimum
 from taxi_tui.engine.rl.model import Model, env_model
 from taxi_tui.engine.rl.planning import LearnedModel
-from taxi_tui.engine.rl.qlearning import DEFAULT_PRESET, TrainConfig, double_tables, preset
+from taxi_tui.engine.rl.qlearning import (
+    DEFAULT_PRESET,
+    TrainConfig,
+    double_tables,
+    preset,
+)
 
 #: On a stochastic env, how close to the optimal policy's exact return counts as optimal (a share of it).
 TOLERANCE = 0.01

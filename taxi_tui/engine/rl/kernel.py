@@ -27,7 +27,7 @@ def _cache_dir() -> None:
 _cache_dir()
 
 import numba  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 
 @numba.njit(cache=True, nogil=True)
