@@ -46,6 +46,10 @@ class SearchSpace:
     first_seed: int = 0
     #: What learns at every grid point.
     algorithm: str = DEFAULT_ALGORITHM
+    #: Every run stops after this many env steps (None: after its episodes).
+    env_steps: int | None = None
+    #: The planners' options, the same at every grid point: ``TrainConfig`` fields by name.
+    planning: tuple[tuple[str, Any], ...] = ()
 
     def configs(self) -> list[TrainConfig]:
         """One TrainConfig per grid point (seed left unset).
@@ -64,7 +68,7 @@ class SearchSpace:
         ):
             out.append(TrainConfig(env=self.env, episodes=self.episodes, alpha=Schedule.parse(a, ad),
                                    gamma=Schedule(g), epsilon=Schedule.parse(e, ed), q_init=qi,
-                                   algorithm=self.algorithm))
+                                   algorithm=self.algorithm, env_steps=self.env_steps, **dict(self.planning)))
         if not out:
             raise TaxiTuiError("the search grid is empty")
         return out
@@ -90,6 +94,8 @@ class SearchRow:
     greedy_return: float | None = None
     attained: float | None = None
     attained_worst: float | None = None
+    #: The planners' planning updates over the seeds (counted apart from the env steps).
+    planning_updates: int = 0
 
     def label(self) -> dict[str, Any]:
         c = self.config
@@ -112,6 +118,7 @@ class SearchRow:
             "greedy_return": self.greedy_return,
             "attained": self.attained,
             "attained_worst": self.attained_worst,
+            "planning_updates": self.planning_updates,
         }
 
 
@@ -141,7 +148,8 @@ def run_job(config_json: dict[str, Any]) -> dict[str, Any]:
     value = greedy_return(model, result.q, best.horizon) if is_exact_table(env) else None
     return {"reward_per_move": rpm, "penalties": pens, "timesteps": steps, "share": share,
             "env_steps": result.env_steps, "seconds": result.seconds, "greedy_return": value,
-            "attained": None if value is None else attainment(value, best.mean_return)}
+            "attained": None if value is None else attainment(value, best.mean_return),
+            "planning_updates": 0 if result.planning is None else result.planning.updates}
 
 
 def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
@@ -164,6 +172,7 @@ def _aggregate(config: TrainConfig, runs: list[dict[str, Any]]) -> SearchRow:
         greedy_return=float(np.mean([r["greedy_return"] for r in runs])) if exact else None,
         attained=float(np.mean(attained)) if attained else None,
         attained_worst=float(np.min(attained)) if attained else None,
+        planning_updates=int(sum(r["planning_updates"] for r in runs)),
     )
 
 
