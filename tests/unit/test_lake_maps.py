@@ -54,6 +54,12 @@ def test_a_map_file_is_rows_with_comments_and_blank_lines_ignored(tmp_path):
         with pytest.raises(MapError, match=words):
             read_map(bad)
     assert check_map(empty_map(5)) == ("SFFFF", "FFFFF", "FFFFF", "FFFFF", "FFFFG")
+    with pytest.raises(MapError, match="needs a map"):
+        map_arg(" ")
+    (tmp_path / "bell.txt").write_text("S\x07\nFG\n")
+    with pytest.raises(MapError, match=r"\\x07") as caught:  # shown escaped, never rung
+        read_map(tmp_path / "bell.txt")
+    assert "\x07" not in str(caught.value)
 
 
 def _value_iteration(env, horizon: int) -> np.ndarray:

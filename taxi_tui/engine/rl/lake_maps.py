@@ -13,7 +13,7 @@ import re
 from collections import deque
 from pathlib import Path
 
-from taxi_tui.engine.errors import EnvError
+from taxi_tui.engine.errors import EnvError, printable
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 
 #: The most rows (and columns) a drawn map may have.
@@ -49,8 +49,8 @@ def check_map(rows) -> tuple[str, ...]:
                        f"({MAX_SIDE * MAX_SIDE} cells)")
     bad = sorted(set("".join(rows)) - set(TILES))
     if bad:
-        raise MapError(f"the map holds {', '.join(repr(c) for c in bad)}: use only S (start), F (frozen), "
-                       "H (hole) and G (goal)")
+        raise MapError(f"the map holds {printable(', '.join(repr(c) for c in bad[:8]))}: use only S (start), "
+                       "F (frozen), H (hole) and G (goal)")
     starts = sum(r.count("S") for r in rows)
     if starts != 1:
         raise MapError(f"the map has {starts} starts (S): it needs exactly one")
@@ -93,15 +93,16 @@ def read_map(path: Path | str) -> tuple[str, ...]:
     Raises:
         MapError: naming the file and what is wrong with it.
     """
+    name = printable(path)
     try:
         data = read_bounded(path, MAX_MAP_BYTES)
-        return parse_map(data.decode("utf-8"))
+        return parse_map(data.decode("utf-8-sig"))  # an editor's byte-order mark is no tile
     except FileProblem as exc:
-        raise MapError(f"map {path}: {exc}") from None
+        raise MapError(f"map {name}: {exc}") from None
     except UnicodeDecodeError:
-        raise MapError(f"map {path}: not a text file") from None
+        raise MapError(f"map {name}: not a text file") from None
     except MapError as exc:
-        raise MapError(f"map {path}: {exc}") from None
+        raise MapError(f"map {name}: {exc}") from None
 
 
 def map_arg(value: str) -> list[str]:
@@ -111,6 +112,8 @@ def map_arg(value: str) -> list[str]:
     Raises:
         MapError: for a map that cannot be read or used.
     """
+    if not value.strip():
+        raise MapError("desc= needs a map: a text file of rows of S, F, H and G, or the rows (desc=SFF,FHF,FFG)")
     if _INLINE.fullmatch(value.strip()):
         return list(check_map(value.strip().split(",")))
     return list(read_map(Path(value).expanduser()))
