@@ -216,7 +216,10 @@ class TaxiApp(App[int]):
             return
         bindings = help_bindings(screen)
         session = getattr(screen, "session", None)
-        family = session.config.family if session is not None else getattr(getattr(screen, "env", None), "family", "")
+        config = getattr(session, "config", None)
+        # A learner's config is the run's (TrainConfig), whose env is the EnvConfig that has a family.
+        env = getattr(config, "env", config) if config is not None else getattr(screen, "env", None)
+        family = getattr(env, "family", "")
         text = getattr(screen, "help_text", lambda: "")()
         # The Train screen has no grid: a legend there would explain marks that are nowhere.
         has_grid = bool(screen.query("TaxiGrid"))

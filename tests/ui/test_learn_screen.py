@@ -190,3 +190,6 @@ async def test_the_code_view_runs_the_loop_one_line_at_a_time(isolated_saves):
         assert f"Q[{u.state}, {u.action}" in panel.render().plain  # the update's values beside its line
         await pilot.press("c", "n")  # hidden, a step is a whole update again
         assert not panel.display and screen.session.learner.env_steps == 2
+        await pilot.press("question_mark")  # the help lists the key (it opened on a learner's screen)
+        assert type(app.screen).__name__ == "HelpScreen"
+        assert any(b.action == "code_view" for b, _ in app.screen.bindings)
