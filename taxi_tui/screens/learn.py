@@ -27,6 +27,7 @@ from taxi_tui.engine.rl.envs import action_names, family_of, penalty_names
 from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
+from taxi_tui.engine.teaching.code_view import PROGRAMS, program_for
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
@@ -158,11 +159,17 @@ class LearnScreen(TaxiScreen):
             return True if self.source.can_play() and not self.board.editing else None
         if action == "next_algorithm":
             return True if not self.source.busy and not self.board.editing else None
+        if action == "code_view":
+            return True if program_for(self.session.config.algorithm) is not None else None
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if self.board.editing:
             return "The state editor is open: enter puts the agent there, esc cancels."
+        if action == "code_view":
+            return (f"The loop is written out for {', '.join(ALGORITHM_LABELS[a] for a in PROGRAMS)}: "
+                    f"{ALGORITHM_LABELS[self.session.config.algorithm]} plans between steps, and its update "
+                    "line shows the planning.")
         return self.source.why_not(action)
 
     def action_close(self) -> None:
@@ -288,6 +295,8 @@ class LearnScreen(TaxiScreen):
             self.notify(self.why_not("next_algorithm", ()) or "", title="Algorithm", severity="warning")
             return
         self.board.playing = False
+        if self.query_one(LearnView).showing_code and program_for(algorithm) is None:
+            self.action_code_view()  # no loop to show for a planner: back to the panels
         self.session.restart(algorithm)
         self.query_one(SkipRow).show_algorithm(algorithm)
         self.query_one(LearnView).show_algorithm(algorithm)

@@ -30,7 +30,7 @@ MAP_KEYS = [
 ]
 
 #: The map editor, on a FrozenLake board whose screen can be made again on the drawn map.
-DRAW_MAP_KEY = Binding("w", "draw_map", "Draw map", show=False,
+DRAW_MAP_KEY = Binding("W", "draw_map", "Draw map", show=False,
                        tooltip="Draw the lake (arrows, s f h g, or clicks), from this map or an empty one up to "
                                "12 x 12; enter makes it the env.")
 

@@ -52,7 +52,7 @@ class BoardSource:
     MAPS: ClassVar[bool] = True
     #: The ``n`` and ``b`` keys' (description, tooltip); None: the source has no such key.
     STEP: ClassVar[tuple[str, str] | None] = None
-    #: Whether ``w`` opens the map editor on a FrozenLake board (its screen is made again on the drawn map).
+    #: Whether ``W`` opens the map editor on a FrozenLake board (its screen is made again on the drawn map).
     DRAWS_MAP: ClassVar[bool] = False
     BACK: ClassVar[tuple[str, str] | None] = None
 

@@ -193,3 +193,14 @@ async def test_the_code_view_runs_the_loop_one_line_at_a_time(isolated_saves):
         await pilot.press("question_mark")  # the help lists the key (it opened on a learner's screen)
         assert type(app.screen).__name__ == "HelpScreen"
         assert any(b.action == "code_view" for b, _ in app.screen.bindings)
+        await pilot.press("escape", "c")
+        assert panel.display
+        # A planner has no loop written out: the view closes rather than show another algorithm's loop.
+        from textual.widgets import Select
+
+        screen.query_one("#learn-algorithm", Select).value = "dyna-q"
+        await pilot.pause()
+        assert screen.session.config.algorithm == "dyna-q" and not panel.display
+        await pilot.press("c")
+        assert not panel.display
+        assert any("plans between steps" in n.message for n in app._notifications)

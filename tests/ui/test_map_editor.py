@@ -20,7 +20,7 @@ LAKE = EnvConfig("FrozenLake-v1", {"is_slippery": False})
 async def test_a_drawn_map_becomes_the_env(isolated_saves):
     app = TaxiApp(LearnSettings(saves=isolated_saves, config=preset("fast", seed=3, env=LAKE)))
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.press("w")
+        await pilot.press("W")
         editor = app.screen
         assert isinstance(editor, MapEditor) and editor.draft.rows == ("SFFF", "FHFH", "FFFH", "HFFG")
         await pilot.press("e", "minus")  # an empty 3 x 3: S top left, G bottom right ... cut to 3 x 3: no goal
@@ -38,6 +38,6 @@ async def test_a_drawn_map_becomes_the_env(isolated_saves):
         assert drawn.kwargs == {"is_slippery": False, "desc": ["SFF", "FHH", "FFG"]}
         assert screen.session.config.seed == 3 and screen.session.q.shape == (9, 4)
         assert screen.optimum.mean_return == optimum(drawn).mean_return == 1.0
-        await pilot.press("w", "e", "enter")  # drawn again: the screen on it takes this one's place
+        await pilot.press("W", "e", "enter")  # drawn again: the screen on it takes this one's place
         await pilot.pause()
         assert len(app.screen_stack) == 2 and app.screen.session.config.env.kwargs["desc"] == ["SFF", "FFF", "FFG"]

@@ -28,7 +28,7 @@ def _config(algorithm: str, episodes: int = 12) -> TrainConfig:
                   epsilon=Schedule(0.6), env=EnvConfig(max_steps=60))
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", list(PROGRAMS))
 def test_the_shown_loop_learns_the_learners_table(algorithm):
     config = _config(algorithm)
     learned = StepLearner(config).train()
@@ -66,7 +66,7 @@ def _lines_run(algorithm: str, config: TrainConfig, shape) -> list[int]:
     return seen
 
 
-@pytest.mark.parametrize("algorithm", ALGORITHMS)
+@pytest.mark.parametrize("algorithm", list(PROGRAMS))
 def test_the_highlighted_line_follows_the_learners_phase(algorithm):
     config = _config(algorithm, episodes=3)
     learner = StepLearner(config)
@@ -88,7 +88,11 @@ def test_the_highlighted_line_follows_the_learners_phase(algorithm):
     assert np.array_equal(learner.q, StepLearner(config).train().q)  # phase by phase learns the same table
 
 
-def test_an_unknown_algorithm_shows_the_closest_loop():
+def test_the_model_free_algorithms_have_their_loop_and_the_planners_none():
+    # A planner's steps are a model-free update plus planning: another algorithm's loop in its
+    # place would not be the code that runs (its update line shows the planning).
     assert program_for("sarsa").algorithm == "sarsa"
-    assert program_for("expected_sarsa").algorithm == "expected-sarsa"
-    assert set(PROGRAMS) == set(ALGORITHMS)
+    assert set(PROGRAMS) == {"q-learning", "sarsa", "expected-sarsa", "double-q"} < set(ALGORITHMS)
+    for planner in ("dyna-q", "prioritized-sweeping"):
+        assert program_for(planner) is None
+        assert code_frame(StepLearner(_config(planner, episodes=1)), ("a",) * 6) is None

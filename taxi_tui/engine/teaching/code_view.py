@@ -8,12 +8,10 @@ the learner's table bit for bit, so what is shown is what runs.
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from typing import Any
 
 from taxi_tui.engine.rl.agents import agent_rng, choose_action
-from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
 from taxi_tui.engine.teaching.update_lines import num
 
 _HEAD = """\
@@ -130,12 +128,10 @@ def _program(algorithm: str) -> Program:
 PROGRAMS: dict[str, Program] = {name: _program(name) for name in _SOURCES}
 
 
-def program_for(algorithm: str) -> Program:
-    """The loop of ``algorithm``, or of the closest one written out (by name), else Q-learning's."""
-    if algorithm in PROGRAMS:
-        return PROGRAMS[algorithm]
-    close = difflib.get_close_matches(algorithm, list(PROGRAMS), n=1, cutoff=0.0)
-    return PROGRAMS[close[0] if close else DEFAULT_ALGORITHM]
+def program_for(algorithm: str) -> Program | None:
+    """The loop of ``algorithm``, or None where none is written out (the planners: their planning
+    is shown by the update line; a model-free loop in their place would not be the code that runs)."""
+    return PROGRAMS.get(algorithm)
 
 
 def epsilon_greedy(row, epsilon: float, u: float) -> int:
@@ -175,10 +171,12 @@ class CodeFrame:
 _PASS = ("choose", "step", "update", "end")
 
 
-def code_frame(learner, action_names: tuple[str, ...]) -> CodeFrame:
+def code_frame(learner, action_names: tuple[str, ...]) -> CodeFrame | None:
     """Where ``learner`` (a :class:`~taxi_tui.engine.rl.qlearning.StepLearner`) stands in its loop,
-    with the values of the pass under way beside the lines that made them."""
+    with the values of the pass under way beside the lines that made them (None: no loop written out)."""
     program = program_for(learner.algorithm)
+    if program is None:
+        return None
     phase = learner.phase
     a, explored, u, _ = learner.choice
     drew = learner.drew
