@@ -132,14 +132,20 @@ def _before(priority, i, j):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _swap(heap, where, i, j):  # pragma: no cover - compiled
+    """Swap heap slots ``i`` and ``j``, keeping ``where`` (each pair's slot) right."""
+    heap[i], heap[j] = heap[j], heap[i]
+    where[heap[i]] = i
+    where[heap[j]] = j
+
+
+@numba.njit(cache=True, nogil=True)
 def _sift_up(heap, where, priority, i):  # pragma: no cover - compiled
     while i > 0:
         parent = (i - 1) // 2
         if not _before(priority, heap[i], heap[parent]):
             break
-        heap[i], heap[parent] = heap[parent], heap[i]
-        where[heap[i]] = i
-        where[heap[parent]] = parent
+        _swap(heap, where, i, parent)
         i = parent
 
 
@@ -152,9 +158,7 @@ def _sift_down(heap, where, priority, i, size):  # pragma: no cover - compiled
                 best = c
         if best == i:
             break
-        heap[i], heap[best] = heap[best], heap[i]
-        where[heap[i]] = i
-        where[heap[best]] = best
+        _swap(heap, where, i, best)
         i = best
 
 
