@@ -130,6 +130,16 @@ def run(args: argparse.Namespace) -> int:
     ratio = bulk["steps_per_second"] / tutorial["steps_per_second"]
     data = {"tutorial_loop": tutorial, "bulk": {**bulk, "algorithm": args.algorithm}, "ratio": ratio,
             "compile": compiled}
+    _measure_sections(args, say, data)
+    if args.json:
+        print_json(data)
+    else:
+        _print_report(data)
+    return 0
+
+
+def _measure_sections(args: argparse.Namespace, say, data: dict) -> None:
+    """The sections asked for beyond the trainers (the app, the classroom, presets, planning)."""
     if args.ui:
         from taxi_tui.cli.bench_ui import STARTUPS, measure_ui
 
@@ -150,9 +160,10 @@ def run(args: argparse.Namespace) -> int:
 
         say("  env steps to optimal: Q-learning, Dyna-Q, prioritized sweeping ...")
         data["planning"] = measure_planning(args.planning_env or ["Taxi-v4"], args.planning_seeds)
-    if args.json:
-        print_json(data)
-        return 0
+
+
+def _print_report(data: dict) -> None:
+    tutorial, bulk, compiled, ratio = data["tutorial_loop"], data["bulk"], data["compile"], data["ratio"]
     print()
     print(f"{'':<26}{'env steps':>12}{'seconds':>10}{'steps/s':>14}")
     for label, row in (("tutorial loop (env.step)", tutorial), ("compiled bulk trainer", bulk)):
@@ -182,4 +193,3 @@ def run(args: argparse.Namespace) -> int:
 
         for line in format_planning(data["planning"]):
             print(f"planning: {line}")
-    return 0
