@@ -1,0 +1,324 @@
+"""The class's state, in one SQLite file in the server's saves folder: who is in the class, the page
+the presenter is on and who follows it, the questions posed and every answer, each student's best
+table.
+
+Every tab's app is a process of its own, and a restarted server must keep the class's results: a
+database in WAL mode lets them all read while one writes, and survives the server. The server opens
+a row per tab and gives its app the file and the row's id (:data:`DB_ENV_VAR`,
+:data:`SESSION_ENV_VAR`); the app writes only its own row and its own answers. A follower reads
+the presenter's page with a small poll (a read of one row, well under a millisecond), which reaches
+every tab within the poll's period without a channel to keep alive.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import time
+from contextlib import closing
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+#: The class's file in the saves folder.
+DB_NAME = "class.sqlite3"
+#: The variables the server gives each tab's app: the file, and the app's own row in it.
+DB_ENV_VAR = "TAXI_TUI_CLASS_DB"
+SESSION_ENV_VAR = "TAXI_TUI_CLASS_SESSION"
+ROLES = ("teacher", "student")
+#: A display name: short enough for the class board's column.
+NAME_CHARS = 24
+#: The choices a question offers (Taxi's six actions; a question names its own).
+MAX_CHOICES = 8
+#: Seconds a writer waits for another process's write before giving up.
+BUSY_SECONDS = 5.0
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS sessions (
+    id INTEGER PRIMARY KEY, role TEXT NOT NULL CHECK (role IN ('teacher', 'student')),
+    name TEXT NOT NULL DEFAULT '', page INTEGER NOT NULL DEFAULT 0, following INTEGER NOT NULL DEFAULT 1,
+    connected INTEGER NOT NULL DEFAULT 1, best TEXT, joined REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS lead (
+    id INTEGER PRIMARY KEY CHECK (id = 1), page INTEGER NOT NULL, settings TEXT NOT NULL,
+    question INTEGER, changed REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS questions (
+    id INTEGER PRIMARY KEY, page INTEGER NOT NULL, state INTEGER NOT NULL, env TEXT NOT NULL,
+    choices TEXT NOT NULL, rights TEXT NOT NULL, q TEXT NOT NULL, revealed INTEGER NOT NULL DEFAULT 0,
+    posed REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS answers (
+    question INTEGER NOT NULL REFERENCES questions(id), session INTEGER NOT NULL REFERENCES sessions(id),
+    choice INTEGER NOT NULL, at REAL NOT NULL, PRIMARY KEY (question, session));
+"""
+
+
+class ClassError(ValueError):
+    """A class file that cannot be used, or a request it refuses (one line)."""
+
+
+def clean_name(text: str) -> str:
+    """A display name as the class sees it: printable, single spaces, at most :data:`NAME_CHARS`."""
+    printable = "".join(c if c.isprintable() else " " for c in text)
+    return " ".join(printable.split())[:NAME_CHARS].strip()
+
+
+@dataclass(frozen=True)
+class Lead:
+    """What the presenter shows: the page (0-based), its settings, the question posed (or None)."""
+
+    page: int
+    settings: dict[str, Any]
+    question: int | None
+
+
+@dataclass(frozen=True)
+class Question:
+    """A question posed to the class: the state, the choices' names, the right ones, the Q-values."""
+
+    id: int
+    page: int
+    state: int
+    env: str
+    choices: tuple[str, ...]
+    rights: tuple[int, ...]
+    q: tuple[float, ...]
+    revealed: bool
+
+
+@dataclass(frozen=True)
+class Tally:
+    """The class's answers to one question: a count per choice, who answered, who has not yet."""
+
+    question: Question
+    counts: tuple[int, ...]
+    answered: tuple[str, ...]
+    waiting: tuple[str, ...]
+
+
+class ClassDB:
+    """The class file at ``path`` (made when missing), WAL mode, one short transaction per call."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        try:
+            self.db = sqlite3.connect(self.path, timeout=BUSY_SECONDS, isolation_level=None,
+                                      check_same_thread=False)
+            self.db.execute("PRAGMA journal_mode=WAL")
+            self.db.execute("PRAGMA synchronous=NORMAL")  # WAL keeps it consistent; a power cut may lose the last answer
+            self.db.executescript(SCHEMA)
+        except sqlite3.Error as exc:
+            raise ClassError(f"{self.path}: not a class file that can be used ({exc})") from None
+
+    @classmethod
+    def in_folder(cls, saves: Path) -> ClassDB:
+        return cls(Path(saves) / DB_NAME)
+
+    def close(self) -> None:
+        self.db.close()
+
+    def _write(self, sql: str, args: tuple = ()) -> sqlite3.Cursor:
+        with self.db:
+            return self.db.execute(sql, args)
+
+    # The server's: one row per tab.
+    def open_session(self, role: str) -> int:
+        """A new tab's row (its name chosen later, by the student)."""
+        if role not in ROLES:
+            raise ClassError(f"no role {role!r}")
+        lead = self.lead()
+        cursor = self._write("INSERT INTO sessions (role, page, joined) VALUES (?, ?, ?)",
+                             (role, lead.page if lead else 0, time.time()))
+        return int(cursor.lastrowid)
+
+    def close_session(self, session: int) -> None:
+        self._write("UPDATE sessions SET connected = 0 WHERE id = ?", (session,))
+
+    def close_all(self) -> None:
+        """A server starting: no tab of the last one is connected any more."""
+        self._write("UPDATE sessions SET connected = 0")
+
+    # A tab's own row.
+    def set_name(self, session: int, wanted: str) -> str:
+        """Give ``session`` the name ``wanted`` (cleaned; with a number when another tab has it)."""
+        base = clean_name(wanted) or f"Student {session}"
+        with self.db:
+            taken = {row[0].casefold() for row in
+                     self.db.execute("SELECT name FROM sessions WHERE id != ? AND name != ''", (session,))}
+            name, n = base, 2
+            while name.casefold() in taken:
+                suffix = f" {n}"
+                name, n = base[:NAME_CHARS - len(suffix)] + suffix, n + 1
+            self.db.execute("UPDATE sessions SET name = ? WHERE id = ?", (name, session))
+        return name
+
+    def name(self, session: int) -> str:
+        row = self.db.execute("SELECT name FROM sessions WHERE id = ?", (session,)).fetchone()
+        return row[0] if row else ""
+
+    def role(self, session: int) -> str | None:
+        row = self.db.execute("SELECT role FROM sessions WHERE id = ?", (session,)).fetchone()
+        return row[0] if row else None
+
+    def set_page(self, session: int, page: int, following: bool) -> None:
+        self._write("UPDATE sessions SET page = ?, following = ? WHERE id = ?", (int(page), int(following), session))
+
+    def record_best(self, session: int, figures: dict[str, Any]) -> bool:
+        """Keep ``figures`` of a trained table (``return``, ``steps``, ...) if its return beats the
+        session's best; whether it did."""
+        with self.db:
+            row = self.db.execute("SELECT best FROM sessions WHERE id = ?", (session,)).fetchone()
+            if row is None:
+                return False
+            best = json.loads(row[0]) if row[0] else None
+            if best is not None and (best["return"], -best["steps"]) >= (figures["return"], -figures["steps"]):
+                return False
+            self.db.execute("UPDATE sessions SET best = ? WHERE id = ?", (json.dumps(figures), session))
+        return True
+
+    # The presenter's.
+    def lead(self) -> Lead | None:
+        """The presenter's page (None before a presenter has shown one)."""
+        row = self.db.execute("SELECT page, settings, question FROM lead WHERE id = 1").fetchone()
+        return None if row is None else Lead(row[0], json.loads(row[1]), row[2])
+
+    def set_lead(self, page: int, settings: dict[str, Any]) -> None:
+        """The presenter shows ``page`` with ``settings``; the question posed is put away."""
+        self._write("INSERT INTO lead (id, page, settings, question, changed) VALUES (1, ?, ?, NULL, ?) "
+                    "ON CONFLICT (id) DO UPDATE SET page = excluded.page, settings = excluded.settings, "
+                    "question = NULL, changed = excluded.changed", (int(page), json.dumps(settings), time.time()))
+
+    def pose(self, page: int, state: int, env: str, choices: list[str], rights: list[int], q: list[float]) -> int:
+        """Pose a question to the class; its id."""
+        if not 0 < len(choices) <= MAX_CHOICES or len(q) != len(choices):
+            raise ClassError("a question has 1 to 8 choices, a Q-value each")
+        with self.db:
+            cursor = self.db.execute(
+                "INSERT INTO questions (page, state, env, choices, rights, q, posed) VALUES (?, ?, ?, ?, ?, ?, ?)",
+                (int(page), int(state), env, json.dumps(choices), json.dumps([int(r) for r in rights]),
+                 json.dumps([float(v) for v in q]), time.time()))
+            question = int(cursor.lastrowid)
+            self.db.execute("UPDATE lead SET question = ?, changed = ? WHERE id = 1", (question, time.time()))
+        return question
+
+    def reveal(self, question: int) -> None:
+        self._write("UPDATE questions SET revealed = 1 WHERE id = ?", (question,))
+
+    def put_away(self) -> None:
+        """The presenter closes the question: the class goes back to the page."""
+        self._write("UPDATE lead SET question = NULL, changed = ? WHERE id = 1", (time.time(),))
+
+    def question(self, question: int) -> Question | None:
+        row = self.db.execute("SELECT id, page, state, env, choices, rights, q, revealed FROM questions "
+                              "WHERE id = ?", (question,)).fetchone()
+        if row is None:
+            return None
+        return Question(row[0], row[1], row[2], row[3], tuple(json.loads(row[4])), tuple(json.loads(row[5])),
+                        tuple(json.loads(row[6])), bool(row[7]))
+
+    # A student's answer: one row, one small number.
+    def answer(self, question: int, session: int, choice: int) -> None:
+        """``session``'s answer to ``question`` (a later one replaces it, until the reveal)."""
+        asked = self.question(question)
+        if asked is None or asked.revealed or not 0 <= int(choice) < len(asked.choices):
+            raise ClassError("no such question open, or no such choice")
+        self._write("INSERT INTO answers (question, session, choice, at) VALUES (?, ?, ?, ?) "
+                    "ON CONFLICT (question, session) DO UPDATE SET choice = excluded.choice, at = excluded.at",
+                    (question, session, int(choice), time.time()))
+
+    def my_answer(self, question: int, session: int) -> int | None:
+        row = self.db.execute("SELECT choice FROM answers WHERE question = ? AND session = ?",
+                              (question, session)).fetchone()
+        return None if row is None else row[0]
+
+    def tally(self, question: int) -> Tally | None:
+        """The answers so far, over the students connected now (and any who answered before leaving)."""
+        asked = self.question(question)
+        if asked is None:
+            return None
+        counts = [0] * len(asked.choices)
+        answered = []
+        for choice, name in self.db.execute(
+                "SELECT a.choice, s.name FROM answers a JOIN sessions s ON s.id = a.session "
+                "WHERE a.question = ? ORDER BY s.id", (question,)):
+            counts[choice] += 1
+            answered.append(name)
+        waiting = [row[0] for row in self.db.execute(
+            "SELECT name FROM sessions WHERE role = 'student' AND connected = 1 AND id NOT IN "
+            "(SELECT session FROM answers WHERE question = ?) ORDER BY id", (question,))]
+        return Tally(asked, tuple(counts), tuple(answered), tuple(waiting))
+
+    # The whole class, as ``taxi-tui class`` and the class board show it.
+    def report(self, connected_only: bool = False) -> dict[str, Any]:
+        """``{"sessions": [...], "questions": [...]}``: each tab's name, role, page (1-based),
+        following, answers and best table; each question with its right answers and its counts."""
+        questions = {}
+        for row in self.db.execute("SELECT id FROM questions ORDER BY id"):
+            asked = self.question(row[0])
+            questions[asked.id] = asked
+        answers: dict[int, list[dict[str, Any]]] = {}
+        for question, session, choice in self.db.execute(
+                "SELECT question, session, choice FROM answers ORDER BY question"):
+            asked = questions[question]
+            answers.setdefault(session, []).append(
+                {"question": question, "choice": asked.choices[choice], "right": choice in asked.rights})
+        sessions = []
+        where = " WHERE connected = 1" if connected_only else ""
+        for sid, role, name, page, following, connected, best in self.db.execute(
+                f"SELECT id, role, name, page, following, connected, best FROM sessions{where} ORDER BY id"):
+            mine = answers.get(sid, [])
+            sessions.append({"id": sid, "role": role, "name": name, "page": page + 1,
+                             "following": bool(following), "connected": bool(connected), "answers": mine,
+                             "score": sum(a["right"] for a in mine), "best": json.loads(best) if best else None})
+        listed = []
+        for asked in questions.values():
+            tally = self.tally(asked.id)
+            listed.append({"id": asked.id, "page": asked.page + 1, "state": asked.state, "env": asked.env,
+                           "choices": list(asked.choices), "right": [asked.choices[r] for r in asked.rights],
+                           "counts": dict(zip(asked.choices, tally.counts)), "answered": len(tally.answered),
+                           "revealed": asked.revealed})
+        return {"sessions": sessions, "questions": listed}
+
+
+@dataclass(frozen=True)
+class Seat:
+    """This app's place in a class: the file and its own row (from the server's variables)."""
+
+    db: ClassDB
+    session: int
+    role: str
+
+    @property
+    def teacher(self) -> bool:
+        return self.role == "teacher"
+
+
+def seat_from_environment(environ=os.environ) -> Seat | None:
+    """This process's seat in the class the server gave it, or None (not served, or no such row)."""
+    path, session = environ.get(DB_ENV_VAR), environ.get(SESSION_ENV_VAR)
+    if not path or not session or not session.isdigit():
+        return None
+    try:
+        db = ClassDB(Path(path))
+    except ClassError:
+        return None
+    role = db.role(int(session))
+    if role is None:
+        db.close()
+        return None
+    return Seat(db, int(session), role)
+
+
+def read_report(saves: Path) -> dict[str, Any]:
+    """The class in ``saves`` as :meth:`ClassDB.report` gives it, read from its file.
+
+    Raises:
+        ClassError: when there is no class file there, or it cannot be read.
+    """
+    path = Path(saves) / DB_NAME
+    if not path.is_file():
+        raise ClassError(f"no class in {saves} (taxi-tui serve keeps one in its saves folder)")
+    try:
+        with closing(ClassDB(path)) as db:
+            return db.report()
+    except sqlite3.Error as exc:
+        raise ClassError(f"{path}: cannot read the class ({exc})") from None
