@@ -1,5 +1,6 @@
-"""Join codes: made at random, or the teacher's own, given on the command line, in a file or in
-the environment (the last two keep it out of ``ps``)."""
+"""Join and teacher codes: made at random, or the teacher's own, given on the command line, in a
+file or in the environment (the last two keep it out of ``ps``). The join code lets a browser in;
+the teacher code, a separate one, makes its tab the presenter's."""
 
 from __future__ import annotations
 
@@ -10,6 +11,8 @@ import secrets
 CODE = re.compile(r"[A-Za-z0-9_-]{4,64}")
 #: The variable a code may be given in; the server never passes it on to the apps.
 CODE_ENV_VAR = "TAXI_TUI_CODE"
+#: The variable the teacher code may be given in; never passed on to the apps either.
+TEACHER_ENV_VAR = "TAXI_TUI_TEACHER_CODE"
 
 
 def new_code() -> str:

@@ -28,11 +28,12 @@ LONGEST = 200
 #: ``code=...`` in an address (the page's own and the Referer of everything it loads).
 #: The key a handler sets on a request whose line it has written itself.
 SAID = "taxi_tui_logged"
-CODE_IN_URL = re.compile(r"(\bcode=)[^&\s\"#]*")
+CODE_IN_URL = re.compile(r"(\b(?:code|teacher)=)[^&\s\"#;]*")
 
 
 def redact(text: str) -> str:
-    """``text`` with every ``code=`` value in it replaced (a wrong guess may be near the right one)."""
+    """``text`` with every ``code=`` and ``teacher=`` value in it replaced (a wrong guess may be
+    near the right one)."""
     return CODE_IN_URL.sub(r"\1<hidden>", text)
 
 

@@ -13,7 +13,11 @@ this adds:
 - a bound on sessions at once; each session's process stopped when its tab closes (killed if it
   does not quit in time), its slot freed and its tab told when it ends by itself; and its share of
   the saves folder bounded;
-- a log of one short line per event, rate-limited, the code cut out (:mod:`.log`).
+- a **teacher code**, separate from the join code (checked the same constant-time way): a tab
+  opened with ``?teacher=`` and it is the presenter's; every tab gets a row in the class file
+  (:mod:`taxi_tui.engine.teaching.class_db`) and its app the file and the row's id, so the lesson
+  can follow the presenter, pose questions and tally them (none of it through the server);
+- a log of one short line per event, rate-limited, the codes cut out (:mod:`.log`).
 """
 
 from __future__ import annotations
@@ -30,12 +34,13 @@ from aiohttp import web
 from aiohttp.web_runner import GracefulExit
 from textual_serve.server import Server
 
-from taxi_tui.classroom.codes import CODE_ENV_VAR
+from taxi_tui.classroom.codes import CODE_ENV_VAR, TEACHER_ENV_VAR
 from taxi_tui.classroom.hosts import Names, host_name, is_loopback
 from taxi_tui.classroom.log import SAID, AccessLog, classroom_log
 from taxi_tui.classroom.sessions import Session, reason_frame, size, stop_session
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.quota import Quota
+from taxi_tui.engine.teaching.class_db import DB_ENV_VAR, SESSION_ENV_VAR, ClassDB
 
 log = logging.getLogger("taxi-tui-serve")
 
@@ -44,6 +49,8 @@ TEMPLATES = Path(__file__).parent.parent / "templates"
 #: The cookie the page sets, so its static files and websocket carry the code without it in the URL
 #: (with the port in its name: cookies are shared by every port of a host, classrooms are not).
 COOKIE = "taxi_tui_code_{port}"
+#: The cookie that makes a browser's tabs the presenter's, once it has come with ``?teacher=``.
+TEACHER_COOKIE = "taxi_tui_teacher_{port}"
 #: Sessions at once, by default: a classroom and a few spare, not a fork bomb.
 MAX_SESSIONS = 60
 #: Each session's share of the saves folder, by default: a lesson's worth of tables and replays.
@@ -58,18 +65,25 @@ class ClassroomServer(Server):
     Args:
         argv: the command each session runs (``python -m taxi_tui play --saves DIR``).
         code: the join code, or None for none (loopback only; the command line enforces it).
+        teacher_code: the presenter's code, or None for no class (a command other than the lesson).
+        saves: the saves folder, where the class file is kept (needed with ``teacher_code``).
         max_sessions: sessions at once; more are refused (503).
         quota: each session's share of the saves folder.
     """
 
     def __init__(self, argv: list[str], *, host: str, port: int, code: str | None, public_url: str | None = None,
-                 title: str = "taxi-tui", max_sessions: int = MAX_SESSIONS, quota: Quota = QUOTA) -> None:
+                 title: str = "taxi-tui", max_sessions: int = MAX_SESSIONS, quota: Quota = QUOTA,
+                 teacher_code: str | None = None, saves: Path | None = None) -> None:
         # exec: the shell textual-serve starts the command with gives way to it, so stopping the
         # session stops the app itself.
         super().__init__("exec " + shlex.join(argv), host=host, port=port, title=title, public_url=public_url,
                          templates_path=TEMPLATES)
         self.code = code
         self.cookie = COOKIE.format(port=port)
+        self.teacher_code = teacher_code
+        self.teacher_cookie = TEACHER_COOKIE.format(port=port)
+        self.saves = saves
+        self.class_db: ClassDB | None = None
         self.max_sessions = max_sessions
         self.quota = quota
         self.names = Names(host, port, self.public_url)
@@ -81,13 +95,24 @@ class ClassroomServer(Server):
         """The address to open: with the code in it, when there is one."""
         return self.public_url.rstrip("/") + ("/?code=" + self.code if self.code else "/")
 
+    @property
+    def teacher_url(self) -> str | None:
+        """The presenter's address (None without a class)."""
+        if self.teacher_code is None:
+            return None
+        return self.join_url + ("&" if self.code else "?") + "teacher=" + self.teacher_code
+
     # Who may ask.
     def allowed(self, request: web.Request) -> bool:
         """Whether ``request`` carries the join code (always, when there is none)."""
         if self.code is None:
             return True
-        given = request.query.get("code") or request.cookies.get(self.cookie) or ""
-        return hmac.compare_digest(given.encode(), self.code.encode())
+        return same_code(request.query.get("code") or request.cookies.get(self.cookie) or "", self.code)
+
+    def teacher(self, request: web.Request) -> bool:
+        """Whether ``request`` carries the teacher code (in ``?teacher=`` or the cookie it set)."""
+        given = request.query.get("teacher") or request.cookies.get(self.teacher_cookie) or ""
+        return self.teacher_code is not None and same_code(given, self.teacher_code)
 
     def same_origin(self, request: web.Request) -> bool:
         """Whether the websocket comes from this server's own page (browsers always say; other
@@ -105,6 +130,10 @@ class ClassroomServer(Server):
             return refused(request, 403, "without the join code",
                            "taxi-tui: this classroom needs its join code (ask the teacher for the address "
                            "with ?code=...).\n")
+        if "teacher" in request.query and not self.teacher(request):
+            # Said, not ignored: a teacher who mistyped it would otherwise lead nobody, as a student.
+            return refused(request, 403, "with a wrong teacher code",
+                           "taxi-tui: that is not this classroom's teacher code\n")
         if request.match_info.route.name == "static" and not self._static_file(request.match_info["filename"]):
             raise web.HTTPNotFound()  # textual-serve lists its static folders; a classroom has no use for it
         if request.path == "/ws" and not self.same_origin(request):
@@ -114,6 +143,8 @@ class ClassroomServer(Server):
         response = await handler(request)
         if self.code is not None and request.query.get("code"):
             response.set_cookie(self.cookie, self.code, httponly=True, samesite="Strict")
+        if self.teacher_code is not None and request.query.get("teacher"):
+            response.set_cookie(self.teacher_cookie, self.teacher_code, httponly=True, samesite="Strict")
         return response
 
     def _static_file(self, name: str) -> bool:
@@ -149,6 +180,10 @@ class ClassroomServer(Server):
         """Quiet start (the command line prints the address and the code itself); the log's count of
         lines left out is said every second."""
         self._ticking = asyncio.create_task(self._tick_log())
+        if self.teacher_code is not None and self.saves is not None:
+            self.saves.mkdir(parents=True, exist_ok=True)
+            self.class_db = ClassDB.in_folder(self.saves)
+            self.class_db.close_all()  # a restarted server: the last one's tabs are gone, their answers kept
 
     async def _tick_log(self) -> None:
         while True:
@@ -159,6 +194,9 @@ class ClassroomServer(Server):
         """The server is stopping: every session's app with it, none left behind."""
         self._ticking.cancel()
         await asyncio.gather(*(stop_session(s) for s in list(self.sessions)), return_exceptions=True)
+        if self.class_db is not None:
+            self.class_db.close_all()
+            self.class_db.close()
 
     # Sessions.
     async def handle_websocket(self, request: web.Request) -> web.StreamResponse:
@@ -189,9 +227,14 @@ class ClassroomServer(Server):
         width = size(request.query.get("width"), 80)
         height = size(request.query.get("height"), 24)
         service: Session | None = None
+        seat = None
         try:
             await websocket.prepare(request)
-            service = Session(self.command, environment=self.quota.environment(), hidden=(CODE_ENV_VAR,),
+            environment = self.quota.environment()
+            if self.class_db is not None:
+                seat = self.class_db.open_session("teacher" if self.teacher(request) else "student")
+                environment |= {DB_ENV_VAR: str(self.class_db.path), SESSION_ENV_VAR: str(seat)}
+            service = Session(self.command, environment=environment, hidden=(CODE_ENV_VAR, TEACHER_ENV_VAR),
                               write_bytes=websocket.send_bytes, write_str=websocket.send_str, close=websocket.close,
                               download_manager=self.download_manager, debug=self.debug)
             self.sessions.add(service)
@@ -207,6 +250,8 @@ class ClassroomServer(Server):
                     await stop_session(service)
                 finally:
                     self.sessions.discard(service)
+            if seat is not None:
+                self.class_db.close_session(seat)
         return websocket
 
     async def _until_either_ends(self, websocket: web.WebSocketResponse, service: Session,
@@ -242,6 +287,11 @@ class ClassroomServer(Server):
             log.warning("odd message from a tab, session closed: %s", error)
 
 
+def same_code(given: str, code: str) -> bool:
+    """Whether ``given`` is ``code``, in a time that does not say how much of it was right."""
+    return hmac.compare_digest(given.encode(), code.encode())
+
+
 def refused(request: web.Request, status: int, why: str, text: str) -> web.Response:
     """A refusal, with its one line in the log (and none from the access log)."""
     request[SAID] = True
@@ -256,6 +306,9 @@ def describe(server: ClassroomServer) -> list[str]:
     lines = [f"taxi-tui classroom: open {server.join_url}"]
     if server.code:
         lines.append(f"join code: {server.code} (a browser without it gets 403)")
+    if server.teacher_url:
+        lines.append(f"the presenter (you): open {server.teacher_url} (teacher code {server.teacher_code}; "
+                     "keep it to yourself)")
     if not is_loopback(server.host):
         lines.append(f"listening on {server.host}: anyone on this network with the code can join. "
                      "No TLS: put it behind a reverse proxy beyond a classroom network.")

@@ -14,8 +14,8 @@ from taxi_tui.cli.common import add_saves_option, bounded_int, path_arg
 #: The commands a classroom can be served (the interactive ones).
 SERVED = ("play", "watch", "learn", "lesson", "compare", "quiz", "curves")
 #: serve's own options that take a value (the rest of the line belongs to the served command).
-VALUED = ("--host", "--port", "--public-url", "--code", "--code-file", "--max-sessions", "--session-files",
-          "--session-mb", "--saves")
+VALUED = ("--host", "--port", "--public-url", "--code", "--code-file", "--teacher-code", "--teacher-code-file",
+          "--max-sessions", "--session-files", "--session-mb", "--saves")
 #: The longest code file read (a code is at most 64 characters; a line or two of slack).
 CODE_FILE_BYTES = 1024
 
@@ -48,6 +48,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                             "one off loopback, none on loopback); a browser without it gets 403")
     codes.add_argument("--code-file", type=path_arg, metavar="PATH",
                        help="read the join code from this file (its first line), so it does not show in ps")
+    teacher = parser.add_mutually_exclusive_group()
+    teacher.add_argument("--teacher-code", metavar="CODE",
+                         help="the presenter's code, separate from the join code (default: $TAXI_TUI_TEACHER_CODE, "
+                              "else a random one, printed at start); URL/?teacher=CODE opens the presenter's lesson")
+    teacher.add_argument("--teacher-code-file", type=path_arg, metavar="PATH",
+                         help="read the teacher code from this file (its first line)")
     parser.add_argument("--max-sessions", type=bounded_int(1, 500, "sessions"), default=60, metavar="N",
                         help="browser tabs at once (default 60)")
     parser.add_argument("--session-files", type=bounded_int(0, 100_000, "files"), default=100, metavar="N",
@@ -107,23 +113,47 @@ def join_code(args: argparse.Namespace, loopback: bool, environ=os.environ) -> s
     Raises:
         TaxiTuiError: for a code that is no join code, or a code file that cannot be read.
     """
-    from taxi_tui.classroom.codes import CODE_ENV_VAR, is_code, new_code
-    from taxi_tui.engine.errors import TaxiTuiError
+    from taxi_tui.classroom.codes import CODE_ENV_VAR, new_code
 
-    code_file = getattr(args, "code_file", None)
-    given, where = args.code, "--code"
-    if code_file is not None:
-        given, where = read_code_file(code_file), "--code-file"
-    elif given is None and environ.get(CODE_ENV_VAR):
-        given, where = environ[CODE_ENV_VAR].strip(), f"${CODE_ENV_VAR}"
+    given = given_code(args.code, getattr(args, "code_file", None), environ, CODE_ENV_VAR, "--code")
     if given is None:
         return None if loopback else new_code()
-    if not is_code(given):
+    return given
+
+
+def teacher_code(args: argparse.Namespace, join: str | None, environ=os.environ) -> str:
+    """The teacher code given (``--teacher-code``, its file, ``$TAXI_TUI_TEACHER_CODE``), else a
+    new one: always one, and never the join code (a student must not become the presenter).
+
+    Raises:
+        TaxiTuiError: for a code that is no code, or one equal to the join code.
+    """
+    from taxi_tui.classroom.codes import TEACHER_ENV_VAR, new_code
+    from taxi_tui.engine.errors import TaxiTuiError
+
+    given = given_code(getattr(args, "teacher_code", None), getattr(args, "teacher_code_file", None), environ,
+                       TEACHER_ENV_VAR, "--teacher-code")
+    if given is not None and given == join:
+        raise TaxiTuiError("--teacher-code: use a code other than the join code (every student has that one)")
+    return given or new_code()
+
+
+def given_code(flag: str | None, code_file, environ, variable: str, where: str) -> str | None:
+    """A code from the option ``where``, its ``-file`` or ``$variable``, checked; None when none is given."""
+    from taxi_tui.classroom.codes import is_code
+    from taxi_tui.engine.errors import TaxiTuiError
+
+    given = flag
+    if code_file is not None:
+        given, where = read_code_file(code_file, where + "-file"), where + "-file"
+    elif given is None and environ.get(variable):
+        given, where = environ[variable].strip(), f"${variable}"
+    if given is not None and not is_code(given):
         raise TaxiTuiError(f"{where}: use 4 to 64 letters, digits, - or _")
     return given
 
 
-def read_code_file(path) -> str:
+def read_code_file(path, option: str = "--code-file") -> str:
     """The first line of ``path``, stripped (read bounded: a code file is a line)."""
     from taxi_tui.engine.errors import TaxiTuiError, printable
     from taxi_tui.engine.files.reading import FileProblem, read_bounded
@@ -131,7 +161,7 @@ def read_code_file(path) -> str:
     try:
         raw = read_bounded(path, CODE_FILE_BYTES)
     except FileProblem as exc:
-        raise TaxiTuiError(f"--code-file {printable(path)}: cannot read: {exc}") from None
+        raise TaxiTuiError(f"{option} {printable(path)}: cannot read: {exc}") from None
     lines = raw.decode("utf-8", "replace").splitlines()
     return lines[0].strip() if lines else ""
 
@@ -149,7 +179,10 @@ def run(args: argparse.Namespace) -> int:
     saves = saves_dir(args.saves).resolve()
     argv = child_argv(args.served, args.args, saves)
     loopback = only_this_machine(args.host, args.public_url)
-    server = ClassroomServer(argv, host=args.host, port=args.port, code=join_code(args, loopback),
+    code = join_code(args, loopback)
+    # The class (a presenter, followers, a quiz) is the lesson's; the other commands serve tabs alone.
+    teacher = teacher_code(args, code) if args.served == "lesson" else None
+    server = ClassroomServer(argv, host=args.host, port=args.port, code=code, teacher_code=teacher, saves=saves,
                              public_url=args.public_url or default_url(args.host, args.port),
                              title=f"taxi-tui {args.served}", max_sessions=args.max_sessions,
                              quota=Quota(files=args.session_files, bytes=args.session_mb * 1_000_000))

@@ -174,8 +174,42 @@ def _lesson(settings: Settings, env, session, table) -> Screen:
     return LessonScreen(list(s.pages) or load_pages(), start=s.start)
 
 
+def _seat():
+    from taxi_tui.engine.teaching.class_db import class_seat
+
+    seat = class_seat()
+    if seat is None:
+        raise TaxiTuiError("this tab is not in a class (taxi-tui serve lesson makes one)")
+    return seat
+
+
+def _class_question(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.class_quiz import ClassQuestionScreen, ClassTallyScreen
+
+    seat = _seat()
+    lead = seat.db.lead()
+    asked = None if lead is None or lead.question is None else seat.db.question(lead.question)
+    if asked is None:
+        raise TaxiTuiError("no question is posed to the class")
+    return (ClassTallyScreen if seat.teacher else ClassQuestionScreen)(seat, asked)
+
+
+def _class_board(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.class_board import ClassBoardScreen
+
+    return ClassBoardScreen(_seat())
+
+
+def _class_name(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.class_name import ClassNameScreen
+
+    return ClassNameScreen(_seat())
+
+
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
     "drive": _drive, "learn": _learn, "train": _train, "replay": _replay, "table": _table, "open": _open,
     "compare": _compare, "curves": _curves, "quiz": _quiz, "lesson": _lesson,
+    "class-question": _class_question, "class-tally": _class_question, "class-board": _class_board,
+    "class-name": _class_name,
 }

@@ -7,6 +7,11 @@ sends) and the buttons turn pages; every board keeps its state, so going back fi
 ``x`` opens the page's board full screen (the same session: it goes on there), and closing that
 screen comes back to the lesson where it was.
 
+Served to a class (:mod:`taxi_tui.classroom`), a :class:`~taxi_tui.widgets.class_bar.ClassBar`
+says who is following: a student's tab turns to the presenter's page by itself (``f`` leaves and
+follows again), and the presenter asks the class the quiz's question about the board (``a``) and
+opens the class board (``c``).
+
 The screen is a composition: a :class:`~taxi_tui.widgets.lesson_deck.LessonDeck` of page texts beside
 a ``ContentSwitcher`` of live pages, each page with its own Board
 (:class:`~taxi_tui.widgets.lesson_page.LivePage`); the screen turns the pages and opens them full screen.
@@ -14,6 +19,7 @@ a ``ContentSwitcher`` of live pages, each page with its own Board
 
 from __future__ import annotations
 
+import numpy as np
 from rich.text import Text
 from textual import on
 from textual.app import ComposeResult
@@ -23,11 +29,14 @@ from textual.screen import ActiveBinding
 from textual.widgets import Button, Footer, Header, Static
 
 from taxi_tui.engine.errors import printable
+from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.session import DriveSession
+from taxi_tui.engine.teaching.class_db import class_seat
 from taxi_tui.engine.teaching.lesson import DRIVE_KINDS, Materials, Page, page_config
 from taxi_tui.messages import ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.widgets.class_bar import ClassBar
 from taxi_tui.widgets.lesson_board import LessonBoard
 from taxi_tui.widgets.lesson_deck import LessonDeck
 from taxi_tui.widgets.lesson_page import LivePage
@@ -39,7 +48,11 @@ TEXT = Binding.Group("Text", compact=True)
 #: Lines one press of j or k scrolls the page's text: a few, so the reader keeps their place.
 TEXT_STEP = 4
 #: The order of the footer: the presenter's keys, then the page's, then the board's.
-FOOTER_FIRST = ("page", "scroll_text", "explore", "advance", "next_trip", "plot_next", "pickup", "dropoff")
+FOOTER_FIRST = ("follow", "ask_class", "class_board", "page", "scroll_text", "explore", "advance", "next_trip",
+                "plot_next", "pickup", "dropoff")
+#: The keys of a lesson served to a class: the students' and the presenter's.
+STUDENT_KEYS = ("follow",)
+TEACHER_KEYS = ("ask_class", "class_board")
 
 
 def footer_rank(active: ActiveBinding) -> int:
@@ -72,6 +85,10 @@ class LessonScreen(TaxiScreen):
         Binding("k", "scroll_text(-1)", "Text up", group=TEXT, key_display="k", tooltip="Scroll the page's text up."),
         Binding("x", "explore", "Explore", tooltip="Open this page's board full screen; closing it comes back here."),
         Binding("escape", "close", "Close", tooltip="Close the lesson and go back."),
+        Binding("f", "follow", "Follow", tooltip="Explore on your own, or follow the teacher's page again."),
+        Binding("a", "ask_class", "Ask the class",
+                tooltip="Pose the quiz's question about this board's state to every following tab."),
+        Binding("c", "class_board", "Class", tooltip="The class board: names, pages, quiz scores, best tables."),
     ]
 
     def __init__(self, pages: list[Page], *, start: int = 0, materials: Materials | None = None, clock=None) -> None:
@@ -80,6 +97,8 @@ class LessonScreen(TaxiScreen):
         self.index = min(max(start, 0), len(pages) - 1)
         self.materials = materials or Materials()
         self.clock = clock
+        #: This tab's seat in a served class (None: not served to one).
+        self.seat = class_seat()
 
     @property
     def active_bindings(self) -> dict[str, ActiveBinding]:
@@ -117,6 +136,8 @@ class LessonScreen(TaxiScreen):
                 button = Button(label, id=button_id, compact=True)
                 button.can_focus = False  # the page's keys (space, arrows) stay the board's
                 yield button
+        if self.seat is not None:
+            yield ClassBar(self.seat)
         yield LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
         yield Footer(compact=True)
 
@@ -132,7 +153,7 @@ class LessonScreen(TaxiScreen):
     async def action_page(self, delta: int) -> None:
         """Turn ``delta`` pages (the board of the page left keeps its state)."""
         index = min(max(self.index + delta, 0), len(self.pages) - 1)
-        if index != self.index:
+        if index != self.index and not self.following:
             self.index = index
             await self.show_page()
 
@@ -149,13 +170,79 @@ class LessonScreen(TaxiScreen):
         page, index = self.page, self.index
         self.query_one("#lesson-title", Static).update(
             Text(f"Page {index + 1} of {len(self.pages)} · {printable(page.title)}"))
-        self.query_one("#lesson-prev", Button).disabled = index == 0
-        self.query_one("#lesson-next", Button).disabled = index == len(self.pages) - 1
+        self._buttons()
         self.sub_title = printable(page.env)
         live = await self.query_one(LessonDeck).show(index)
         if index == self.index:  # not turned again meanwhile
             live.enter()
+            for bar in self.query(ClassBar):
+                bar.showing(index, self.page_settings())
         self.refresh_bindings()
+
+    def _buttons(self) -> None:
+        index, led = self.index, self.following
+        self.query_one("#lesson-prev", Button).disabled = led or index == 0
+        self.query_one("#lesson-next", Button).disabled = led or index == len(self.pages) - 1
+
+    def page_settings(self) -> dict:
+        """What the page's board runs on (env with its rewards, seed): the class sees the same."""
+        session = self.session
+        if isinstance(session, LearnSession):
+            return {"env": session.config.env.to_json(), "seed": session.config.seed}
+        if isinstance(session, DriveSession):
+            return {"env": session.config.to_json(), "seed": session.seed}
+        return {"env": page_config(self.page).to_json(), "seed": 0}
+
+    @property
+    def class_bar(self) -> ClassBar | None:
+        bars = self.query(ClassBar)
+        return bars.first() if bars else None
+
+    @property
+    def following(self) -> bool:
+        """Whether this tab follows the presenter (the page keys are theirs then)."""
+        bar = self.class_bar
+        return bar is not None and not bar.teacher and bar.following
+
+    @on(ClassBar.PageLed)
+    async def _led(self, event: ClassBar.PageLed) -> None:
+        if 0 <= event.page < len(self.pages) and event.page != self.index:
+            self.index = event.page
+            await self.show_page()
+
+    @on(ClassBar.QuestionPosed)
+    def _posed(self) -> None:
+        self.post_message(ScreenRequested("class-question"))
+
+    def action_follow(self) -> None:
+        """Leave the presenter to explore on your own, or follow their page again."""
+        follows = self.class_bar.toggle_following()
+        self.notify("Following the teacher." if follows else "On your own: the page keys are yours (f follows again).",
+                    timeout=3)
+        self._buttons()
+        self.refresh_bindings()
+
+    def action_ask_class(self) -> None:
+        """Pose the quiz's question about this page's board to the class, and watch the tally."""
+        from taxi_tui.engine.rl.envs import action_names, make_env
+        from taxi_tui.engine.teaching.lesson import optimum_table
+        from taxi_tui.engine.teaching.quiz import Quiz, class_question
+
+        session = self.session
+        config = page_config(self.page) if session is None else EnvConfig.from_json(self.page_settings()["env"])
+        env = make_env(config) if session is None else session.env
+        q = optimum_table(config)[0].q
+        here = None
+        if isinstance(session, DriveSession) and not session.episode.done:
+            here = session.episode.state
+        state, rights = class_question(Quiz(env, q, q, np.random.default_rng()), here)
+        names = [name.capitalize() for name in action_names(env)]
+        self.seat.db.pose(self.index, state, config.id, names, list(rights), [float(v) for v in q[state]])
+        self.post_message(ScreenRequested("class-tally"))
+
+    def action_class_board(self) -> None:
+        """The class board: each student's name, page, following, quiz score and best table."""
+        self.post_message(ScreenRequested("class-board"))
 
     @on(LessonDeck.PageFilled)
     def _filled(self, event: LessonDeck.PageFilled) -> None:
@@ -173,8 +260,12 @@ class LessonScreen(TaxiScreen):
 
     # Keys.
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        if action in STUDENT_KEYS:
+            return self.seat is not None and not self.seat.teacher
+        if action in TEACHER_KEYS:
+            return self.seat is not None and self.seat.teacher
         if action == "page":
-            return 0 <= self.index + int(parameters[0]) < len(self.pages)
+            return not self.following and 0 <= self.index + int(parameters[0]) < len(self.pages)
         if action == "explore":
             kind = self.page.live
             return kind in EXPLORE and (self.board is not None or kind in ("hyper", "compare"))
@@ -182,6 +273,8 @@ class LessonScreen(TaxiScreen):
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if action == "page":
+            if self.following:
+                return "You follow the teacher's page: f explores on your own."
             return "This is the last page." if int(parameters[0]) > 0 else "This is the first page."
         return None
 

@@ -247,6 +247,18 @@ class ClassDB:
             "(SELECT session FROM answers WHERE question = ?) ORDER BY id", (question,))]
         return Tally(asked, tuple(counts), tuple(answered), tuple(waiting))
 
+    def counts(self, question: int | None) -> tuple[int, int, int]:
+        """(students connected, following the presenter's page, answered ``question``)."""
+        lead = self.lead()
+        page = lead.page if lead else 0
+        connected, following = self.db.execute(
+            "SELECT COUNT(*), COALESCE(SUM(following AND page = ?), 0) FROM sessions "
+            "WHERE role = 'student' AND connected = 1", (page,)).fetchone()
+        answered = 0 if question is None else self.db.execute(
+            "SELECT COUNT(*) FROM answers a JOIN sessions s ON s.id = a.session "
+            "WHERE a.question = ? AND s.connected = 1", (question,)).fetchone()[0]
+        return connected, following, answered
+
     # The whole class, as ``taxi-tui class`` and the class board show it.
     def report(self, connected_only: bool = False) -> dict[str, Any]:
         """``{"sessions": [...], "questions": [...]}``: each tab's name, role, page (1-based),
@@ -322,3 +334,18 @@ def read_report(saves: Path) -> dict[str, Any]:
             return db.report()
     except sqlite3.Error as exc:
         raise ClassError(f"{path}: cannot read the class ({exc})") from None
+
+
+_seat: list[Seat | None] = []
+
+
+def class_seat() -> Seat | None:
+    """This process's seat (read from the environment once), or None: not in a class."""
+    if not _seat:
+        _seat.append(seat_from_environment())
+    return _seat[0]
+
+
+def forget_class_seat() -> None:
+    """Read the environment again at the next :func:`class_seat` (tests that set the variables)."""
+    _seat.clear()

@@ -90,3 +90,11 @@ class Quiz:
     def table_mistakes(self) -> int:
         """Questions where the table's greedy action was not an optimal one."""
         return sum(not a.table_optimal for a in self.answers)
+
+
+def class_question(quiz: Quiz, here: int | None = None) -> tuple[int, tuple[int, ...]]:
+    """The state a presenter asks the class about, and its right answers (the table's best actions):
+    ``here`` (the board's state) when the values tell its best action apart, else one drawn."""
+    state = here if here is not None and here in set(quiz.states.tolist()) else quiz.draw()
+    quiz.ask(state)
+    return state, best_actions(quiz.q[state])

@@ -1,0 +1,43 @@
+"""A student's first word to the class: the name the class board and the tally show (plain text,
+bounded, made unique by the class file: a second "Ana" is "Ana 2")."""
+
+from __future__ import annotations
+
+from rich.text import Text
+from textual.app import ComposeResult
+from textual.containers import Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Input, Static
+
+from taxi_tui.engine.teaching.class_db import NAME_CHARS, Seat
+
+
+class ClassNameScreen(ModalScreen[str]):
+    """Asks for a display name; Enter keeps it (the one offered, when left as it is)."""
+
+    DEFAULT_CSS = """
+    ClassNameScreen {
+        align: center middle;
+        #class-name { width: 50; height: auto; padding: 1 2; background: $panel; border: round $primary; }
+        #class-name Static { margin: 0 0 1 0; }
+    }
+    """
+
+    BINDINGS = [("escape", "keep", "Keep this name")]
+
+    def __init__(self, seat: Seat) -> None:
+        super().__init__()
+        self.seat = seat
+
+    def compose(self) -> ComposeResult:
+        with Vertical(id="class-name"):
+            yield Static(Text("Your name for the class (the teacher sees it on the class board), then Enter:"))
+            yield Input(value=f"Student {self.seat.session}", max_length=NAME_CHARS, id="class-name-input")
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        self.action_keep()
+
+    def action_keep(self) -> None:
+        name = self.seat.db.set_name(self.seat.session, self.query_one(Input).value)
+        self.notify(f"You are {name} in this class.", timeout=3)
+        self.dismiss(name)

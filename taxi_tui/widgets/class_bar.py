@@ -1,0 +1,140 @@
+"""The lesson's line about the class, for a tab served in one: the presenter's counts, or a
+student's name and whether they follow.
+
+It owns the tab's seat in the class (:class:`~taxi_tui.engine.teaching.class_db.Seat`) and a poll
+of the class file every :data:`POLL_SECONDS`: a follower's bar posts :class:`ClassBar.PageLed` when
+the presenter's page is another, and :class:`ClassBar.QuestionPosed` when a question is posed. A
+poll reads one row (well under a millisecond), so sixty tabs polling four times a second cost the
+machine little, and a page the presenter turns reaches every follower within a poll and a frame,
+with no channel to set up, keep alive or lose when the server restarts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from rich.text import Text
+from textual.message import Message
+from textual.widgets import Static
+
+from taxi_tui.engine.teaching.class_db import Seat
+from taxi_tui.messages import ScreenRequested
+
+#: Seconds between two reads of the class file.
+POLL_SECONDS = 0.25
+
+
+class ClassBar(Static):
+    """``seat``'s line; the screen says which page it shows with :meth:`showing`."""
+
+    DEFAULT_CSS = """
+    ClassBar {
+        height: 1;
+        padding: 0 1;
+        background: $accent 30%;
+        color: $text;
+        text-style: bold;
+    }
+    """
+
+    @dataclass
+    class PageLed(Message):
+        """The presenter is on page ``page`` (0-based) and this tab follows."""
+
+        page: int
+
+    @dataclass
+    class QuestionPosed(Message):
+        """The presenter posed a question, and this tab follows."""
+
+        question: int
+
+    def __init__(self, seat: Seat, **kwargs) -> None:
+        super().__init__(markup=False, **kwargs)
+        self.seat = seat
+        self.db = seat.db
+        self.page: int | None = None
+        self.following = True
+        #: The question this tab has been shown (a question is shown once, not at every poll).
+        self.question: int | None = None
+        self._said = ""
+        #: The page this tab is on its way to (the class's, when it opened): the presenter's tab
+        #: leads only once there, so opening it again does not take the class back to page 1.
+        self._landing: int | None = None
+
+    @property
+    def teacher(self) -> bool:
+        return self.seat.teacher
+
+    def on_mount(self) -> None:
+        lead = self.db.lead()
+        if lead is not None:
+            # A late joiner (or the presenter's tab opened again) lands where the class is; a
+            # question posed before it joined is not sprung on it.
+            self.question = lead.question
+            self._landing = lead.page
+            self.post_message(self.PageLed(lead.page))
+        if self.teacher:
+            if not self.db.name(self.seat.session):
+                self.db.set_name(self.seat.session, "Teacher")
+        elif not self.db.name(self.seat.session):
+            self.post_message(ScreenRequested("class-name"))
+        self.set_interval(POLL_SECONDS, self.poll)
+        self.poll()
+
+    def showing(self, page: int, settings: dict[str, Any]) -> None:
+        """The screen shows ``page`` with ``settings``: the class's, when this is the presenter."""
+        self.page = page
+        if self._landing is not None:
+            if page != self._landing:
+                return
+            self._landing = None
+        if self.teacher:
+            lead = self.db.lead()
+            if lead is None or lead.page != page or lead.settings != settings:
+                self.db.set_lead(page, settings)
+        self.db.set_page(self.seat.session, page, self.following)
+        self.poll()
+
+    def toggle_following(self) -> bool:
+        """Leave the presenter (explore alone) or follow again; whether the tab follows now."""
+        self.following = not self.following
+        self.db.set_page(self.seat.session, self.page or 0, self.following)
+        if self.following:
+            lead = self.db.lead()
+            if lead is not None:
+                self.question = lead.question
+                if lead.page != self.page:
+                    self.post_message(self.PageLed(lead.page))
+        self.poll()
+        return self.following
+
+    def poll(self) -> None:
+        """Read the class file: follow the presenter, or count the class for them."""
+        lead = self.db.lead()
+        if self.teacher:
+            connected, following, answered = self.db.counts(lead.question if lead else None)
+            asked = f" · {answered} of {connected} answered" if lead is not None and lead.question else ""
+            self._say(f"Presenter · {connected} student{'s' * (connected != 1)} connected · {following} following"
+                      f"{asked} · a: ask the class  c: class board")
+            return
+        if self.following and lead is not None:
+            if lead.page != self.page:
+                self.post_message(self.PageLed(lead.page))
+            if lead.question is not None and lead.question != self.question:
+                self.question = lead.question
+                self.post_message(self.QuestionPosed(lead.question))
+            elif lead.question is None:
+                self.question = None
+        name = self.db.name(self.seat.session) or "you"
+        if self.following:
+            self._say(f"{name} · following the teacher · f: explore on your own")
+        else:
+            where = f" (the teacher is on page {lead.page + 1})" if lead is not None else ""
+            self._say(f"{name} · on your own{where} · f: follow the teacher again")
+
+    def _say(self, text: str) -> None:
+        if text != self._said:
+            self._said = text
+            self.update(Text(text))

@@ -1,0 +1,106 @@
+"""The lesson served to a class, in one app: a student's tab follows the presenter's page (written
+to the class file as the presenter's tab writes it), leaves with f and comes back, answers a posed
+question with one key and sees the reveal; then the presenter's tab leads, asks the class and sees
+the tally, and opens the class board."""
+
+from __future__ import annotations
+
+import pytest
+from helpers import FakeClock, wait_for
+from textual.widgets import DataTable, Input
+
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID
+from taxi_tui.engine.teaching.class_db import DB_ENV_VAR, SESSION_ENV_VAR, ClassDB, forget_class_seat
+from taxi_tui.engine.teaching.lesson import load_pages
+from taxi_tui.screens.class_board import ClassBoardScreen
+from taxi_tui.screens.class_name import ClassNameScreen
+from taxi_tui.screens.class_quiz import ClassQuestionScreen, ClassTallyScreen
+from taxi_tui.screens.lesson import LessonScreen
+from taxi_tui.widgets.class_bar import ClassBar
+
+ENV = DEFAULT_ENV_ID
+ACTIONS = ["South", "North", "East", "West", "Pickup", "Dropoff"]
+
+
+@pytest.fixture
+def seated(tmp_path, monkeypatch):
+    """``seat(role)``: a row in a class file, and this process's seat in it."""
+    db = ClassDB.in_folder(tmp_path)
+
+    def seat(role: str) -> int:
+        session = db.open_session(role)
+        monkeypatch.setenv(DB_ENV_VAR, str(db.path))
+        monkeypatch.setenv(SESSION_ENV_VAR, str(session))
+        forget_class_seat()
+        return session
+
+    yield db, seat
+    forget_class_seat()
+
+
+def bar_text(screen) -> str:
+    return str(screen.query_one(ClassBar).render())
+
+
+async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(make_app, lesson_materials, seated):
+    db, seat = seated
+    teacher = db.open_session("teacher")
+    db.set_name(teacher, "Teacher")
+    db.set_lead(2, {"env": {"id": ENV}, "seed": 0})
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        student = seat("student")
+        screen = LessonScreen(load_pages(), materials=lesson_materials, clock=FakeClock())
+        await app.push_screen(screen)
+        # A late joiner: asked for a name, and on the presenter's page.
+        await wait_for(pilot, lambda: isinstance(app.screen, ClassNameScreen), "the name prompt")
+        app.screen.query_one(Input).value = "Ana\x1b[31m"
+        await pilot.press("enter")
+        await wait_for(pilot, lambda: app.screen is screen and screen.index == 2, "the presenter's page")
+        assert db.name(student) == "Ana [31m" and "Ana [31m · following the teacher" in bar_text(screen)
+        # The presenter turns the page: the tab follows; its own page keys are the presenter's.
+        db.set_lead(4, {"env": {"id": ENV}, "seed": 0})
+        await wait_for(pilot, lambda: screen.index == 4, "the page the presenter turned to")
+        await pilot.press("pagedown")
+        assert screen.index == 4 and db.report()["sessions"][1]["page"] == 5
+        # f: on its own, it turns its own pages; f again: back on the presenter's.
+        await pilot.press("f", "pageup")
+        await wait_for(pilot, lambda: screen.index == 3, "its own page")
+        assert not db.report()["sessions"][1]["following"] and "on your own" in bar_text(screen)
+        await pilot.press("f")
+        await wait_for(pilot, lambda: screen.index == 4, "back on the presenter's page")
+        # A question: shown, answered with one key, revealed.
+        question = db.pose(4, 328, ENV, ACTIONS, [0], [1.0, 0.5, 0.0, 0.0, -9.0, -9.0])
+        await wait_for(pilot, lambda: isinstance(app.screen, ClassQuestionScreen), "the question")
+        await pilot.press("down")
+        assert db.my_answer(question, student) == 0
+        db.reveal(question)
+        await wait_for(pilot, lambda: "Right: you said South" in str(app.screen.query_one("#class-quiz-verdict").render()),
+                       "the reveal")
+        db.put_away()
+        await wait_for(pilot, lambda: app.screen is screen, "the question put away")
+        app.pop_screen()
+
+        # The presenter's tab: it lands on the class's page, leads, asks and tallies.
+        seat("teacher")
+        presenter = LessonScreen(load_pages(), materials=lesson_materials, clock=FakeClock())
+        await app.push_screen(presenter)
+        await wait_for(pilot, lambda: presenter.index == 4, "the presenter's tab on the class's page")
+        await pilot.press("pageup")
+        await wait_for(pilot, lambda: db.lead().page == 3, "the class led to page 4")
+        assert db.lead().settings["env"]["id"] == ENV
+        await wait_for(pilot, lambda: "1 student connected · 0 following" in bar_text(presenter), "the counts")
+        await pilot.press("a")
+        await wait_for(pilot, lambda: isinstance(app.screen, ClassTallyScreen), "the tally")
+        asked = db.lead().question
+        db.answer(asked, student, 3)
+        await wait_for(pilot, lambda: "1 of 1 answered" in str(app.screen.query_one("#class-quiz-verdict").render()),
+                       "the tally of one answer")
+        await pilot.press("r")
+        assert db.question(asked).revealed and app.screen.query_one("#class-quiz-q").values is not None
+        await pilot.press("escape")
+        assert db.lead().question is None
+        await pilot.press("c")
+        await wait_for(pilot, lambda: isinstance(app.screen, ClassBoardScreen), "the class board")
+        table = app.screen.query_one(DataTable)
+        assert table.row_count == 1 and str(table.get_row_at(0)[0]) == "Ana [31m"
