@@ -24,6 +24,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "curves": ("curves", "saved runs compared by their learning curves"),
     "quiz": ("quiz", "what would the agent do? guess the trained agent's action, see its Q-values"),
     "serve": ("serve", "serve the app to browsers, a session per tab: the classroom (taxi-tui[serve])"),
+    "class": ("class_report", "a served lesson's class: pages, following, quiz answers, best tables (text, JSON, CSV)"),
     "train": ("train", "train a Q-table and save it"),
     "policy": ("policy", "print a Q-table's greedy policy and values on the grid (text or JSON)"),
     "eval": ("evaluate", "compare a random agent with a Q-table (the tutorial's table)"),

@@ -17,6 +17,7 @@ from taxi_tui.engine.rl.model import Model, compile_model
 from taxi_tui.engine.rl.qlearning import Curves, ProgressFn, StepLearner, StopFn, TrainConfig, TrainResult
 from taxi_tui.engine.files.saves import qtable_path
 from taxi_tui.engine.files.storage import QTable, TableMeta, save_qtable
+from taxi_tui.engine.teaching.class_db import class_figures, record_in_class
 
 TRAINERS = ("auto", "bulk", "step")
 #: Greedy evaluation episodes after training (the summary every saved table carries).
@@ -135,6 +136,8 @@ def train_and_save(
     finally:
         env.close()
     config = result.config  # with the seed the trainer drew, when it was given none
+    if summary is not None and not result.cancelled:
+        record_in_class(class_figures(result, summary))
     meta = training_meta(result, summary)
     table = QTable(result.q, meta, None, result.curves, result.tables)
     label = (config.preset or "custom") + ("-cancelled" if result.cancelled else "")

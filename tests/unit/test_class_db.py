@@ -3,9 +3,17 @@ tallied, and everything still there when the file is opened again (a restarted s
 
 from __future__ import annotations
 
-import pytest
+import csv
+import json
+from types import SimpleNamespace
 
-from taxi_tui.engine.teaching.class_db import (DB_ENV_VAR, SESSION_ENV_VAR, ClassDB, ClassError, read_report,
+import pytest
+from helpers import run_cli
+
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID
+from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.teaching.class_db import (DB_ENV_VAR, SESSION_ENV_VAR, ClassDB, ClassError, class_figures,
+                                               forget_class_seat, read_report, record_in_class,
                                                seat_from_environment)
 
 ACTIONS = ["South", "North", "East", "West", "Pickup", "Dropoff"]
@@ -62,3 +70,37 @@ def test_a_seat_only_from_the_servers_variables(tmp_path):
     (tmp_path / "bad" / "class.sqlite3").write_bytes(b"not a database" * 100)
     with pytest.raises(ClassError):
         read_report(tmp_path / "bad")
+
+
+def test_a_students_training_is_their_best_and_taxi_tui_class_prints_the_class(tmp_path, monkeypatch, capsys):
+    db = ClassDB.in_folder(tmp_path)
+    session = db.open_session("student")
+    db.set_name(session, "Bo")
+    monkeypatch.setenv(DB_ENV_VAR, str(db.path))
+    monkeypatch.setenv(SESSION_ENV_VAR, str(session))
+    forget_class_seat()
+    # What train_and_save hands over (a real training costs seconds here: its two results, as they are).
+    result = SimpleNamespace(config=preset("fast", seed=0, episodes=300), episodes_done=300)
+    summary = SimpleNamespace(mean_return=7.9, mean_timesteps=13.1, optimum_return=8.0, optimal_starts=300,
+                              total_starts=400)
+    try:
+        record_in_class(class_figures(result, summary))
+        record_in_class(class_figures(result, SimpleNamespace(**{**vars(summary), "mean_return": -200.0})))
+    finally:
+        forget_class_seat()
+    best = db.report()["sessions"][0]["best"]
+    assert best["episodes"] == 300 and best["env"] == DEFAULT_ENV_ID and best["optimal_share"] == 0.75
+    assert best["return"] == 7.9  # the worse table after it is not the best
+    question = db.pose(0, 328, DEFAULT_ENV_ID, ACTIONS, [0], [0.0] * 6)
+    db.answer(question, session, 0)
+    out = run_cli(capsys, "class", "--saves", str(tmp_path), "--json", "--csv", str(tmp_path / "class.csv"))
+    assert out.returncode == 0
+    report = json.loads(out.stdout)
+    assert set(report) == {"sessions", "questions"}
+    (bo,) = report["sessions"]
+    assert bo["name"] == "Bo" and bo["role"] == "student" and bo["page"] == 1 and bo["following"] is True
+    assert bo["answers"] == [{"question": question, "choice": "South", "right": True}] and bo["best"] == best
+    rows = list(csv.reader((tmp_path / "class.csv").open()))
+    assert rows[0][:3] == ["id", "role", "name"] and rows[1][2] == "Bo"
+    text = run_cli(capsys, "class", "--saves", str(tmp_path))
+    assert "Bo" in text.stdout and "question 1" in text.stdout

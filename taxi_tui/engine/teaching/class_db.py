@@ -21,6 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from taxi_tui.engine.errors import TaxiTuiError
+
 #: The class's file in the saves folder.
 DB_NAME = "class.sqlite3"
 #: The variables the server gives each tab's app: the file, and the app's own row in it.
@@ -52,7 +54,7 @@ CREATE TABLE IF NOT EXISTS answers (
 """
 
 
-class ClassError(ValueError):
+class ClassError(TaxiTuiError):
     """A class file that cannot be used, or a request it refuses (one line)."""
 
 
@@ -344,6 +346,27 @@ def class_seat() -> Seat | None:
     if not _seat:
         _seat.append(seat_from_environment())
     return _seat[0]
+
+
+def class_figures(result, summary) -> dict[str, Any]:
+    """What the class board shows of a trained table (a ``TrainResult`` and its ``Summary``)."""
+    config = result.config
+    share = None if summary.optimal_starts is None else summary.optimal_starts / max(summary.total_starts or 1, 1)
+    return {"return": float(summary.mean_return), "steps": float(summary.mean_timesteps),
+            "optimum_return": float(summary.optimum_return), "optimal_share": share,
+            "episodes": int(result.episodes_done), "env": config.env.id, "alpha": config.alpha.describe(),
+            "gamma": config.gamma.describe(), "epsilon": config.epsilon.describe()}
+
+
+def record_in_class(figures: dict[str, Any]) -> None:
+    """Keep a trained table's ``figures`` as this tab's best, when it is in a class and they beat it
+    (a class file that cannot be written never stops a training)."""
+    seat = class_seat()
+    if seat is not None:
+        try:
+            seat.db.record_best(seat.session, figures)
+        except sqlite3.Error:
+            pass
 
 
 def forget_class_seat() -> None:

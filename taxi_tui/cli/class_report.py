@@ -1,0 +1,63 @@
+"""``taxi-tui class``: a served lesson's class, from outside the app and after the class: who was
+there, on which page, following or not, their quiz answers and their best trained table."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+
+from taxi_tui.cli.common import add_saves_option, path_arg
+
+#: The CSV's columns: a row per tab.
+CSV_COLUMNS = ("id", "role", "name", "page", "following", "connected", "score", "answered", "best_return",
+               "best_steps", "best_optimal_share", "best_episodes")
+
+
+def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
+    add_saves_option(parser)
+    parser.add_argument("--json", action="store_true",
+                        help='print {"sessions": [...], "questions": [...]} as JSON')
+    parser.add_argument("--csv", type=path_arg, metavar="FILE", help="also write a row per tab to FILE (CSV)")
+    parser.epilog = ("the class is kept in the saves folder of taxi-tui serve lesson (class.sqlite3). "
+                     "example: taxi-tui class --saves saves --csv class.csv")
+
+
+def csv_text(report: dict) -> str:
+    """A row per tab (the best table's figures flattened), for a spreadsheet."""
+    out = io.StringIO()
+    writer = csv.writer(out)
+    writer.writerow(CSV_COLUMNS)
+    for s in report["sessions"]:
+        best = s["best"] or {}
+        writer.writerow([s["id"], s["role"], s["name"], s["page"], s["following"], s["connected"], s["score"],
+                         len(s["answers"]), best.get("return", ""), best.get("steps", ""),
+                         best.get("optimal_share", ""), best.get("episodes", "")])
+    return out.getvalue()
+
+
+def run(args: argparse.Namespace) -> int:
+    from taxi_tui.cli.output import print_json, print_table
+    from taxi_tui.engine.files.atomic import write_text_atomic
+    from taxi_tui.engine.files.saves import saves_dir
+    from taxi_tui.engine.teaching.class_db import read_report
+
+    report = read_report(saves_dir(args.saves))
+    if args.csv is not None:
+        write_text_atomic(args.csv, csv_text(report))
+    if args.json:
+        print_json(report)
+        return 0
+    rows = []
+    for s in report["sessions"]:
+        best = s["best"]
+        rows.append([s["name"] or f"#{s['id']}", s["role"], str(s["page"]), "yes" if s["following"] else "no",
+                     "yes" if s["connected"] else "no", f"{s['score']}/{len(s['answers'])}",
+                     "" if best is None else f"{best['return']:.2f} in {best['steps']:.1f} steps"])
+    print_table("The class", ("Name", "Role", "Page", "Following", "Connected", "Quiz", "Best table"), rows,
+                right=(2, 5))
+    for q in report["questions"]:
+        counts = ", ".join(f"{name} {n}" for name, n in q["counts"].items())
+        print(f"question {q['id']} (page {q['page']}, state {q['state']}): {q['answered']} answered: {counts}; "
+              f"right: {' or '.join(q['right'])}" + ("" if q["revealed"] else " (not revealed)"))
+    return 0
