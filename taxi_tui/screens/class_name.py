@@ -34,6 +34,11 @@ class ClassNameScreen(ModalScreen[str]):
             yield Static(Text("Your name for the class (the teacher sees it on the class board), then Enter:"))
             yield Input(value=f"Student {self.seat.session}", max_length=NAME_CHARS, id="class-name-input")
 
+    def on_mount(self) -> None:
+        # Not left to AUTO_FOCUS: a served tab whose page has not had the keyboard yet is an app
+        # without focus, and Textual then focuses nothing; the name's keys would reach no field.
+        self.query_one(Input).focus()
+
     def on_input_submitted(self, event: Input.Submitted) -> None:
         self.action_keep()
 
