@@ -181,6 +181,8 @@ def run(args: argparse.Namespace) -> int:
     loopback = only_this_machine(args.host, args.public_url)
     code = join_code(args, loopback)
     # The class (a presenter, followers, a quiz) is the lesson's; the other commands serve tabs alone.
+    if args.served != "lesson" and (args.teacher_code or args.teacher_code_file):
+        raise TaxiTuiError(f"--teacher-code: a class has a presenter in the lesson (serve lesson), not in {args.served}")
     teacher = teacher_code(args, code) if args.served == "lesson" else None
     server = ClassroomServer(argv, host=args.host, port=args.port, code=code, teacher_code=teacher, saves=saves,
                              public_url=args.public_url or default_url(args.host, args.port),
