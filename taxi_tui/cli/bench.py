@@ -130,6 +130,10 @@ def run(args: argparse.Namespace) -> int:
 
         say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames; a rebinding and a flood ...")
         data["serve"] = measure_serve(flood_size=FLOOD)
+        from taxi_tui.cli.bench_class import STUDENTS, measure_presenter
+
+        say(f"  the class: the presenter's pages reaching {' and '.join(map(str, STUDENTS))} students' tabs ...")
+        data["serve"]["presenter"] = measure_presenter()
     if args.json:
         print_json(data)
         return 0
@@ -153,4 +157,9 @@ def run(args: argparse.Namespace) -> int:
 
         for line in format_serve(data["serve"]):
             print(f"serve: {line}")
+        if "presenter" in data["serve"]:
+            from taxi_tui.cli.bench_class import format_presenter
+
+            for line in format_presenter(data["serve"]["presenter"]):
+                print(f"class: {line}")
     return 0

@@ -47,6 +47,16 @@ def _listening(port: int) -> bool:
         return probe.connect_ex(("127.0.0.1", port)) == 0
 
 
+def wait_listening(server: subprocess.Popen, port: int, errors) -> None:
+    """Return once ``server`` listens on ``port``; RuntimeError with its last words if it ends or takes a minute."""
+    deadline = time.monotonic() + 60
+    while not _listening(port):
+        if server.poll() is not None or time.monotonic() > deadline:
+            errors.seek(0)
+            raise RuntimeError(f"taxi-tui serve did not start: {errors.read().decode()[-300:]}")
+        time.sleep(0.1)
+
+
 def _figures(times: list[float]) -> dict[str, float | None]:
     """Median, p95 and max of ``times`` (seconds) in milliseconds."""
     if not times:
@@ -166,12 +176,7 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS, fl
             stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True,
         )
         try:
-            deadline = time.monotonic() + 60
-            while not _listening(port):
-                if server.poll() is not None or time.monotonic() > deadline:
-                    errors.seek(0)
-                    raise RuntimeError(f"taxi-tui serve did not start: {errors.read().decode()[-300:]}")
-                time.sleep(0.1)
+            wait_listening(server, port, errors)
             runs = [asyncio.run(_measure(port, code, n, rounds, server.pid)) for n in sessions]
             guard = asyncio.run(_guard(port, code, flood_size)) if flood_size else None
         finally:

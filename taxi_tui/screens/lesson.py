@@ -172,12 +172,16 @@ class LessonScreen(TaxiScreen):
             Text(f"Page {index + 1} of {len(self.pages)} · {printable(page.title)}"))
         self._buttons()
         self.sub_title = printable(page.env)
+        self._tell_class()  # now, not once the page is built: the class turns with the presenter
         live = await self.query_one(LessonDeck).show(index)
         if index == self.index:  # not turned again meanwhile
             live.enter()
-            for bar in self.query(ClassBar):
-                bar.showing(index, self.page_settings())
+            self._tell_class()  # the built board's own settings
         self.refresh_bindings()
+
+    def _tell_class(self) -> None:
+        for bar in self.query(ClassBar):
+            bar.showing(self.index, self.page_settings())
 
     def _buttons(self) -> None:
         index, led = self.index, self.following

@@ -23,7 +23,9 @@ from textual.widget import MountError
 from textual.widgets import ContentSwitcher, Markdown
 from textual.worker import Worker, WorkerState, get_current_worker
 
+from taxi_tui.engine.teaching.class_db import class_seat
 from taxi_tui.engine.teaching.lesson import Materials, Page, prepare
+from taxi_tui.engine.teaching.materials_cache import MaterialsCache
 from taxi_tui.widgets.lesson_page import LivePage
 
 #: Seconds after a page is shown that the next one is built (in the background of the talk).
@@ -35,6 +37,12 @@ MATERIAL_KINDS = ("train", "compare", "hyper")
 def page_text(page: Page) -> str:
     """A page's Markdown, control characters taken out (it is a teacher's file: text, not code)."""
     return "".join(c for c in page.text if c in "\n\t" or c.isprintable())
+
+
+def class_materials() -> MaterialsCache | None:
+    """Where a served class keeps the lesson's materials (beside its class file), or None: not in one."""
+    seat = class_seat()
+    return None if seat is None else MaterialsCache(seat.db.path.parent)
 
 
 class LessonDeck(Horizontal):
@@ -199,7 +207,7 @@ class LessonDeck(Horizontal):
         """Compute what the materials lack, in the background, page by page."""
         worker = get_current_worker()
         prepare(self.materials, on_ready=lambda name: self.post_message(self.Prepared(name)),
-                should_stop=lambda: worker.is_cancelled)
+                should_stop=lambda: worker.is_cancelled, cache=class_materials())
 
     async def on_lesson_deck_prepared(self, event: Prepared) -> None:
         for index, page in enumerate(self.pages):

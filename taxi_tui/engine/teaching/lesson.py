@@ -305,9 +305,12 @@ class Materials:
         return {"train": self.table, "compare": self.comparison, "hyper": self.hyper}.get(kind, True) is not None
 
 
-def prepare(materials: Materials, config: EnvConfig | None = None, on_ready=None, should_stop=lambda: False) -> None:
+def prepare(materials: Materials, config: EnvConfig | None = None, on_ready=None, should_stop=lambda: False,
+            cache=None) -> None:
     """Fill what ``materials`` lacks, in page order (the table first, it takes a second), calling
-    ``on_ready(name)`` after each; stop early when ``should_stop()``."""
+    ``on_ready(name)`` after each; stop early when ``should_stop()``. With ``cache`` (a
+    :class:`~taxi_tui.engine.teaching.materials_cache.MaterialsCache`), what it holds is read
+    instead of computed, and what is computed is kept there."""
     config = config or EnvConfig()
     steps = (("table", lambda: tutorial_table(config)),
              ("comparison", lambda: compare_elsewhere(config, materials.table, should_stop)),
@@ -317,9 +320,13 @@ def prepare(materials: Materials, config: EnvConfig | None = None, on_ready=None
             continue
         if should_stop():
             return
-        value = make()
+        value = None if cache is None else cache.load(name)
         if value is None:
-            return
+            value = make()
+            if value is None:
+                return
+            if cache is not None:
+                cache.store(name, value)
         setattr(materials, name, value)
         if on_ready is not None:
             on_ready(name)

@@ -1,0 +1,132 @@
+"""``taxi-tui bench --serve``'s presenter figures: how long a page the presenter turns takes to reach
+every student's tab on ``taxi-tui serve lesson``.
+
+A server is started with a join code and a teacher code; a presenter's tab connects as the page
+does, and the students' once its lesson has kept its materials for the class (as a teacher opens
+the lesson before the class comes in); they wait for their first page and take the name offered. Then
+the presenter turns ``PAGES`` pages, one at a time, and each student's tab is timed from the key to
+the first frame that shows the new page's title (``Page N of``).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import secrets
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from taxi_tui.probes.tab_client import START_TIMEOUT, Client, free_port
+
+STUDENTS = (10, 30)
+#: Pages the presenter turns in a run.
+PAGES = 3
+#: What xterm.js sends for PageDown.
+PAGE_DOWN = "\x1b[6~"
+#: Seconds a page has to reach a tab before it counts as never reached.
+REACH_TIMEOUT = 30.0
+
+
+async def _until(client: Client, text: bytes, seconds: float) -> float | None:
+    """Seconds until ``text`` is in what ``client`` has been sent, or None if not within ``seconds``."""
+    start = time.monotonic()
+    while text not in client.seen:
+        left = seconds - (time.monotonic() - start)
+        if left <= 0 or not await client.frame(left):
+            return None
+    return time.monotonic() - start
+
+
+async def _kept(presenter: Client, saves: Path, seconds: float) -> float | None:
+    """Seconds until the presenter's tab has kept the lesson's materials in ``saves`` (None: not in
+    time), its frames read meanwhile (a tab that reads nothing misses the server's pings and is closed)."""
+    start = time.monotonic()
+    while not any(saves.glob("lesson-materials-*/hyper.json")):
+        if time.monotonic() - start > seconds:
+            return None
+        await presenter.frame(0.2)
+    return time.monotonic() - start
+
+
+async def _measure(port: int, code: str, teacher_code: str, students: int, saves: Path) -> dict:
+    import aiohttp
+
+    url = f"http://127.0.0.1:{port}/ws?width=120&height=40&code={code}"
+    async with aiohttp.ClientSession() as http:
+        start = time.monotonic()
+        presenter = Client(await http.ws_connect(f"{url}&teacher={teacher_code}", max_msg_size=0))
+        await _until(presenter, b"Presenter", START_TIMEOUT)
+        presenter_drawn = time.monotonic() - start
+        kept = await _kept(presenter, saves, START_TIMEOUT)
+        start = time.monotonic()
+        tabs = [Client(await http.ws_connect(url, max_msg_size=0)) for _ in range(students)]
+        drawn = await asyncio.gather(*(_until(tab, b"Your name for the class", START_TIMEOUT) for tab in tabs))
+        all_drawn = time.monotonic() - start
+        for tab in tabs:
+            await tab.send_key("\r")  # the name offered
+        await asyncio.gather(*(tab.quiet(1.0) for tab in tabs), presenter.quiet(1.0))
+        reached: list[float] = []
+        missed = 0
+        for page in range(2, 2 + PAGES):
+            for tab in tabs:
+                tab.seen.clear()
+            await presenter.send_key(PAGE_DOWN)
+            got = await asyncio.gather(*(_until(tab, f"Page {page} of".encode(), REACH_TIMEOUT) for tab in tabs),
+                                       presenter.quiet(0.5))
+            times = got[:-1]
+            reached += [t for t in times if t is not None]
+            missed += sum(t is None for t in times)
+            await asyncio.gather(*(tab.quiet(0.5) for tab in tabs))
+        for tab in (presenter, *tabs):
+            await tab.ws.close()
+    ready = [d for d in drawn if d is not None]
+    return {"students": students, "presenter_drawn_s": presenter_drawn, "materials_kept_s": kept,
+            "never_drawn": students - len(ready), "all_drawn_s": all_drawn,
+            "pages": PAGES, "reached": len(reached), "never_reached": missed,
+            "reach_median_ms": 1000 * statistics.median(reached) if reached else None,
+            "reach_max_ms": 1000 * max(reached) if reached else None}
+
+
+def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
+    """Start ``taxi-tui serve lesson`` and time the presenter's pages reaching each number of students."""
+    port, code, teacher = free_port(), secrets.token_urlsafe(8), secrets.token_urlsafe(8)
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
+        server = subprocess.Popen(
+            [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--teacher-code",
+             teacher, "--saves", saves, "--max-sessions", str(max(students) + 1), "lesson"],
+            stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True,
+        )
+        try:
+            from taxi_tui.cli.bench_serve import wait_listening
+
+            wait_listening(server, port, errors)
+            runs = []
+            for n in students:
+                runs.append(asyncio.run(_measure(port, code, teacher, n, Path(saves))))
+                time.sleep(2.0)  # the last run's apps end before the next starts
+        finally:
+            server.send_signal(signal.SIGTERM)
+            try:
+                server.wait(30)
+            except subprocess.TimeoutExpired:
+                os.killpg(server.pid, signal.SIGKILL)
+                server.wait(10)
+    return {"runs": runs}
+
+
+def format_presenter(data: dict) -> list[str]:
+    lines = [f"the presenter turns {PAGES} pages of the lesson; from the key to each student's tab showing it"]
+    for run in data["runs"]:
+        figures = (f"median {run['reach_median_ms']:.0f} ms, max {run['reach_max_ms']:.0f} ms"
+                   if run["reach_median_ms"] is not None else "never")
+        kept = "never" if run["materials_kept_s"] is None else f"{run['materials_kept_s']:.0f} s later"
+        lines.append(f"{run['students']:>5} students: presenter drawn in {run['presenter_drawn_s']:.1f} s, its "
+                     f"materials kept {kept}; the students all drawn in {run['all_drawn_s']:.1f} s; a page reached them "
+                     f"in {figures}" + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s"
+                                        if run["never_reached"] else ""))
+    return lines
