@@ -11,9 +11,7 @@ the first frame that shows the new page's title (``Page N of``).
 from __future__ import annotations
 
 import asyncio
-import os
 import secrets
-import signal
 import statistics
 import subprocess
 import sys
@@ -21,6 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from taxi_tui.cli.bench_serve import stop_server, wait_listening
 from taxi_tui.probes.tab_client import START_TIMEOUT, Client, free_port
 
 STUDENTS = (10, 30)
@@ -102,20 +101,13 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
             stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True,
         )
         try:
-            from taxi_tui.cli.bench_serve import wait_listening
-
             wait_listening(server, port, errors)
             runs = []
             for n in students:
                 runs.append(asyncio.run(_measure(port, code, teacher, n, Path(saves))))
                 time.sleep(2.0)  # the last run's apps end before the next starts
         finally:
-            server.send_signal(signal.SIGTERM)
-            try:
-                server.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(server.pid, signal.SIGKILL)
-                server.wait(10)
+            stop_server(server)
     return {"runs": runs}
 
 

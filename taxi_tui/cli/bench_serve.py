@@ -57,6 +57,16 @@ def wait_listening(server: subprocess.Popen, port: int, errors) -> None:
         time.sleep(0.1)
 
 
+def stop_server(server: subprocess.Popen) -> None:
+    """SIGTERM, as Ctrl+C would; its whole group killed if it has not ended in 30 s."""
+    server.send_signal(signal.SIGTERM)
+    try:
+        server.wait(30)
+    except subprocess.TimeoutExpired:
+        os.killpg(server.pid, signal.SIGKILL)
+        server.wait(10)
+
+
 def _figures(times: list[float]) -> dict[str, float | None]:
     """Median, p95 and max of ``times`` (seconds) in milliseconds."""
     if not times:
@@ -180,12 +190,7 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS, fl
             runs = [asyncio.run(_measure(port, code, n, rounds, server.pid)) for n in sessions]
             guard = asyncio.run(_guard(port, code, flood_size)) if flood_size else None
         finally:
-            server.send_signal(signal.SIGTERM)
-            try:
-                server.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(server.pid, signal.SIGKILL)
-                server.wait(10)
+            stop_server(server)
     return {"cores": os.cpu_count(), "rounds": rounds, "runs": runs, **({"guard": guard} if guard else {})}
 
 

@@ -26,7 +26,7 @@ BAR = re.compile(r"\d (South|North|East|West|Pickup|Dropoff) +█* *(\d+)")
 
 def class_json(saves: Path) -> dict:
     done = subprocess.run([sys.executable, "-m", "taxi_tui", "class", "--saves", str(saves), "--json"],
-                          capture_output=True, text=True, timeout=60)
+                          capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
 

@@ -10,7 +10,12 @@ from helpers import FakeClock, wait_for
 from textual.widgets import DataTable, Input
 
 from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID
-from taxi_tui.engine.teaching.class_db import DB_ENV_VAR, SESSION_ENV_VAR, ClassDB, forget_class_seat
+from taxi_tui.engine.teaching.class_db import (
+    DB_ENV_VAR,
+    SESSION_ENV_VAR,
+    ClassDB,
+    forget_class_seat,
+)
 from taxi_tui.engine.teaching.lesson import load_pages
 from taxi_tui.screens.class_board import ClassBoardScreen
 from taxi_tui.screens.class_name import ClassNameScreen

@@ -12,9 +12,17 @@ from helpers import run_cli
 
 from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID
 from taxi_tui.engine.rl.qlearning import preset
-from taxi_tui.engine.teaching.class_db import (DB_ENV_VAR, SESSION_ENV_VAR, ClassDB, ClassError, class_figures,
-                                               forget_class_seat, read_report, record_in_class,
-                                               seat_from_environment)
+from taxi_tui.engine.teaching.class_db import (
+    DB_ENV_VAR,
+    SESSION_ENV_VAR,
+    ClassDB,
+    ClassError,
+    class_figures,
+    forget_class_seat,
+    read_report,
+    record_in_class,
+    seat_from_environment,
+)
 
 ACTIONS = ["South", "North", "East", "West", "Pickup", "Dropoff"]
 
