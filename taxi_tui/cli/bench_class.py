@@ -52,6 +52,30 @@ async def _kept(presenter: Client, saves: Path, seconds: float) -> float | None:
     return time.monotonic() - start
 
 
+async def _all_until(tabs: list[Client], text: bytes, seconds: float) -> list[float | None]:
+    """Each tab's seconds until ``text`` (None: not within ``seconds``); every tab read until the
+    last is there, so none misses the server's pings while it waits for the others."""
+    there = [0]
+
+    async def one(tab: Client) -> float | None:
+        start = time.monotonic()
+        took = await _until(tab, text, seconds)
+        there[0] += 1
+        while there[0] < len(tabs) and time.monotonic() - start < seconds:
+            await tab.frame(0.2)
+        return took
+
+    return list(await asyncio.gather(*(one(tab) for tab in tabs)))
+
+
+async def _read_on(client: Client) -> None:
+    """Read ``client``'s frames until cancelled: a tab that reads nothing misses the server's pings
+    and is closed (its frames are not timed; only its keys are sent meanwhile)."""
+    while not client.closed:
+        await client.frame(1.0)
+        client.seen.clear()
+
+
 async def _measure(port: int, code: str, teacher_code: str, students: int, saves: Path) -> dict:
     import aiohttp
 
@@ -62,29 +86,30 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
         await _until(presenter, b"Presenter", START_TIMEOUT)
         presenter_drawn = time.monotonic() - start
         kept = await _kept(presenter, saves, START_TIMEOUT)
+        reading = asyncio.ensure_future(_read_on(presenter))
         start = time.monotonic()
         tabs = [Client(await http.ws_connect(url, max_msg_size=0)) for _ in range(students)]
-        drawn = await asyncio.gather(*(_until(tab, b"Your name for the class", START_TIMEOUT) for tab in tabs))
+        drawn = await _all_until(tabs, b"Your name for the class", START_TIMEOUT)
         all_drawn = time.monotonic() - start
         for tab in tabs:
             await tab.send_key("\r")  # the name offered
-        await asyncio.gather(*(tab.quiet(1.0) for tab in tabs), presenter.quiet(1.0))
+        await asyncio.gather(*(tab.quiet(1.0) for tab in tabs))
         reached: list[float] = []
         missed = 0
         for page in range(2, 2 + PAGES):
             for tab in tabs:
                 tab.seen.clear()
             await presenter.send_key(PAGE_DOWN)
-            got = await asyncio.gather(*(_until(tab, f"Page {page} of".encode(), REACH_TIMEOUT) for tab in tabs),
-                                       presenter.quiet(0.5))
-            times = got[:-1]
+            times = await _all_until(tabs, f"Page {page} of".encode(), REACH_TIMEOUT)
             reached += [t for t in times if t is not None]
             missed += sum(t is None for t in times)
             await asyncio.gather(*(tab.quiet(0.5) for tab in tabs))
+        reading.cancel()
+        await asyncio.gather(reading, return_exceptions=True)
         for tab in (presenter, *tabs):
             await tab.ws.close()
     ready = [d for d in drawn if d is not None]
-    return {"students": students, "presenter_drawn_s": presenter_drawn, "materials_kept_s": kept,
+    return {"students": students, "tabs_closed": sum(tab.closed for tab in tabs), "presenter_drawn_s": presenter_drawn, "materials_kept_s": kept,
             "never_drawn": students - len(ready), "all_drawn_s": all_drawn,
             "pages": PAGES, "reached": len(reached), "never_reached": missed,
             "reach_median_ms": 1000 * statistics.median(reached) if reached else None,
@@ -120,5 +145,6 @@ def format_presenter(data: dict) -> list[str]:
         lines.append(f"{run['students']:>5} students: presenter drawn in {run['presenter_drawn_s']:.1f} s, its "
                      f"materials kept {kept}; the students all drawn in {run['all_drawn_s']:.1f} s; a page reached them "
                      f"in {figures}" + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s"
-                                        if run["never_reached"] else ""))
+                                        if run["never_reached"] else "")
+                     + (f"; {run['tabs_closed']} tabs closed by the server" if run["tabs_closed"] else ""))
     return lines

@@ -45,6 +45,10 @@ class Client:
                 message = await self.ws.receive(timeout=left)
             except asyncio.TimeoutError:
                 return False
+            except aiohttp.ClientConnectionResetError:
+                # The server closed it while its ping was answered (a tab the server gave up on).
+                self.closed = True
+                return False
             if message.type == aiohttp.WSMsgType.BINARY:
                 self.received(message.data)
                 return True

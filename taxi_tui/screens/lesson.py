@@ -203,6 +203,11 @@ class LessonScreen(TaxiScreen):
         return bars.first() if bars else None
 
     @property
+    def presenting(self) -> bool:
+        """Whether this is the presenter's tab (the server gave it the teacher's row)."""
+        return self.seat is not None and self.seat.teacher
+
+    @property
     def following(self) -> bool:
         """Whether this tab follows the presenter (the page keys are theirs then)."""
         bar = self.class_bar
@@ -228,6 +233,8 @@ class LessonScreen(TaxiScreen):
 
     def action_ask_class(self) -> None:
         """Pose the quiz's question about this page's board to the class, and watch the tally."""
+        if not self.presenting:
+            return  # (the key is hidden too; this holds for the palette and whatever else runs actions)
         from taxi_tui.engine.rl.envs import action_names, make_env
         from taxi_tui.engine.teaching.lesson import optimum_table
         from taxi_tui.engine.teaching.quiz import Quiz, class_question
@@ -246,6 +253,8 @@ class LessonScreen(TaxiScreen):
 
     def action_class_board(self) -> None:
         """The class board: each student's name, page, following, quiz score and best table."""
+        if not self.presenting:
+            return
         self.post_message(ScreenRequested("class-board"))
 
     @on(LessonDeck.PageFilled)
@@ -267,7 +276,7 @@ class LessonScreen(TaxiScreen):
         if action in STUDENT_KEYS:
             return self.seat is not None and not self.seat.teacher
         if action in TEACHER_KEYS:
-            return self.seat is not None and self.seat.teacher
+            return self.presenting
         if action == "page":
             return not self.following and 0 <= self.index + int(parameters[0]) < len(self.pages)
         if action == "explore":

@@ -73,7 +73,7 @@ class ClassBar(Static):
             # A late joiner (or the presenter's tab opened again) lands where the class is; a
             # question posed before it joined is not sprung on it.
             self.question = lead.question
-            self._landing = lead.page
+            self._landing = lead.page if self.teacher else None
             self.post_message(self.PageLed(lead.page))
         if self.teacher:
             if not self.db.name(self.seat.session):

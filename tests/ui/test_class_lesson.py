@@ -63,6 +63,9 @@ async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(mak
         await pilot.press("enter")
         await wait_for(pilot, lambda: app.screen is screen and screen.index == 2, "the presenter's page")
         assert db.name(student) == "Ana [31m" and "Ana [31m · following the teacher" in bar_text(screen)
+        # The presenter's keys do nothing on a student's tab.
+        await pilot.press("a", "c")
+        assert db.lead().question is None and app.screen is screen
         # The presenter turns the page: the tab follows; its own page keys are the presenter's.
         db.set_lead(4, {"env": {"id": ENV}, "seed": 0})
         await wait_for(pilot, lambda: screen.index == 4, "the page the presenter turned to")
