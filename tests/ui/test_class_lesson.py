@@ -16,7 +16,7 @@ from taxi_tui.engine.teaching.class_db import (
     ClassDB,
     forget_class_seat,
 )
-from taxi_tui.engine.teaching.lesson import load_pages
+from taxi_tui.engine.teaching.lesson import Materials, Page
 from taxi_tui.screens.class_board import ClassBoardScreen
 from taxi_tui.screens.class_name import ClassNameScreen
 from taxi_tui.screens.class_quiz import ClassQuestionScreen, ClassTallyScreen
@@ -24,6 +24,8 @@ from taxi_tui.screens.lesson import LessonScreen
 from taxi_tui.widgets.class_bar import ClassBar
 
 ENV = DEFAULT_ENV_ID
+#: Five pages of the cheapest kind (a board to drive): the class's moves, not the pages, are tested.
+PAGES = [Page(f"Page {n}", f"Text {n}.", "drive", state=328) for n in range(1, 6)]
 ACTIONS = ["South", "North", "East", "West", "Pickup", "Dropoff"]
 
 
@@ -47,15 +49,17 @@ def bar_text(screen) -> str:
     return str(screen.query_one(ClassBar).render())
 
 
-async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(make_app, lesson_materials, seated):
+async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(make_app, optimal_qtable, seated):
     db, seat = seated
     teacher = db.open_session("teacher")
     db.set_name(teacher, "Teacher")
     db.set_lead(2, {"env": {"id": ENV}, "seed": 0})
+    # Nothing for the pages to wait for (their kind shows none of it): no training behind the test.
+    materials = Materials(table=optimal_qtable, comparison={}, hyper=[])
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
         student = seat("student")
-        screen = LessonScreen(load_pages(), materials=lesson_materials, clock=FakeClock())
+        screen = LessonScreen(PAGES, materials=materials, clock=FakeClock())
         await app.push_screen(screen)
         # A late joiner: asked for a name, and on the presenter's page.
         await wait_for(pilot, lambda: isinstance(app.screen, ClassNameScreen), "the name prompt")
@@ -91,7 +95,7 @@ async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(mak
 
         # The presenter's tab: it lands on the class's page, leads, asks and tallies.
         seat("teacher")
-        presenter = LessonScreen(load_pages(), materials=lesson_materials, clock=FakeClock())
+        presenter = LessonScreen(PAGES, materials=materials, clock=FakeClock())
         await app.push_screen(presenter)
         await wait_for(pilot, lambda: presenter.index == 4, "the presenter's tab on the class's page")
         await pilot.press("pageup")
