@@ -52,6 +52,25 @@ def wait_on(page, screen, text: str, seconds: float, what: str) -> None:
         raise AssertionError(f"{exc}; the screen:\n{screen.text}") from None
 
 
+def type_name(page, screen, name: str) -> None:
+    """Type ``name`` in the name field and Enter. A tab that loaded in the background may take the
+    first keys before its field has the focus back (they reach nothing): then it is typed again."""
+    page.bring_to_front()  # the keyboard is the page's in front
+    for _ in range(3):
+        page.focus("#terminal textarea")
+        page.keyboard.press("End")
+        for _ in range(12):
+            page.keyboard.press("Backspace")
+        page.keyboard.type(name)
+        try:
+            wait_until(lambda: shows(page, screen, f"▊  {name} "), 10, f"{name} in the name field")
+        except AssertionError:
+            continue
+        page.keyboard.press("Enter")
+        return
+    raise AssertionError(f"{name} never reached the name field; the screen:\n{screen.text}")
+
+
 def test_a_class_follows_the_presenter_answers_a_question_and_keeps_it(classroom, browser, tmp_path):  # noqa: F811
     room = classroom("--teacher-code", TEACHER, command=("lesson",))
     assert any(f"teacher={TEACHER}" in line for line in room.banner)
@@ -63,10 +82,7 @@ def test_a_class_follows_the_presenter_answers_a_question_and_keeps_it(classroom
         students.append((page, screen))
     for (page, screen), name in zip(students, NAMES):
         wait_on(page, screen, "Your name for the class", 90, f"{name}'s name prompt")
-        page.bring_to_front()  # the keyboard is the page's in front
-        page.focus("#terminal textarea")
-        page.keyboard.type(name)
-        page.keyboard.press("Enter")
+        type_name(page, screen, name)
     for (page, screen), name in zip(students, NAMES):
         wait_on(page, screen, f"{name} · following the teacher", 30, f"{name} following")
     teacher.focus("#terminal textarea")
