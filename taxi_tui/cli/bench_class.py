@@ -52,20 +52,26 @@ async def _kept(presenter: Client, saves: Path, seconds: float) -> float | None:
     return time.monotonic() - start
 
 
-async def _all_until(tabs: list[Client], text: bytes, seconds: float) -> list[float | None]:
+async def _all_until(tabs: list, text: bytes, seconds: float) -> list[float | None]:
     """Each tab's seconds until ``text`` (None: not within ``seconds``); every tab read until the
-    last is there, so none misses the server's pings while it waits for the others."""
+    last is there, so none misses the server's pings while it waits for the others. A tab may be
+    given as a coroutine that connects it: it is read from the moment it is connected."""
     there = [0]
+    joined: list[Client | None] = [None] * len(tabs)
 
-    async def one(tab: Client) -> float | None:
+    async def one(n: int) -> float | None:
         start = time.monotonic()
+        tab = tabs[n] if isinstance(tabs[n], Client) else await tabs[n]
+        joined[n] = tab
         took = await _until(tab, text, seconds)
         there[0] += 1
         while there[0] < len(tabs) and time.monotonic() - start < seconds:
             await tab.frame(0.2)
         return took
 
-    return list(await asyncio.gather(*(one(tab) for tab in tabs)))
+    times = list(await asyncio.gather(*(one(n) for n in range(len(tabs)))))
+    tabs[:] = joined
+    return times
 
 
 async def _read_on(client: Client) -> None:
@@ -88,7 +94,10 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
         kept = await _kept(presenter, saves, START_TIMEOUT)
         reading = asyncio.ensure_future(_read_on(presenter))
         start = time.monotonic()
-        tabs = [Client(await http.ws_connect(url, max_msg_size=0)) for _ in range(students)]
+        async def connect() -> Client:
+            return Client(await http.ws_connect(url, max_msg_size=0))
+
+        tabs: list = [connect() for _ in range(students)]  # connected at once, each read once it is
         drawn = await _all_until(tabs, b"Your name for the class", START_TIMEOUT)
         all_drawn = time.monotonic() - start
         for tab in tabs:
