@@ -15,8 +15,10 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
+import threading
 import time
-from contextlib import closing
+from collections.abc import Iterator
+from contextlib import closing, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -102,6 +104,7 @@ class ClassDB:
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
+        self._lock = threading.RLock()
         try:
             self.db = sqlite3.connect(self.path, timeout=BUSY_SECONDS, isolation_level=None,
                                       check_same_thread=False)
@@ -118,9 +121,23 @@ class ClassDB:
     def close(self) -> None:
         self.db.close()
 
+    @contextmanager
+    def _transaction(self) -> Iterator[sqlite3.Connection]:
+        """One write transaction, taken at once (BEGIN IMMEDIATE): a read-then-write (a name made
+        unique, a best kept) cannot interleave with another tab's. The lock keeps a training
+        thread's write and the app's own apart on the one connection."""
+        with self._lock:
+            self.db.execute("BEGIN IMMEDIATE")
+            try:
+                yield self.db
+            except BaseException:
+                self.db.execute("ROLLBACK")
+                raise
+            self.db.execute("COMMIT")
+
     def _write(self, sql: str, args: tuple = ()) -> sqlite3.Cursor:
-        with self.db:
-            return self.db.execute(sql, args)
+        with self._transaction() as db:
+            return db.execute(sql, args)
 
     # The server's: one row per tab.
     def open_session(self, role: str) -> int:
@@ -143,7 +160,7 @@ class ClassDB:
     def set_name(self, session: int, wanted: str) -> str:
         """Give ``session`` the name ``wanted`` (cleaned; with a number when another tab has it)."""
         base = clean_name(wanted) or f"Student {session}"
-        with self.db:
+        with self._transaction():
             taken = {row[0].casefold() for row in
                      self.db.execute("SELECT name FROM sessions WHERE id != ? AND name != ''", (session,))}
             name, n = base, 2
@@ -167,7 +184,7 @@ class ClassDB:
     def record_best(self, session: int, figures: dict[str, Any]) -> bool:
         """Keep ``figures`` of a trained table (``return``, ``steps``, ...) if its return beats the
         session's best; whether it did."""
-        with self.db:
+        with self._transaction():
             row = self.db.execute("SELECT best FROM sessions WHERE id = ?", (session,)).fetchone()
             if row is None:
                 return False
@@ -193,7 +210,7 @@ class ClassDB:
         """Pose a question to the class; its id."""
         if not 0 < len(choices) <= MAX_CHOICES or len(q) != len(choices):
             raise ClassError("a question has 1 to 8 choices, a Q-value each")
-        with self.db:
+        with self._transaction():
             cursor = self.db.execute(
                 "INSERT INTO questions (page, state, env, choices, rights, q, posed) VALUES (?, ?, ?, ?, ?, ?, ?)",
                 (int(page), int(state), env, json.dumps(choices), json.dumps([int(r) for r in rights]),
