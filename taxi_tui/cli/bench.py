@@ -150,6 +150,11 @@ def _measure_sections(args: argparse.Namespace, say, data: dict) -> None:
 
         say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames; a rebinding and a flood ...")
         data["serve"] = measure_serve(flood_size=FLOOD)
+
+        from taxi_tui.cli.bench_class import STUDENTS, measure_presenter
+
+        say(f"  the class: the presenter's pages reaching {' and '.join(map(str, STUDENTS))} students' tabs ...")
+        data["serve"]["presenter"] = measure_presenter()
     if args.presets:
         from taxi_tui.cli.bench_presets import measure_presets
 
@@ -188,6 +193,11 @@ def _print_report(data: dict) -> None:
 
         for line in format_serve(data["serve"]):
             print(f"serve: {line}")
+        if "presenter" in data["serve"]:
+            from taxi_tui.cli.bench_class import format_presenter
+
+            for line in format_presenter(data["serve"]["presenter"]):
+                print(f"class: {line}")
     if "planning" in data:
         from taxi_tui.cli.bench_planning import format_planning
 

@@ -13,7 +13,13 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from taxi_tui.engine.errors import TaxiTuiError
-from taxi_tui.settings import LearnSettings, PlaySettings, ReplaySettings, Settings, TeachSettings
+from taxi_tui.settings import (
+    LearnSettings,
+    PlaySettings,
+    ReplaySettings,
+    Settings,
+    TeachSettings,
+)
 
 if TYPE_CHECKING:
     from textual.screen import Screen
@@ -190,8 +196,42 @@ def _map(settings: Settings, env, session, table) -> Screen:
     return MapEditor.of(env, session)
 
 
+def _seat():
+    from taxi_tui.engine.teaching.class_db import class_seat
+
+    seat = class_seat()
+    if seat is None:
+        raise TaxiTuiError("this tab is not in a class (taxi-tui serve lesson makes one)")
+    return seat
+
+
+def _class_question(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.class_quiz import ClassQuestionScreen, ClassTallyScreen
+
+    seat = _seat()
+    lead = seat.db.lead()
+    asked = None if lead is None or lead.question is None else seat.db.question(lead.question)
+    if asked is None:
+        raise TaxiTuiError("no question is posed to the class")
+    return (ClassTallyScreen if seat.teacher else ClassQuestionScreen)(seat, asked)
+
+
+def _class_board(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.class_board import ClassBoardScreen
+
+    return ClassBoardScreen(_seat())
+
+
+def _class_name(settings: Settings, env, session, table) -> Screen:
+    from taxi_tui.screens.class_name import ClassNameScreen
+
+    return ClassNameScreen(_seat())
+
+
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
     "drive": _drive, "learn": _learn, "train": _train, "replay": _replay, "table": _table, "open": _open,
     "compare": _compare, "race": _race, "curves": _curves, "quiz": _quiz, "lesson": _lesson, "map": _map,
+    "class-question": _class_question, "class-tally": _class_question, "class-board": _class_board,
+    "class-name": _class_name,
 }
