@@ -44,6 +44,9 @@ async def test_the_teacher_code_makes_the_presenter_and_only_it(classroom):
         await student.close()
         await teacher.close()
         wait_until(lambda: room.app_processes() == [], 15, "the apps to end")
+    # The server marks a tab gone once its app has ended: a moment after the process is.
+    wait_until(lambda: not any(s["connected"] for s in read_report(room.saves)["sessions"]), 10,
+               "the tabs marked gone")
     assert not any(s["connected"] for s in read_report(room.saves)["sessions"])
     room.stop()
     log = room.process.stderr.read()
