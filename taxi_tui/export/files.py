@@ -18,7 +18,12 @@ class ExportError(TaxiTuiError):
 
 def write_picture(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bool = True) -> Path:
     """Write ``path`` through ``write(file)`` atomically; an OSError becomes an :class:`ExportError`
-    (but :class:`~taxi_tui.engine.files.atomic.NameTaken`, with ``overwrite=False``, stays itself)."""
+    (but :class:`~taxi_tui.engine.files.atomic.NameTaken`, with ``overwrite=False``, stays itself).
+    The folder must exist: a picture's path is typed by hand, and a typo must not make folders."""
+    folder = Path(path).parent
+    if not folder.is_dir():
+        what = "no such folder" if not folder.exists() else "not a folder"
+        raise ExportError(f"cannot write {printable(path)}: {printable(folder)} is {what}")
     try:
         return write_atomic(Path(path), write, overwrite=overwrite)
     except NameTaken:

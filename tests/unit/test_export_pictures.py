@@ -59,6 +59,7 @@ def test_one_step_of_a_replay_as_svg_shows_the_counter_the_marks_and_the_pads(ca
     (("--export", "x.svg", "--step", "13"), "steps 0 (the start) to 12"),
     (("--export", "x.svg", "--theme", "solarized"), "no theme 'solarized'"),
     (("--export", "x.svg", "--theme", "ansi-dark"), "no theme 'ansi-dark' for a picture"),
+    (("--export", "x.nowhere/e.svg"), "is no such folder"),  # a typo makes no folder
 ])
 def test_a_wrong_export_is_one_line_and_exit_2(capsys, tmp_path, args, says):
     args = [str(tmp_path / a) if a.startswith("x.") else a for a in args]
