@@ -264,7 +264,11 @@ class LearnSource(BoardSource):
 
     def why_not(self, action: str) -> str | None:
         if self.session.done:
-            return f"All {self.session.config.episodes:,} episodes of this run are done: ctrl+s saves the table."
+            learner, config = self.session.learner, self.session.config
+            if learner.out_of_steps:
+                return (f"The run's {config.env_steps:,} env steps are taken ({learner.episode:,} episodes): "
+                        "ctrl+s saves the table.")
+            return f"All {config.episodes:,} episodes of this run are done: ctrl+s saves the table."
         if self.busy:
             return "Skipping ahead: a moment."
         if action in ENV_ACTIONS:

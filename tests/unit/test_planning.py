@@ -177,3 +177,14 @@ def test_the_train_form_reads_env_steps():
     assert build_config(EnvConfig(), "planning", {**values, "env-steps": " "}).env_steps is None
     with pytest.raises(FormError, match="Env steps"):
         build_config(EnvConfig(), "planning", {**values, "env-steps": "0"})
+
+
+def test_a_run_ended_by_its_env_steps_says_so_not_that_its_episodes_are_done():
+    from taxi_tui.engine.rl.learning import LearnSession
+    from taxi_tui.widgets.board_sources import LearnSource
+
+    session = LearnSession(preset("planning", seed=0, env_steps=40))
+    session.advance(1_000)
+    assert session.done and session.learner.episode < session.config.episodes
+    said = LearnSource(session, np.zeros_like(session.q)).why_not("advance")
+    assert said.startswith("The run's 40 env steps are taken")
