@@ -50,7 +50,7 @@ def board_type(names: tuple[str, ...], family: str, source: type[BoardSource]) -
         keys.append(Binding("n", "advance", source.STEP[0], tooltip=source.STEP[1]))
     if source.BACK is not None:
         keys.append(Binding("b", "back", source.BACK[0], tooltip=source.BACK[1]))
-    if source.DRAWS_MAP and family == "frozenlake":
+    if source.DRAWS_MAP:  # on every family, so that W on Taxi says what it is for rather than nothing
         keys.append(DRAW_MAP_KEY)
     return type(f"{family.capitalize()}{source.__name__.removesuffix('Source')}Board", (Board,), {"BINDINGS": keys})
 
@@ -172,7 +172,8 @@ class Board(MapAndEditor, Widget, can_focus=True):
         if action in ("edit_apply", "edit_cancel"):
             return self.editing
         if action == "draw_map":
-            return None if self.editing or getattr(source, "busy", False) else True
+            drawable = source.family == "frozenlake" and not self.editing and not getattr(source, "busy", False)
+            return True if drawable else None
         if self.editing:
             return action in EDITOR_KEYS or (action not in ENV_ACTIONS | AGENT_ACTIONS and source.check(action))
         if action == "toggle_play" and self.playing:
@@ -182,6 +183,8 @@ class Board(MapAndEditor, Widget, can_focus=True):
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if self.editing and action in ENV_ACTIONS | AGENT_ACTIONS:
             return "The state editor is open: enter puts it there, esc cancels."
+        if action == "draw_map" and self.source.family != "frozenlake":
+            return "W draws FrozenLake maps: try taxi-tui play --env FrozenLake-v1."
         return self.source.why_not(action)
 
     def binding_context(self, action: str) -> str:

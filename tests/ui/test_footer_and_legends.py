@@ -53,3 +53,5 @@ async def test_v_swaps_the_grids_legend_for_the_maps_and_back(isolated_saves):
         await pilot.press("v")
         await pilot.pause()
         assert grid_legend.display and not app.screen.query_one(MapLegend).display
+        await pilot.press("W")  # the lake editor, on Taxi: says what it is for (it once did nothing)
+        assert any("W draws FrozenLake maps" in n.message for n in app._notifications)
