@@ -32,6 +32,7 @@ REFUSED = {
     "no-goal": (["SFF", "FFF"], "no goal"),
     "walled-in": (["SHF", "HFF", "FFG"], "reached"),
     "empty": ([], "empty"),
+    "one-column": (["S", "F", "G"], "at least 2 tiles"),  # gymnasium fails on it with a ValueError
 }
 
 

@@ -44,6 +44,8 @@ def check_map(rows) -> tuple[str, ...]:
         raise MapError(f"the map's rows differ in length ({', '.join(str(w) for w in sorted(widths))}): "
                        "every row needs as many tiles")
     height, width = len(rows), len(rows[0])
+    if width < 2:  # gymnasium's FrozenLake reads a row of one tile as a single letter and fails
+        raise MapError(f"the map is {height} x 1: a row needs at least 2 tiles")
     if height > MAX_SIDE or width > MAX_SIDE:
         raise MapError(f"the map is {height} x {width} ({height * width:,} cells); at most {MAX_SIDE} x {MAX_SIDE} "
                        f"({MAX_SIDE * MAX_SIDE} cells)")
