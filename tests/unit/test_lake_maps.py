@@ -96,6 +96,8 @@ def test_tables_and_replays_record_the_map(capsys, tmp_path):
     done = run_cli(capsys, "eval", "--env-arg", f"desc={other}", "--qtable", tmp_path / "t.npz", "--episodes", "2",
                    *env)
     assert done.returncode == 2 and "not on FrozenLake-v1 (desc=3x3-map-" in done.stderr  # only its own map
+    done = run_cli(capsys, "eval", "--qtable", tmp_path / "t.npz", "--episodes", "2", *env)
+    assert done.returncode == 2 and "give it with --env-arg desc=FILE" in done.stderr  # no map given: say how
     done = run_cli(capsys, "record", "--agent", "random", "--env-arg", f"desc={lake}", "--seed", "4",
                    "--out", tmp_path, *env)
     assert done.returncode == 0, done.stderr

@@ -347,7 +347,10 @@ def qtable_mismatch(table: QTable, env: EnvConfig | None, shape: tuple[int, int]
     if env is not None:
         got = table.env
         if not got.same_env(env):
-            return f"trained on {describe_env(got)}, not on {describe_env(env)}"
+            hint = ""
+            if "desc" in got.kwargs and "desc" not in env.kwargs:
+                hint = " (a map of its own: give it with --env-arg desc=FILE)"
+            return f"trained on {describe_env(got)}{hint}, not on {describe_env(env)}"
     if shape is not None and table.q.shape != tuple(shape):
         return f"array q has shape {table.q.shape}, the env needs {tuple(shape)}"
     return None
