@@ -81,7 +81,8 @@ def evaluation_rows(summary: Summary | None) -> list[tuple[str, str]]:
                                    f"optimum {summary.optimum_return:.2f})"))
     elif summary.greedy_value is not None:
         rows.append(("optimum", (f"greedy policy {summary.greedy_value:.3f} of optimum {summary.optimum_return:.3f} "
-                                 f"({summary.attained:.0%}; exact expected returns within {summary.horizon} steps)")))
+                                 f"({attained_text(summary.attained)}; exact expected returns within "
+                                 f"{summary.horizon} steps)")))
     else:
         rows.append(("optimum", (f"mean return {summary.optimum_return:.3f} (the greedy policy's value is "
                                  "not exact here: sampled eval above)")))
@@ -131,3 +132,9 @@ def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | Non
             cells = [fmt.format(r[key]) for r in columns]
         rows.append([label, *cells, *([best[key]] if best else [])])
     return rows
+
+
+def attained_text(attained: float) -> str:
+    """A share of the optimum as a percentage; a policy that loses where the optimum gains has no
+    share worth a number (-4976% says nothing to a class)."""
+    return f"{attained:.0%}" if attained >= 0 else "it loses where the optimum gains"

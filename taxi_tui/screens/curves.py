@@ -61,7 +61,7 @@ def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
     cells = [label, "" if summary is None else greedy_cell(summary),
              "" if summary is None else f"{summary.optimal_starts}/{summary.total_starts}"
              if summary.optimal_starts is not None else "" if summary.attained is None
-             else f"{summary.attained:.0%} of it",
+             else f"{summary.attained:.0%} of it" if summary.attained >= 0 else "a loss",
              "" if table.meta.episodes is None else f"{table.meta.episodes:,}"]
     if train is None:
         cells += ["", "", "", ""]

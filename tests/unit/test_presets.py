@@ -49,6 +49,10 @@ def test_attainment_reads_costs_the_right_way_round():
     assert attainment(-26.0, -13.0) == 0.5
     assert attainment(-5.0, 4.0) < 0
     assert attainment(0.0, 0.0) == 1.0
+    from taxi_tui.engine.tables import attained_text
+
+    assert attained_text(attainment(0.7, 0.74)) == "95%"
+    assert attained_text(attainment(-196.8, 3.955)) == "it loses where the optimum gains"  # not -4976%
 
 
 def test_the_slippery_lake_default_reaches_the_optimum_on_held_out_seeds():
