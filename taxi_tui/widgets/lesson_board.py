@@ -134,3 +134,10 @@ class LessonBoard(Board):
         Binding("minus", "slower", "Slower", show=False, tooltip="Play slower."),
         *MAP_KEYS,
     ]
+
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        # The lesson's keys are Taxi's: on a page of the cliff or the lake, p and d are no action
+        # of the env, and the footer listed them though they did nothing.
+        if action in ("pickup", "dropoff") and action not in self.source.names:
+            return False
+        return super().check_action(action, parameters)

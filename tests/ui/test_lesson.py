@@ -241,3 +241,16 @@ async def test_the_lesson_opened_again_reuses_what_it_computed(make_app, lesson_
             assert app.screen.materials is first
             await pilot.press("escape")
             await wait_for(pilot, lambda: isinstance(app.screen, DriveScreen), "back to the drive screen")
+
+
+async def test_the_cliffs_drive_page_offers_no_pickup_or_dropoff(make_app):
+    """The lesson's board keys are Taxi's: on the cliff p and d were in the footer and did nothing."""
+    app = make_app()
+    async with app.run_test(size=SMALL) as pilot:
+        screen = LessonScreen(load_pages(lesson="cliff"), materials=Materials(), clock=FakeClock())
+        await app.push_screen(screen)
+        def shown() -> set[str]:
+            return {ab.binding.action for ab in screen.active_bindings.values() if ab.binding.show}
+
+        await wait_for(pilot, lambda: screen.board is not None and "toggle_map" in shown(), "the cliff's board keys")
+        assert not shown() & {"pickup", "dropoff"}
