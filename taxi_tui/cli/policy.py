@@ -17,6 +17,7 @@ from taxi_tui.cli.common import (
     env_config,
     path_arg,
 )
+from taxi_tui.engine.rl.env_facts import pickup_words
 from taxi_tui.engine.rl.policy import PASSENGER_PLACES
 
 DESTINATIONS = PASSENGER_PLACES[:4]
@@ -43,11 +44,17 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.output import print_json
     from taxi_tui.cli.qtables import find_qtable
-    from taxi_tui.engine.rl.envs import make_env
     from taxi_tui.engine.errors import TaxiTuiError, printable
-    from taxi_tui.engine.rl.evaluate import optimum
-    from taxi_tui.engine.rl.policy import END, FRESH, disagreements, policy_slice, slice_lines
     from taxi_tui.engine.files.saves import saves_dir
+    from taxi_tui.engine.rl.envs import make_env
+    from taxi_tui.engine.rl.evaluate import optimum
+    from taxi_tui.engine.rl.policy import (
+        END,
+        FRESH,
+        disagreements,
+        policy_slice,
+        slice_lines,
+    )
 
     config = env_config(args)
     given = [flag for flag, value in (("--passenger", args.passenger), ("--destination", args.destination))
@@ -86,6 +93,6 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(f"{config.id}: greedy policy and value (max Q) of {source}")
     print("\n".join(slice_lines(cut, None if table is None else optimal)))
-    marks = f"arrows: greedy moves (several on a tie); p pick up, d drop off; {FRESH} never updated; {END} ends"
+    marks = f"arrows: greedy moves (several on a tie); {pickup_words(cut.names)}{FRESH} never updated; {END} ends"
     print(marks + ("; * not an optimal move" if differs is not None else ""))
     return 0

@@ -3,6 +3,7 @@ five-step scale), its greedy move(s) and its value, ``*`` where the move is not 
 
 from __future__ import annotations
 
+from taxi_tui.engine.rl.env_facts import pickup_words
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.export.grid_scene import GridBox, cell_size, draw_letter, draw_lines
 from taxi_tui.export.palette import Palette
@@ -12,7 +13,7 @@ from taxi_tui.widgets.map_layer import DIFFERS, HEAT_CLASSES, MapView
 MARGIN, HEADER, FOOTER = 16, 76, 64
 #: Text sizes: the title, the slice under it, the note on the marks.
 TITLE, SUBTITLE, NOTE = 18, 16, 13
-MARKS = "arrows: greedy moves; p pick up, d drop off; · never updated; ■ an end"
+MARKS = "arrows: greedy moves; {pickup}· never updated; ■ an end"
 #: The colour scale's room: its label, five swatches and the top value.
 SCALE_WIDTH = 2 * 16 + 52 + 5 * 54 + 90
 
@@ -21,7 +22,7 @@ def policy_scene(view: MapView, grid: GridMap, title: str, pal: Palette) -> Scen
     """``view`` on ``grid``, ``title`` above it and the colour scale under it."""
     cell = cell_size(grid)
     cut = view.cut
-    marks = MARKS + ("; * not optimal" if view.differs is not None else "")
+    marks = MARKS.format(pickup=pickup_words(cut.names)) + ("; * not optimal" if view.differs is not None else "")
     texts = ((title, TITLE), (cut.title(), SUBTITLE), (marks, NOTE))
     width = int(max(2 * MARGIN + grid.cols * cell, SCALE_WIDTH, *(2 * MARGIN + text_width(t, size) for t, size in texts)))
     scene = Scene(width, int(HEADER + grid.rows * cell + FOOTER), pal["background"])

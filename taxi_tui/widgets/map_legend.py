@@ -9,6 +9,7 @@ from textual.content import Content
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from taxi_tui.engine.rl.env_facts import pickup_words
 from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView
 
 
@@ -62,5 +63,5 @@ class MapLegend(Widget):
         if view.differs is not None:
             keys += [Content.styled("*", self.get_visual_style("map-legend--differs")),
                      Content.styled(" not optimal  ", text)]
-        keys.append(Content.styled("arrows: greedy move(s); p pick up, d drop off", text))
+        keys.append(Content.styled(f"arrows: greedy move(s); {pickup_words(view.cut.names)}".rstrip("; "), text))
         return Content.assemble(head, *bins, "\n", *keys)

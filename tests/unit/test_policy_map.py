@@ -63,7 +63,9 @@ def test_policy_command_prints_text_and_json(capsys, tmp_path):
     assert len(data["actions"]) == 5 and len(data["values"][0]) == 5
     assert data["actions"][4][0] == "pickup" and data["values"][4][0] == 15.0
     text = run_cli(capsys, "policy", "--optimal").stdout
-    assert "passenger at Y, destination R" in text and "p" in text
+    assert "passenger at Y, destination R" in text and "p pick up, d drop off" in text
+    lake = run_cli(capsys, "policy", "--optimal", "--env", "FrozenLake-v1").stdout
+    assert "■ ends" in lake and "pick up" not in lake  # the lake has no pickup: its legend says none
     bad = run_cli(capsys, "policy", "--saves", tmp_path)
     assert bad.returncode == 2 and "no Q-table" in bad.stderr and "Traceback" not in bad.stderr
 

@@ -69,3 +69,8 @@ def known_facts(config: EnvConfig) -> EnvFacts | None:
     if config.id in KNOWN_IDS and not config.kwargs and not config.rewards:
         return _TAXI
     return None
+
+
+def pickup_words(names: tuple[str, ...]) -> str:
+    """A map legend's words for the pickup and dropoff marks, where the env has those actions (Taxi)."""
+    return "p pick up, d drop off; " if "pickup" in names else ""
