@@ -42,6 +42,9 @@ def test_untouched_and_ending_cells_are_marked():
     assert cut.terminal[1, 1] and cut.terminal[3, 3] and cut.cell_glyph(1, 1) == "■"
     taxi_env = make_env(EnvConfig())  # the passenger at the destination: delivered, no step starts there
     assert terminal_states(taxi_env)[encode_state(taxi_env, (0, 0, 0, 0))]
+    # The cliff's goal: P lets steps start there, but every step into it ends (it read "→↓ -1.00").
+    ends = terminal_states(make_env(EnvConfig("CliffWalking-v1")))
+    assert ends[47] and not ends[36] and ends.sum() == 1
 
 
 def test_disagreements_with_the_optimum(taxi):

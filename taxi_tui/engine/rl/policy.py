@@ -112,7 +112,15 @@ def terminal_states(env: gym.Env) -> np.ndarray:
         for s in range(n):
             _, _, p, d = decode(s)
             ends[s] = ends[s] or p == d
-    return ends
+    # A state every step into ends on (the cliff's goal: P lets a step start there, none ever does).
+    entered, entered_live = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    for s in np.flatnonzero(~ends):
+        for a in table[s]:
+            for prob, s2, _, done in table[s][a]:
+                if prob > 0 and int(s2) != s:
+                    entered[s2] = True
+                    entered_live[s2] |= not done
+    return ends | (entered & ~entered_live)
 
 
 def policy_slice(env: gym.Env, q: np.ndarray, passenger: int | None = None, destination: int | None = None,
