@@ -39,6 +39,8 @@ def algorithm_pair(text: str) -> tuple[str, str]:
     names = tuple(part.strip() for part in text.split(","))
     if len(names) != 2 or not all(n in ALGORITHMS for n in names):
         raise argparse.ArgumentTypeError(f"expected two of {', '.join(ALGORITHMS)} separated by a comma, got {text!r}")
+    if names[0] == names[1]:  # the same seed and settings: two identical runs, nothing to compare
+        raise argparse.ArgumentTypeError(f"expected two different algorithms, got {names[0]} twice")
     return names
 
 

@@ -44,6 +44,8 @@ def test_the_cliff_lesson_learns_with_the_books_settings():
 def test_compare_takes_two_algorithms_and_prints_the_figures(capsys):
     assert algorithm_pair("sarsa, q-learning") == ("sarsa", "q-learning")
     refused = run_cli(capsys, "compare", "--algorithms", "sarsa")
+    twice = run_cli(capsys, "compare", "--algorithms", "sarsa,sarsa")
+    assert twice.returncode == 2 and "two different algorithms" in twice.stderr
     assert refused.returncode == 2 and "expected two of" in refused.stderr
     done = run_cli(capsys, "compare", "--algorithms", "expected-sarsa,q-learning", "--env", "CliffWalking-v1",
                    "--figures")
