@@ -20,6 +20,7 @@ from textual.widgets import DataTable, Header, SelectionList, Static
 from taxi_tui.engine.errors import SaveError, printable
 from taxi_tui.engine.files.saves import list_qtables
 from taxi_tui.engine.files.storage import QTable, load_qtable
+from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.rl.evaluate import Summary
 from taxi_tui.widgets.curves_plot import RunsPlot
@@ -37,10 +38,12 @@ def run_label(table: QTable) -> str:
     train = table.meta.train
     if train is None:
         return printable(table.name)[:24]
+    # Runs of other algorithms than Q-learning say which (two runs with the same settings told apart).
+    algorithm = "" if train.algorithm == DEFAULT_ALGORITHM else f" {ALGORITHM_LABELS.get(train.algorithm, '?')}"
     if train.preset:
         # From the file: escaped here, so the list, the legend and the table all show it as text.
-        return f"{printable(train.preset)[:24]} seed {train.seed}"
-    return f"a{train.alpha.describe()} g{train.gamma.describe()} e{train.epsilon.describe()}"[:28]
+        return f"{printable(train.preset)[:24]} seed {train.seed}{algorithm}"
+    return f"a{train.alpha.describe()} g{train.gamma.describe()} e{train.epsilon.describe()}"[:28] + algorithm
 
 
 def greedy_cell(summary: Summary) -> str:

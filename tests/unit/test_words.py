@@ -87,3 +87,16 @@ def test_the_fast_forward_count_covers_every_episode_finished_at_once(optimal_qt
     side.run_to_end()
     random, _ = side.results()
     assert side.fast_forwarded == int(random.steps.sum())  # none of them was shown
+
+
+def test_a_runs_label_names_its_algorithm_unless_it_is_q_learning(tmp_path):
+    from taxi_tui.engine.rl.qlearning import preset
+    from taxi_tui.engine.training import train_and_save
+    from taxi_tui.screens.curves import run_label
+
+    labels = {}
+    for algorithm in ("q-learning", "sarsa"):
+        config = replace(preset("fast", seed=0, episodes=5, algorithm=algorithm), preset=None)
+        table = train_and_save(config, tmp_path, path=tmp_path / f"{algorithm}.npz").table
+        labels[algorithm] = run_label(table)
+    assert labels["sarsa"] == labels["q-learning"] + " SARSA"  # the same settings, told apart
