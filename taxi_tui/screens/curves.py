@@ -59,18 +59,29 @@ def greedy_cell(summary: Summary) -> str:
     return f"{summary.mean_return:.2f} ± {half:.2f} (n={summary.eval_episodes})"
 
 
+def optimal_cell(summary: Summary) -> str:
+    """Start states where the greedy policy is optimal, else its share of the optimum's value."""
+    if summary.optimal_starts is not None:
+        return f"{summary.optimal_starts}/{summary.total_starts}"
+    if summary.attained is None:
+        return ""
+    return f"{summary.attained:.0%} of it" if summary.attained >= 0 else "a loss"
+
+
 def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
     train, summary = table.meta.train, table.meta.summary
-    cells = [label, "" if summary is None else greedy_cell(summary),
-             "" if summary is None else f"{summary.optimal_starts}/{summary.total_starts}"
-             if summary.optimal_starts is not None else "" if summary.attained is None
-             else f"{summary.attained:.0%} of it" if summary.attained >= 0 else "a loss",
+    cells = [label, "" if summary is None else greedy_cell(summary), "" if summary is None else optimal_cell(summary),
              "" if table.meta.episodes is None else f"{table.meta.episodes:,}"]
     if train is None:
         cells += ["", "", "", ""]
     else:
         cells += [train.alpha.describe(), train.gamma.describe(), train.epsilon.describe(), f"{train.q_init:g}"]
     return tuple(Text(printable(c)) for c in cells)
+
+
+def _option(table: QTable, index: int, picked: bool) -> tuple[Text, int, bool]:
+    """The table as an entry of the list to pick from."""
+    return Text(f"{run_label(table)}: {table.name}"), index, picked
 
 
 class CurvesScreen(Screen):
@@ -107,7 +118,7 @@ class CurvesScreen(Screen):
         self.folder = folder
         # The tables named on the command line (at most four) are read now, the folder's later.
         self.tables: list[QTable] = self._read(chosen)
-        self.chosen = {str(p) for p in chosen}
+        self.chosen = set(chosen)
         self.reading = True
 
     def _read(self, paths) -> list[QTable]:
@@ -124,15 +135,13 @@ class CurvesScreen(Screen):
     def _read_folder(self) -> None:
         # A class's saves folder can hold hundreds of tables: read in a thread, the newest first, so
         # the screen answers meanwhile (reading them all on the UI thread held its first frame).
-        known = {Path(p) for p in self.chosen}
-        paths = [p for p in list_qtables(self.folder) if p not in known][:MAX_LISTED]
+        paths = [p for p in list_qtables(self.folder) if p not in self.chosen][:MAX_LISTED]
         self.post_message(self.TablesRead(self._read(paths)))
 
     def compose(self) -> ComposeResult:
         yield Header()
         with Horizontal(id="curves-body"):
-            yield SelectionList[int](*((Text(f"{run_label(t)}: {t.name}"), i, True)
-                                       for i, t in enumerate(self.tables)), id="curves-pick")
+            yield SelectionList[int](*(_option(t, i, True) for i, t in enumerate(self.tables)), id="curves-pick")
             with Vertical(id="curves-right"):
                 yield RunsPlot(id="curves-plot")
                 yield DataTable(id="curves-runs", cursor_type="none", zebra_stripes=True)
@@ -158,8 +167,7 @@ class CurvesScreen(Screen):
         picker = self.query_one(SelectionList)
         first = len(self.tables)
         self.tables.extend(message.tables)
-        picker.add_options((Text(f"{run_label(t)}: {t.name}"), first + i, False)
-                           for i, t in enumerate(message.tables))
+        picker.add_options(_option(t, first + i, False) for i, t in enumerate(message.tables))
         self._set_optimum()
         self._show()
 
