@@ -22,7 +22,8 @@ def policy_scene(view: MapView, grid: GridMap, title: str, pal: Palette) -> Scen
     """``view`` on ``grid``, ``title`` above it and the colour scale under it."""
     cell = cell_size(grid)
     cut = view.cut
-    marks = MARKS.format(pickup=pickup_words(cut.names)) + ("; * not optimal" if view.differs is not None else "")
+    marks = MARKS.format(pickup=pickup_words(cut.names))
+    marks += "; * not optimal" if view.differs is not None else ""
     texts = ((title, TITLE), (cut.title(), SUBTITLE), (marks, NOTE))
     width = int(max(2 * MARGIN + grid.cols * cell, SCALE_WIDTH, *(2 * MARGIN + text_width(t, size) for t, size in texts)))
     scene = Scene(width, int(HEADER + grid.rows * cell + FOOTER), pal["background"])

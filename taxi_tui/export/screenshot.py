@@ -6,10 +6,8 @@ from __future__ import annotations
 from datetime import datetime
 from pathlib import Path
 
-from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.atomic import NameTaken
-from taxi_tui.engine.files.reading import describe_os_error
-from taxi_tui.export.files import ExportError, write_text_picture
+from taxi_tui.export.files import write_text_picture
 
 
 def screenshot_name(screen: str, when: datetime) -> str:
@@ -25,15 +23,11 @@ def save_screenshot_svg(svg: str, folder: Path, screen: str, when: datetime | No
         ExportError: when it cannot be written (with the reason, in one line).
     """
     base = screenshot_name(screen, when or datetime.now())
-    try:  # the saves folder is the app's own: made on its first save, as for tables and replays
-        Path(folder).mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ExportError(f"cannot write into {printable(folder)}: {describe_os_error(exc)}") from None
     path, n = Path(folder) / base, 2
     while True:
         try:
             # Two presses within a second must not overwrite the first picture.
-            return write_text_picture(path, svg, overwrite=False)
+            return write_text_picture(path, svg, overwrite=False, make_folder=True)
         except NameTaken:
             path = Path(folder) / f"{base.removesuffix('.svg')}-{n}.svg"
             n += 1
