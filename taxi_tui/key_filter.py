@@ -4,7 +4,8 @@ of working off a backlog, and the ways out (q, escape) always get through."""
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 from textual import events
@@ -49,6 +50,20 @@ class KeyStormFilter:
         #: When the newest key was made, and how many stale keys were dropped.
         self.newest = 0.0
         self.dropped = 0
+        #: Keys made within this span are kept, however late (see :meth:`keeping`).
+        self.kept = (0.0, -1.0)
+
+    @contextmanager
+    def keeping(self) -> Iterator[None]:
+        """Keep the keys made while the block runs: they wait for work the app does on purpose
+        (making the env before the first step), not for a storm to pass. A student who pressed an
+        arrow as the board appeared lost it: it waited over ``stale_seconds`` with the next behind."""
+        start = self.clock() if self.clock is not None else 0.0
+        try:
+            yield
+        finally:
+            if self.clock is not None:
+                self.kept = (start, self.clock())
 
     def posted(self, key: events.Key) -> None:
         """Note ``key`` as it is posted (on the driver's thread)."""
@@ -57,6 +72,8 @@ class KeyStormFilter:
     def drops(self, key: events.Key) -> bool:
         """Whether ``key``, whose turn has come, is stale (and counted as dropped)."""
         if self.clock is None or key.is_forwarded or key.key in NEVER_DROPPED:
+            return False
+        if self.kept[0] <= key.time <= self.kept[1]:
             return False
         if self.newest > key.time and self.clock() - key.time > self.stale_seconds:
             self.dropped += 1

@@ -8,6 +8,7 @@ draws the map and edits the state; the screen shows its frames and adds the driv
 
 from __future__ import annotations
 
+from contextlib import nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -79,6 +80,12 @@ def save_episode(s: DriveSession, saves: Path) -> Path:
     replay = replay_from_episode(s.episode, s.driver, s.qtable, drivers=s.drivers,
                                  epsilon=s.epsilon if "epsilon" in s.drivers else None, agent_seed=s.agent_seed)
     return save_replay(replay, saves)
+
+
+def _keeping_keys(app):
+    """The app's key filter keeping the keys made meanwhile (nothing, in an app without one)."""
+    key_filter = getattr(app, "key_filter", None)
+    return key_filter.keeping() if key_filter is not None else nullcontext()
 
 
 class DriveScreen(TaxiScreen):
@@ -156,9 +163,9 @@ class DriveScreen(TaxiScreen):
         self.call_after_refresh(self._start)
 
     def _start(self) -> None:
-        """After the first frame (what is known without the env), open a deferred session (keys
-        pressed before wait in the queue, or open it themselves), show it, start what starts with it."""
-        self.session.open()
+        """After the first frame, open the deferred session, show it, start what starts with it."""
+        with _keeping_keys(self.app):  # keys pressed meanwhile wait in the queue: the student's, not a storm's
+            self.session.open()
         self._show()
         if self.qtable_note:
             self.notify(self.qtable_note[0].upper() + self.qtable_note[1:], title="Q-table", timeout=6)

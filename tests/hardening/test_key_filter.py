@@ -8,7 +8,12 @@ from pathlib import Path
 import pytest
 from textual import events
 
-from taxi_tui.key_filter import NEVER_DROPPED, STALE_KEY_SECONDS, KeyStormFilter, message_clock
+from taxi_tui.key_filter import (
+    NEVER_DROPPED,
+    STALE_KEY_SECONDS,
+    KeyStormFilter,
+    message_clock,
+)
 
 PACKAGE = Path(__file__).resolve().parents[2] / "taxi_tui"
 
@@ -83,3 +88,22 @@ def test_no_module_imports_textual_s_private_modules():
         for line in path.read_text().splitlines():
             stripped = line.strip()
             assert not stripped.startswith(("from textual._", "import textual._")), f"{path}: {stripped}"
+
+
+def test_keys_made_while_the_app_made_its_env_are_kept_however_late():
+    """The drive screen makes its env after the first frame: a key pressed as the board appeared
+    waited through it, with the next key behind, and was dropped as a storm's (a served tab lost it)."""
+    clock = FakeClock()
+    clock.now = 100.0
+    keys = KeyStormFilter(clock)
+    with keys.keeping():
+        early, next_one = key("down", 100.1), key("up", 100.4)
+        keys.posted(early)
+        keys.posted(next_one)
+        clock.now = 101.5  # the env took over a second to make
+    assert not keys.drops(early) and keys.dropped == 0
+    later, behind = key("down", 102.0), key("up", 102.1)
+    keys.posted(later)
+    keys.posted(behind)
+    clock.now = 102.0 + STALE_KEY_SECONDS + 0.01
+    assert keys.drops(later)  # after it, a stale key with newer ones behind is a storm's again
