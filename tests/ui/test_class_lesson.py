@@ -66,6 +66,8 @@ async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(mak
         app.screen.query_one(Input).value = "Ana\x1b[31m"
         await pilot.press("enter")
         await wait_for(pilot, lambda: app.screen is screen and screen.index == 2, "the presenter's page")
+        # The bar says the name at its next poll (a quarter of a second).
+        await wait_for(pilot, lambda: "Ana [31m · following" in bar_text(screen), "the name on the bar")
         assert db.name(student) == "Ana [31m" and "Ana [31m · following the teacher" in bar_text(screen)
         # The presenter's keys do nothing on a student's tab.
         await pilot.press("a", "c")
