@@ -98,5 +98,13 @@ class HyperFigures(Vertical):
         plot = RunsPlot(optimum=self.optimum, classes="lesson-curves")
         plot.runs = tuple((label, run.curves) for label, run in self.runs)
         yield plot
-        colours = RunsPlot.colours_of(self.app.theme_variables, len(self.runs))
-        yield Static(hyper_table(self.runs, colours), classes="lesson-figures")
+        self._legend = Static(self._table(), classes="lesson-figures")
+        yield self._legend
+
+    def on_mount(self) -> None:
+        # The table names each run in its line's colour: it follows a theme change as the plot does
+        # (built in one theme and shown in another, the names kept the old theme's colours).
+        self.app.theme_changed_signal.subscribe(self, lambda _theme: self._legend.update(self._table()))
+
+    def _table(self) -> Table:
+        return hyper_table(self.runs, RunsPlot.colours_of(self.app.theme_variables, len(self.runs)))
