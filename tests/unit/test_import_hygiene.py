@@ -17,10 +17,10 @@ def imported_after(code: str) -> set[str]:
     return set(out.stdout.split())
 
 
-#: Every engine module but the two that exist to run numba.
+#: Every engine module but those that exist to run numba (the planners' kernel gets numba from ``kernel``).
 PURE = sorted(
     ".".join(p.relative_to(ENGINE).with_suffix("").parts)
-    for p in ENGINE.rglob("*.py") if p.stem not in ("__init__", "kernel", "bulk")
+    for p in ENGINE.rglob("*.py") if p.stem not in ("__init__", "kernel", "planning_kernel", "bulk")
 )
 
 

@@ -45,19 +45,12 @@ class _Kernel:
 
     def __init__(self, model: Model, q: np.ndarray, config: TrainConfig, env_rng, agent, last: int,
                  tables: np.ndarray | None, learned: LearnedModel | None) -> None:
-        from taxi_tui.engine.rl.kernel import run_episodes  # numba: only when a compiled run starts
-
         if config.algorithm == "double-q" and tables is None:
             raise TaxiTuiError("double-q needs its two tables")
         if config.algorithm in PLANNERS and learned is None:
             raise TaxiTuiError(f"{config.algorithm} needs its learned model")
-        self.fn, self.model, self.q, self.env_rng, self.agent = run_episodes, model, q, env_rng, agent
-        self.algorithm = KERNEL_CODES[config.algorithm]
-        # The kernel takes one array type: an empty pair where the algorithm keeps a single table,
-        # a model of one pair where it does not plan.
-        self.tables = np.zeros((2, 0, 0)) if tables is None else tables
-        self.learned = (learned or LearnedModel(1, 1)).arrays()
-        self.plan = (config.fresh_value(), config.plan_steps, config.threshold)
+        self.model, self.q, self.env_rng, self.agent = model, q, env_rng, agent
+        self.fn, self.learner = _entry(config, tables, learned)
         # 0 means no time limit; the kernel counts steps, so give it a bound it never reaches.
         self.max_steps = config.env.time_limit() or np.iinfo(np.int64).max
         self.schedules = config.schedule_arrays()
@@ -69,10 +62,29 @@ class _Kernel:
     def run(self, ep: int, end: int, env_limit: int) -> tuple[int, int, int]:
         """Episodes ``ep .. end - 1``, at most ``env_limit`` env steps: (env steps, episodes, planning updates)."""
         m = self.model
-        return self.fn(m.next_states, m.cumprobs, m.n_outcomes, m.rewards, m.terminated, m.initial_cum, self.q,
-                       self.algorithm, self.tables, *self.schedules, ep, end, self.max_steps, self.penalty,
-                       self.env_rng, self.agent, self.steps, self.returns, self.penalties, self.learned, *self.plan,
-                       env_limit)
+        env = (m.next_states, m.cumprobs, m.n_outcomes, m.rewards, m.terminated, m.initial_cum)
+        return self.fn(env, self.q, *self.learner, self.schedules, ep, end, self.max_steps, self.penalty,
+                       self.env_rng, self.agent, (self.steps, self.returns, self.penalties), env_limit)
+
+
+def _entry(config: TrainConfig, tables: np.ndarray | None, learned: LearnedModel | None) -> tuple:
+    """The kernel's entry point for ``config``'s family and the arguments of its own it takes.
+
+    Each family's is imported (and so compiled) only when it runs: a model-free run never
+    compiles the planners' model and queue, nor a Dyna-Q run prioritized sweeping's heap.
+    """
+    if config.algorithm == "dyna-q":
+        from taxi_tui.engine.rl.planning_kernel import run_dyna_q
+
+        return run_dyna_q, (learned.arrays(), config.fresh_value(), config.plan_steps)
+    if config.algorithm == "prioritized-sweeping":
+        from taxi_tui.engine.rl.planning_kernel import run_sweeping
+
+        return run_sweeping, (learned.arrays(), config.fresh_value(), config.plan_steps, config.threshold)
+    from taxi_tui.engine.rl.kernel import run_episodes  # numba: only when a compiled run starts
+
+    # The kernel takes one array type: an empty pair where the algorithm keeps a single table.
+    return run_episodes, (KERNEL_CODES[config.algorithm], np.zeros((2, 0, 0)) if tables is None else tables)
 
 
 def run_compiled(

@@ -1,4 +1,5 @@
-"""The compiled inner loop of the bulk trainer; the only module that imports numba.
+"""The compiled inner loop of the bulk trainer and the model-free learners; the only module that
+imports numba (:mod:`~taxi_tui.engine.rl.planning_kernel` compiles the planners with its ``compiled``).
 
 It replays exactly what :class:`~taxi_tui.engine.rl.qlearning.StepLearner` does through
 ``env.step``, on the compiled model. numba draws from the very ``np.random.Generator`` objects it
@@ -7,6 +8,10 @@ the agent's one per action chosen (SARSA's a' included) plus Double Q's coin per
 per Dyna-Q planning update, just as ``reset``/``step``, ``choose_action``,
 :class:`~taxi_tui.engine.rl.qlearning.StepLearner` and :mod:`~taxi_tui.engine.rl.planning` do:
 both trainers give the same Q-table for the same seed.
+
+Each family of algorithms has its own entry point, so a run compiles only its own: the episode
+loop (:func:`episodes`) takes the family's learner as an argument and numba compiles one copy of it
+per learner; a model-free run never compiles the planners' model and queue.
 """
 
 from __future__ import annotations
@@ -27,10 +32,16 @@ def _cache_dir() -> None:
 _cache_dir()
 
 import numba  # noqa: E402
-import numpy as np
+
+#: How every kernel function is compiled: cached on disk, and free of the GIL (the UI keeps drawing).
+compiled = numba.njit(cache=True, nogil=True)
+#: The episode loop and the learners are inlined into each entry point: a learner handed to the loop
+#: is then a call numba resolves there (a dispatcher passed on as a value is a pointer, which keeps
+#: the entry out of the cache), and one function compiles faster than three.
+inlined = numba.njit(cache=True, nogil=True, inline="always")
 
 
-@numba.njit(cache=True, nogil=True)
+@compiled
 def _choose(q, s, eps, u):  # pragma: no cover - compiled
     """``agents.choose_action`` on row ``s``: the action for the uniform draw ``u``."""
     n_actions = q.shape[1]
@@ -60,8 +71,8 @@ def _choose(q, s, eps, u):  # pragma: no cover - compiled
     return a
 
 
-@numba.njit(cache=True, nogil=True)
-def _row_max(q, s):  # pragma: no cover - compiled
+@compiled
+def row_max(q, s):  # pragma: no cover - compiled
     best = q[s, 0]
     for b in range(1, q.shape[1]):
         if q[s, b] > best:
@@ -69,7 +80,7 @@ def _row_max(q, s):  # pragma: no cover - compiled
     return best
 
 
-@numba.njit(cache=True, nogil=True)
+@compiled
 def _first_argmax(q, s):  # pragma: no cover - compiled
     a = 0
     for b in range(1, q.shape[1]):
@@ -78,211 +89,43 @@ def _first_argmax(q, s):  # pragma: no cover - compiled
     return a
 
 
-@numba.njit(cache=True, nogil=True)
-def _target(q, counts, nexts, rews, terms, n_out, totals, s, a, gamma):  # pragma: no cover - compiled
-    """``LearnedModel.target``: the outcomes seen of (s, a), weighted by their counts."""
-    total = totals[s, a]
-    value = 0.0
-    for k in range(n_out[s, a]):
-        nxt = 0.0
-        if not terms[s, a, k]:
-            nxt = _row_max(q, nexts[s, a, k])
-        value += (counts[s, a, k] / total) * (rews[s, a, k] + gamma * nxt)
-    return value
+@inlined
+def _start_state(initial_cum, u):  # pragma: no cover - compiled
+    """The first state whose running probability exceeds ``u`` (binary search; 0 if none, as argmax)."""
+    n_states = initial_cum.shape[0]
+    lo = 0
+    hi = n_states
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if initial_cum[mid] > u:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo if lo < n_states else 0
 
 
-@numba.njit(cache=True, nogil=True)
-def _observe(lm, n_actions, s, a, r, s2, term):  # pragma: no cover - compiled
-    """``LearnedModel.observe`` (the width is the env table's: it never runs out)."""
-    counts, nexts, rews, terms, n_out, totals, seen, head, nxt_link, link_pair, _, sizes = lm
-    n = n_out[s, a]
-    k = -1
-    for j in range(n):
-        if nexts[s, a, j] == s2 and rews[s, a, j] == r and terms[s, a, j] == term:
-            k = j
-            break
-    if k < 0:
-        k = n
-        nexts[s, a, k] = s2
-        rews[s, a, k] = r
-        terms[s, a, k] = term
-        n_out[s, a] = n + 1
-        linked = False
-        for j in range(n):
-            if nexts[s, a, j] == s2:
-                linked = True
-        if not linked:
-            link = sizes[1]
-            link_pair[link] = s * n_actions + a
-            nxt_link[link] = head[s2]
-            head[s2] = link
-            sizes[1] = link + 1
-    if totals[s, a] == 0:
-        seen[sizes[0]] = s * n_actions + a
-        sizes[0] += 1
-    counts[s, a, k] += 1
-    totals[s, a] += 1
+@inlined
+def episodes(learn, ctx, env, q, schedules, ep_start, ep_end, max_steps, penalty, env_rng, agent_rng, out,
+             env_limit):  # pragma: no cover - compiled
+    """Train episodes ``ep_start..ep_end`` in place with ``learn``, stopping once ``env_limit`` env
+    steps are taken (the episode under way ends there); returns (env steps, episodes run, planning updates).
 
-
-@numba.njit(cache=True, nogil=True)
-def _before(priority, i, j):  # pragma: no cover - compiled
-    """Whether pair ``i`` pops before ``j``: a higher priority, or the lower number among equals
-    (the order of ``np.argmax`` over the priorities)."""
-    return priority[i] > priority[j] or (priority[i] == priority[j] and i < j)
-
-
-@numba.njit(cache=True, nogil=True)
-def _swap(heap, where, i, j):  # pragma: no cover - compiled
-    """Swap heap slots ``i`` and ``j``, keeping ``where`` (each pair's slot) right."""
-    heap[i], heap[j] = heap[j], heap[i]
-    where[heap[i]] = i
-    where[heap[j]] = j
-
-
-@numba.njit(cache=True, nogil=True)
-def _sift_up(heap, where, priority, i):  # pragma: no cover - compiled
-    while i > 0:
-        parent = (i - 1) // 2
-        if not _before(priority, heap[i], heap[parent]):
-            break
-        _swap(heap, where, i, parent)
-        i = parent
-
-
-@numba.njit(cache=True, nogil=True)
-def _sift_down(heap, where, priority, i, size):  # pragma: no cover - compiled
-    while True:
-        best = i
-        for c in (2 * i + 1, 2 * i + 2):
-            if c < size and _before(priority, heap[c], heap[best]):
-                best = c
-        if best == i:
-            break
-        _swap(heap, where, i, best)
-        i = best
-
-
-@numba.njit(cache=True, nogil=True)
-def _queue(q, lm, heap, where, n_actions, pair, gamma, theta):  # pragma: no cover - compiled
-    """``LearnedModel.queue``, keeping the heap in order."""
-    counts, nexts, rews, terms, n_out, totals, _, _, _, _, priority, sizes = lm
-    s = pair // n_actions
-    a = pair - s * n_actions
-    p = abs(_target(q, counts, nexts, rews, terms, n_out, totals, s, a, gamma) - q[s, a])
-    if p > theta:
-        if priority[pair] == 0.0:
-            where[pair] = sizes[2]
-            heap[sizes[2]] = pair
-            sizes[2] += 1
-        if p > priority[pair]:
-            priority[pair] = p
-            _sift_up(heap, where, priority, where[pair])
-
-
-@numba.njit(cache=True, nogil=True)
-def _queue_predecessors(q, lm, heap, where, n_actions, state, gamma, theta):  # pragma: no cover - compiled
-    head, nxt_link, link_pair = lm[7], lm[8], lm[9]
-    link = head[state]
-    while link >= 0:
-        _queue(q, lm, heap, where, n_actions, link_pair[link], gamma, theta)
-        link = nxt_link[link]
-
-
-@numba.njit(cache=True, nogil=True)
-def _pop(lm, heap, where):  # pragma: no cover - compiled
-    priority, sizes = lm[10], lm[11]
-    pair = heap[0]
-    size = sizes[2] - 1
-    heap[0] = heap[size]
-    where[heap[0]] = 0
-    sizes[2] = size
-    priority[pair] = 0.0
-    where[pair] = -1
-    _sift_down(heap, where, priority, 0, size)
-    return pair
-
-
-@numba.njit(cache=True, nogil=True)
-def _plan(q, lm, heap, where, algorithm, s, a, alpha, gamma, steps, theta, agent_rng):  # pragma: no cover - compiled
-    """``planning.plan`` without its record: the planning updates made."""
-    counts, nexts, rews, terms, n_out, totals, seen, _, _, _, _, sizes = lm
-    n_actions = q.shape[1]
-    done = 0
-    if algorithm == 4:
-        for _ in range(steps):
-            i = int(agent_rng.random() * sizes[0])
-            pair = seen[min(i, sizes[0] - 1)]
-            ps = pair // n_actions
-            pa = pair - ps * n_actions
-            q[ps, pa] = (1.0 - alpha) * q[ps, pa] + alpha * _target(q, counts, nexts, rews, terms, n_out, totals,
-                                                                    ps, pa, gamma)
-            done += 1
-        return done
-    _queue(q, lm, heap, where, n_actions, s * n_actions + a, gamma, theta)
-    _queue_predecessors(q, lm, heap, where, n_actions, s, gamma, theta)
-    while done < steps and sizes[2] > 0:
-        pair = _pop(lm, heap, where)
-        ps = pair // n_actions
-        pa = pair - ps * n_actions
-        q[ps, pa] = (1.0 - alpha) * q[ps, pa] + alpha * _target(q, counts, nexts, rews, terms, n_out, totals,
-                                                                ps, pa, gamma)
-        done += 1
-        _queue_predecessors(q, lm, heap, where, n_actions, ps, gamma, theta)
-    return done
-
-
-@numba.njit(cache=True, nogil=True)
-def _heapify(lm, heap, where):  # pragma: no cover - compiled
-    """The heap of the pairs queued (the step-wise learner keeps only their priorities)."""
-    priority, sizes = lm[10], lm[11]
-    size = 0
-    for pair in range(priority.shape[0]):
-        where[pair] = -1
-        if priority[pair] > 0.0:
-            heap[size] = pair
-            where[pair] = size
-            size += 1
-    sizes[2] = size
-    for i in range(size // 2 - 1, -1, -1):
-        _sift_down(heap, where, priority, i, size)
-
-
-@numba.njit(cache=True, nogil=True)
-def run_episodes(
-    next_states, cumprobs, n_outcomes, rewards, terminated, initial_cum,
-    q, algorithm, tables, alphas, gammas, epsilons, ep_start, ep_end, max_steps, penalty,
-    env_rng, agent_rng, out_steps, out_returns, out_penalties,
-    lm, fresh, plan_steps, theta, env_limit,
-):  # pragma: no cover - compiled
-    """Train episodes ``ep_start..ep_end`` in place, stopping once ``env_limit`` env steps are taken
-    (the episode under way ends there); returns (env steps, episodes run, planning updates).
-
-    ``algorithm`` is a code of ``algorithms.KERNEL_CODES`` (0 Q-learning, 1 SARSA, 2 Expected
-    SARSA, 3 Double Q, 4 Dyna-Q, 5 prioritized sweeping); ``tables`` are Double Q's two (``q``
-    kept their mean), ``lm`` the planners' ``LearnedModel.arrays()``, unused otherwise; ``fresh``
-    (not NaN) is where a planner's first update of a pair starts.
+    ``env`` is the compiled model's arrays (next states, cumulative probabilities, outcome counts,
+    rewards, terminated, the start states' cumulative probabilities), ``schedules`` the per-episode
+    alphas, gammas and epsilons, ``out`` the per-episode steps, returns and penalties written.
+    ``learn(q, ctx, s, a, r, s2, term, alpha, gamma, eps, agent_rng)`` makes one real step's update
+    with the family's own ``ctx`` and returns (the next action when it drew one, else -1;
+    planning updates made).
     """
-    n_states, n_actions = q.shape
+    next_states, cumprobs, n_outcomes, rewards, terminated, initial_cum = env
+    alphas, gammas, epsilons = schedules
+    out_steps, out_returns, out_penalties = out
     total = 0
     planned = 0
-    heap = np.zeros(lm[10].shape[0], np.int64)
-    where = np.zeros(lm[10].shape[0], np.int64)
-    if algorithm == 5:
-        _heapify(lm, heap, where)
     for ep in range(ep_start, ep_end):
         if total >= env_limit:
             return total, ep - ep_start, planned
-        u = env_rng.random()
-        # First state whose running probability exceeds u (binary search; 0 if none, as argmax).
-        lo = 0
-        hi = n_states
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if initial_cum[mid] > u:
-                hi = mid
-            else:
-                lo = mid + 1
-        s = lo if lo < n_states else 0
+        s = _start_state(initial_cum, env_rng.random())
         alpha = alphas[ep]
         gamma = gammas[ep]
         eps = epsilons[ep]
@@ -305,35 +148,8 @@ def run_episodes(
             s2 = next_states[s, a, k]
             r = rewards[s, a, k]
             term = terminated[s, a, k]
-            a2 = -1
-            nxt = 0.0
-            if algorithm >= 4:
-                old = fresh if lm[5][s, a] == 0 and not np.isnan(fresh) else q[s, a]
-                if not term:
-                    nxt = _row_max(q, s2)
-                q[s, a] = (1.0 - alpha) * old + alpha * (r + gamma * nxt)
-                _observe(lm, n_actions, s, a, r, s2, term)
-                planned += _plan(q, lm, heap, where, algorithm, s, a, alpha, gamma, plan_steps, theta, agent_rng)
-            elif algorithm == 3:
-                mine = 0 if agent_rng.random() < 0.5 else 1
-                if not term:
-                    nxt = tables[1 - mine, s2, _first_argmax(tables[mine], s2)]
-                tables[mine, s, a] = (1.0 - alpha) * tables[mine, s, a] + alpha * (r + gamma * nxt)
-                q[s, a] = 0.5 * (tables[0, s, a] + tables[1, s, a])
-            else:
-                if not term:
-                    if algorithm == 0:
-                        nxt = _row_max(q, s2)
-                    elif algorithm == 1:
-                        a2 = _choose(q, s2, eps, agent_rng.random())
-                        nxt = q[s2, a2]
-                    else:
-                        mean = 0.0
-                        for b in range(n_actions):
-                            mean += q[s2, b]
-                        mean = mean / n_actions
-                        nxt = eps * mean + (1.0 - eps) * _row_max(q, s2)
-                q[s, a] = (1.0 - alpha) * q[s, a] + alpha * (r + gamma * nxt)
+            a2, plans = learn(q, ctx, s, a, r, s2, term, alpha, gamma, eps, agent_rng)
+            planned += plans
             t += 1
             ret += r
             if r == penalty:
@@ -347,3 +163,43 @@ def run_episodes(
         out_penalties[ep] = pen
         total += t
     return total, ep_end - ep_start, planned
+
+
+@inlined
+def _model_free(q, ctx, s, a, r, s2, term, alpha, gamma, eps, agent_rng):  # pragma: no cover - compiled
+    """One real step of Q-learning (0), SARSA (1), Expected SARSA (2) or Double Q (3); ``ctx`` is
+    (the algorithm's code, Double Q's two tables, whose mean ``q`` keeps)."""
+    algorithm, tables = ctx
+    n_actions = q.shape[1]
+    a2 = -1
+    nxt = 0.0
+    if algorithm == 3:
+        mine = 0 if agent_rng.random() < 0.5 else 1
+        if not term:
+            nxt = tables[1 - mine, s2, _first_argmax(tables[mine], s2)]
+        tables[mine, s, a] = (1.0 - alpha) * tables[mine, s, a] + alpha * (r + gamma * nxt)
+        q[s, a] = 0.5 * (tables[0, s, a] + tables[1, s, a])
+        return a2, 0
+    if not term:
+        if algorithm == 0:
+            nxt = row_max(q, s2)
+        elif algorithm == 1:
+            a2 = _choose(q, s2, eps, agent_rng.random())
+            nxt = q[s2, a2]
+        else:
+            mean = 0.0
+            for b in range(n_actions):
+                mean += q[s2, b]
+            mean = mean / n_actions
+            nxt = eps * mean + (1.0 - eps) * row_max(q, s2)
+    q[s, a] = (1.0 - alpha) * q[s, a] + alpha * (r + gamma * nxt)
+    return a2, 0
+
+
+@compiled
+def run_episodes(env, q, algorithm, tables, schedules, ep_start, ep_end, max_steps, penalty, env_rng, agent_rng,
+                 out, env_limit):  # pragma: no cover - compiled
+    """:func:`episodes` for the model-free algorithms; ``algorithm`` is a code of
+    ``algorithms.KERNEL_CODES`` below 4, ``tables`` Double Q's two (an empty pair for the others)."""
+    return episodes(_model_free, (algorithm, tables), env, q, schedules, ep_start, ep_end, max_steps, penalty,
+                    env_rng, agent_rng, out, env_limit)
