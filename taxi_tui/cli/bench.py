@@ -15,13 +15,18 @@ from taxi_tui.cli.output import print_json
 from taxi_tui.cli.train import add_algorithm_option
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES
 
+#: The kernel's families, each compiled by its own entry point: (label, the algorithm compiled).
+COMPILE_FAMILIES = (("model-free", "q-learning"), ("dyna-q", "dyna-q"), ("prioritized sweeping", "prioritized-sweeping"))
+
+# One process compiles the families one after the other, as a user's runs would: each figure is
+# what that family adds, its shared helpers (the episode loop's) being compiled by the first.
 _COMPILE_PROBE = """
-import json, time
+import json, sys, time
 t0 = time.perf_counter()
 import numba
 t1 = time.perf_counter()
 from taxi_tui.engine.rl.bulk import warm_up
-print(json.dumps({"import_numba": t1 - t0, "compile": warm_up()}))
+print(json.dumps({"import_numba": t1 - t0, **{name: warm_up(name) for name in sys.argv[1:]}}))
 """
 
 
@@ -107,15 +112,21 @@ def bulk_run(episodes: int, repeats: int = 3, algorithm: str = "q-learning") -> 
 
 
 def compile_times() -> dict:
-    """First compile and cached load of the kernel, each in a fresh process with an empty cache."""
+    """First compile of each kernel family (in one fresh process with an empty cache), then their
+    cached load (in another). ``first``/``cached`` keep ``compile`` (the model-free kernel's) and
+    ``import_numba``; ``families`` holds each family's seconds by label."""
+    algorithms = [algorithm for _, algorithm in COMPILE_FAMILIES]
     with tempfile.TemporaryDirectory(prefix="taxi-tui-numba-") as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         runs = []
         for _ in range(2):
-            out = subprocess.run([sys.executable, "-c", _COMPILE_PROBE], env=env, capture_output=True,
+            out = subprocess.run([sys.executable, "-c", _COMPILE_PROBE, *algorithms], env=env, capture_output=True,
                                  text=True, check=True)
             runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
-    return {"first": runs[0], "cached": runs[1]}
+    first, cached = ({"import_numba": run["import_numba"], "compile": run["q-learning"]} for run in runs)
+    families = {label: {"first": runs[0][algorithm], "cached": runs[1][algorithm]}
+                for label, algorithm in COMPILE_FAMILIES}
+    return {"first": first, "cached": cached, "families": families}
 
 
 def run(args: argparse.Namespace) -> int:
@@ -179,6 +190,8 @@ def _print_report(data: dict) -> None:
     first, cached = compiled["first"], compiled["cached"]
     print(f"kernel: first compile {first['compile']:.2f} s (+ numba import {first['import_numba']:.2f} s), "
           f"cached load {cached['compile']:.2f} s (+ import {cached['import_numba']:.2f} s)")
+    print("kernel: first compile by family, each after the one before (cached load): " + ", ".join(
+        f"{label} {row['first']:.2f} s ({row['cached']:.2f} s)" for label, row in compiled["families"].items()))
     if "ui" in data:
         from taxi_tui.cli.bench_ui import format_ui
 

@@ -139,3 +139,5 @@ def test_bench_json_runs_both_loops(capsys):
     assert data["ratio"] > 1
     assert data["tutorial_loop"]["env_steps"] > 0 and data["bulk"]["episodes"] == 2000
     assert data["compile"]["first"]["compile"] > 0 and data["compile"]["cached"]["compile"] > 0
+    assert all(row["first"] > 0 and row["cached"] > 0 for row in data["compile"]["families"].values())
+    assert set(data["compile"]["families"]) == {"model-free", "dyna-q", "prioritized sweeping"}

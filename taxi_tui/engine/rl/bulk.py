@@ -198,8 +198,8 @@ def check_exact(config: TrainConfig) -> None:
         )
 
 
-def warm_up() -> float:
-    """Compile (or load from cache) the kernel on a tiny run; return the seconds it took."""
+def warm_up(algorithm: str = "q-learning") -> float:
+    """Compile (or load from cache) ``algorithm``'s kernel on a tiny run; return the seconds it took."""
     t0 = time.perf_counter()
-    train_bulk(TrainConfig(env=EnvConfig(), episodes=2, seed=0))
+    train_bulk(TrainConfig(env=EnvConfig(), episodes=2, seed=0, algorithm=algorithm))
     return time.perf_counter() - t0

@@ -37,7 +37,9 @@ import numba  # noqa: E402
 compiled = numba.njit(cache=True, nogil=True)
 #: The episode loop and the learners are inlined into each entry point: a learner handed to the loop
 #: is then a call numba resolves there (a dispatcher passed on as a value is a pointer, which keeps
-#: the entry out of the cache), and one function compiles faster than three.
+#: the entry out of the cache). Helpers called from one place are inlined too: numba optimises
+#: each compiled function on its own, so fewer of them compile faster (and those called from many
+#: places stay compiled once, which is faster than inlining each copy).
 inlined = numba.njit(cache=True, nogil=True, inline="always")
 
 

@@ -24,7 +24,7 @@ def _target(q, counts, nexts, rews, terms, n_out, totals, s, a, gamma):  # pragm
     return value
 
 
-@compiled
+@inlined
 def _observe(lm, n_actions, s, a, r, s2, term):  # pragma: no cover - compiled
     """``LearnedModel.observe`` (the width is the env table's: it never runs out)."""
     counts, nexts, rews, terms, n_out, totals, seen, head, nxt_link, link_pair, _, sizes = lm
@@ -72,7 +72,7 @@ def _swap(heap, where, i, j):  # pragma: no cover - compiled
     where[heap[j]] = j
 
 
-@compiled
+@inlined
 def _sift_up(heap, where, priority, i):  # pragma: no cover - compiled
     while i > 0:
         parent = (i - 1) // 2
@@ -121,7 +121,7 @@ def _queue_predecessors(q, lm, heap, where, n_actions, state, gamma, theta):  # 
         link = nxt_link[link]
 
 
-@compiled
+@inlined
 def _pop(lm, heap, where):  # pragma: no cover - compiled
     priority, sizes = lm[10], lm[11]
     pair = heap[0]
@@ -135,7 +135,7 @@ def _pop(lm, heap, where):  # pragma: no cover - compiled
     return pair
 
 
-@compiled
+@inlined
 def _backup(q, lm, pair, alpha, gamma):  # pragma: no cover - compiled
     """One planning update of ``pair`` on the model's target; returns its state."""
     counts, nexts, rews, terms, n_out, totals = lm[:6]
@@ -146,7 +146,7 @@ def _backup(q, lm, pair, alpha, gamma):  # pragma: no cover - compiled
     return ps
 
 
-@compiled
+@inlined
 def _real_update(q, lm, fresh, s, a, r, s2, term, alpha, gamma):  # pragma: no cover - compiled
     """``planning.real_update``: Q-learning's update of the real step, then the step into the model."""
     old = fresh if lm[5][s, a] == 0 and not np.isnan(fresh) else q[s, a]
@@ -188,7 +188,7 @@ def _sweeping(q, ctx, s, a, r, s2, term, alpha, gamma, eps, agent_rng):  # pragm
     return -1, done
 
 
-@compiled
+@inlined
 def _heapify(lm, heap, where):  # pragma: no cover - compiled
     """The heap of the pairs queued (the step-wise learner keeps only their priorities)."""
     priority, sizes = lm[10], lm[11]
