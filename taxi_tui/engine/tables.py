@@ -12,6 +12,7 @@ from taxi_tui.engine.rl.envs import describe_env, penalty_names
 from taxi_tui.engine.rl.evaluate import Summary
 
 if TYPE_CHECKING:  # the search module (process pools) and the pipeline are not needed to format them
+    from taxi_tui.engine.files.storage import TableMeta
     from taxi_tui.engine.rl.planning import PlanningStats
     from taxi_tui.engine.rl.qlearning import TrainConfig
     from taxi_tui.engine.rl.search import SearchRow
@@ -65,6 +66,20 @@ def planning_rows(cfg: TrainConfig, planning: PlanningStats) -> list[tuple[str, 
              f"{planning.pairs_seen:,} pairs tried, each with one outcome: the model is what was seen")
     updates = f"{planning.updates:,} planning updates (up to {cfg.plan_steps} a real step{queue}{optimism})"
     return [("planning", updates), ("model", model)]
+
+
+def count_cell(count: int | None) -> str:
+    """A count of the file's, blank where it does not say (an older file, a model-free run's planning)."""
+    return "" if count is None else f"{count:,}"
+
+
+def work_text(meta: TableMeta) -> str:
+    """What the run cost in env steps, a planner's planning updates apart: ``3,812 env steps +
+    95,000 planning updates`` (blank where the file does not say)."""
+    if meta.env_steps is None:
+        return ""
+    planned = "" if meta.planning_updates is None else f" + {meta.planning_updates:,} planning updates"
+    return f"{meta.env_steps:,} env steps{planned}"
 
 
 def evaluation_rows(summary: Summary | None) -> list[tuple[str, str]]:

@@ -99,6 +99,7 @@ def training_meta(result: TrainResult, summary: Summary | None) -> TableMeta:
     return TableMeta(
         env=result.config.env, train=result.config, episodes=result.episodes_done, trainer=result.trainer,
         env_steps=result.env_steps, training_seconds=result.seconds, cancelled=result.cancelled,
+        planning_updates=None if result.planning is None else result.planning.updates,
         taxi_tui_version=__version__, summary=summary,
     )
 

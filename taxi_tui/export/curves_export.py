@@ -8,6 +8,7 @@ from pathlib import Path
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import describe_env
+from taxi_tui.engine.tables import work_text
 from taxi_tui.export.curves_scene import curves_scene
 from taxi_tui.export.files import ExportError, suffix_of, write_text_picture
 from taxi_tui.export.palette import palette
@@ -28,7 +29,9 @@ def export_curves(tables: list[QTable], out: Path, theme: str) -> str:
         raise ExportError("no curves to plot: none of these tables holds its training curves")
     summaries = [t.meta.summary for t in plotted if t.meta.summary is not None]
     optimum = summaries[0].optimum_return if summaries else None
-    runs = [(f"{run_label(t)}: {printable(t.name)}", t.curves) for t in plotted]
+    # The legend says what each run cost: env steps, and a planner's planning updates apart.
+    runs = [(", ".join(filter(None, (f"{run_label(t)}: {printable(t.name)}", work_text(t.meta)))), t.curves)
+            for t in plotted]
     title = f"{describe_env(plotted[0].env)}: {len(runs)} {'run' if len(runs) == 1 else 'runs'} compared"
     scene = curves_scene(runs, optimum, printable(title), palette(theme))
     write_text_picture(out, svg_text(scene, title))

@@ -23,6 +23,7 @@ from taxi_tui.engine.files.storage import QTable, load_qtable
 from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS, DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.rl.evaluate import Summary
+from taxi_tui.engine.tables import count_cell
 from taxi_tui.widgets.curves_plot import RunsPlot
 from taxi_tui.widgets.key_footer import KeyFooter
 
@@ -30,7 +31,8 @@ MAX_RUNS = 4
 #: Tables listed from the saves folder, the newest first (a class's folder can hold hundreds).
 MAX_LISTED = 200
 #: The results first after the run's name: at 80 columns they are what stays in view.
-COLUMNS = ("run", "greedy return", "optimal", "episodes", "alpha", "gamma", "epsilon", "Q0")
+COLUMNS = ("run", "greedy return", "optimal", "episodes", "env steps", "planning updates", "alpha", "gamma",
+           "epsilon", "Q0")
 
 
 def run_label(table: QTable) -> str:
@@ -69,9 +71,10 @@ def optimal_cell(summary: Summary) -> str:
 
 
 def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
-    train, summary = table.meta.train, table.meta.summary
+    meta = table.meta
+    train, summary = meta.train, meta.summary
     cells = [label, "" if summary is None else greedy_cell(summary), "" if summary is None else optimal_cell(summary),
-             "" if table.meta.episodes is None else f"{table.meta.episodes:,}"]
+             count_cell(meta.episodes), count_cell(meta.env_steps), count_cell(meta.planning_updates)]
     if train is None:
         cells += ["", "", "", ""]
     else:

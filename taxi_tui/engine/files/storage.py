@@ -49,6 +49,8 @@ class TableMeta:
     episodes: int | None = None
     trainer: str | None = None
     env_steps: int | None = None
+    #: A planner's planning updates, apart from its env steps (None: not a planner, or an older file).
+    planning_updates: int | None = None
     training_seconds: float | None = None
     cancelled: bool = False
     created: str | None = None
@@ -83,6 +85,7 @@ class TableMeta:
             "seed": self.seed,
             "trainer": self.trainer,
             "env_steps": self.env_steps,
+            "planning_updates": self.planning_updates,
             "training_seconds": self.training_seconds,
             "cancelled": self.cancelled,
             "created": self.created or time.strftime("%Y-%m-%dT%H:%M:%S%z"),
@@ -99,6 +102,7 @@ META_SPEC = Fields(
         "episodes": (Maybe(Int(0, MAX_EPISODES)), None),
         "trainer": (Maybe(Str(16)), None),
         "env_steps": (Maybe(Int(0)), None),
+        "planning_updates": (Maybe(Int(0)), None),
         "training_seconds": (Maybe(Num(0, MAX_FIGURE)), None),
         "cancelled": (Maybe(Bool()), False),
         "created": (Maybe(Str(64)), None),
@@ -109,7 +113,7 @@ META_SPEC = Fields(
     },
     build=lambda f: TableMeta(
         env=f["env"], train=f["train"], episodes=f["episodes"], trainer=f["trainer"], env_steps=f["env_steps"],
-        training_seconds=f["training_seconds"], cancelled=bool(f["cancelled"]), created=f["created"],
+        planning_updates=f["planning_updates"], training_seconds=f["training_seconds"], cancelled=bool(f["cancelled"]), created=f["created"],
         taxi_tui_version=f["taxi_tui_version"], summary=f["evaluation"],
     ),
 )

@@ -295,6 +295,7 @@ def save_learned(session: LearnSession, folder: Path, path: Path | None = None) 
     config = session.config if session.done else replace(session.config, preset=None)
     meta = TableMeta(env=config.env, train=config, episodes=session.episode, trainer="step",
                      env_steps=learner.env_steps, cancelled=not session.done,
+                     planning_updates=None if learner.learned is None else learner.planning_updates,
                      taxi_tui_version=__version__, summary=summarise(config.env, session.q))
     curves = session.curves()
     target = path or qtable_path(folder, config.env, "learned", config.seed)

@@ -1,0 +1,36 @@
+"""A planner's file keeps its env steps and its planning updates apart; older files still read."""
+
+from __future__ import annotations
+
+import json
+import zipfile
+
+import numpy as np
+from helpers import run_cli
+
+from taxi_tui.engine.files.storage import load_qtable, save_qtable
+from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.qlearning import TrainConfig
+from taxi_tui.engine.rl.schedules import Schedule
+from taxi_tui.engine.tables import work_text
+from taxi_tui.engine.training import train_and_save
+
+
+def test_a_planners_file_counts_env_steps_and_planning_updates_apart(tmp_path, capsys):
+    config = TrainConfig(env=EnvConfig(max_steps=50), episodes=20, algorithm="dyna-q", plan_steps=5,
+                         env_steps=300, epsilon=Schedule(0.2), seed=3)
+    trained = train_and_save(config, tmp_path, trainer="bulk", eval_episodes=0)
+    saved = load_qtable(trained.path)
+    assert saved.meta.env_steps == trained.result.env_steps == 300
+    assert saved.meta.planning_updates == trained.result.planning.updates == 300 * 5
+    with zipfile.ZipFile(trained.path) as z:
+        header = json.loads(np.load(z.open("meta.npy")).item())
+    assert (header["env_steps"], header["planning_updates"]) == (300, 1500)
+    assert work_text(saved.meta) == "300 env steps + 1,500 planning updates"
+    # An older file (no planning updates in its header) still reads, and says only its env steps.
+    older = {k: v for k, v in header.items() if k not in ("planning_updates", "format", "format_version")}
+    old = load_qtable(save_qtable(tmp_path / "old.npz", saved.q, older, curves=saved.curves))
+    assert old.meta.planning_updates is None and work_text(old.meta) == "300 env steps"
+    out = tmp_path / "curves.svg"
+    assert run_cli(capsys, "curves", trained.path, old.path, "--svg", out).returncode == 0
+    assert "300 env steps + 1,500 planning updates" in out.read_text()
