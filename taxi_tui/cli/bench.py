@@ -10,7 +10,7 @@ import sys
 import tempfile
 import time
 
-from taxi_tui.cli.common import bounded_int, float_in
+from taxi_tui.cli.common import bounded_int, float_in, path_arg
 from taxi_tui.cli.output import print_json
 from taxi_tui.cli.train import add_algorithm_option
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES
@@ -51,6 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="seeds for --planning (default 100, from seed 1000)")
     parser.add_argument("--planning-env", action="append", metavar="ID",
                         help="env for --planning, repeatable (default Taxi-v4; also FrozenLake-v1, CliffWalking-v1)")
+    parser.add_argument("--svg", type=path_arg, metavar="OUT",
+                        help="with --planning: draw env steps to optimal as an SVG (the share of seeds optimal by "
+                             "each env step, one line per learner, as Sutton & Barto's figure 8.2)")
     parser.add_argument("--json", action="store_true", help="print the figures as JSON")
     parser.epilog = "example: taxi-tui bench --ui"
 
@@ -131,6 +134,13 @@ def compile_times() -> dict:
 
 def run(args: argparse.Namespace) -> int:
     say = (lambda *a: None) if args.json else (lambda *a: print(*a, flush=True))
+    if args.svg is not None:
+        from taxi_tui.engine.errors import TaxiTuiError
+        from taxi_tui.export.planning_export import check_out
+
+        if not args.planning:
+            raise TaxiTuiError("--svg draws the --planning figures: give --planning too")
+        check_out(args.svg)
     say("taxi-tui bench: Taxi-v4, tutorial hyperparameters (alpha 0.1, gamma 0.6, epsilon 0.1)")
     say(f"  tutorial's env.step loop for {args.seconds:g} s ...")
     tutorial = tutorial_loop(args.seconds)
@@ -176,6 +186,10 @@ def _measure_sections(args: argparse.Namespace, say, data: dict) -> None:
 
         say("  env steps to optimal: Q-learning, Dyna-Q, prioritized sweeping ...")
         data["planning"] = measure_planning(args.planning_env or ["Taxi-v4"], args.planning_seeds)
+        if args.svg is not None:
+            from taxi_tui.export.planning_export import export_planning
+
+            say(f"  {export_planning(data['planning'], args.svg)}")
 
 
 def _print_report(data: dict) -> None:

@@ -19,7 +19,9 @@ def measure_planning(env_ids: list[str], seeds: int, first_seed: int = FIRST_SEE
         rows = []
         for eff in compare(EnvConfig(env_id), chosen):
             cfg = eff.config
+            # Each seed's env steps to optimal (None: not within the run), for the figure.
             rows.append({"algorithm": cfg.algorithm, "preset": cfg.preset, "share": eff.share,
+                         "steps": [r.env_steps for r in eff.runs],
                          "median": eff.quantile(0.5), "worst": eff.quantile(1.0), "seconds": eff.seconds,
                          "planning_updates_median": _median([r.planning_updates for r in eff.runs])
                          if cfg.algorithm in PLANNERS else None})

@@ -54,7 +54,7 @@ def curves_scene(runs: list[tuple[str, Curves]], optimum: float | None, title: s
     scene = Scene(width, height, pal["background"])
     scene.add(Label(MARGIN, 22, title, pal["text"], TITLE + 2, bold=True, anchor="l"))
     for i, (name, series) in enumerate(panels):
-        _draw_panel(scene, name, series, optimum, 44 + i * PANEL, pal)
+        draw_panel(scene, name, series, optimum, 44 + i * PANEL, pal)
     y = 44 + len(panels) * PANEL + 16
     for (label, _), colour in zip(runs, colours):
         scene.add(Rect(MARGIN, y - 8, 18, 16, colour), Label(MARGIN + 28, y, label, pal["text"], LEGEND, anchor="l"))
@@ -62,9 +62,12 @@ def curves_scene(runs: list[tuple[str, Curves]], optimum: float | None, title: s
     return scene
 
 
-def _draw_panel(scene: Scene, name: str, series: list[Series], optimum: float | None, top: float,
-                pal: Palette) -> None:
-    """One plot: its title, axes with round ticks, a line per run and the optimum."""
+def draw_panel(scene: Scene, name: str, series: list[Series], optimum: float | None, top: float,
+               pal: Palette, x_label: str = "episode", x_ticks: list[tuple[float, str]] | None = None,
+               y_unit: str = "") -> None:
+    """One plot: its title, axes with round ticks, a line per run and the optimum. ``x_ticks``
+    (value, text) set the x axis and its span (a log axis: the values' logs, the texts their
+    numbers); else round ticks from 0 to the largest x. ``y_unit`` follows each y tick."""
     left, right = LEFT, scene.width - MARGIN - 24
     plot_top, bottom = top + 34, top + PANEL - 44
     heading = name + (f", optimum {optimum:.2f} (dashed)" if optimum is not None else "")
@@ -75,7 +78,7 @@ def _draw_panel(scene: Scene, name: str, series: list[Series], optimum: float | 
     xs = np.concatenate([s.x for s in series])
     ys = np.concatenate([s.y for s in series] + ([np.array([optimum])] if optimum is not None else []))
     ys = ys[np.isfinite(ys)]
-    x_low, x_high = 0.0, float(xs.max()) or 1.0
+    x_low, x_high = (x_ticks[0][0], x_ticks[-1][0]) if x_ticks else (0.0, float(xs.max()) or 1.0)
     y_ticks = round_ticks(float(ys.min()), float(ys.max()), most=5)
     y_low, y_high = min(y_ticks[0], float(ys.min())), max(y_ticks[-1], float(ys.max()))
     if y_high - y_low < 1e-9:
@@ -85,17 +88,19 @@ def _draw_panel(scene: Scene, name: str, series: list[Series], optimum: float | 
         return (left + (x - x_low) / (x_high - x_low) * (right - left),
                 bottom - (y - y_low) / (y_high - y_low) * (bottom - plot_top))
 
-    for tick, label in zip(y_ticks, tick_labels(y_ticks)):
+    for tick, label in zip(y_ticks, tick_labels(y_ticks, y_unit)):
         _, y = at(x_low, tick)
         scene.add(Line(((left, y), (right, y)), pal["gap"], 1, dash=True),
                   Label(left - 8, y, label, pal["muted"], TICK, anchor="r"))
-    x_ticks = round_ticks(x_low, x_high)
-    for tick, label in zip(x_ticks, tick_labels(x_ticks)):
+    if x_ticks is None:
+        rounded = round_ticks(x_low, x_high)
+        x_ticks = list(zip(rounded, tick_labels(rounded)))
+    for tick, label in x_ticks:
         x, _ = at(tick, y_low)
         scene.add(Line(((x, bottom), (x, bottom + 5)), pal["muted"], 1),
                   Label(x, bottom + 16, label, pal["muted"], TICK))
     scene.add(Line(((left, plot_top), (left, bottom), (right, bottom)), pal["muted"], 1.5),
-              Label((left + right) / 2, bottom + 34, "episode", pal["muted"], TICK))
+              Label((left + right) / 2, bottom + 34, x_label, pal["muted"], TICK))
     if optimum is not None:
         scene.add(Line((at(x_low, optimum), at(x_high, optimum)), pal["text"], 1.5, dash=True))
     for s in series:

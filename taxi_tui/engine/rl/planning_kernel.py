@@ -11,6 +11,7 @@ import numpy as np
 
 from taxi_tui.engine.rl.kernel import compiled, episodes, inlined, row_max
 
+
 @compiled
 def _target(q, counts, nexts, rews, terms, n_out, totals, s, a, gamma):  # pragma: no cover - compiled
     """``LearnedModel.target``: the outcomes seen of (s, a), weighted by their counts."""
