@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from helpers import run_cli
 
 from taxi_tui.export.files import ExportError
 from taxi_tui.export.planning_export import decades, export_planning, reached_share
@@ -44,3 +45,10 @@ def test_the_figure_has_a_line_per_learner_and_names_each_with_its_figures(tmp_p
     assert sum(1 for line in root.iter(f"{SVG}polyline") if line.get("stroke-width") == "2.5") == 3
     with pytest.raises(ExportError):
         export_planning(FAKE, tmp_path / "planning.png")
+
+
+def test_bench_refuses_a_figure_without_its_figures_before_measuring(capsys, tmp_path):
+    result = run_cli(capsys, "bench", "--svg", tmp_path / "planning.svg")
+    assert result.returncode == 2 and "give --planning too" in result.stderr
+    result = run_cli(capsys, "bench", "--planning", "--svg", tmp_path / "planning.png")
+    assert result.returncode == 2 and "unknown suffix .png" in result.stderr
