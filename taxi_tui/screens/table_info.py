@@ -15,7 +15,7 @@ from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS
 from taxi_tui.engine.rl.envs import describe_env
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.files.storage import QTable
-from taxi_tui.engine.tables import evaluation_rows
+from taxi_tui.engine.tables import evaluation_rows, work_text
 from taxi_tui.widgets.curves_plot import CurvesPlot
 
 
@@ -29,7 +29,7 @@ def header_rows(table: QTable) -> list[tuple[str, str]]:
                                  f"{train.epsilon.describe()}; Q starts at {train.q_init:g}; seed {train.seed}"))
     if meta.episodes is not None:
         rows.append(("episodes", f"{meta.episodes:,}" + (" (cancelled)" if meta.cancelled else "")
-                     + (f", {meta.env_steps:,} env steps" if meta.env_steps else "")))
+                     + (f", {work_text(meta)}" if meta.env_steps else "")))
     if meta.created:
         rows.append(("created", printable(meta.created)))
     return rows + evaluation_rows(meta.summary)

@@ -27,6 +27,9 @@ def test_a_planners_file_counts_env_steps_and_planning_updates_apart(tmp_path, c
         header = json.loads(np.load(z.open("meta.npy")).item())
     assert (header["env_steps"], header["planning_updates"]) == (300, 1500)
     assert work_text(saved.meta) == "300 env steps + 1,500 planning updates"
+    from taxi_tui.screens.table_info import header_rows
+
+    assert ("episodes", f"{saved.meta.episodes:,}, 300 env steps + 1,500 planning updates") in header_rows(saved)
     # An older file (no planning updates in its header) still reads, and says only its env steps.
     older = {k: v for k, v in header.items() if k not in ("planning_updates", "format", "format_version")}
     old = load_qtable(save_qtable(tmp_path / "old.npz", saved.q, older, curves=saved.curves))
