@@ -16,7 +16,8 @@ from taxi_tui.cli.train import add_algorithm_option
 from taxi_tui.engine.rl.qlearning import MAX_EPISODES
 
 #: The kernel's families, each compiled by its own entry point: (label, the algorithm compiled).
-COMPILE_FAMILIES = (("model-free", "q-learning"), ("dyna-q", "dyna-q"), ("prioritized sweeping", "prioritized-sweeping"))
+COMPILE_FAMILIES = (("model-free", "q-learning"), ("dyna-q", "dyna-q"),
+                    ("prioritized sweeping", "prioritized-sweeping"))
 
 # One process compiles the families one after the other, as a user's runs would: each figure is
 # what that family adds, its shared helpers (the episode loop's) being compiled by the first.

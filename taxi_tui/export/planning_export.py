@@ -39,11 +39,15 @@ def check_out(out: Path) -> None:
     suffix_of(out, (".svg",), "--svg")
 
 
-def decades(steps: list[int]) -> list[tuple[float, str]]:
-    """The log axis's ticks: each power of ten from below the fewest steps to above the most."""
-    low = math.floor(math.log10(max(min(steps), 1)))
-    high = max(math.ceil(math.log10(max(max(steps), 10))), low + 1)
-    return [(float(k), f"{10 ** k:,}") for k in range(low, high + 1)]
+def log_ticks(steps: list[int]) -> list[tuple[float, str]]:
+    """The log axis's ticks (their logs and texts): 1, 2 and 5 times each power of ten, from the
+    power below the fewest steps to the first tick at or above the most."""
+    power = 10 ** math.floor(math.log10(max(min(steps), 1)))
+    values = [power]
+    while values[-1] < max(steps):
+        # 1 -> 2 -> 5 -> 10: doubled, except after a 2.
+        values.append(values[-1] * 5 // 2 if str(values[-1])[0] == "2" else values[-1] * 2)
+    return [(math.log10(v), f"{v:,}") for v in values]
 
 
 def reached_share(steps: list[int | None], x_low: float, x_high: float) -> tuple[np.ndarray, np.ndarray]:
@@ -64,7 +68,7 @@ def planning_scene(data: dict, pal: Palette) -> Scene:
     first, last = data["seeds"]
     envs = data["envs"]
     everyone = [s for rows in envs.values() for r in rows for s in r["steps"] if s is not None]
-    ticks = decades(everyone or [1, 10])
+    ticks = log_ticks(everyone or [1, 10])
     colours = [pal[RUN_COLOURS[i % len(RUN_COLOURS)]] for i in range(max(len(rows) for rows in envs.values()))]
     title = f"Env steps until the greedy policy is optimal: seeds {first}-{last}"
     legend = []

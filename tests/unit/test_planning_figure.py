@@ -9,7 +9,7 @@ import pytest
 from helpers import run_cli
 
 from taxi_tui.export.files import ExportError
-from taxi_tui.export.planning_export import decades, export_planning, reached_share
+from taxi_tui.export.planning_export import export_planning, log_ticks, reached_share
 
 SVG = "{http://www.w3.org/2000/svg}"
 
@@ -31,7 +31,9 @@ def test_the_share_of_seeds_climbs_a_seed_at_a_time_and_stops_short_for_those_ne
     x, y = reached_share([100, None, 1_000, 10], 0.0, 4.0)
     assert x.tolist() == [0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 3.0, 4.0]
     assert y.tolist() == [0.0, 0.0, 25.0, 25.0, 50.0, 50.0, 75.0, 75.0]
-    assert [label for _, label in decades([3_300, 120_000])] == ["1,000", "10,000", "100,000", "1,000,000"]
+    assert [label for _, label in log_ticks([3_300, 120_000])] == [
+        "1,000", "2,000", "5,000", "10,000", "20,000", "50,000", "100,000", "200,000"]
+    assert [label for _, label in log_ticks([300, 400])] == ["100", "200", "500"]
 
 
 def test_the_figure_has_a_line_per_learner_and_names_each_with_its_figures(tmp_path):

@@ -113,8 +113,9 @@ META_SPEC = Fields(
     },
     build=lambda f: TableMeta(
         env=f["env"], train=f["train"], episodes=f["episodes"], trainer=f["trainer"], env_steps=f["env_steps"],
-        planning_updates=f["planning_updates"], training_seconds=f["training_seconds"], cancelled=bool(f["cancelled"]), created=f["created"],
-        taxi_tui_version=f["taxi_tui_version"], summary=f["evaluation"],
+        planning_updates=f["planning_updates"], training_seconds=f["training_seconds"],
+        cancelled=bool(f["cancelled"]), created=f["created"], taxi_tui_version=f["taxi_tui_version"],
+        summary=f["evaluation"],
     ),
 )
 
