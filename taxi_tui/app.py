@@ -300,8 +300,10 @@ class TaxiApp(App[int]):
         screen, it opens over it).
         """
         try:
-            screen = make_screen(event.name, Settings(saves=self.saves), env=event.env, session=event.session,
-                                 table=event.table)
+            # Keys pressed since the request (the screen asked for, then n n n) wait while it is made.
+            with self.key_filter.keeping(since=event.time):
+                screen = make_screen(event.name, Settings(saves=self.saves), env=event.env, session=event.session,
+                                     table=event.table)
         except TaxiTuiError as exc:
             self.notify(str(exc), title="Cannot open", severity="error", timeout=6)
             return
@@ -319,6 +321,32 @@ class TaxiApp(App[int]):
                 requester.post_message(QTableOpened(result, drive=True))
 
         self.push_screen(screen, handed_back)
+
+    def push_screen(self, screen, callback=None, wait_for_dismiss: bool = False, *, mode: str | None = None):
+        """Push ``screen``, keeping the keys pressed until it has drawn its first frame (see
+        :meth:`_keep_keys_until_drawn`)."""
+        release = self.key_filter.hold()
+        pushed = super().push_screen(screen, callback, wait_for_dismiss=wait_for_dismiss, mode=mode)
+        self._keep_keys_until_drawn(release)
+        return pushed
+
+    def switch_screen(self, screen):
+        """Switch to ``screen``, keeping the keys pressed until it has drawn its first frame."""
+        release = self.key_filter.hold()
+        switched = super().switch_screen(screen)
+        self._keep_keys_until_drawn(release)
+        return switched
+
+    def _keep_keys_until_drawn(self, release) -> None:
+        """Call ``release`` once the screen on top has drawn its first frame.
+
+        A screen that opens slowly (the Learn screen's optimum, the Train screen's form, the lesson)
+        holds the app's queue meanwhile: the keys pressed then waited over the filter's limit with
+        newer ones behind, and all but the last were dropped as a storm's. Kept, they reach the new
+        screen in order; a storm after its first frame is dropped again.
+        """
+        if not self.screen.call_after_refresh(release):
+            release()
 
     def action_toggle_theme(self) -> None:
         """The next theme: dark, light, high contrast."""

@@ -18,6 +18,11 @@ if TYPE_CHECKING:
 STALE_KEY_SECONDS = 0.5
 #: Keys never dropped, however late: the ways out.
 NEVER_DROPPED = frozenset({"q", "escape", "ctrl+c", "ctrl+q"})
+#: A span of kept keys ends by itself this long after it began: a screen that never draws (one
+#: closed before its first frame) must not switch the filter off for good.
+KEEP_AT_MOST = 30.0
+#: How many spans of kept keys are remembered (the keys of older ones have long been served).
+SPANS_KEPT = 8
 
 
 def message_clock() -> Callable[[], float] | None:
@@ -50,20 +55,38 @@ class KeyStormFilter:
         #: When the newest key was made, and how many stale keys were dropped.
         self.newest = 0.0
         self.dropped = 0
-        #: Keys made within this span are kept, however late (see :meth:`keeping`).
-        self.kept = (0.0, -1.0)
+        #: [start, end] spans: keys made within one are kept, however late (see :meth:`hold`).
+        self.spans: list[list[float]] = []
+
+    def hold(self, since: float | None = None) -> Callable[[], None]:
+        """Keep the keys made from ``since`` (now, by default) until the returned callable is called
+        (or :data:`KEEP_AT_MOST` seconds have passed): they wait for work the app does on purpose
+        (a screen opening, its env being made), not for a storm to pass. Five ``n`` pressed as the
+        Learn screen opened gave one step: each waited over ``stale_seconds`` with the next behind.
+        """
+        if self.clock is None:
+            return lambda: None
+        start = self.clock() if since is None else since
+        span = [start, start + KEEP_AT_MOST]
+        self.spans = [*self.spans[1 - SPANS_KEPT:], span]
+
+        def release() -> None:
+            span[1] = min(span[1], max(start, self.clock()))
+
+        return release
 
     @contextmanager
-    def keeping(self) -> Iterator[None]:
-        """Keep the keys made while the block runs: they wait for work the app does on purpose
-        (making the env before the first step), not for a storm to pass. A student who pressed an
-        arrow as the board appeared lost it: it waited over ``stale_seconds`` with the next behind."""
-        start = self.clock() if self.clock is not None else 0.0
+    def keeping(self, since: float | None = None) -> Iterator[None]:
+        """Keep the keys made while the block runs (and from ``since``, when given): see :meth:`hold`."""
+        release = self.hold(since)
         try:
             yield
         finally:
-            if self.clock is not None:
-                self.kept = (start, self.clock())
+            release()
+
+    def kept(self, key: events.Key) -> bool:
+        """Whether ``key`` was made while keys were kept."""
+        return any(start <= key.time <= end for start, end in self.spans)
 
     def posted(self, key: events.Key) -> None:
         """Note ``key`` as it is posted (on the driver's thread)."""
@@ -73,7 +96,7 @@ class KeyStormFilter:
         """Whether ``key``, whose turn has come, is stale (and counted as dropped)."""
         if self.clock is None or key.is_forwarded or key.key in NEVER_DROPPED:
             return False
-        if self.kept[0] <= key.time <= self.kept[1]:
+        if self.kept(key):
             return False
         if self.newest > key.time and self.clock() - key.time > self.stale_seconds:
             self.dropped += 1
