@@ -35,6 +35,7 @@ from taxi_tui.widgets.curves_plot import CurvesPlot
 from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.learn_panels import UpdatePanel
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
+from taxi_tui.widgets.optimum_finder import OptimumFinder
 from taxi_tui.widgets.skip_row import SkipRow
 from taxi_tui.widgets.status_bar import StatusBar
 
@@ -123,6 +124,7 @@ class LearnScreen(TaxiScreen):
                             algorithm=self.session.config.algorithm, id="learn-body")
         yield CurvesPlot(optimum=self.optimum.mean_return, penalty_name=penalty, id="learn-plot")
         yield SkipRow(self.session, self.family_name, id="skip-row")
+        yield OptimumFinder()
         yield KeyFooter(compact=True)
 
     def on_mount(self) -> None:
@@ -242,14 +244,31 @@ class LearnScreen(TaxiScreen):
 
     @on(Input.Submitted, "#learn-rewards")
     def _rewards_submitted(self, event: Input.Submitted) -> None:
-        """Learning goes on with the rewards typed in; the optimum is computed again for them."""
+        """Learning goes on with the rewards typed in; their optimum is computed in the background."""
         self.set_focus(self.board)
         try:
             self.session.set_rewards(rewards_field(self.family_name, event.value))
         except (RewardError, TaxiTuiError) as exc:
             self.notify(str(exc), title="Rewards", severity="error")
             return
-        self.optimum = optimum(self.session.config.env)
+        self.query_one(OptimumFinder).find(self.session.config.env)
+        self._show_status(note=self._background_note())
+        self.board.show_map()
+        self._show(plot=True)
+
+    def _background_note(self) -> str:
+        """What the status bar says is going on behind the board, once a skip is not."""
+        return "" if self.query_one(OptimumFinder).finding is None else "computing the optimum for these rewards…"
+
+    @on(OptimumFinder.Found)
+    def _optimum_found(self, event: OptimumFinder.Found) -> None:
+        if event.config != self.session.config.env:
+            return  # the rewards changed again since: their own optimum is on its way
+        self._show_status(note=None if self.source.busy else "")
+        if event.optimum is None:
+            self.notify(f"No optimum for these rewards: {event.problem}", title="Rewards", severity="error")
+            return
+        self.optimum = event.optimum
         self.source.optimum = self.optimum.q
         self.query_one(LearnView).set_optimum(self.optimum.mean_return)
         self.query_one(CurvesPlot).optimum = self.optimum.mean_return
@@ -262,7 +281,7 @@ class LearnScreen(TaxiScreen):
     def _skipped(self, event: SkipRow.Skipped) -> None:
         run = event.run
         self.source.busy = False
-        self._show_status(note="")
+        self._show_status(note=self._background_note())
         self.notify(f"Skipped {run.episodes:,} episodes ({run.env_steps:,} env steps) in {run.seconds:.2f} s "
                     f"with the {'compiled' if run.trainer == 'bulk' else 'step-wise'} trainer.", timeout=4)
         self.board.show_map()
@@ -272,7 +291,7 @@ class LearnScreen(TaxiScreen):
     @on(SkipRow.Failed)
     def _skip_failed(self, event: SkipRow.Failed) -> None:
         self.source.busy = False
-        self._show_status(note="")
+        self._show_status(note=self._background_note())
         self.notify(f"Skip failed: {event.message}", severity="error")
         self.refresh_bindings()
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import threading
+
 import numpy as np
 from helpers import SIZE, FakeClock, wait_for
 
@@ -13,7 +15,9 @@ from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.learn import LearnScreen
 from taxi_tui.settings import LearnSettings
 from taxi_tui.widgets.learn_panels import UpdatePanel
+from taxi_tui.widgets.optimum_finder import OptimumFinder
 from taxi_tui.widgets.q_values import QValues
+from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 
@@ -129,14 +133,26 @@ async def test_the_learn_screen_opens_from_the_drive_screen_and_closes(make_app)
         await wait_for(pilot, lambda: isinstance(app.screen, DriveScreen), "the drive screen")
 
 
-async def test_a_changed_reward_applies_and_moves_the_optimum(isolated_saves):
+async def test_a_changed_reward_applies_and_moves_the_optimum(isolated_saves, monkeypatch):
+    """The new optimum is computed in a thread, the board saying so: on the UI thread it froze the
+    screen for as long as value iteration took, keys piling up behind it."""
+    from taxi_tui.widgets import optimum_finder
+
+    computed, solve = threading.Event(), optimum_finder.optimum
+    monkeypatch.setattr(optimum_finder, "optimum", lambda config: computed.wait(10) and solve(config))
     app = learn_app(isolated_saves)
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
         field = screen.query_one("#learn-rewards")
         field.value = "step=0 delivery=20 illegal=-10"
         field.focus()
-        await pilot.press("enter")
+        await pilot.press("enter", "n")
+        assert len(screen.session.recent) == 1  # the board answers while the optimum is computed
+        assert "computing the optimum" in screen.query_one(StatusBar).note
+        computed.set()
+        await wait_for(pilot, lambda: screen.query_one(OptimumFinder).finding is None, "the new optimum")
+        await pilot.pause()
+        assert screen.query_one(StatusBar).note == ""
         assert screen.session.config.env.rewards == {"step": 0.0} and screen.optimum.mean_return == 20.0
         await pilot.press("n")
         assert screen.session.recent[-1].reward in (0.0, -10.0, 20.0)
