@@ -22,8 +22,6 @@ import sys
 import threading
 import time
 
-from taxi_tui.engine import jobs
-
 #: The exit code of a hang-up, as of SIGHUP (128 + 1).
 HANGUP_CODE = 129
 #: After q or SIGTERM, with a terminal to restore (which takes milliseconds).
@@ -93,7 +91,11 @@ class ExitGuard:
     def end_now(self, code: int, flush: bool = True) -> None:
         """Kill the worker processes, then end the process with ``code`` (no ``finally`` runs);
         ``flush``: write out what stdout and stderr hold first (not to a terminal that has gone)."""
-        jobs.kill_all()
+        # Looked up, not imported: a process that never started a job has none to kill, and the
+        # first frame need not wait for multiprocessing to load.
+        jobs = sys.modules.get("taxi_tui.engine.jobs")
+        if jobs is not None:
+            jobs.kill_all()
         for stream in (sys.stdout, sys.stderr) if flush else ():
             if stream is not sys.__stdout__ and stream is not sys.__stderr__:
                 continue  # Textual's capture, still set: flushing it would call into the app

@@ -50,6 +50,9 @@ NOT_NEEDED = (
 
 #: Loaded after the first frame: the drive session's env, made once the frame is on the screen.
 AFTER_THE_FIRST_FRAME = ("numpy", "gymnasium")
+#: Not loaded for the first frame either (some 15 ms of it): worker processes, loaded when a job
+#: starts, and the files' schema, when a file is read.
+NOT_FOR_THE_FIRST_FRAME = ("multiprocessing", "taxi_tui.engine.jobs", "taxi_tui.engine.files.schema")
 
 
 def _loaded(modules: list[str], names: tuple[str, ...]) -> list[str]:
@@ -63,6 +66,7 @@ def test_the_drive_screen_starts_without_the_plots_numba_or_the_teaching_screens
     laid_out, *first = at_open.split()
     assert laid_out == "True"  # the env is made after a frame
     assert _loaded(first, AFTER_THE_FIRST_FRAME) == []
+    assert _loaded(first, NOT_FOR_THE_FIRST_FRAME) == []
     modules = at_end.split()
     assert "taxi_tui.screens.drive" in modules and "gymnasium" in modules
     assert _loaded(modules, NOT_NEEDED) == []

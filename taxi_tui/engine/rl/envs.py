@@ -18,13 +18,14 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 from taxi_tui.engine.errors import EnvError
 from taxi_tui.engine.rl.rewards import PENALTY_NAME, RewardError, apply_rewards, check_rewards, reward_of
-from taxi_tui.engine.files.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
 
 # numpy and gymnasium are imported where they are used: configs are made and checked, and the drive
 # screen draws its first frame, before either is loaded (together they cost about 0.2 s of CPU).
 if TYPE_CHECKING:
     import gymnasium as gym
     import numpy as np
+
+    from taxi_tui.engine.files.schema import Fields
 
 DEFAULT_ENV_ID = "Taxi-v4"
 
@@ -222,15 +223,28 @@ class EnvConfig:
         Raises:
             SchemaError: naming the field that does not fit.
         """
-        return ENV_SPEC.read(data, where)
+        return env_spec().read(data, where)
 
 
-ENV_SPEC = Fields(
-    required={"id": Str(200)},
-    optional={"kwargs": (Maybe(Mapping(Free())), None), "max_steps": (Maybe(Int(0, MAX_TIME_LIMIT)), None),
-              "rewards": (Maybe(Mapping(Num(), max_len=8)), None)},
-    build=lambda f: EnvConfig(f["id"], dict(f["kwargs"] or {}), f["max_steps"], dict(f["rewards"] or {})),
-)
+@lru_cache(maxsize=None)
+def env_spec() -> Fields:
+    """How a file holds an env (``ENV_SPEC``: the formats that embed one import it by that name)."""
+    from taxi_tui.engine.files.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
+
+    return Fields(
+        required={"id": Str(200)},
+        optional={"kwargs": (Maybe(Mapping(Free())), None), "max_steps": (Maybe(Int(0, MAX_TIME_LIMIT)), None),
+                  "rewards": (Maybe(Mapping(Num(), max_len=8)), None)},
+        build=lambda f: EnvConfig(f["id"], dict(f["kwargs"] or {}), f["max_steps"], dict(f["rewards"] or {})),
+    )
+
+
+def __getattr__(name: str) -> Any:
+    # ENV_SPEC is made when a file format first asks for it: the schema's classes are not needed to
+    # draw the first frame, and loading them cost it some 8 ms.
+    if name == "ENV_SPEC":
+        return env_spec()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def describe_env(config: EnvConfig) -> str:
