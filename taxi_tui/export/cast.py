@@ -11,12 +11,15 @@ from __future__ import annotations
 
 import asyncio
 import json
+import signal
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from textual.drivers.headless_driver import HeadlessDriver
 
 from taxi_tui.app import TaxiApp
+from taxi_tui.engine.errors import Terminated, ending_signals
 from taxi_tui.engine.files.replay import Replay, ReplayCheck
 from taxi_tui.settings import ReplaySettings
 
@@ -77,11 +80,20 @@ class RecordedApp(TaxiApp):
         return type("BoundTapeDriver", (TapeDriver,), {"tape": self.tape})
 
 
-def record_cast(replay: Replay, check: ReplayCheck, saves: Path, speed: float) -> str:
-    """The replay viewer playing ``replay`` at ``speed`` steps per second, as asciicast v2 text."""
+def record_cast(replay: Replay, check: ReplayCheck, saves: Path, speed: float,
+                on_progress: Callable[[int, int], None] | None = None) -> str:
+    """The replay viewer playing ``replay`` at ``speed`` steps per second, as asciicast v2 text.
+
+    ``on_progress(steps recorded, steps)`` is called after each step.
+
+    Raises:
+        Terminated: on SIGTERM or SIGHUP, once the viewer has stopped (nothing is written).
+    """
     tape = Tape()
     settings = ReplaySettings(saves=saves, replay=replay, check=check, speed=speed)
-    asyncio.run(_record(RecordedApp(settings, tape), tape, speed))
+    signum = asyncio.run(_record(RecordedApp(settings, tape), tape, speed, on_progress or (lambda done, total: None)))
+    if signum:
+        raise Terminated(signum)
     width, height = CAST_SIZE
     end = tape.events[-1][0] + HOLD
     header = {"version": 2, "width": width, "height": height, "duration": round(end, 3),
@@ -94,15 +106,34 @@ def record_cast(replay: Replay, check: ReplayCheck, saves: Path, speed: float) -
     return "\n".join(lines) + "\n"
 
 
-async def _record(app: RecordedApp, tape: Tape, speed: float) -> None:
-    async with app.run_test(headless=False, size=CAST_SIZE):
-        viewer = app.screen
-        await _drawn(tape, 0)
-        for position in range(1, viewer.length + 1):
-            tape.now = HOLD + (position - 1) / speed
-            before = tape.writes
-            viewer.seek(position)
-            await _drawn(tape, before)
+async def _record(app: RecordedApp, tape: Tape, speed: float, on_progress: Callable[[int, int], None]) -> int:
+    """Record the viewer step by step; returns the ending signal that stopped it (0: none came).
+
+    A signal stops the recording between two steps and the app ends as it always does: raised in
+    the middle of the event loop (the command line's handler), it left Textual's tasks pending,
+    and asyncio printed some 190 lines about them.
+    """
+    loop, signalled = asyncio.get_running_loop(), []
+    handlers = {signum: signal.getsignal(signum) for signum in ending_signals()}
+    for signum in handlers:
+        loop.add_signal_handler(signum, signalled.append, signum)
+    try:
+        async with app.run_test(headless=False, size=CAST_SIZE):
+            viewer = app.screen
+            await _drawn(tape, 0)
+            for position in range(1, viewer.length + 1):
+                if signalled:
+                    break
+                tape.now = HOLD + (position - 1) / speed
+                before = tape.writes
+                viewer.seek(position)
+                await _drawn(tape, before)
+                on_progress(position, viewer.length)
+    finally:
+        for signum, handler in handlers.items():
+            loop.remove_signal_handler(signum)
+            signal.signal(signum, handler)  # the loop leaves the default, not the one it replaced
+    return signalled[0] if signalled else 0
 
 
 async def _drawn(tape: Tape, before: int) -> None:

@@ -3,6 +3,7 @@ replay viewer, or one step as an SVG."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from taxi_tui.engine.errors import printable
@@ -22,8 +23,9 @@ LAST_FRAME_MS = 2500
 
 
 def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | None, theme: str, speed: float,
-                  saves: Path) -> str:
+                  saves: Path, on_progress: Callable[[int, int], None] | None = None) -> str:
     """Write ``replay`` to ``out`` (by its suffix); returns what was written, in one line.
+    ``on_progress(steps done, steps)``: called as a cast records the viewer step by step.
 
     Raises:
         ExportError: for an unknown suffix, a ``step`` out of range or given for no SVG, a failed write.
@@ -37,7 +39,7 @@ def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | 
     if suffix == ".cast":
         from taxi_tui.export.cast import record_cast
 
-        write_text_picture(out, record_cast(replay, check, saves, speed))
+        write_text_picture(out, record_cast(replay, check, saves, speed, on_progress))
         return f"wrote {printable(out)}: an asciinema recording of the viewer, {n} steps at {speed:g} a second"
     frames = ReplayFrames(replay, palette(theme))
     if suffix == ".svg":

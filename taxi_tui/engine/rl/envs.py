@@ -13,7 +13,7 @@ import numbers
 import secrets
 import warnings
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 from taxi_tui.engine.errors import EnvError
@@ -226,10 +226,10 @@ class EnvConfig:
         return env_spec().read(data, where)
 
 
-@lru_cache(maxsize=None)
+@cache
 def env_spec() -> Fields:
     """How a file holds an env (``ENV_SPEC``: the formats that embed one import it by that name)."""
-    from taxi_tui.engine.files.schema import Fields, Free, Int, Maybe, Mapping, Num, Str
+    from taxi_tui.engine.files.schema import Fields, Free, Int, Mapping, Maybe, Num, Str
 
     return Fields(
         required={"id": Str(200)},
