@@ -20,7 +20,7 @@ STALE_KEY_SECONDS = 0.5
 NEVER_DROPPED = frozenset({"q", "escape", "ctrl+c", "ctrl+q"})
 #: A span of kept keys ends by itself this long after it began: a screen that never draws (one
 #: closed before its first frame) must not switch the filter off for good.
-KEEP_AT_MOST = 30.0
+KEEP_AT_MOST = 10.0
 #: How many spans of kept keys are remembered (the keys of older ones have long been served).
 SPANS_KEPT = 8
 

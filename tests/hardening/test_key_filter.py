@@ -9,6 +9,7 @@ import pytest
 from textual import events
 
 from taxi_tui.key_filter import (
+    KEEP_AT_MOST,
     NEVER_DROPPED,
     STALE_KEY_SECONDS,
     KeyStormFilter,
@@ -107,3 +108,29 @@ def test_keys_made_while_the_app_made_its_env_are_kept_however_late():
     keys.posted(behind)
     clock.now = 102.0 + STALE_KEY_SECONDS + 0.01
     assert keys.drops(later)  # after it, a stale key with newer ones behind is a storm's again
+
+
+def test_keys_are_kept_from_a_screen_s_request_until_it_is_drawn_and_never_for_long():
+    """A screen that opens slowly holds the queue: the keys pressed since it was asked for are kept
+    until its first frame; one that never draws does not switch the filter off for good."""
+    clock = FakeClock()
+    keys = KeyStormFilter(clock)
+    drawn = keys.hold(since=99.5)  # the request was made half a second ago
+    made, behind = key("n", 99.8), key("n", 100.5)
+    keys.posted(made)
+    keys.posted(behind)
+    clock.now = 102.0
+    drawn()
+    assert not keys.drops(made) and not keys.drops(behind)
+    after, newer = key("n", 102.1), key("n", 102.2)
+    keys.posted(after)
+    keys.posted(newer)
+    clock.now = 103.0
+    assert keys.drops(after)  # made after the first frame: a storm's again
+
+    keys.hold()  # never released
+    late, later = key("n", 103.0 + KEEP_AT_MOST + 1), key("n", 103.0 + KEEP_AT_MOST + 2)
+    keys.posted(late)
+    keys.posted(later)
+    clock.now = later.time + 1
+    assert keys.drops(late)
