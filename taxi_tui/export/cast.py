@@ -132,7 +132,8 @@ async def _record(app: RecordedApp, tape: Tape, speed: float, on_progress: Calla
     finally:
         for signum, handler in handlers.items():
             loop.remove_signal_handler(signum)
-            signal.signal(signum, handler)  # the loop leaves the default, not the one it replaced
+            # The loop leaves the default, not the handler it replaced (None: one set outside Python).
+            signal.signal(signum, signal.SIG_DFL if handler is None else handler)
     return signalled[0] if signalled else 0
 
 
