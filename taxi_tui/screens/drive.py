@@ -29,10 +29,10 @@ from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
 from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import minimum_size
-from taxi_tui.widgets.train_runner import TrainRunner
 
 if TYPE_CHECKING:  # the file format is loaded when a table is first used, not to draw the first frame
     from taxi_tui.engine.files.storage import QTable
+    from taxi_tui.widgets.train_runner import TrainRunner
 
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
@@ -153,7 +153,6 @@ class DriveScreen(TaxiScreen):
         with Board(DriveSource(s), speed=self._speed, clock=self._clock):
             yield Dashboard(s.facts, BoardFrame.of_drive(s) if s.opened else None, id="dashboard")
         yield Static(id="too-small", markup=False)
-        yield TrainRunner()
         yield KeyFooter(compact=True, show_command_palette=False)
 
     def on_mount(self) -> None:
@@ -363,20 +362,29 @@ class DriveScreen(TaxiScreen):
         self.notify(f"No Q-table for {s.config.id} in {self.saves}: training one now (preset {config.preset}).",
                     title="Q-agent", timeout=4)
         self._show_status(note="training 0%")
-        self.query_one(TrainRunner).start(config, self.saves)
+        self._train_runner().start(config, self.saves)
 
-    @on(TrainRunner.Progressed)
-    def _training_progressed(self, event: TrainRunner.Progressed) -> None:
+    def _train_runner(self) -> TrainRunner:
+        """The screen's training runner, mounted when first needed: most drives never train on the
+        spot, and the first frame need not wait for it (its module and its widget)."""
+        from taxi_tui.widgets.train_runner import TrainRunner
+
+        runner = next(iter(self.query(TrainRunner)), None)
+        if runner is None:
+            runner = TrainRunner()
+            self.mount(runner)
+        return runner
+
+    # The runner's messages, by name: the runner's class is loaded with it (see _train_runner).
+    def on_train_runner_progressed(self, event: TrainRunner.Progressed) -> None:
         self._show_status(f"training {event.progress.fraction:.0%}")
 
-    @on(TrainRunner.Failed)
-    def _training_failed(self, event: TrainRunner.Failed) -> None:
+    def on_train_runner_failed(self, event: TrainRunner.Failed) -> None:
         self._training = False
         self._show_status(note="")
         self.notify(f"Training failed: {event.message}", severity="error")
 
-    @on(TrainRunner.Trained)
-    def _trained(self, event: TrainRunner.Trained) -> None:
+    def on_train_runner_trained(self, event: TrainRunner.Trained) -> None:
         from taxi_tui.engine.files.saves import describe_table
 
         note = f" (not saved: {event.problem})" if event.problem else ""

@@ -51,8 +51,9 @@ NOT_NEEDED = (
 #: Loaded after the first frame: the drive session's env, made once the frame is on the screen.
 AFTER_THE_FIRST_FRAME = ("numpy", "gymnasium")
 #: Not loaded for the first frame either (some 15 ms of it): worker processes, loaded when a job
-#: starts, and the files' schema, when a file is read.
-NOT_FOR_THE_FIRST_FRAME = ("multiprocessing", "taxi_tui.engine.jobs", "taxi_tui.engine.files.schema")
+#: starts, the files' schema, when a file is read, and the trainer's runner, when one trains.
+NOT_FOR_THE_FIRST_FRAME = ("multiprocessing", "taxi_tui.engine.jobs", "taxi_tui.engine.files.schema",
+                           "taxi_tui.widgets.train_runner")
 
 
 def _loaded(modules: list[str], names: tuple[str, ...]) -> list[str]:
