@@ -10,6 +10,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Static
 
 from taxi_tui.engine.teaching.class_db import NAME_CHARS, Seat
+from taxi_tui.widgets.ordered_input import OrderedInput
 
 
 class ClassNameScreen(ModalScreen[str]):
@@ -32,7 +33,7 @@ class ClassNameScreen(ModalScreen[str]):
     def compose(self) -> ComposeResult:
         with Vertical(id="class-name"):
             yield Static(Text("Your name for the class (the teacher sees it on the class board), then Enter:"))
-            yield Input(value=f"Student {self.seat.session}", max_length=NAME_CHARS, id="class-name-input")
+            yield OrderedInput(value=f"Student {self.seat.session}", max_length=NAME_CHARS, id="class-name-input")
 
     def on_mount(self) -> None:
         # Not left to AUTO_FOCUS: a served tab whose page has not had the keyboard yet is an app
@@ -40,9 +41,13 @@ class ClassNameScreen(ModalScreen[str]):
         self.query_one(Input).focus()
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
-        self.action_keep()
+        self.keep(event.value)
 
     def action_keep(self) -> None:
-        name = self.seat.db.set_name(self.seat.session, self.query_one(Input).value)
+        self.keep(self.query_one(Input).value)
+
+    def keep(self, wanted: str) -> None:
+        """Take ``wanted`` (the field as enter found it, not as later keys left it) and close."""
+        name = self.seat.db.set_name(self.seat.session, wanted)
         self.notify(f"You are {name} in this class.", timeout=3)
         self.dismiss(name)

@@ -72,10 +72,9 @@ def type_name(page, screen, name: str) -> None:
     raise AssertionError(f"{name} never reached the name field; the screen:\n{screen.text}")
 
 
-# Opt-in (TAXI_TUI_CLASS_BROWSER=1): on a loaded machine a student's typed name is sometimes lost
-# (the tab joins as "Student N"; about 1 run in 6, cause not found yet), and CI must not hang on it.
+# Opt-in (TAXI_TUI_CLASS_BROWSER=1): four tabs' apps and Chromium take over a minute on two cores.
 @pytest.mark.skipif(not os.environ.get("TAXI_TUI_CLASS_BROWSER"),
-                    reason="the class in Chromium: set TAXI_TUI_CLASS_BROWSER=1 (its name entry is flaky under load)")
+                    reason="the class in Chromium: set TAXI_TUI_CLASS_BROWSER=1 (it takes over a minute)")
 def test_a_class_follows_the_presenter_answers_a_question_and_keeps_it(classroom, browser, tmp_path):  # noqa: F811
     room = classroom("--teacher-code", TEACHER, command=("lesson",))
     assert any(f"teacher={TEACHER}" in line for line in room.banner)
