@@ -71,8 +71,7 @@ class ClassBar(Static):
         lead = self.db.lead()
         if lead is not None:
             # A late joiner (or the presenter's tab opened again) lands where the class is; a
-            # question posed before it joined is not sprung on it.
-            self.question = lead.question
+            # student's poll then shows the question open, once they have a name to answer with.
             self._landing = lead.page if self.teacher else None
             self.post_message(self.PageLed(lead.page))
         if self.teacher:
@@ -103,10 +102,8 @@ class ClassBar(Static):
         self.db.set_page(self.seat.session, self.page or 0, self.following)
         if self.following:
             lead = self.db.lead()
-            if lead is not None:
-                self.question = lead.question
-                if lead.page != self.page:
-                    self.post_message(self.PageLed(lead.page))
+            if lead is not None and lead.page != self.page:
+                self.post_message(self.PageLed(lead.page))
         self.poll()
         return self.following
 
@@ -119,15 +116,16 @@ class ClassBar(Static):
             self._say(f"Presenter · {connected} student{'s' * (connected != 1)} connected · {following} following"
                       f"{asked} · a: ask the class  c: class board")
             return
+        named = self.db.name(self.seat.session)
         if self.following and lead is not None:
             if lead.page != self.page:
                 self.post_message(self.PageLed(lead.page))
-            if lead.question is not None and lead.question != self.question:
+            if lead.question is None:
+                self.question = None
+            elif lead.question != self.question and named:  # the name dialog first, then the question
                 self.question = lead.question
                 self.post_message(self.QuestionPosed(lead.question))
-            elif lead.question is None:
-                self.question = None
-        name = self.db.name(self.seat.session) or "you"
+        name = named or "you"
         if self.following:
             self._say(f"{name} · following the teacher · f: explore on your own")
         else:
