@@ -100,6 +100,11 @@ class LessonScreen(TaxiScreen):
         self.clock = clock
         #: This tab's seat in a served class (None: not served to one).
         self.seat = class_seat()
+        # Kept, not queried: a query walks every page built so far, and the bar and the deck are
+        # asked for at each poll, key and footer refresh (a follower's page switch spent a fifth
+        # of its time in such walks).
+        self._bar: ClassBar | None = None
+        self._deck: LessonDeck | None = None
 
     @property
     def active_bindings(self) -> dict[str, ActiveBinding]:
@@ -141,8 +146,10 @@ class LessonScreen(TaxiScreen):
             shared = getattr(self.app, "lesson_materials", None)
             self.materials = shared() if shared is not None else Materials()
         if self.seat is not None:
-            yield ClassBar(self.seat)
-        yield LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
+            self._bar = ClassBar(self.seat)
+            yield self._bar
+        self._deck = LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
+        yield self._deck
         yield KeyFooter(compact=True)
 
     async def on_mount(self) -> None:
@@ -151,8 +158,8 @@ class LessonScreen(TaxiScreen):
 
     def _live(self, index: int | None = None) -> LivePage | None:
         """Page ``index``'s live side, the current page's by default (None before it is built)."""
-        decks = self.query(LessonDeck)
-        return decks.first().live(self.index if index is None else index) if decks else None
+        deck = self._deck
+        return None if deck is None else deck.live(self.index if index is None else index)
 
     async def action_page(self, delta: int) -> None:
         """Turn ``delta`` pages (the board of the page left keeps its state)."""
@@ -177,15 +184,15 @@ class LessonScreen(TaxiScreen):
         self._buttons()
         self.sub_title = printable(page.env)
         self._tell_class()  # now, not once the page is built: the class turns with the presenter
-        live = await self.query_one(LessonDeck).show(index)
+        live = await self._deck.show(index)
         if index == self.index:  # not turned again meanwhile
             live.enter()
             self._tell_class()  # the built board's own settings
         self.refresh_bindings()
 
     def _tell_class(self) -> None:
-        for bar in self.query(ClassBar):
-            bar.showing(self.index, self.page_settings())
+        if self._bar is not None:
+            self._bar.showing(self.index, self.page_settings())
 
     def _buttons(self) -> None:
         index, led = self.index, self.following
@@ -203,8 +210,7 @@ class LessonScreen(TaxiScreen):
 
     @property
     def class_bar(self) -> ClassBar | None:
-        bars = self.query(ClassBar)
-        return bars.first() if bars else None
+        return self._bar
 
     @property
     def presenting(self) -> bool:

@@ -103,6 +103,8 @@ class LessonDeck(Horizontal):
         self.materials = materials
         self.clock = clock
         self._builds: dict[int, asyncio.Future] = {}
+        #: The live side of each page built, by index (kept: a query would walk every page's widgets).
+        self._lives: dict[int, LivePage] = {}
         self._fill_lock = asyncio.Lock()
         self._prebuild_timer: Timer | None = None
 
@@ -137,12 +139,7 @@ class LessonDeck(Horizontal):
 
     def live(self, index: int) -> LivePage | None:
         """Page ``index``'s live side (None before it is built)."""
-        # Not is_mounted: that is False while the screen's on_mount runs, and it shows the first page.
-        switchers = self.query("#live")
-        if not switchers:
-            return None
-        found = switchers.first().query_children(f"#live-{index}")
-        return found.first() if found else None
+        return self._lives.get(index)
 
     async def show(self, index: int) -> LivePage:
         """Turn to page ``index`` (built the first time; the page left stops where it is); the next one
@@ -195,6 +192,7 @@ class LessonDeck(Horizontal):
         live = LivePage(page, index + 1, small=self.small, clock=self.clock, id=f"live-{index}")
         live.display = False
         await self.query_one("#live", ContentSwitcher).mount(live)
+        self._lives[index] = live
         await self._fill(live)
 
     async def _fill(self, live: LivePage) -> None:
