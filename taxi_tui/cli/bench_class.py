@@ -4,13 +4,16 @@ every student's tab on ``taxi-tui serve lesson``.
 A server is started with a join code and a teacher code; a presenter's tab connects as the page
 does, and the students' once its lesson has kept its materials for the class (as a teacher opens
 the lesson before the class comes in); they wait for their first page and take the name offered. Then
-the presenter turns ``PAGES`` pages, one at a time, and each student's tab is timed from the key to
-the first frame that shows the new page's title (``Page N of``).
+each student drives the taxi of the first page at the class's own pace (an arrow key every few
+seconds, the tabs' keys spread over :data:`~taxi_tui.cli.bench_serve.PACES`'s own pace), each key
+timed to its tab's next frame; then the presenter turns ``PAGES`` pages, :data:`TURN_GAP` apart, and each
+student's tab is timed from the key to the first frame that shows the new page's title (``Page N of``).
 """
 
 from __future__ import annotations
 
 import asyncio
+import random
 import secrets
 import statistics
 import subprocess
@@ -19,12 +22,22 @@ import tempfile
 import time
 from pathlib import Path
 
-from taxi_tui.cli.bench_serve import stop_server, wait_listening
+from taxi_tui.cli.bench_serve import (
+    KEYS,
+    PACES,
+    ROUNDS,
+    percentile,
+    stop_server,
+    wait_listening,
+)
 from taxi_tui.probes.tab_client import START_TIMEOUT, Client, free_port
 
 STUDENTS = (10, 30)
 #: Pages the presenter turns in a run.
 PAGES = 3
+#: Seconds the presenter stays on a page before the next (a presenter talks a while on each; the
+#: tabs build the next page meanwhile, as they do in a class).
+TURN_GAP = 8.0
 #: What xterm.js sends for PageDown.
 PAGE_DOWN = "\x1b[6~"
 #: Seconds a page has to reach a tab before it counts as never reached.
@@ -74,6 +87,13 @@ async def _all_until(tabs: list, text: bytes, seconds: float) -> list[float | No
     return times
 
 
+async def _read_for(client: Client, seconds: float) -> None:
+    """Read ``client``'s frames for ``seconds`` (a tab that reads nothing misses the server's pings)."""
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0 and not client.closed:
+        await client.frame(min(left, 0.5))
+
+
 async def _read_on(client: Client) -> None:
     """Read ``client``'s frames until cancelled: a tab that reads nothing misses the server's pings
     and is closed (its frames are not timed; only its keys are sent meanwhile)."""
@@ -102,7 +122,14 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
         all_drawn = time.monotonic() - start
         for tab in tabs:
             await tab.send_key("\r")  # the name offered
-        await asyncio.gather(*(tab.quiet(1.0) for tab in tabs))
+        # Until the toast naming each student has gone (3 s): its frame is no answer to a key.
+        await asyncio.gather(*(tab.quiet(3.5) for tab in tabs))
+        spread, share = PACES["own_pace"]
+        rng, keyed, unanswered = random.Random(students), [], 0
+        for n in range(max(1, int(ROUNDS * share))):
+            got = await asyncio.gather(*(tab.key_to_frame(KEYS[n % 2], rng.uniform(0, spread)) for tab in tabs))
+            keyed += [g for g in got if g is not None]
+            unanswered += sum(g is None for g in got)
         reached: list[float] = []
         missed = 0
         for page in range(2, 2 + PAGES):
@@ -112,7 +139,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             times = await _all_until(tabs, f"Page {page} of".encode(), REACH_TIMEOUT)
             reached += [t for t in times if t is not None]
             missed += sum(t is None for t in times)
-            await asyncio.gather(*(tab.quiet(0.5) for tab in tabs))
+            await asyncio.gather(*(_read_for(tab, TURN_GAP) for tab in tabs))
         reading.cancel()
         await asyncio.gather(reading, return_exceptions=True)
         for tab in (presenter, *tabs):
@@ -122,7 +149,10 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             "never_drawn": students - len(ready), "all_drawn_s": all_drawn,
             "pages": PAGES, "reached": len(reached), "never_reached": missed,
             "reach_median_ms": 1000 * statistics.median(reached) if reached else None,
-            "reach_max_ms": 1000 * max(reached) if reached else None}
+            "reach_max_ms": 1000 * max(reached) if reached else None,
+            "keys": len(keyed), "keys_unanswered": unanswered,
+            "own_pace_median_ms": 1000 * statistics.median(keyed) if keyed else None,
+            "own_pace_p95_ms": 1000 * percentile(keyed, 0.95) if keyed else None}
 
 
 def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
@@ -156,4 +186,9 @@ def format_presenter(data: dict) -> list[str]:
                      f"in {figures}" + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s"
                                         if run["never_reached"] else "")
                      + (f"; {run['tabs_closed']} tabs closed by the server" if run["tabs_closed"] else ""))
+        if run.get("own_pace_p95_ms") is not None:
+            lines.append(f"{'':>5} their keys at the class's own pace, on the first page: key to frame median "
+                         f"{run['own_pace_median_ms']:.0f} ms, p95 {run['own_pace_p95_ms']:.0f} ms "
+                         f"({run['keys']} keys" + (f", {run['keys_unanswered']} unanswered)" if run["keys_unanswered"]
+                                                   else ")"))
     return lines
