@@ -39,7 +39,7 @@ from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_bar import ClassBar
 from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.lesson_board import LessonBoard
-from taxi_tui.widgets.lesson_deck import LessonDeck
+from taxi_tui.widgets.lesson_deck import PREBUILD_IN_CLASS, PREBUILD_SPREAD, LessonDeck
 from taxi_tui.widgets.lesson_page import LivePage
 
 #: The screen ``x`` opens for each kind of page.
@@ -149,6 +149,9 @@ class LessonScreen(TaxiScreen):
             self._bar = ClassBar(self.seat)
             yield self._bar
         self._deck = LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
+        if self.seat is not None and not self.seat.teacher:
+            # Each tab of the class a little apart (by its seat: no randomness), after the turn is drawn.
+            self._deck.prebuild_after = PREBUILD_IN_CLASS + PREBUILD_SPREAD * (self.seat.session % 8) / 8
         yield self._deck
         yield KeyFooter(compact=True)
 

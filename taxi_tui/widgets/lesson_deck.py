@@ -30,6 +30,11 @@ from taxi_tui.widgets.lesson_page import LivePage
 
 #: Seconds after a page is shown that the next one is built (in the background of the talk).
 PREBUILD_AFTER = 0.6
+#: The same for a student's tab in a class, and how far the tabs' builds are spread after it: the
+#: whole class turns at once, and sixty tabs building the next page 0.6 s after showing this one
+#: took the machine from the tabs still drawing it. A presenter talks longer than this on a page.
+PREBUILD_IN_CLASS = 3.0
+PREBUILD_SPREAD = 2.0
 #: What the materials hold, and the pages that wait for each.
 MATERIAL_KINDS = ("train", "compare", "hyper")
 
@@ -107,6 +112,7 @@ class LessonDeck(Horizontal):
         self._lives: dict[int, LivePage] = {}
         self._fill_lock = asyncio.Lock()
         self._prebuild_timer: Timer | None = None
+        self.prebuild_after = PREBUILD_AFTER
 
     def compose(self) -> ComposeResult:
         yield ContentSwitcher(id="lesson-texts")
@@ -154,7 +160,7 @@ class LessonDeck(Horizontal):
         lives.current = f"live-{index}"
         if self._prebuild_timer is not None:
             self._prebuild_timer.stop()
-        self._prebuild_timer = self.set_timer(PREBUILD_AFTER, partial(self._prebuild, index + 1))
+        self._prebuild_timer = self.set_timer(self.prebuild_after, partial(self._prebuild, index + 1))
         return self.live(index)
 
     async def _built(self, index: int) -> None:
