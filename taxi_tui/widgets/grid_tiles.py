@@ -68,8 +68,10 @@ def draw_lines(canvas: Canvas, grid: GridMap, lay: Layout, style: StyleOf) -> No
     """The frame, the walls between cells and faint dotted lines where a move can pass."""
     g, w, h = grid, lay.cell_w, lay.cell_h
     wall, gap = style("wall"), style("gap")
-    for r in range(g.rows + 1):
-        y = lay.top + r * (h + 1)
+    # The lines above each row and below the last; between rows only where the layout leaves one.
+    ruled = [0, g.rows] if not lay.row_gap else range(g.rows + 1)
+    for r in ruled:
+        y = lay.cell_origin(r, 0)[1] - 1 if r < g.rows else lay.cell_origin(r - 1, 0)[1] + h
         for c in range(g.cols + 1):
             x = lay.left + c * (w + 1)
             arms = (
@@ -82,12 +84,13 @@ def draw_lines(canvas: Canvas, grid: GridMap, lay: Layout, style: StyleOf) -> No
                 canvas.put(x, y, JUNCTIONS[arms], wall)
             if c < g.cols and r in (0, g.rows):
                 canvas.text(x + 1, y, "━" * w, wall)
-        if r < g.rows:
-            for c in range(g.cols + 1):
-                x = lay.left + c * (w + 1)
-                is_wall = g.wall_at(r, c)
-                for dy in range(h):
-                    canvas.put(x, y + 1 + dy, "┃" if is_wall else "┆", wall if is_wall else gap)
+    for r in range(g.rows):
+        y0 = lay.cell_origin(r, 0)[1]
+        for c in range(g.cols + 1):
+            x = lay.left + c * (w + 1)
+            is_wall = g.wall_at(r, c)
+            for dy in range(h):
+                canvas.put(x, y0 + dy, "┃" if is_wall else "┆", wall if is_wall else gap)
 
 
 def _named(grid: GridMap, tile: str) -> bool:

@@ -291,6 +291,6 @@ class TaxiGrid(Widget):
             return
         x, y = event.x - lay.left - 1, event.y - lay.top - 1
         col, dx = divmod(x, lay.cell_w + 1)
-        row, dy = divmod(y, lay.cell_h + 1)
+        row, dy = divmod(y, lay.row_step)
         if 0 <= row < self.grid.rows and 0 <= col < self.grid.cols and dx < lay.cell_w and dy < lay.cell_h:
             self.post_message(self.CellClicked(self, row, col))

@@ -24,6 +24,7 @@ from taxi_tui.screens.curves import COLUMNS, CurvesScreen
 from taxi_tui.screens.quiz import QuizScreen
 from taxi_tui.settings import TeachSettings
 from taxi_tui.widgets.curves_plot import RunsPlot
+from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 SIZE = (120, 40)
 
@@ -215,3 +216,8 @@ async def test_two_algorithms_learn_side_by_side_and_one_key_plays_both(isolated
         figures = screen.query_one(RaceFigures)
         await wait_for(pilot, lambda: figures.figures is not None, "the averaged runs", timeout=60)
         assert "SARSA: online return over the last 100 episodes" in str(figures.query_one(Static).content)
+        await pilot.resize_terminal(80, 24)
+        await pilot.pause()
+        for board in screen.boards:  # the cliff's 12 columns in narrow cells, not a note of the size it needs
+            text = "\n".join(line.text for line in board.query_one(TaxiGrid).lines)
+            assert "needs" not in text and "┃S" in text and "G" in text, text
