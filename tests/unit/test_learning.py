@@ -51,6 +51,18 @@ def test_a_skip_stops_at_the_runs_end():
     assert session.skip(1000).episodes == 50 and session.done
 
 
+def test_a_skip_to_the_runs_end_leaves_the_learner_where_it_last_stood():
+    """The grid showed state 0 (taxi, passenger and destination all at R) after a whole run skipped."""
+    config = preset("fast", seed=0, episodes=50)
+    watched, skipped = LearnSession(config), LearnSession(config)
+    while not watched.done:
+        watched.step()
+    assert skipped.skip(1000).trainer == "bulk" and np.array_equal(watched.q, skipped.q)
+    assert skipped.recent[-1] == watched.recent[-1]
+    assert skipped.shown_state == watched.shown_state == watched.recent[-1].next_state
+    assert watched.curves().greedy_episodes.tolist()[-1] == skipped.curves().greedy_episodes.tolist()[-1] == 50
+
+
 def test_the_editor_puts_the_agent_where_it_is_told_and_learning_goes_on_from_there():
     session = LearnSession(preset("tutorial", seed=0))
     env = make_env(EnvConfig())

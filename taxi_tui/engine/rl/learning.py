@@ -203,18 +203,27 @@ class LearnSession:
         count = max(0, min(int(episodes) - finished, left))
         if count == 0 or self.done:
             return Skipped(finished, steps, "step", time.perf_counter() - start)
-        if is_exact_table(self.config.env):
-            run = self._skip_compiled(count, on_progress, should_stop)
-        else:
-            run = self._skip_stepwise(count, should_stop)
-        self.learner.measure_greedy()
+        # The run's last episode is played step by step after the others (the same draws), so the grid
+        # and the updates panel end where the learner last stood, not in a state it never was in.
+        last = int(count == left)
+        run = Skipped(0, 0, "step", 0.0)
+        if count > last:
+            if is_exact_table(self.config.env):
+                run = self._skip_compiled(count - last, on_progress, should_stop)
+            else:
+                run = self._skip_stepwise(count - last, should_stop)
         self.recent.clear()  # the updates shown were episodes ago: the panel starts again
+        tail = Skipped(0, 0, "step", 0.0)
+        if last and not run.cancelled and not self.done:
+            tail = self._skip_stepwise(1, should_stop)
+        self.learner.measure_greedy()
         if not self.done:
             # The next episode starts now (the draws are the ones its first step would make), so the
             # grid shows where the learner stands, not a state it never was in.
             self.learner.state = self.learner._reset()
-        return Skipped(finished + run.episodes, steps + run.env_steps, run.trainer, time.perf_counter() - start,
-                       run.cancelled)
+        return Skipped(finished + run.episodes + tail.episodes, steps + run.env_steps + tail.env_steps,
+                       run.trainer if count > last else tail.trainer, time.perf_counter() - start,
+                       run.cancelled or tail.cancelled)
 
     def _skip_compiled(self, count: int, on_progress, should_stop) -> Skipped:
         from taxi_tui.engine.rl.bulk import run_compiled  # numba: only when a skip starts
