@@ -19,6 +19,9 @@ from taxi_tui.widgets.grid_tiles import DESTINATION, StyleOf, tile_class
 PASSENGER = "●"
 #: Drawn beside the taxi or the agent after a move that slipped (rain, ice).
 SLIP = "~"
+#: From this cell width on (and, with the map, from 4 lines on), the passenger and the destination are
+#: badges, the glyph bold on a block of its own colour: a lone glyph is a speck on a projector.
+BADGE_WIDTH, MAPPED_BADGE_HEIGHT = 7, 4
 #: Thick blocks drawn over a wall the taxi just bumped into, by direction.
 BUMP_GLYPHS = {"north": "▀", "south": "▄", "east": "▐", "west": "▌"}
 
@@ -78,13 +81,19 @@ def _draw_marks(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, row:
                 canvas.put(x, y0, mark, passenger if mark == PASSENGER else destination)
                 x += 1
         return
-    if DESTINATION in marks:
-        canvas.put(x0 + w - 1, y0, DESTINATION, destination)
-    if PASSENGER in marks:
-        if h == 2 and here:  # no spare line: beside the letter
-            canvas.put(x0 + 2, y0, PASSENGER, passenger)
-        else:
-            canvas.put(x0 + w // 2, y0 + h - 1, PASSENGER, passenger)
+    if w >= BADGE_WIDTH:
+        if DESTINATION in marks:
+            canvas.text(x0 + w - 3, y0, _badge(DESTINATION), style("destination-badge"))
+        if PASSENGER in marks:
+            canvas.text(x0 + w // 2 - 1, y0 + h - 1, _badge(PASSENGER), style("passenger-badge"))
+    else:
+        if DESTINATION in marks:
+            canvas.put(x0 + w - 1, y0, DESTINATION, destination)
+        if PASSENGER in marks:
+            if h == 2 and here:  # no spare line: beside the letter
+                canvas.put(x0 + 2, y0, PASSENGER, passenger)
+            else:
+                canvas.put(x0 + w // 2, y0 + h - 1, PASSENGER, passenger)
     if here:
         text, body = _body(pieces, w - 2 if w >= 5 else w, style)
         canvas.text(x0 + (w - len(text)) // 2, y0 + h // 2, text, body)
@@ -99,10 +108,12 @@ def _draw_beside_map(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces,
     base = style(tile_class(grid, grid.tile(row, col)))
     # Right-aligned: the taxi in short just left of the marks where they share a line.
     end = x0 + w
+    badges = h >= MAPPED_BADGE_HEIGHT
     for mark in reversed(marks):
-        end -= 1
-        canvas.put(end, y0 + places.marks, mark, base + style("passenger" if mark == PASSENGER else "destination",
-                                                              partial=True))
+        name = "passenger" if mark == PASSENGER else "destination"
+        text = _badge(mark) if badges else mark
+        end -= len(text)
+        canvas.text(end, y0 + places.marks, text, style(f"{name}-badge") if badges else base + style(name, partial=True))
     if not here:
         return
     if places.short_taxi:
@@ -112,6 +123,10 @@ def _draw_beside_map(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces,
     else:
         text, body = _body(pieces, w - 2, style)
         canvas.text(x0 + (w - len(text)) // 2, y0 + places.taxi, text, body)
+
+
+def _badge(mark: str) -> str:
+    return f" {mark} "
 
 
 def _body(pieces: Pieces, width: int, style: StyleOf) -> tuple[str, Style]:

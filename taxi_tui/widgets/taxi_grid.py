@@ -37,7 +37,8 @@ from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView, cell_signature, dr
 SHARED_CLASSES = frozenset({"wall", "gap", "floor", "bump", "note", "penalty", "passenger", "destination",
                             *HEAT_CLASSES, "map-fresh", "map-end", "map-glyph", "map-value", "map-differs"})
 FAMILY_CLASSES = {
-    "taxi": frozenset({"pad-r", "pad-g", "pad-y", "pad-b", "taxi-empty", "taxi-loaded"}),
+    "taxi": frozenset({"pad-r", "pad-g", "pad-y", "pad-b", "taxi-empty", "taxi-loaded", "passenger-badge",
+                       "destination-badge"}),
     "frozenlake": frozenset({"start", "ice", "hole", "goal", "agent"}),
     "cliffwalking": frozenset({"start", "goal", "cliff", "agent"}),
     "generic": frozenset({"agent"}),
@@ -83,6 +84,8 @@ class TaxiGrid(Widget):
         & > .taxi-grid--penalty { background: $error; color: $text; text-style: bold; }
         & > .taxi-grid--passenger { color: $taxi-passenger; text-style: bold; }
         & > .taxi-grid--destination { color: $taxi-destination; text-style: bold; }
+        & > .taxi-grid--passenger-badge { background: $taxi-passenger; color: $taxi-badge-ink; text-style: bold; }
+        & > .taxi-grid--destination-badge { background: $taxi-destination; color: $taxi-badge-ink; text-style: bold; }
         & > .taxi-grid--start { background: $panel; color: $text-muted; text-style: bold; }
         & > .taxi-grid--ice { background: $taxi-ice-tile; color: $taxi-ice; }
         & > .taxi-grid--hole { background: $taxi-hole-tile; color: $taxi-hole; text-style: bold; }

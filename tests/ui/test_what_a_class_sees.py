@@ -1,15 +1,19 @@
-"""What a class sees at 80x24: the cliff's and a 12 x 12 lake's boards drawn, not a note of the size
-they need."""
+"""What a class sees: at 80x24 the cliff's and a 12 x 12 lake's boards drawn, not a note of the size
+they need; on a projector the passenger and destination as badges, not specks."""
 
 from __future__ import annotations
 
 from helpers import FakeClock, wait_for
+from textual.app import App, ComposeResult
 
-from taxi_tui.engine.rl.envs import EnvConfig
+from taxi_tui.engine.rl.envs import EnvConfig, TaxiState, make_env
+from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import Materials, load_pages
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.lesson import LessonScreen
+from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
+from taxi_tui.widgets.board_map import BoardMap
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 SMALL = (80, 24)
@@ -48,3 +52,44 @@ async def test_the_cliff_and_a_12x12_lake_are_drawn_at_80x24(make_app, optimal_q
         grid = drive.query_one(TaxiGrid)
         assert_whole(grid, 12)
         assert drawn(grid).count("H○") == 4
+
+
+class GridApp(App):
+    def on_mount(self) -> None:
+        self.register_theme(HIGH_CONTRAST)
+
+    def get_theme_variable_defaults(self) -> dict[str, str]:
+        return variables(self.current_theme.dark)
+
+    def compose(self) -> ComposeResult:
+        yield TaxiGrid(GridMap.from_env(make_env(EnvConfig())))
+
+
+def mark_colours(grid: TaxiGrid) -> dict[str, tuple[str | None, str | None]]:
+    """The (ink, block) colours of the passenger and destination glyphs as drawn."""
+    found = {}
+    for line in grid.lines:
+        for segment in line:
+            for mark in "●★":
+                if mark in segment.text and segment.style.bgcolor is not None:
+                    found[mark] = (segment.style.color.triplet.hex, segment.style.bgcolor.triplet.hex)
+    return found
+
+
+async def test_the_passenger_and_destination_are_badges_where_the_cell_has_room(optimal_qtable):
+    app = GridApp()
+    env = make_env(EnvConfig())
+    board_map = BoardMap(lambda: env, "taxi", lambda: optimal_qtable.q)
+    pos = TaxiState(3, 1, 2, 0)  # the passenger at Y, the destination R, the taxi in neither
+    async with app.run_test(size=(71, 36)) as pilot:  # 13 x 6 cells, as on a projector
+        grid = app.query_one(TaxiGrid)
+        grid.position = pos
+        for theme in THEMES:
+            app.theme = theme
+            for view in (None, board_map.view(optimal_qtable.q, None, tuple(pos))):
+                grid.policy = view
+                await pilot.pause()
+                colours = app.theme_variables
+                ink = colours["taxi-badge-ink"].lower()
+                assert mark_colours(grid) == {"●": (ink, colours["taxi-passenger"].lower()),
+                                              "★": (ink, colours["taxi-destination"].lower())}, (theme, view)
