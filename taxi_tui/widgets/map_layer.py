@@ -24,6 +24,10 @@ if TYPE_CHECKING:  # the policy module (and numpy) are loaded when a map is firs
 HEAT_CLASSES = tuple(f"heat-{i}" for i in range(5))
 #: Marks the cells where the learned greedy move is not an optimal one.
 DIFFERS = "*"
+#: Ends the arrows that fit where more moves tie than the cell has room for.
+MORE_TIED = "+"
+#: Two tied moves drawn in one character, where a cell has room for only one.
+PAIRS = {frozenset("↓↑"): "↕", frozenset("→←"): "↔"}
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,7 +79,9 @@ def _draw_cell(canvas: Canvas, view: MapView, row: int, col: int, x0: int, y0: i
     cut = view.cut
     places = map_places(w, h)
     differs = view.differs is not None and bool(view.differs[row, col])
-    text = (cut.cell_glyph(row, col) + (DIFFERS if differs else ""))[: places.glyph_room]
+    room = places.glyph_room
+    mark = DIFFERS if differs and room > 1 else ""
+    text = tied_text(cut.cell_glyph(row, col), room - len(mark)) + mark
     line = y0 + places.glyph
     # One line: the arrows follow the letter, leaving the cell's end to the taxi and the marks.
     x = x0 + 1 if h == 1 else x0 + max(1, (w - len(text)) // 2)
@@ -85,6 +91,16 @@ def _draw_cell(canvas: Canvas, view: MapView, row: int, col: int, x0: int, y0: i
     if places.value is not None and not cut.terminal[row, col]:
         value = value_text(float(cut.values[row, col]), w - 2)
         canvas.text(x0 + w - len(value) - 1, y0 + places.value, value, base + style("map-value", True))
+
+
+def tied_text(glyphs: str, room: int) -> str:
+    """A cell's greedy moves in at most ``room`` characters: those that fit and ``+`` for the rest
+    (alone in a single character, unless the two tied moves are a pair such as ``↕``)."""
+    if len(glyphs) <= room:
+        return glyphs
+    if room == 1:
+        return PAIRS.get(frozenset(glyphs), MORE_TIED) if len(glyphs) == 2 else MORE_TIED
+    return glyphs[: room - 1] + MORE_TIED
 
 
 def value_text(value: float, room: int) -> str:

@@ -1,12 +1,14 @@
 """What a class sees: at 80x24 the cliff's and a 12 x 12 lake's boards drawn, not a note of the size
-they need; on a projector the passenger and destination as badges, not specks."""
+they need; on a projector the passenger and destination as badges, not specks; a tie in a narrow
+cell marked as one."""
 
 from __future__ import annotations
 
+import numpy as np
 from helpers import FakeClock, wait_for
 from textual.app import App, ComposeResult
 
-from taxi_tui.engine.rl.envs import EnvConfig, TaxiState, make_env
+from taxi_tui.engine.rl.envs import EnvConfig, TaxiState, encode_state, make_env
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import Materials, load_pages
@@ -93,3 +95,34 @@ async def test_the_passenger_and_destination_are_badges_where_the_cell_has_room(
                 ink = colours["taxi-badge-ink"].lower()
                 assert mark_colours(grid) == {"●": (ink, colours["taxi-passenger"].lower()),
                                               "★": (ink, colours["taxi-destination"].lower())}, (theme, view)
+
+
+async def test_a_tie_cut_short_in_a_narrow_cell_says_more_moves_tie(optimal_qtable):
+    env = make_env(EnvConfig())
+    board_map = BoardMap(lambda: env, "taxi", lambda: optimal_qtable.q)
+    q = np.zeros((500, 6))
+    q[:, 0] = 1.0  # south everywhere; then ties in three cells of the slice (passenger at Y, destination R)
+    ties = {(0, 1): (0, 1), (0, 2): (0, 1, 2), (1, 2): (2, 3)}
+    for (row, col), actions in ties.items():
+        state = encode_state(env, (row, col, 2, 0))
+        q[state] = 0.0
+        q[state, list(actions)] = 1.0
+    app = GridApp()
+    async with app.run_test(size=(21, 11)) as pilot:  # 3 x 1 cells: one character for the moves
+        grid = app.query_one(TaxiGrid)
+        grid.position = TaxiState(4, 4, 2, 0)
+        grid.policy = board_map.view(q, None, (4, 4, 2, 0))
+        await pilot.pause()
+        assert grid.layout().cell_w == 3
+        assert [cell_text(grid, *cell)[1] for cell in ties] == ["↕", "+", "↔"]
+        assert cell_text(grid, 1, 1)[1] == "↓"
+        await pilot.resize_terminal(31, 11)  # 5 x 1 cells: two characters
+        await pilot.pause()
+        assert grid.layout().cell_w == 5
+        assert [cell_text(grid, *cell)[1:3] for cell in ties] == ["↓↑", "↓+", "→←"]
+
+
+def cell_text(grid: TaxiGrid, row: int, col: int) -> str:
+    lay = grid.layout()
+    x0, y0 = lay.cell_origin(row, col)
+    return grid.lines[y0].text[x0:x0 + lay.cell_w]
