@@ -11,11 +11,16 @@ from taxi_tui.engine.teaching.code_view import EPSILON_GREEDY, GLOSSARY, CodeFra
 from taxi_tui.widgets.panel import Panel
 
 
+#: The loop's first lines, kept in view when the panel is too short for all of it.
+HEAD_LINES = 2
+
+
 class CodePanel(Panel):
     """The loop of a :class:`~taxi_tui.engine.teaching.code_view.CodeFrame`, fed through ``frame``.
 
     A note goes beside its line where it fits, else under it. When the panel is too short for all of
-    it, the rows around the highlighted line are shown (no scrollbar takes a column from the code).
+    it, the loop's head and the rows around the highlighted line are shown (no scrollbar takes a column
+    from the code).
     """
 
     COMPONENT_CLASSES = Panel.COMPONENT_CLASSES | {"code--current", "code--note"}
@@ -38,8 +43,10 @@ class CodePanel(Panel):
             return []
         width = max(20, self.size.width)  # the content's width: border and padding are outside it
         rows: list[Content] = []
-        current = 0
+        current = head = 0
         for i, line in enumerate(f.program.lines):
+            if i == HEAD_LINES:
+                head = len(rows)
             note = f.notes.get(i)
             style = self.component_style("code--current") if i == f.line else self.style("value")
             if i == f.line:
@@ -59,8 +66,13 @@ class CodePanel(Panel):
         room = max(1, self.size.height)
         if len(rows) + len(said) <= room:
             return rows + said
-        if len(rows) > room:
-            # The highlighted line stays in sight, a third of the way down.
-            top = min(max(0, current - room // 3), len(rows) - room)
-            rows = rows[top:top + room]
-        return rows
+        if len(rows) <= room:
+            return rows
+        # The highlighted line stays in sight, a third of the way down, and the loop's head (which
+        # episode, its alpha, gamma and epsilon) above it, with a row saying what is left out between.
+        top = min(max(0, current - room // 3), len(rows) - room)
+        window = room - head - 1
+        if top == 0 or window < 1 or current < head:
+            return rows[top:top + room]
+        top = min(max(head + 1, current - window // 3), len(rows) - window)
+        return rows[:head] + [self.line("    ⋮", "muted")] + rows[top:top + window]

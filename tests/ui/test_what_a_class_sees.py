@@ -1,19 +1,24 @@
 """What a class sees: at 80x24 the cliff's and a 12 x 12 lake's boards drawn, not a note of the size
 they need; on a projector the passenger and destination as badges, not specks; a tie in a narrow
-cell marked as one."""
+cell marked as one; the code view's loop head kept in view."""
 
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 from helpers import FakeClock, wait_for
 from textual.app import App, ComposeResult
 
+from taxi_tui.app import TaxiApp
 from taxi_tui.engine.rl.envs import EnvConfig, TaxiState, encode_state, make_env
 from taxi_tui.engine.rl.grid_map import GridMap
+from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.lesson import Materials, load_pages
 from taxi_tui.screens.drive import DriveScreen
 from taxi_tui.screens.lesson import LessonScreen
+from taxi_tui.settings import LearnSettings
 from taxi_tui.theme import HIGH_CONTRAST, THEMES, variables
 from taxi_tui.widgets.board_map import BoardMap
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -126,3 +131,23 @@ def cell_text(grid: TaxiGrid, row: int, col: int) -> str:
     lay = grid.layout()
     x0, y0 = lay.cell_origin(row, col)
     return grid.lines[y0].text[x0:x0 + lay.cell_w]
+
+
+async def test_the_code_view_at_80x24_keeps_the_loops_head_and_the_line_just_run(isolated_saves):
+    """SARSA's loop with its notes is taller than the panel: its first two rows went out of view."""
+    from taxi_tui.widgets.code_panel import CodePanel
+
+    config = replace(preset("tutorial", seed=0), algorithm="sarsa")
+    app = TaxiApp(LearnSettings(saves=isolated_saves, config=config))
+    async with app.run_test(size=SMALL) as pilot:
+        await pilot.press("c")
+        panel = app.screen.query_one(CodePanel)
+        clipped = 0
+        for _ in range(8):  # two whole updates, phase by phase
+            await pilot.press("n")
+            rows = panel.render().plain.splitlines()
+            program, line = panel.frame.program, panel.frame.line
+            assert rows[0].startswith("for episode") and rows[1].lstrip().startswith("alpha, gamma"), rows
+            assert any(row.startswith(program.lines[line]) for row in rows), (program.lines[line], rows)
+            clipped += rows[2].strip() == "⋮"
+        assert clipped  # the panel was too short for the loop at least once
