@@ -26,7 +26,7 @@ from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.map_layer import MapView
 from taxi_tui.widgets.map_legend import MapLegend
 from taxi_tui.widgets.q_values import QValues
-from taxi_tui.widgets.taxi_grid import TaxiGrid
+from taxi_tui.widgets.taxi_grid import TaxiGrid, minimum_size
 
 
 @dataclass(frozen=True)
@@ -108,8 +108,12 @@ class LearnView(Widget):
         &.-code #learn-right { display: none; }
         &.-code.-narrow #learn-left { display: none; }
         &.-code.-narrow CodePanel { width: 1fr; }
+        &.-wide-grid #learn-right { width: 1fr; }
     }
     """
+
+    #: The panels' columns beside the grid (``#learn-right``), unless the grid needs some of them.
+    PANELS_WIDTH = 58
 
     #: Beside the code, the grid needs at least this many columns (else the code takes them all).
     GRID_ROOM = 24
@@ -145,6 +149,11 @@ class LearnView(Widget):
 
     def on_resize(self) -> None:
         self.set_class(self.size.width < 80 + self.GRID_ROOM, "-narrow")
+        # A wide grid (the cliff's 12 columns, an 8 x 8 lake) takes the columns it needs from the panels.
+        need = minimum_size(self.query_one(TaxiGrid).grid).width
+        wide = self.size.width - self.PANELS_WIDTH < need
+        self.set_class(wide, "-wide-grid")
+        self.query_one("#learn-left").styles.min_width = need if wide else None
 
     @property
     def showing_code(self) -> bool:

@@ -1,4 +1,4 @@
-"""What a class sees: at 80x24 the cliff's and a 12 x 12 lake's boards drawn, not a note of the size
+"""What a class sees: at 80x24 the cliff's and a 12 x 12 lake's boards drawn (lesson, learn, drive), not a note of the size
 they need; on a projector the passenger and destination as badges, not specks; a tie in a narrow
 cell marked as one; the code view's loop head kept in view."""
 
@@ -133,13 +133,17 @@ def cell_text(grid: TaxiGrid, row: int, col: int) -> str:
     return grid.lines[y0].text[x0:x0 + lay.cell_w]
 
 
-async def test_the_code_view_at_80x24_keeps_the_loops_head_and_the_line_just_run(isolated_saves):
-    """SARSA's loop with its notes is taller than the panel: its first two rows went out of view."""
+async def test_the_learn_screen_at_80x24_draws_the_cliff_and_keeps_the_code_views_head(isolated_saves):
+    """The cliff's grid got 22 columns beside the panels; SARSA's loop with its notes is taller than the
+    code view, whose first two rows went out of view."""
     from taxi_tui.widgets.code_panel import CodePanel
 
-    config = replace(preset("tutorial", seed=0), algorithm="sarsa")
+    config = replace(preset("tutorial", seed=0, env=EnvConfig("CliffWalking-v1")), algorithm="sarsa")
     app = TaxiApp(LearnSettings(saves=isolated_saves, config=config))
     async with app.run_test(size=SMALL) as pilot:
+        await wait_for(pilot, lambda: bool(app.screen.query(TaxiGrid)), "the learn screen")
+        await pilot.pause()
+        assert_whole(app.screen.query_one(TaxiGrid), 4)
         await pilot.press("c")
         panel = app.screen.query_one(CodePanel)
         clipped = 0
