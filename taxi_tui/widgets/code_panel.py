@@ -10,7 +10,6 @@ from textual.reactive import reactive
 from taxi_tui.engine.teaching.code_view import EPSILON_GREEDY, GLOSSARY, CodeFrame
 from taxi_tui.widgets.panel import Panel
 
-
 #: The loop's first lines, kept in view when the panel is too short for all of it.
 HEAD_LINES = 2
 
