@@ -33,6 +33,9 @@ MAX_LISTED = 200
 #: The results first after the run's name: at 80 columns they are what stays in view.
 COLUMNS = ("run", "greedy return", "optimal", "episodes", "env steps", "planning updates", "alpha", "gamma",
            "epsilon", "Q0")
+#: The two columns of a planner's work, shown only while a planner's run is in the table: without
+#: them the table's last column stays in view at 120 columns.
+WORK_COLUMNS = slice(4, 6)
 
 
 def run_label(table: QTable) -> str:
@@ -70,7 +73,12 @@ def optimal_cell(summary: Summary) -> str:
     return f"{summary.attained:.0%} of it" if summary.attained >= 0 else "a loss"
 
 
-def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
+def columns(planners: bool) -> tuple[str, ...]:
+    """The table's columns: a planner's work among them only when ``planners``."""
+    return COLUMNS if planners else COLUMNS[:WORK_COLUMNS.start] + COLUMNS[WORK_COLUMNS.stop:]
+
+
+def run_cells(label: str, table: QTable, planners: bool = True) -> tuple[Text, ...]:
     meta = table.meta
     train, summary = meta.train, meta.summary
     cells = [label, "" if summary is None else greedy_cell(summary), "" if summary is None else optimal_cell(summary),
@@ -79,6 +87,8 @@ def run_cells(label: str, table: QTable) -> tuple[Text, ...]:
         cells += ["", "", "", ""]
     else:
         cells += [train.alpha.describe(), train.gamma.describe(), train.epsilon.describe(), f"{train.q_init:g}"]
+    if not planners:
+        del cells[WORK_COLUMNS]
     return tuple(Text(printable(c)) for c in cells)
 
 
@@ -154,7 +164,6 @@ class CurvesScreen(Screen):
     def on_mount(self) -> None:
         self.title = "taxi-tui: runs compared by their curves"
         self.sub_title = describe_env(self.env)
-        self.query_one(DataTable).add_columns(*COLUMNS)
         self._set_optimum()
         self._show()
         # The table's names are in the runs' colours on the plot, which follow the theme.
@@ -187,11 +196,13 @@ class CurvesScreen(Screen):
         picked = [self.tables[i] for i in self.query_one(SelectionList).selected]
         self.query_one(RunsPlot).runs = tuple((run_label(t), t.curves) for t in picked if t.curves is not None)
         grid = self.query_one(DataTable)
-        grid.clear()
+        planners = any(t.meta.planning_updates is not None for t in picked)
+        grid.clear(columns=True)
+        grid.add_columns(*columns(planners))
         plotted = [t for t in picked if t.curves is not None]
         colours = dict(zip(map(id, plotted), RunsPlot.colours_of(self.app.theme_variables, len(plotted))))
         for t in picked:
-            cells = run_cells(run_label(t), t)
+            cells = run_cells(run_label(t), t, planners)
             colour = colours.get(id(t))
             first = Text(f"■ {cells[0].plain}", style=colour) if colour else Text(f"  {cells[0].plain} (no curves)")
             grid.add_row(first, *cells[1:])

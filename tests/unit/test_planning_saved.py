@@ -27,7 +27,13 @@ def test_a_planners_file_counts_env_steps_and_planning_updates_apart(tmp_path, c
         header = json.loads(np.load(z.open("meta.npy")).item())
     assert (header["env_steps"], header["planning_updates"]) == (300, 1500)
     assert work_text(saved.meta) == "300 env steps + 1,500 planning updates"
+    from taxi_tui.screens.curves import columns, run_cells
     from taxi_tui.screens.table_info import header_rows
+
+    # The curves table counts a planner's work in two columns, kept out while no planner is in it.
+    cells = dict(zip(columns(True), (c.plain for c in run_cells("run", saved, True))))
+    assert (cells["env steps"], cells["planning updates"]) == ("300", "1,500")
+    assert len(run_cells("run", saved, False)) == len(columns(False)) and "env steps" not in columns(False)
 
     assert ("episodes", f"{saved.meta.episodes:,}, 300 env steps + 1,500 planning updates") in header_rows(saved)
     # An older file (no planning updates in its header) still reads, and says only its env steps.
