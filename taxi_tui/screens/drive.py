@@ -22,7 +22,7 @@ from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.messages import QTableOpened, ScreenRequested
-from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.screens.base import RACE_KEY, TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import DriveSource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
@@ -101,6 +101,7 @@ class DriveScreen(TaxiScreen):
         Binding("ctrl+t", "open_screen('train')", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
         Binding("ctrl+l", "open_screen('learn')", "Learn", tooltip="Watch Q-learning learn on this env, one update at a time."),
         Binding("i", "table_info", "Table", tooltip="What the Q-table is and how it was learned (its curves)."),
+        RACE_KEY,
         # Teaching: in the help and the palette, not the footer.
         Binding("h", "open_screen('lesson')", "Lesson", show=False,
                 tooltip="The guided lesson: the tutorial's story, page by page, beside a live board."),

@@ -28,7 +28,8 @@ from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.learning import LearnSession, save_learned
 from taxi_tui.engine.rl.rewards import RewardError, reward_text
 from taxi_tui.engine.teaching.code_view import PROGRAMS, program_for
-from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.messages import ScreenRequested
+from taxi_tui.screens.base import RACE_KEY, TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
 from taxi_tui.widgets.curves_plot import CurvesPlot
@@ -58,7 +59,8 @@ HELP = (
     "random, prioritized sweeping the largest change first, from a queue), and with optimism an untried pair "
     "looks worth trying until it is tried: the policy map fills in after a handful of episodes. c shows the "
     "loop itself, the code that runs: the line just run is highlighted with the values it made, and n then "
-    "runs one line at a time."
+    "runs one line at a time. s opens SARSA and Q-learning side by side on this env (on CliffWalking, the "
+    "book's cliff: which path does each learn?)."
 )
 
 
@@ -92,6 +94,7 @@ class LearnScreen(TaxiScreen):
         Binding("x", "exact_digits", "Exact", tooltip="The update line's numbers with every digit (again: just "
                 "enough digits for the arithmetic to give the result)."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
+        RACE_KEY,
         Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
         Binding("a", "next_algorithm", "Algorithm", show=False,
                 tooltip="Start the run over with the next algorithm: Q-learning, SARSA, Expected SARSA, Double Q, "
@@ -200,6 +203,11 @@ class LearnScreen(TaxiScreen):
         if plot or (ended and (not self.board.playing or now - self._plotted >= PLOT_EVERY)):
             self._plotted = now
             self.query_one(CurvesPlot).curves = s.curves()
+
+    def action_open_screen(self, name: str) -> None:
+        """Ask the app for another screen on this env (the side by side run); the learner waits meanwhile."""
+        self.board.playing = False
+        self.post_message(ScreenRequested(name, self.session.config.env))
 
     def action_plot_next(self) -> None:
         self.query_one(CurvesPlot).next_measure()
