@@ -11,7 +11,6 @@ from textual.screen import Screen
 
 from taxi_tui.widgets.bindings import declared_bindings, key_reason
 
-
 #: The side-by-side run on the screen's env (Sutton & Barto's cliff, Example 6.6), from the drive and Learn screens.
 RACE_KEY = Binding("s", "open_screen('race')", "SARSA vs Q",
                    tooltip="SARSA and Q-learning learning this env side by side from one seed, each on its own "

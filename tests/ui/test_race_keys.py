@@ -38,7 +38,7 @@ async def opens_the_race(pilot, app) -> RaceScreen:
 
 
 async def test_s_opens_sarsa_against_q_learning_from_the_drive_and_learn_screens(make_app, monkeypatch):
-    import taxi_tui.widgets.race_figures as race_figures
+    from taxi_tui.widgets import race_figures
 
     def not_averaged(*args):
         raise TaxiTuiError("not averaged here")
