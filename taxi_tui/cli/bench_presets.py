@@ -42,12 +42,15 @@ FAMILIES = (
     Family(EnvConfig("FrozenLake-v1"), (5_000, 20_000),
            {"alphas": (0.2, 0.5), "alpha_decays": _LINEAR, "gammas": (0.99, 1.0), "epsilons": (1.0,),
             "epsilon_decays": ("constant", "linear:0.1")}),
-    Family(EnvConfig("FrozenLake-v1", {"map_name": "8x8"}), (100_000, 200_000),
-           {"alphas": (0.2, 0.5), "alpha_decays": ("linear:0.002",), "gammas": (0.98, 0.99), "epsilons": (1.0,),
-            "epsilon_decays": ("constant", "linear:0.3")}),
+    # The 8x8 lake's best and second-best moves differ by a few thousandths in some states: alpha
+    # ends low, so the noise of the last episodes stays below that (see PRESETS).
+    Family(EnvConfig("FrozenLake-v1", {"map_name": "8x8"}), (200_000, 400_000),
+           {"alphas": (0.1,), "alpha_decays": ("linear:0.0001", "linear:0.0002"), "gammas": (0.98, 0.9825, 0.985),
+            "epsilons": (1.0,), "epsilon_decays": ("linear:0.3",)}),
     Family(EnvConfig("CliffWalking-v1"), (1_000,), {"alphas": (0.5, 1.0), "gammas": (0.9, 0.99), "epsilons": (0.95,)}),
-    Family(EnvConfig("CliffWalking-v1", {"is_slippery": True}), (2_000, 10_000),
-           {"alphas": (0.1, 0.5), "alpha_decays": _LINEAR, "gammas": (0.99, 1.0), "epsilons": (0.1,)}),
+    Family(EnvConfig("CliffWalking-v1", {"is_slippery": True}), (30_000, 60_000),
+           {"alphas": (0.5,), "alpha_decays": ("linear:0.001", "linear:0.0002"), "gammas": (0.99,),
+            "epsilons": (0.1, 0.3)}),
 )
 
 

@@ -64,6 +64,17 @@ def test_the_slippery_lake_default_reaches_the_optimum_on_held_out_seeds():
         assert attainment(greedy_return(model, q, best.horizon), best.mean_return) >= 0.95
 
 
+@pytest.mark.parametrize(("env", "seed"), [
+    (EnvConfig(LAKE, {"map_name": "8x8"}), 2_010),  # the old default (100,000 episodes) reached 0.913 there
+    (EnvConfig(CLIFF, {"is_slippery": True}), 2_003),  # the old default (10,000 episodes, epsilon 0.1): 0.912
+])
+def test_the_8x8_lake_and_the_slippery_cliff_reach_95_percent_on_the_old_defaults_worst_seeds(env, seed):
+    model = env_model(env)
+    best = optimum(env, model)
+    q = train(default_config(env, seed=seed), model=model).q  # the README's held-out seeds, 2000-2099
+    assert attainment(greedy_return(model, q, best.horizon), best.mean_return) >= 0.95
+
+
 def test_a_stochastic_summary_shows_the_greedy_value_beside_the_optimum():
     env = EnvConfig(LAKE)
     model = env_model(env)
