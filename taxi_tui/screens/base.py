@@ -11,6 +11,13 @@ from textual.screen import Screen
 
 from taxi_tui.widgets.bindings import declared_bindings, key_reason
 
+#: The side-by-side run on the screen's env (Sutton & Barto's cliff, Example 6.6), from the drive and Learn screens.
+#: In the help and the palette, not the footer, as the drive screen's other teaching keys: in the
+#: footer it pushed Quit out of view at 120 columns.
+RACE_KEY = Binding("s", "open_screen('race')", "SARSA vs Q", show=False,
+                   tooltip="SARSA and Q-learning learning this env side by side from one seed, each on its own "
+                           "board, their online returns on one plot (on CliffWalking: the safe path against the edge).")
+
 
 def focus_chain(screen: Screen) -> list[DOMNode]:
     """The nodes whose keys act on ``screen`` now, the focused widget first, the screen last."""

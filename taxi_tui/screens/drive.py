@@ -22,7 +22,8 @@ from taxi_tui.engine.rl.agents import DRIVER_LABELS, QTABLE_DRIVERS
 from taxi_tui.engine.rl.envs import shape_of
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.messages import QTableOpened, ScreenRequested
-from taxi_tui.screens.base import TaxiScreen
+from taxi_tui.screens.base import RACE_KEY, TaxiScreen
+from taxi_tui.screens.drive_training import SpotTraining
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import DriveSource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
@@ -32,7 +33,6 @@ from taxi_tui.widgets.taxi_grid import minimum_size
 
 if TYPE_CHECKING:  # the file format is loaded when a table is first used, not to draw the first frame
     from taxi_tui.engine.files.storage import QTable
-    from taxi_tui.widgets.train_runner import TrainRunner
 
 #: Smallest usable terminal (the grid may ask for more: CliffWalking is wide).
 MIN_WIDTH, MIN_HEIGHT = 80, 24
@@ -88,7 +88,7 @@ def _keeping_keys(app):
     return key_filter.keeping() if key_filter is not None else nullcontext()
 
 
-class DriveScreen(TaxiScreen):
+class DriveScreen(SpotTraining, TaxiScreen):
     """Drive the taxi, or watch an agent drive it, one ``env.step`` at a time."""
 
     AUTO_FOCUS = "Board"
@@ -101,6 +101,7 @@ class DriveScreen(TaxiScreen):
         Binding("ctrl+t", "open_screen('train')", "Train", tooltip="Train a Q-table or grid-search hyperparameters for this env."),
         Binding("ctrl+l", "open_screen('learn')", "Learn", tooltip="Watch Q-learning learn on this env, one update at a time."),
         Binding("i", "table_info", "Table", tooltip="What the Q-table is and how it was learned (its curves)."),
+        RACE_KEY,
         # Teaching: in the help and the palette, not the footer.
         Binding("h", "open_screen('lesson')", "Lesson", show=False,
                 tooltip="The guided lesson: the tutorial's story, page by page, beside a live board."),
@@ -347,52 +348,3 @@ class DriveScreen(TaxiScreen):
         screen's table comes back as :class:`QTableOpened`."""
         self.board.playing = False
         self.post_message(ScreenRequested(name, self.session.config, table=self.session.qtable))
-
-    def start_training(self) -> None:
-        """Train a table with the default preset on the spot, for a Q-agent asked to drive."""
-        from taxi_tui.engine.rl.qlearning import default_config
-
-        if self._training:
-            return
-        if not self.train_if_missing:
-            self.notify("No Q-table for this env: run taxi-tui train first.", severity="warning")
-            return
-        self._training = True
-        s, config = self.session, default_config(self.session.config, seed=self.session.seed)
-        self.notify(f"No Q-table for {s.config.id} in {self.saves}: training one now (preset {config.preset}).",
-                    title="Q-agent", timeout=4)
-        self._show_status(note="training 0%")
-        self._train_runner().start(config, self.saves)
-
-    def _train_runner(self) -> TrainRunner:
-        """The screen's training runner, mounted when first needed: most drives never train on the
-        spot, and the first frame need not wait for it (its module and its widget)."""
-        from taxi_tui.widgets.train_runner import TrainRunner
-
-        runner = next(iter(self.query(TrainRunner)), None)
-        if runner is None:
-            runner = TrainRunner()
-            self.mount(runner)
-        return runner
-
-    # The runner's messages, by name: the runner's class is loaded with it (see _train_runner).
-    def on_train_runner_progressed(self, event: TrainRunner.Progressed) -> None:
-        self._show_status(f"training {event.progress.fraction:.0%}")
-
-    def on_train_runner_failed(self, event: TrainRunner.Failed) -> None:
-        self._training = False
-        self._show_status(note="")
-        self.notify(f"Training failed: {event.message}", severity="error")
-
-    def on_train_runner_trained(self, event: TrainRunner.Trained) -> None:
-        from taxi_tui.engine.files.saves import describe_table
-
-        note = f" (not saved: {event.problem})" if event.problem else ""
-        self._training = False
-        self.session.set_qtable(event.trained.table)
-        self.notify(f"Trained {describe_table(event.trained.table)}{note}", title="Q-agent", timeout=6,
-                    severity="warning" if note else "information")
-        self._show_status(note="")
-        self._changed()
-        if self.autoplay and self.session.driver != "human":
-            self.board.playing = True
