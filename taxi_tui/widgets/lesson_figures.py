@@ -98,5 +98,13 @@ class HyperFigures(Vertical):
         plot = RunsPlot(optimum=self.optimum, classes="lesson-curves")
         plot.runs = tuple((label, run.curves) for label, run in self.runs)
         yield plot
-        colours = RunsPlot.colours_of(self.app.theme_variables, len(self.runs))
-        yield Static(hyper_table(self.runs, colours), classes="lesson-figures")
+        yield Static(self._table(), classes="lesson-figures")
+
+    def on_mount(self) -> None:
+        # The table is the plot's legend: a new theme colours its names again, as it does the lines
+        # (a page built before a theme change named the runs in the old theme's colours).
+        self.app.theme_changed_signal.subscribe(self, lambda _theme: self.query_one(".lesson-figures", Static)
+                                                .update(self._table()))
+
+    def _table(self) -> Table:
+        return hyper_table(self.runs, RunsPlot.colours_of(self.app.theme_variables, len(self.runs)))

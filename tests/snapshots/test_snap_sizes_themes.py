@@ -57,21 +57,41 @@ async def still(pilot) -> str:
     return shown
 
 
+def orders(views: int) -> list[list[tuple[str, tuple[int, int]]]]:
+    """The (theme, size) of each picture, view by view. One view: each size in every theme (a plot's
+    tick labels depend on the sizes it was drawn at before, textual-plotext#5, so this order is the
+    recorded one). Several (the lesson's pages, whose plots are stand-ins): the themes and sizes go
+    there and back, each view starting where the last ended, because a new theme restyles every
+    widget of every screen, the dearest change: 2 a view instead of 6."""
+    if views == 1:
+        return [[(theme, size) for size in SIZES for theme in THEMES]]
+    themes, sizes, order = list(THEMES), list(SIZES), []
+    for _ in range(views):
+        order.append([])
+        for theme in themes:
+            order[-1] += [(theme, size) for size in sizes]
+            sizes.reverse()
+        themes.reverse()
+    return order
+
+
 async def pictures(pilot, svg, name: str, show=None) -> None:
     """``name`` at each size in each theme; ``show(pilot)`` brings each view (a lesson page) in turn
     and returns its name, or None when there is no other."""
     app = pilot.app
+    views = [None] if show is None else show
     # Each view is shown once, then resized and re-themed: showing a lesson page builds its live
-    # board (most of what a picture costs), and a page must follow a resize as a teacher makes it.
-    for view in [None] if show is None else show:
+    # board, and a page must follow a resize and a new theme as a teacher makes them.
+    for view, order in zip(views, orders(len(views))):
         label = name if view is None else await view(pilot)
-        for width, height in SIZES:
+        for theme, (width, height) in order:
+            app.theme = theme
+            # Resized even to the size it has: a new theme alone leaves some of the lesson's
+            # colours as they were until the next layout (as a teacher's next resize makes).
             await pilot.resize_terminal(width, height)
-            for theme in THEMES:
-                app.theme = theme
-                await settle(pilot)
-                app.clear_notifications()
-                assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
+            await settle(pilot)
+            app.clear_notifications()
+            assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
 
 
 async def test_drive(svg, isolated_saves, optimal_qtable):
