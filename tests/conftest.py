@@ -3,6 +3,7 @@ read-only Q-tables for the app's tests, computed once per run for all the worker
 cache for the whole run."""
 
 import fcntl
+import json
 import os
 import shutil
 import subprocess
@@ -92,17 +93,23 @@ def optimal_qtable(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def lesson_materials():
+def lesson_materials(tmp_path_factory):
     """What the lesson computes when it opens (the tutorial's table, the comparison with it, three
-    runs), computed once per worker and in its process (the lesson runs the comparison in one of
-    its own; ``test_lesson_engine`` checks the two agree)."""
+    runs), computed in the test's process (the lesson runs the comparison in one of its own;
+    ``test_lesson_engine`` checks the two agree). The table and runs take a second; the comparison
+    (a quarter of a million ``env.step`` calls, seconds) is made once per run, as its JSON file."""
+    from taxi_tui.engine.files.atomic import write_text_atomic
     from taxi_tui.engine.rl.envs import EnvConfig
     from taxi_tui.engine.teaching.comparison import compare
     from taxi_tui.engine.teaching.lesson import COMPARE_EPISODES, Materials, hyper_runs, tutorial_table
 
     table = tutorial_table()
-    materials = Materials(table=table, comparison=compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json(),
-                          hyper=hyper_runs())
+
+    def save(path):
+        write_text_atomic(path, json.dumps(compare(EnvConfig(), table, COMPARE_EPISODES, 0).to_json()))
+
+    comparison = json.loads(made_once(tmp_path_factory, "lesson-comparison.json", save).read_text())
+    materials = Materials(table=table, comparison=comparison, hyper=hyper_runs())
     read_only(materials.table.q)
     for _, run in materials.hyper:
         read_only(run.q)
