@@ -85,10 +85,17 @@ async def pictures(pilot, svg, name: str, show=None) -> None:
     for view, order in zip(views, orders(len(views))):
         label = name if view is None else await view(pilot)
         for theme, (width, height) in order:
-            app.theme = theme
-            # Resized even to the size it has: a new theme alone leaves some of the lesson's
-            # colours as they were until the next layout (as a teacher's next resize makes).
-            await pilot.resize_terminal(width, height)
+            if show is None:
+                # One view as it was recorded: resized to each new size, then themed (a plot's ticks
+                # follow the sizes and themes it was drawn in before).
+                if (width, height) != tuple(app.size):
+                    await pilot.resize_terminal(width, height)
+                app.theme = theme
+            else:
+                # The lesson's pages are resized even to the size they have: a new theme alone leaves
+                # some of their colours as they were until the next layout (as a teacher's resize makes).
+                app.theme = theme
+                await pilot.resize_terminal(width, height)
             await settle(pilot)
             app.clear_notifications()
             assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)

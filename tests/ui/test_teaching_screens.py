@@ -20,7 +20,7 @@ from taxi_tui.engine.files.storage import load_qtable
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.engine.training import train_and_save
 from taxi_tui.screens.compare import CompareScreen
-from taxi_tui.screens.curves import COLUMNS, CurvesScreen
+from taxi_tui.screens.curves import CurvesScreen
 from taxi_tui.screens.quiz import QuizScreen
 from taxi_tui.settings import TeachSettings
 from taxi_tui.widgets.curves_plot import RunsPlot
@@ -105,7 +105,8 @@ async def test_three_runs_compared_by_their_curves(isolated_saves):
             assert np.array_equal(curves.greedy_returns, load_qtable(table.path).curves.greedy_returns)
         grid = screen.query_one(DataTable)
         assert grid.row_count == 3
-        alphas = [str(grid.get_row_at(i)[COLUMNS.index("alpha")]) for i in range(3)]
+        alpha = [str(column.label) for column in grid.columns.values()].index("alpha")  # the table's own columns
+        alphas = [str(grid.get_row_at(i)[alpha]) for i in range(3)]
         assert alphas == ["0.1", "1", "1"]
         # Deselecting one takes it off the plot and the table.
         screen.query_one(SelectionList).deselect(2)
