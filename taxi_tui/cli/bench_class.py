@@ -161,7 +161,7 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
         server = subprocess.Popen(
             [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--teacher-code",
-             teacher, "--saves", saves, "--max-sessions", str(max(students) + 1), "lesson"],
+             teacher, "--saves", saves, "--max-sessions", str(sum(students) + 1), "lesson"],
             stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True,
         )
         try:
@@ -169,7 +169,9 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
             runs = []
             for n in students:
                 runs.append(asyncio.run(_measure(port, code, teacher, n, Path(saves))))
-                time.sleep(2.0)  # the last run's apps end before the next starts
+                # The last run's apps end before the next starts; room for all of them in any case
+                # (on a loaded machine they may end later: the next run's tabs must not be refused).
+                time.sleep(2.0)
         finally:
             stop_server(server)
     return {"runs": runs}

@@ -71,9 +71,17 @@ class Client:
         return time.monotonic() - start
 
     async def key_to_frame(self, key: str, jitter: float) -> float | None:
+        """Seconds from ``key`` to the next frame; None when none came, or the tab was closed (a
+        closed tab's key is unanswered, not the end of the whole measurement)."""
+        import aiohttp
+
         await asyncio.sleep(jitter)
         sent = time.perf_counter()
-        await self.send_key(key)
+        try:
+            await self.send_key(key)
+        except aiohttp.ClientConnectionResetError:
+            self.closed = True
+            return None
         if not await self.frame(KEY_TIMEOUT):
             return None
         latency = time.perf_counter() - sent
