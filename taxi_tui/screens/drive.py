@@ -8,9 +8,8 @@ draws the map and edits the state; the screen shows its frames and adds the driv
 
 from __future__ import annotations
 
-from contextlib import nullcontext
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 from textual import on
 from textual.app import ComposeResult
@@ -82,10 +81,11 @@ def save_episode(s: DriveSession, saves: Path) -> Path:
     return save_replay(replay, saves)
 
 
-def _keeping_keys(app):
-    """The app's key filter keeping the keys made meanwhile (nothing, in an app without one)."""
+def _hold_keys(app) -> Callable[[], None]:
+    """The app's key filter keeping the keys made from now until the returned callable is called
+    (nothing, in an app without one)."""
     key_filter = getattr(app, "key_filter", None)
-    return key_filter.keeping() if key_filter is not None else nullcontext()
+    return key_filter.hold() if key_filter is not None else (lambda: None)
 
 
 class DriveScreen(SpotTraining, TaxiScreen):
@@ -160,12 +160,18 @@ class DriveScreen(SpotTraining, TaxiScreen):
         self.title = "taxi-tui"
         self.sub_title = self.session.config.id
         self._show_status()
+        # Keys pressed from now until the env is made wait in the queue: the student's, not a storm's.
+        # From the mount, not from _start: a key pressed as the first frame appeared, just before
+        # _start, waited through the env's making with the next key behind and was dropped.
+        self._release_keys = _hold_keys(self.app)
         self.call_after_refresh(self._start)
 
     def _start(self) -> None:
         """After the first frame, open the deferred session, show it, start what starts with it."""
-        with _keeping_keys(self.app):  # keys pressed meanwhile wait in the queue: the student's, not a storm's
+        try:
             self.session.open()
+        finally:
+            self._release_keys()
         self._show()
         if self.qtable_note:
             self.notify(self.qtable_note[0].upper() + self.qtable_note[1:], title="Q-table", timeout=6)

@@ -53,3 +53,29 @@ async def test_keys_pressed_while_a_screen_is_made_and_drawn_all_reach_it(isolat
             app.post_message(stale)
         app.post_message(events.Key("n", "n"))
         await wait_for(pilot, lambda: app.dropped_keys >= 50, "the storm to be dropped")
+
+
+async def test_a_key_pressed_as_the_drive_screen_appears_is_kept_while_its_env_is_made(isolated_saves, monkeypatch):
+    """The drive screen makes its env after its first frame: a key pressed as that frame appeared,
+    just before the env's making began, waited through it with the next behind and was dropped (a
+    served tab lost its first arrow). Keys are kept from the screen's mount until its env is made."""
+    from taxi_tui.screens.drive import DriveScreen
+
+    seen = []
+    start = DriveScreen._start
+
+    def starting(screen):
+        key_filter = screen.app.key_filter
+        pressed = events.Key("down", None)
+        pressed.time = key_filter.clock()  # made just now, as the env's making begins
+        seen.append(key_filter.kept(pressed))
+        start(screen)
+
+    monkeypatch.setattr(DriveScreen, "_start", starting)
+    app = TaxiApp(PlaySettings(saves=isolated_saves, seed=0))
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.screen.session.opened, "the drive screen's env")
+        assert seen == [True]
+        after = events.Key("down", None)
+        after.time = app.key_filter.clock() + 0.001
+        assert not app.key_filter.kept(after)  # once the env is made, a backlog is a storm's again
