@@ -32,7 +32,9 @@ def progress(label: str, total: float, quiet: bool = False) -> Iterator[Progress
 
     columns = (TextColumn("{task.description}"), BarColumn(), TaskProgressColumn(), MofNCompleteColumn(),
                TextColumn("{task.fields[detail]}"), TimeElapsedColumn(), TextColumn("left"), TimeRemainingColumn())
-    with Progress(*columns, console=Console(stderr=True), transient=False) as bar:
+    # The console keeps the stderr of the start: an app run meanwhile (a cast recording the replay
+    # viewer) replaces sys.stderr with its own capture, and the bar must not write into it.
+    with Progress(*columns, console=Console(file=sys.stderr), transient=False) as bar:
         task = bar.add_task(printable(label), total=total, detail="")
         yield lambda completed, detail="": bar.update(task, completed=completed, detail=printable(detail))
 

@@ -3,10 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
-from pathlib import Path
 
 from taxi_tui.cli.common import add_saves_option, add_theme_option, float_in, path_arg
 
@@ -27,23 +23,6 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                      "(--export episode.gif for slides)")
 
 
-@contextmanager
-def cast_progress(out: Path, steps: int) -> Iterator[Callable[[int, int], None] | None]:
-    """A progress bar on stderr (a terminal) while a cast records the viewer, one step at a time (a
-    500-step replay takes half a minute); None for every other export, or when stderr is no terminal."""
-    if out.suffix.lower() != ".cast" or not sys.stderr.isatty():
-        yield None
-        return
-    from rich.console import Console
-    from rich.progress import Progress
-
-    # The console keeps this stderr: the viewer being recorded replaces sys.stderr while it runs.
-    console = Console(file=sys.stderr)
-    with Progress(console=console, redirect_stdout=False, redirect_stderr=False, transient=True) as bar:
-        task = bar.add_task("recording the replay viewer", total=steps)
-        yield lambda done, total: bar.update(task, completed=done, total=total)
-
-
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.errors import printable
     from taxi_tui.engine.files.replay import load_replay, resimulate
@@ -54,11 +33,14 @@ def run(args: argparse.Namespace) -> int:
     replay = load_replay(args.path, saves=saves)
     check = resimulate(replay)
     if args.export is not None:
+        from taxi_tui.cli.output import progress
         from taxi_tui.export.replay_export import export_replay
 
-        with cast_progress(args.export, len(replay.steps)) as on_progress:
+        # A cast records the viewer one step at a time (a 500-step replay takes half a minute).
+        casting = args.export.suffix.lower() == ".cast"
+        with progress("recording the replay viewer", len(replay.steps), quiet=not casting) as update:
             done = export_replay(replay, check, args.export, step=args.step, theme=args.theme, speed=args.speed,
-                                 saves=saves, on_progress=on_progress)
+                                 saves=saves, on_progress=lambda steps, _total: update(steps))
         print(done)
         return 0
     if args.check:
