@@ -5,6 +5,8 @@ a dashed line, and the runs named under the plots."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
+from typing import Callable
 
 import numpy as np
 
@@ -47,16 +49,23 @@ def curves_scene(runs: list[tuple[str, Curves]], optimum: float | None, title: s
             training.append(Series(x.astype(float), moving_average(values, window), colour))
     panels = [("greedy return (exact)", greedy)] if greedy else []
     panels.append(("training return (moving average)", training))
-    legend_rows = len(runs)
+    draws = [partial(draw_panel, name=name, series=series, optimum=optimum, pal=pal) for name, series in panels]
+    return figure_scene(title, draws, [(label, colour) for (label, _), colour in zip(runs, colours)], pal)
+
+
+def figure_scene(title: str, panels: list[Callable[..., None]], legend: list[tuple[str, str]], pal: Palette) -> Scene:
+    """A figure: ``title`` on top, the panels one under the other (each drawn by its callable,
+    given the scene and its top), and the legend's (label, colour) rows under them; as wide as the
+    title and the labels need."""
     width = int(max(WIDTH, 2 * MARGIN + text_width(title, TITLE + 2),
-                    *(2 * MARGIN + 30 + text_width(label, LEGEND) for label, _ in runs)))
-    height = 44 + len(panels) * PANEL + 16 + legend_rows * 24 + MARGIN
+                    *(2 * MARGIN + 30 + text_width(label, LEGEND) for label, _ in legend)))
+    height = 44 + len(panels) * PANEL + 16 + len(legend) * 24 + MARGIN
     scene = Scene(width, height, pal["background"])
     scene.add(Label(MARGIN, 22, title, pal["text"], TITLE + 2, bold=True, anchor="l"))
-    for i, (name, series) in enumerate(panels):
-        draw_panel(scene, name, series, optimum, 44 + i * PANEL, pal)
+    for i, draw in enumerate(panels):
+        draw(scene, top=44 + i * PANEL)
     y = 44 + len(panels) * PANEL + 16
-    for (label, _), colour in zip(runs, colours):
+    for label, colour in legend:
         scene.add(Rect(MARGIN, y - 8, 18, 16, colour), Label(MARGIN + 28, y, label, pal["text"], LEGEND, anchor="l"))
         y += 24
     return scene

@@ -7,28 +7,19 @@ learner that needs 40 times fewer steps shows as a curve far to the left.
 from __future__ import annotations
 
 import math
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS
-from taxi_tui.export.curves_scene import (
-    LEGEND,
-    MARGIN,
-    PANEL,
-    TITLE,
-    Series,
-    draw_panel,
-)
+from taxi_tui.export.curves_scene import Series, draw_panel, figure_scene
 from taxi_tui.export.files import suffix_of, write_text_picture
 from taxi_tui.export.palette import Palette, palette
-from taxi_tui.export.scene import Label, Rect, Scene, text_width
+from taxi_tui.export.scene import Scene
 from taxi_tui.export.vector import svg_text
 from taxi_tui.widgets.curves_plot import RUN_COLOURS
-
-WIDTH = 900
-
 
 def check_out(out: Path) -> None:
     """Refuse an ``out`` that is not an .svg before the minutes of measuring.
@@ -76,21 +67,12 @@ def planning_scene(data: dict, pal: Palette) -> Scene:
         figures = "; ".join(f"{env_id} median {_steps(rows[i]['median'])}, worst {_steps(rows[i]['worst'])}"
                             for env_id, rows in envs.items())
         legend.append(f"{ALGORITHM_LABELS[row['algorithm']]} ({row['preset']} preset): {figures}")
-    width = int(max(WIDTH, 2 * MARGIN + text_width(title, TITLE + 2),
-                    *(2 * MARGIN + 30 + text_width(label, LEGEND) for label in legend)))
-    scene = Scene(width, 44 + len(envs) * PANEL + 16 + len(legend) * 24 + MARGIN, pal["background"])
-    scene.add(Label(MARGIN, 22, title, pal["text"], TITLE + 2, bold=True, anchor="l"))
-    for k, (env_id, rows) in enumerate(envs.items()):
-        series = [Series(*reached_share(r["steps"], ticks[0][0], ticks[-1][0]), colour)
-                  for r, colour in zip(rows, colours)]
-        draw_panel(scene, f"{printable(env_id)}: share of {len(rows[0]['steps'])} seeds optimal by then", series,
-                   None, 44 + k * PANEL, pal, x_label="env steps (log scale)", x_ticks=ticks, y_unit="%")
-    y = 44 + len(envs) * PANEL + 16
-    for label, colour in zip(legend, colours):
-        scene.add(Rect(MARGIN, y - 8, 18, 16, colour), Label(MARGIN + 28, y, printable(label), pal["text"], LEGEND,
-                                                             anchor="l"))
-        y += 24
-    return scene
+    draws = [partial(draw_panel, name=f"{printable(env_id)}: share of {len(rows[0]['steps'])} seeds optimal by then",
+                     series=[Series(*reached_share(r["steps"], ticks[0][0], ticks[-1][0]), colour)
+                             for r, colour in zip(rows, colours)],
+                     optimum=None, pal=pal, x_label="env steps (log scale)", x_ticks=ticks, y_unit="%")
+             for env_id, rows in envs.items()]
+    return figure_scene(title, draws, [(printable(label), colour) for label, colour in zip(legend, colours)], pal)
 
 
 def export_planning(data: dict, out: Path, theme: str = "textual-dark") -> str:
