@@ -25,6 +25,7 @@ from taxi_tui.engine.rl.algorithms import DEFAULT_ALGORITHM
 from taxi_tui.engine.rl.qlearning import TrainConfig
 from taxi_tui.engine.rl.search import SearchRow, SearchSpace
 from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
+from taxi_tui.widgets.ordered_input import OrderedInput
 
 
 class SearchPanel(Vertical):
@@ -72,7 +73,7 @@ class SearchPanel(Vertical):
                 yield Label(label)
                 if field == "s-workers" and self.workers_default is not None:
                     default = str(self.workers_default)
-                yield Input(default, id=field, placeholder=f"all {os.cpu_count() or 1} cores"
+                yield OrderedInput(default, id=field, placeholder=f"all {os.cpu_count() or 1} cores"
                             if field == "s-workers" else "")
             yield Label("algorithm")
             yield Select(ALGORITHM_CHOICES, allow_blank=False, value=DEFAULT_ALGORITHM, id="s-algorithm")

@@ -16,6 +16,7 @@ from textual.worker import Worker, WorkerState, get_current_worker
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.fields import ALGORITHM_CHOICES
 from taxi_tui.engine.rl.rewards import reward_text
+from taxi_tui.widgets.ordered_input import OrderedInput
 
 
 class SkipRow(Horizontal):
@@ -50,9 +51,9 @@ class SkipRow(Horizontal):
 
     def compose(self) -> ComposeResult:
         yield Label("Skip ahead (k):")
-        yield Input("1000", id="skip-episodes", type="integer")
+        yield OrderedInput("1000", id="skip-episodes", type="integer")
         yield Label(" episodes  Rewards:")
-        yield Input(reward_text(self.family, self.session.config.env.rewards), id="learn-rewards")
+        yield OrderedInput(reward_text(self.family, self.session.config.env.rewards), id="learn-rewards")
         yield Label(" Algorithm (a): ")
         yield Select(ALGORITHM_CHOICES, allow_blank=False, value=self.session.config.algorithm, compact=True,
                      id="learn-algorithm")

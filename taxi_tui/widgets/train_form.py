@@ -23,6 +23,7 @@ from taxi_tui.engine.rl.rewards import RewardError, reward_text
 from taxi_tui.engine.rl.qlearning import MAX_ENV_STEPS, MAX_EPISODES, PRESETS, TrainConfig, preset
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.training import TRAINERS
+from taxi_tui.widgets.ordered_input import OrderedInput
 
 
 class ScheduleSpec(Validator):
@@ -70,25 +71,25 @@ class TrainForm(Vertical):
             yield Label("Trainer")
             yield Select([(name, name) for name in TRAINERS], allow_blank=False, value="auto", id="trainer")
             yield Label("Episodes")
-            yield Input(type="integer", validators=[Integer(minimum=1, maximum=MAX_EPISODES)], id="episodes")
+            yield OrderedInput(type="integer", validators=[Integer(minimum=1, maximum=MAX_EPISODES)], id="episodes")
             yield Label("Seed")
-            yield Input(type="integer", placeholder="random", valid_empty=True,
+            yield OrderedInput(type="integer", placeholder="random", valid_empty=True,
                         validators=[Integer(minimum=0, maximum=MAX_USER_SEED)], id="seed")
             for name in ("alpha", "gamma", "epsilon"):
                 yield Label(name)
-                yield Input(validators=unit, id=name)
+                yield OrderedInput(validators=unit, id=name)
                 yield Label("schedule")
-                yield Input(validators=[ScheduleSpec()], valid_empty=True, placeholder="constant",
+                yield OrderedInput(validators=[ScheduleSpec()], valid_empty=True, placeholder="constant",
                             id=f"{name}-decay")
             yield Label("Initial Q")
-            yield Input(validators=[Number()], id="q-init")
+            yield OrderedInput(validators=[Number()], id="q-init")
             yield Label("Algorithm")
             yield Select(ALGORITHM_CHOICES, allow_blank=False, value=self._initial.algorithm, id="algorithm")
             yield Label("Rewards")
-            yield Input(validators=[RewardsSpec(self.env.family)], valid_empty=True, id="rewards",
+            yield OrderedInput(validators=[RewardsSpec(self.env.family)], valid_empty=True, id="rewards",
                         placeholder="NAME=VALUE ...")
             yield Label("Env steps")
-            yield Input(type="integer", placeholder="no limit", valid_empty=True,
+            yield OrderedInput(type="integer", placeholder="no limit", valid_empty=True,
                         validators=[Integer(minimum=1, maximum=MAX_ENV_STEPS)], id="env-steps")
         yield Static("", id="form-problem", markup=False)
         yield Static(f"Schedules: {SCHEDULE_HELP}, per episode.", id="form-hint")
