@@ -93,8 +93,13 @@ class KeyStormFilter:
         self.newest = max(self.newest, key.time)
 
     def drops(self, key: events.Key) -> bool:
-        """Whether ``key``, whose turn has come, is stale (and counted as dropped)."""
-        if self.clock is None or key.is_forwarded or key.key in NEVER_DROPPED:
+        """Whether ``key``, whose turn has come, is stale (and counted as dropped).
+
+        Asked each time the app sees the key, forwarded or not: its first look only forwards the key
+        to the focused widget, and the key comes back to the app for its binding behind the rest of
+        a burst. Judged at the first look alone, a 560-key burst was always fresh and never dropped.
+        """
+        if self.clock is None or key.key in NEVER_DROPPED:
             return False
         if self.kept(key):
             return False

@@ -1,0 +1,39 @@
+"""A terminal's burst waits where its keys are handled, not where the app first sees them."""
+
+from __future__ import annotations
+
+import time
+
+from textual import events
+from textual.drivers.headless_driver import HeadlessDriver
+
+from taxi_tui.app import TaxiApp
+from taxi_tui.key_filter import noting_keys
+from taxi_tui.settings import PlaySettings
+from tests.helpers import SIZE, wait_for
+
+
+async def test_keys_fresh_when_the_app_forwards_them_but_stale_when_their_binding_runs_are_dropped(isolated_saves):
+    """The app's first look at a key only forwards it to the focused widget; the key comes back to the
+    app for its binding, behind every key of the burst. A 560-key burst passed the first look fresh,
+    waited its turn there for seconds, and was never dropped (the filter judged only the first look)."""
+    app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.screen.session.opened, "the drive screen's env")
+        episode = app.screen.session.episode
+        waited = [0.0]
+        app.key_filter.clock = lambda: time.monotonic() + waited[0]
+
+        def slow_handling(message) -> None:
+            # The first key the focused widget handles takes two seconds (on the filter's clock):
+            # every key of the burst behind it waits that long for its binding.
+            if isinstance(message, events.Key):
+                waited[0] = 2.0
+
+        (app.focused or app.screen).message_signal.subscribe(app.screen, slow_handling, immediate=True)
+        terminal = noting_keys(HeadlessDriver, lambda key: app.key_filter.posted(key))(app)
+        for i in range(40):
+            terminal.process_message(events.Key("left" if i % 2 else "right", None))
+        await wait_for(pilot, lambda: app.dropped_keys >= 39, "the backlog to be dropped", timeout=5)
+        await pilot.pause()
+        assert episode.tally.timesteps <= 1  # only the newest moved the taxi
