@@ -196,8 +196,19 @@ class TaxiApp(App[int]):
     def get_theme_variable_defaults(self) -> dict[str, str]:
         return variables(self.current_theme.dark)
 
+    def on_load(self) -> None:
+        # Before the driver reads the first key: see get_default_screen.
+        self._release_first_keys = self.key_filter.hold()
+
     def get_default_screen(self) -> Screen:
-        return first_screen(self.settings)
+        """The first screen; the keys typed from the app's start until its first frame are kept (as
+        :meth:`push_screen` keeps them for a later screen): they waited through the imports and the
+        composing of the first screen, the next one behind, and all but the last were dropped."""
+        screen = first_screen(self.settings)
+        release = getattr(self, "_release_first_keys", None)
+        if release is not None and not screen.call_after_refresh(release):
+            release()
+        return screen
 
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:

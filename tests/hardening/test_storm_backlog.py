@@ -37,3 +37,33 @@ async def test_keys_fresh_when_the_app_forwards_them_but_stale_when_their_bindin
         await wait_for(pilot, lambda: app.dropped_keys >= 39, "the backlog to be dropped", timeout=5)
         await pilot.pause()
         assert episode.tally.timesteps <= 1  # only the newest moved the taxi
+
+
+async def test_keys_typed_before_the_first_screen_s_first_frame_all_count(isolated_saves):
+    """Keys typed as the app starts wait through the first screen's composing and first frame, the
+    next behind: all but the last were dropped as a storm's (a later screen's opening kept them)."""
+
+    class StartingApp(TaxiApp):
+        def get_default_screen(self):
+            self.composing_at = time.monotonic()  # after the app's load, before the first frame
+            return super().get_default_screen()
+
+    app = StartingApp(PlaySettings(saves=isolated_saves, max_steps=0))
+    async with app.run_test(size=SIZE) as pilot:
+        await wait_for(pilot, lambda: app.screen.session.opened, "the drive screen's env")
+        app.key_filter.stale_seconds = 0.005  # however fast the machine, a start takes longer
+        episode = app.screen.session.episode
+        for i in range(5):
+            early = events.Key("left" if i % 2 else "right", None)
+            early.time = app.composing_at + i * 1e-6
+            app.post_message(early)
+        await wait_for(pilot, lambda: episode.tally.timesteps == 5, "five steps")
+        assert app.dropped_keys == 0
+
+        released = max(end for _start, end in app.key_filter.spans)
+        await pilot.pause(0.01)
+        for i in range(5):  # made after the first frame, with newer ones behind: a storm's again
+            stale = events.Key("left" if i % 2 else "right", None)
+            stale.time = released + (i + 1) * 1e-6
+            app.post_message(stale)
+        await wait_for(pilot, lambda: app.dropped_keys >= 1, "a stale key to be dropped")
