@@ -9,6 +9,8 @@ imported here: the factory imports each screen when it is first made.
 
 from __future__ import annotations
 
+from taxi_tui import start_up  # first: no collections while the modules below are imported
+
 import asyncio
 import gc
 import os
@@ -44,8 +46,10 @@ from taxi_tui.widgets.bindings import FRAMEWORK_ACTIONS
 
 # Everything imported by now (textual, the first screen's modules) lives as long as the process.
 # Freezing it keeps the collector from walking it again: a full collection otherwise falls just
-# before the first frame and costs it some 40 ms. Cycles made from here on are collected as usual.
+# before the first frame and costs it some 40 ms. Cycles made from here on are collected as usual
+# (and, while an app starts, from its first frame on: see on_load).
 gc.freeze()
+start_up.resume()
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
 MIN_TOAST_SECONDS = 0.5
@@ -197,18 +201,13 @@ class TaxiApp(App[int]):
         return variables(self.current_theme.dark)
 
     def on_load(self) -> None:
-        # Before the driver reads the first key: see get_default_screen.
-        self._release_first_keys = self.key_filter.hold()
+        self._first_frame = start_up.FirstFrame(self.key_filter)  # before the driver reads a key
+
+    def on_unmount(self) -> None:
+        self._first_frame.drawn()  # an app that ends before its first frame collects again
 
     def get_default_screen(self) -> Screen:
-        """The first screen; the keys typed from the app's start until its first frame are kept (as
-        :meth:`push_screen` keeps them for a later screen): they waited through the imports and the
-        composing of the first screen, the next one behind, and all but the last were dropped."""
-        screen = first_screen(self.settings)
-        release = getattr(self, "_release_first_keys", None)
-        if release is not None and not screen.call_after_refresh(release):
-            release()
-        return screen
+        return self._first_frame.of(first_screen(self.settings))
 
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:

@@ -50,6 +50,16 @@ class TaxiScreen(Screen):
 
     #: Whether a refresh of the bindings (the footer's rebuild) is due after the next frame.
     _footer_due = False
+    #: Whether the screen has been the current one before.
+    _resumed = False
+
+    def on_screen_resume(self, event: events.ScreenResume) -> None:
+        # Textual restyles every widget of a screen each time it becomes the current one, in case
+        # the theme or the CSS changed while it was covered. The first time, its widgets have just
+        # been styled as they were mounted: styling them all again cost the first frame 15 ms.
+        if not self._resumed:
+            self._resumed = True
+            event.refresh_styles = False
 
     def refresh_bindings(self) -> None:
         """Once a frame, however often asked: each refresh rebuilds the footer, and a storm of keys

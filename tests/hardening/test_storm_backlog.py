@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import time
 
 from textual import events
@@ -51,6 +52,7 @@ async def test_keys_typed_before_the_first_screen_s_first_frame_all_count(isolat
     app = StartingApp(PlaySettings(saves=isolated_saves, max_steps=0))
     async with app.run_test(size=SIZE) as pilot:
         await wait_for(pilot, lambda: app.screen.session.opened, "the drive screen's env")
+        assert gc.isenabled()  # paused for the start only (see taxi_tui.start_up)
         app.key_filter.stale_seconds = 0.005  # however fast the machine, a start takes longer
         episode = app.screen.session.episode
         for i in range(5):

@@ -10,7 +10,7 @@ import inspect
 import json
 import math
 import numbers
-import secrets
+import random
 import warnings
 from dataclasses import dataclass, field, replace
 from functools import cache, lru_cache
@@ -75,8 +75,9 @@ def fresh_seed() -> int:
     """A new random seed (from the OS's entropy), for a run that was given none: the one place
     seeds are drawn, so a run's seed is always one a person could have typed."""
     # The OS's entropy, as numpy's SeedSequence() draws it, without loading numpy: ``play`` draws
-    # its seed before the first frame.
-    return secrets.randbelow(FRESH_SEEDS)
+    # its seed before the first frame. SystemRandom reads the same entropy as ``secrets`` does,
+    # without the hashing modules ``secrets`` loads (7 ms of the first frame).
+    return random.SystemRandom().randrange(FRESH_SEEDS)
 
 
 class TaxiState(NamedTuple):
