@@ -9,8 +9,10 @@ imported here: the factory imports each screen when it is first made.
 
 from __future__ import annotations
 
-from taxi_tui import start_up  # first: no collections while the modules below are imported
+# First: no collections while the modules below are imported (see start_up).
+from taxi_tui import start_up
 
+# isort: split
 import asyncio
 import gc
 import os
