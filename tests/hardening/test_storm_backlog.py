@@ -1,4 +1,4 @@
-"""A terminal's burst waits where its keys are handled, not where the app first sees them."""
+"""Keys typed as the app starts all count; a terminal's burst is judged where its keys wait."""
 
 from __future__ import annotations
 
@@ -14,14 +14,34 @@ from taxi_tui.settings import PlaySettings
 from tests.helpers import SIZE, wait_for
 
 
-async def test_keys_fresh_when_the_app_forwards_them_but_stale_when_their_binding_runs_are_dropped(isolated_saves):
-    """The app's first look at a key only forwards it to the focused widget; the key comes back to the
-    app for its binding, behind every key of the burst. A 560-key burst passed the first look fresh,
-    waited its turn there for seconds, and was never dropped (the filter judged only the first look)."""
-    app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
+class StartingApp(TaxiApp):
+    def get_default_screen(self):
+        self.composing_at = time.monotonic()  # after the app's load, before the first frame
+        return super().get_default_screen()
+
+
+async def test_keys_typed_before_the_first_frame_count_and_a_burst_is_judged_when_its_bindings_run(isolated_saves):
+    """Keys typed as the app starts wait through the first screen's composing and first frame, the
+    next behind: all but the last were dropped as a storm's (a later screen's opening kept them).
+
+    And the app's first look at a key only forwards it to the focused widget; the key comes back to
+    the app for its binding, behind every key of a burst. A 560-key burst passed the first look
+    fresh, waited its turn there for seconds, and was never dropped (only the first look was judged).
+    """
+    app = StartingApp(PlaySettings(saves=isolated_saves, max_steps=0))
     async with app.run_test(size=SIZE) as pilot:
         await wait_for(pilot, lambda: app.screen.session.opened, "the drive screen's env")
+        assert gc.isenabled()  # paused for the start only (see taxi_tui.start_up)
         episode = app.screen.session.episode
+        app.key_filter.stale_seconds = 0.005  # however fast the machine, a start takes longer
+        for i in range(5):
+            early = events.Key("left" if i % 2 else "right", None)
+            early.time = app.composing_at + i * 1e-6
+            app.post_message(early)
+        await wait_for(pilot, lambda: episode.tally.timesteps == 5, "five steps")
+        assert app.dropped_keys == 0
+
+        app.key_filter.stale_seconds = 0.5
         waited = [0.0]
         app.key_filter.clock = lambda: time.monotonic() + waited[0]
 
@@ -33,39 +53,11 @@ async def test_keys_fresh_when_the_app_forwards_them_but_stale_when_their_bindin
 
         (app.focused or app.screen).message_signal.subscribe(app.screen, slow_handling, immediate=True)
         terminal = noting_keys(HeadlessDriver, lambda key: app.key_filter.posted(key))(app)
+        made = time.monotonic()
         for i in range(40):
-            terminal.process_message(events.Key("left" if i % 2 else "right", None))
-        await wait_for(pilot, lambda: app.dropped_keys >= 39, "the backlog to be dropped", timeout=5)
+            key = events.Key("left" if i % 2 else "right", None)
+            key.time = made + i * 1e-6  # each newer than the last, however coarse the clock
+            terminal.process_message(key)
+        await wait_for(pilot, lambda: app.dropped_keys >= 39, "the backlog to be dropped")
         await pilot.pause()
-        assert episode.tally.timesteps <= 1  # only the newest moved the taxi
-
-
-async def test_keys_typed_before_the_first_screen_s_first_frame_all_count(isolated_saves):
-    """Keys typed as the app starts wait through the first screen's composing and first frame, the
-    next behind: all but the last were dropped as a storm's (a later screen's opening kept them)."""
-
-    class StartingApp(TaxiApp):
-        def get_default_screen(self):
-            self.composing_at = time.monotonic()  # after the app's load, before the first frame
-            return super().get_default_screen()
-
-    app = StartingApp(PlaySettings(saves=isolated_saves, max_steps=0))
-    async with app.run_test(size=SIZE) as pilot:
-        await wait_for(pilot, lambda: app.screen.session.opened, "the drive screen's env")
-        assert gc.isenabled()  # paused for the start only (see taxi_tui.start_up)
-        app.key_filter.stale_seconds = 0.005  # however fast the machine, a start takes longer
-        episode = app.screen.session.episode
-        for i in range(5):
-            early = events.Key("left" if i % 2 else "right", None)
-            early.time = app.composing_at + i * 1e-6
-            app.post_message(early)
-        await wait_for(pilot, lambda: episode.tally.timesteps == 5, "five steps")
-        assert app.dropped_keys == 0
-
-        released = max(end for _start, end in app.key_filter.spans)
-        await pilot.pause(0.01)
-        for i in range(5):  # made after the first frame, with newer ones behind: a storm's again
-            stale = events.Key("left" if i % 2 else "right", None)
-            stale.time = released + (i + 1) * 1e-6
-            app.post_message(stale)
-        await wait_for(pilot, lambda: app.dropped_keys >= 1, "a stale key to be dropped")
+        assert episode.tally.timesteps <= 5 + 1  # only the newest moved the taxi
