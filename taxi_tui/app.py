@@ -9,6 +9,10 @@ imported here: the factory imports each screen when it is first made.
 
 from __future__ import annotations
 
+# First: no collections while the modules below are imported (see start_up).
+from taxi_tui import start_up
+
+# isort: split
 import asyncio
 import gc
 import os
@@ -44,8 +48,10 @@ from taxi_tui.widgets.bindings import FRAMEWORK_ACTIONS
 
 # Everything imported by now (textual, the first screen's modules) lives as long as the process.
 # Freezing it keeps the collector from walking it again: a full collection otherwise falls just
-# before the first frame and costs it some 40 ms. Cycles made from here on are collected as usual.
+# before the first frame and costs it some 40 ms. Cycles made from here on are collected as usual
+# (and, while an app starts, from its first frame on: see on_load).
 gc.freeze()
+start_up.resume()
 
 #: A toast shows for at least this long, however late it is mounted (never a negative timer).
 MIN_TOAST_SECONDS = 0.5
@@ -196,8 +202,14 @@ class TaxiApp(App[int]):
     def get_theme_variable_defaults(self) -> dict[str, str]:
         return variables(self.current_theme.dark)
 
+    def on_load(self) -> None:
+        self._first_frame = start_up.FirstFrame(self.key_filter)  # before the driver reads a key
+
+    def on_unmount(self) -> None:
+        self._first_frame.drawn()  # an app that ends before its first frame collects again
+
     def get_default_screen(self) -> Screen:
-        return first_screen(self.settings)
+        return self._first_frame.of(first_screen(self.settings))
 
     def notify(self, message: str, *, title: str = "", severity: str = "information",
                timeout: float | None = None, markup: bool = False) -> None:
