@@ -34,6 +34,13 @@ from taxi_tui.engine.rl.learning import LearnSession
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.engine.teaching.class_db import class_seat
 from taxi_tui.engine.teaching.lesson import DRIVE_KINDS, Materials, Page, page_config
+from taxi_tui.engine.teaching.page_settings import (
+    SettingsError,
+    board_settings,
+    read_settings,
+    same_settings,
+    settings_note,
+)
 from taxi_tui.messages import ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_bar import ClassBar
@@ -146,12 +153,13 @@ class LessonScreen(TaxiScreen):
             shared = getattr(self.app, "lesson_materials", None)
             self.materials = shared() if shared is not None else Materials()
         if self.seat is not None:
-            self._bar = ClassBar(self.seat)
+            self._bar = ClassBar(self.seat, settings=self.page_settings)
             yield self._bar
         self._deck = LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
         if self.seat is not None and not self.seat.teacher:
             # Each tab of the class a little apart (by its seat: no randomness), after the turn is drawn.
             self._deck.prebuild_after = PREBUILD_IN_CLASS + PREBUILD_SPREAD * (self.seat.session % 8) / 8
+            self._deck.freeze_built = True
         yield self._deck
         yield KeyFooter(compact=True)
 
@@ -179,8 +187,9 @@ class LessonScreen(TaxiScreen):
     async def _next(self) -> None:
         await self.action_page(1)
 
-    async def show_page(self) -> None:
-        """Show the current page: its title, its text and its board (built the first time)."""
+    async def show_page(self, settings: dict | None = None) -> None:
+        """Show the current page: its title, its text and its board (built the first time), the
+        board on ``settings`` where given (the presenter's, in a class) and not on them already."""
         page, index = self.page, self.index
         self.query_one("#lesson-title", Static).update(
             Text(f"Page {index + 1} of {len(self.pages)} · {printable(page.title)}"))
@@ -188,14 +197,34 @@ class LessonScreen(TaxiScreen):
         self.sub_title = printable(page.env)
         self._tell_class()  # now, not once the page is built: the class turns with the presenter
         live = await self._deck.show(index)
+        if settings is not None and index == self.index:
+            await self._run_on(live, settings)
         if index == self.index:  # not turned again meanwhile
             live.enter()
             self._tell_class()  # the built board's own settings
         self.refresh_bindings()
 
+    async def _run_on(self, live: LivePage, settings: dict) -> None:
+        """Make the page's board run on ``settings``, if it does not already."""
+        if same_settings(settings, self.page_settings()):
+            return
+        try:
+            config, seed = read_settings(settings, self.page.env)
+        except SettingsError as exc:
+            self.notify(f"This page keeps its own settings: {exc}", title="Class", severity="warning")
+            return
+        await live.run_on(config, seed, self.materials)
+
     def _tell_class(self) -> None:
         if self._bar is not None:
-            self._bar.showing(self.index, self.page_settings())
+            self._bar.showing(self.index, self.page_settings(), self._led_note())
+
+    def _led_note(self) -> str:
+        """What the follower's line says of the settings the page's board took from the presenter."""
+        live = self._live()
+        if live is None or live.led is None:
+            return ""
+        return settings_note(*live.led, page_config(self.page))
 
     def _buttons(self) -> None:
         index, led = self.index, self.following
@@ -206,10 +235,11 @@ class LessonScreen(TaxiScreen):
         """What the page's board runs on (env with its rewards, seed): the class sees the same."""
         session = self.session
         if isinstance(session, LearnSession):
-            return {"env": session.config.env.to_json(), "seed": session.config.seed}
+            return board_settings(session.config.env, session.config.seed)
         if isinstance(session, DriveSession):
-            return {"env": session.config.to_json(), "seed": session.seed}
-        return {"env": page_config(self.page).to_json(), "seed": 0}
+            return board_settings(session.config, session.seed)
+        live = self._live()
+        return board_settings(*live.led) if live is not None and live.led else board_settings(page_config(self.page), 0)
 
     @property
     def class_bar(self) -> ClassBar | None:
@@ -228,9 +258,10 @@ class LessonScreen(TaxiScreen):
 
     @on(ClassBar.PageLed)
     async def _led(self, event: ClassBar.PageLed) -> None:
-        if 0 <= event.page < len(self.pages) and event.page != self.index:
+        # Another page, or the presenter's board changed on this one (a reward edited, the seed).
+        if 0 <= event.page < len(self.pages) and (event.page != self.index or event.settings is not None):
             self.index = event.page
-            await self.show_page()
+            await self.show_page(event.settings)
 
     @on(ClassBar.QuestionPosed)
     def _posed(self) -> None:
@@ -278,10 +309,11 @@ class LessonScreen(TaxiScreen):
             self.refresh_bindings()
 
     def on_screen_resume(self) -> None:
-        # Back from exploring: the session may have gone on there.
+        # Back from exploring: the session may have gone on there (its rewards changed, for the class too).
         live = self._live()
         if live is not None:
             live.show()
+        self._tell_class()
         self.refresh_bindings()
 
     # Keys.

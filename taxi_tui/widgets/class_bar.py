@@ -3,7 +3,9 @@ student's name and whether they follow.
 
 It owns the tab's seat in the class (:class:`~taxi_tui.engine.teaching.class_db.Seat`) and a poll
 of the class file every :data:`POLL_SECONDS`: a follower's bar posts :class:`ClassBar.PageLed` when
-the presenter's page is another, and :class:`ClassBar.QuestionPosed` when a question is posed. A
+the presenter's page is another or its board's settings changed, and :class:`ClassBar.QuestionPosed`
+when a question is posed. The presenter's bar writes the page's settings whenever they change (a
+reward edited on the board explored full screen reaches the class while the teacher is there). A
 poll reads one row (well under a millisecond), so sixty tabs polling four times a second cost the
 machine little, and a page the presenter turns reaches every follower within a poll and a frame,
 with no channel to set up, keep alive or lose when the server restarts.
@@ -11,6 +13,7 @@ with no channel to set up, keep alive or lose when the server restarts.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,7 +21,8 @@ from rich.text import Text
 from textual.message import Message
 from textual.widgets import Static
 
-from taxi_tui.engine.teaching.class_db import Seat
+from taxi_tui.engine.teaching.class_db import Lead, Seat
+from taxi_tui.engine.teaching.page_settings import same_settings, settings_key
 from taxi_tui.messages import ScreenRequested
 
 #: Seconds between two reads of the class file.
@@ -26,7 +30,8 @@ POLL_SECONDS = 0.25
 
 
 class ClassBar(Static):
-    """``seat``'s line; the screen says which page it shows with :meth:`showing`."""
+    """``seat``'s line; the screen says which page it shows with :meth:`showing`, and ``settings``
+    gives the settings of the presenter's page as they are now."""
 
     DEFAULT_CSS = """
     ClassBar {
@@ -40,9 +45,10 @@ class ClassBar(Static):
 
     @dataclass
     class PageLed(Message):
-        """The presenter is on page ``page`` (0-based) and this tab follows."""
+        """The presenter is on page ``page`` (0-based), its board on ``settings``, and this tab follows."""
 
         page: int
+        settings: dict[str, Any] | None = None
 
     @dataclass
     class QuestionPosed(Message):
@@ -50,12 +56,18 @@ class ClassBar(Static):
 
         question: int
 
-    def __init__(self, seat: Seat, **kwargs) -> None:
+    def __init__(self, seat: Seat, settings: Callable[[], dict[str, Any]] | None = None, **kwargs) -> None:
         super().__init__(markup=False, **kwargs)
         self.seat = seat
         self.db = seat.db
         self.page: int | None = None
+        #: The settings of the page shown, and what the follower's line says of them.
+        self.settings: dict[str, Any] | None = None
+        self.note = ""
         self.following = True
+        self._settings_now = settings
+        #: The presenter's page and settings this follower last turned to (so a change is taken once).
+        self._followed: tuple[int, str] | None = None
         #: The question this tab has been shown (a question is shown once, not at every poll).
         self.question: int | None = None
         self._said = ""
@@ -73,7 +85,7 @@ class ClassBar(Static):
             # A late joiner (or the presenter's tab opened again) lands where the class is; a
             # student's poll then shows the question open, once they have a name to answer with.
             self._landing = lead.page if self.teacher else None
-            self.post_message(self.PageLed(lead.page))
+            self._follow(lead)
         if self.teacher:
             if not self.db.name(self.seat.session):
                 self.db.set_name(self.seat.session, "Teacher")
@@ -82,17 +94,20 @@ class ClassBar(Static):
         self.set_interval(POLL_SECONDS, self.poll)
         self.poll()
 
-    def showing(self, page: int, settings: dict[str, Any]) -> None:
-        """The screen shows ``page`` with ``settings``: the class's, when this is the presenter."""
-        self.page = page
+    def showing(self, page: int, settings: dict[str, Any], note: str = "") -> None:
+        """The screen shows ``page`` with ``settings`` (the class's, when this is the presenter);
+        ``note``: what the follower's line says of them."""
+        self.page, self.settings, self.note = page, settings, note
         if self._landing is not None:
             if page != self._landing:
                 return
             self._landing = None
         if self.teacher:
             lead = self.db.lead()
-            if lead is None or lead.page != page or lead.settings != settings:
+            if lead is None or lead.page != page:
                 self.db.set_lead(page, settings)
+            elif not same_settings(lead.settings, settings):
+                self.db.set_settings(settings)
         self.db.set_page(self.seat.session, page, self.following)
         self.poll()
 
@@ -100,17 +115,22 @@ class ClassBar(Static):
         """Leave the presenter (explore alone) or follow again; whether the tab follows now."""
         self.following = not self.following
         self.db.set_page(self.seat.session, self.page or 0, self.following)
-        if self.following:
-            lead = self.db.lead()
-            if lead is not None and lead.page != self.page:
-                self.post_message(self.PageLed(lead.page))
+        self._followed = None  # back: the presenter's page and settings, whatever they were when it left
         self.poll()
         return self.following
+
+    def _follow(self, lead: Lead) -> None:
+        self._followed = (lead.page, settings_key(lead.settings))
+        self.post_message(self.PageLed(lead.page, lead.settings))
 
     def poll(self) -> None:
         """Read the class file: follow the presenter, or count the class for them."""
         lead = self.db.lead()
         if self.teacher:
+            now = None if self._settings_now is None or self.page is None else self._settings_now()
+            if now is not None and not same_settings(now, self.settings):
+                self.showing(self.page, now)  # the board's settings changed on the page shown
+                return
             connected, following, answered = self.db.counts(lead.question if lead else None)
             asked = f" · {answered} of {connected} answered" if lead is not None and lead.question else ""
             self._say(f"Presenter · {connected} student{'s' * (connected != 1)} connected · {following} following"
@@ -118,8 +138,8 @@ class ClassBar(Static):
             return
         named = self.db.name(self.seat.session)
         if self.following and lead is not None:
-            if lead.page != self.page:
-                self.post_message(self.PageLed(lead.page))
+            if lead.page != self.page or self._followed != (lead.page, settings_key(lead.settings)):
+                self._follow(lead)
             if lead.question is None:
                 self.question = None
             elif lead.question != self.question and named:  # the name dialog first, then the question
@@ -127,7 +147,8 @@ class ClassBar(Static):
                 self.post_message(self.QuestionPosed(lead.question))
         name = named or "you"
         if self.following:
-            self._say(f"{name} · following the teacher · f: explore on your own")
+            note = f" · {self.note}" if self.note else ""
+            self._say(f"{name} · following the teacher{note} · f: explore on your own")
         else:
             where = f" (the teacher is on page {lead.page + 1})" if lead is not None else ""
             self._say(f"{name} · on your own{where} · f: follow the teacher again")

@@ -9,6 +9,7 @@ prepares them, and a page that waited for them shows them as soon as they are th
 from __future__ import annotations
 
 import asyncio
+import gc
 from dataclasses import dataclass
 from functools import partial
 from typing import Callable
@@ -113,6 +114,9 @@ class LessonDeck(Horizontal):
         self._fill_lock = asyncio.Lock()
         self._prebuild_timer: Timer | None = None
         self.prebuild_after = PREBUILD_AFTER
+        #: Whether the objects alive once a page is built are kept out of the garbage collector's
+        #: rounds (a student's tab, see :meth:`_build`).
+        self.freeze_built = False
 
     def compose(self) -> ComposeResult:
         yield ContentSwitcher(id="lesson-texts")
@@ -200,6 +204,12 @@ class LessonDeck(Horizontal):
         await self.query_one("#live", ContentSwitcher).mount(live)
         self._lives[index] = live
         await self._fill(live)
+        if self.freeze_built:
+            # A full collection walks every object the tab holds (its pages, Textual, numpy,
+            # gymnasium): 60 to 300 ms, falling on a turn in one of four, and on sixty tabs of a class
+            # turning at once. Objects alive once a page is built live as long as the tab: frozen,
+            # the collector's rounds walk only what came after.
+            gc.freeze()
 
     async def _fill(self, live: LivePage) -> None:
         # A page built in the background and the same page filled when its materials arrive may meet.

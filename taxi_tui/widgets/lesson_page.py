@@ -82,6 +82,8 @@ class LivePage(Vertical):
         #: Whether the page still waits for the lesson's materials (its note says for what).
         self.waiting = True
         self._made = False
+        #: The env and seed the board runs on, when not the page's own (the presenter's, in a class).
+        self.led: tuple[EnvConfig, int] | None = None
 
     def fit(self, small: bool) -> None:
         """Show the panels of the small or the large layout."""
@@ -96,14 +98,33 @@ class LivePage(Vertical):
 
     async def fill(self, materials: Materials) -> None:
         """Show what the page has from ``materials``: its board and figures, or what it waits for."""
-        page = self.page
-        self.waiting = not materials.ready_for(page.live)
+        self.waiting = not materials.ready_for(self.page.live)
         if not self.waiting and not self._made:
             self._made = True
-            try:
-                self.session = page_session(page, materials.table)
-            except TaxiTuiError as exc:
-                self.notify(f"Page {self.number}: {exc}", title="Lesson", severity="error")
+            self.session = self._make(materials, self.led)
+        await self._show_made(materials)
+
+    async def run_on(self, config: EnvConfig, seed: int, materials: Materials) -> None:
+        """Make the page's board again, on ``config`` from ``seed`` (a page still waiting makes it so
+        once its materials are there; settings that cannot be made leave the board as it is)."""
+        if not self._made:
+            self.led = (config, seed)
+            return
+        session = self._make(materials, (config, seed))
+        if session is not None:
+            self.led, self.session = (config, seed), session
+            await self._show_made(materials)
+
+    def _make(self, materials: Materials, led: tuple[EnvConfig, int] | None) -> DriveSession | LearnSession | None:
+        config, seed = (None, 0) if led is None else led
+        try:
+            return page_session(self.page, materials.table, config, seed)
+        except TaxiTuiError as exc:
+            self.notify(f"Page {self.number}: {exc}", title="Lesson", severity="error")
+            return None
+
+    async def _show_made(self, materials: Materials) -> None:
+        page = self.page
         await self.remove_children()
         # A page without a board takes the keys itself (g plots the next measure); a board page's Board does.
         self.can_focus = self.session is None

@@ -5,11 +5,13 @@ the tally, and opens the class board."""
 
 from __future__ import annotations
 
+import gc
+
 import pytest
 from helpers import FakeClock, wait_for
 from textual.widgets import DataTable, Input
 
-from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID
+from taxi_tui.engine.rl.envs import DEFAULT_ENV_ID, EnvConfig
 from taxi_tui.engine.teaching.class_db import (
     DB_ENV_VAR,
     SESSION_ENV_VAR,
@@ -43,6 +45,7 @@ def seated(tmp_path, monkeypatch):
 
     yield db, seat
     forget_class_seat()
+    gc.unfreeze()  # a student's tab froze what it held: the tests after this one collect as usual
 
 
 def bar_text(screen) -> str:
@@ -118,3 +121,59 @@ async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(mak
         await wait_for(pilot, lambda: isinstance(app.screen, ClassBoardScreen), "the class board")
         table = app.screen.query_one(DataTable)
         assert table.row_count == 1 and str(table.get_row_at(0)[0]) == "Ana [31m"
+
+
+#: A board that learns (its rewards are what a teacher edits: x opens it full screen, where the
+#: Learn screen's rewards field changes the same session), then one to drive.
+SETTINGS_PAGES = [Page("Learning", "Text.", "learn"), Page("Driving", "Text.", "drive", state=328)]
+
+
+def settings(rewards: dict, seed: int = 0) -> dict:
+    return {"env": EnvConfig(rewards=rewards).to_json(), "seed": seed}
+
+
+async def test_the_presenters_board_settings_reach_the_followers_not_a_student_on_their_own(
+        make_app, optimal_qtable, seated):
+    db, seat = seated
+    materials = Materials(table=optimal_qtable, comparison={}, hyper=[])
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        # The presenter's learner takes other rewards (as the Learn screen's field gives them): the
+        # class file has them at the bar's next poll, the page and the question posed unchanged.
+        seat("teacher")
+        presenter = LessonScreen(SETTINGS_PAGES, materials=materials, clock=FakeClock())
+        await app.push_screen(presenter)
+        await wait_for(pilot, lambda: db.lead() is not None and presenter.session is not None, "the presenter's page")
+        asked = db.pose(0, 328, ENV, ACTIONS, [0], [0.0] * 6)
+        presenter.session.set_rewards({"delivery": 30.0})
+        await wait_for(pilot, lambda: db.lead().settings["env"].get("rewards") == {"delivery": 30.0},
+                       "the edited rewards in the class file")
+        assert db.lead().page == 0 and db.lead().question == asked
+        app.pop_screen()
+
+        # A student's tab on the page the presenter shows: its board runs on the presenter's
+        # rewards and seed, and its line says so.
+        db.set_lead(1, settings({"delivery": 30.0}, seed=3))
+        db.set_name(seat("student"), "Ana")
+        gc.unfreeze()
+        screen = LessonScreen(SETTINGS_PAGES, start=1, materials=materials, clock=FakeClock())
+        await app.push_screen(screen)
+        said = "the teacher's rewards step=-1 delivery=30 illegal=-10, seed 3"
+        await wait_for(pilot, lambda: said in bar_text(screen), "the line saying so")
+        assert screen.session.config.rewards == {"delivery": 30.0} and screen.session.seed == 3
+        # The tab's built pages are kept out of the collector's rounds (a full one fell on a turn).
+        assert gc.get_freeze_count() > 0
+        # The presenter changes them on the page they share: the board follows.
+        db.set_settings(settings({"delivery": 40.0}))
+        await wait_for(pilot, lambda: "the teacher's rewards step=-1 delivery=40 illegal=-10 ·" in bar_text(screen),
+                       "the new rewards")
+        assert screen.session.config.rewards == {"delivery": 40.0} and screen.session.seed == 0
+        # On their own (f), the student keeps theirs; back (f), they take the presenter's.
+        await pilot.press("f")
+        db.set_settings(settings({"illegal": -20.0}, seed=5))
+        screen.class_bar.poll()
+        await pilot.pause()
+        assert screen.session.config.rewards == {"delivery": 40.0} and "on your own" in bar_text(screen)
+        await pilot.press("f")
+        await wait_for(pilot, lambda: "illegal=-20, seed 5" in bar_text(screen), "the presenter's settings, back")
+        assert screen.session.config.rewards == {"illegal": -20.0} and screen.session.seed == 5

@@ -206,6 +206,10 @@ class ClassDB:
                     "ON CONFLICT (id) DO UPDATE SET page = excluded.page, settings = excluded.settings, "
                     "question = NULL, changed = excluded.changed", (int(page), json.dumps(settings), time.time()))
 
+    def set_settings(self, settings: dict[str, Any]) -> None:
+        """The presenter's board runs on ``settings`` now, on the page it shows (a question stays posed)."""
+        self._write("UPDATE lead SET settings = ?, changed = ? WHERE id = 1", (json.dumps(settings), time.time()))
+
     def pose(self, page: int, state: int, env: str, choices: list[str], rights: list[int], q: list[float]) -> int:
         """Pose a question to the class; its id."""
         if not 0 < len(choices) <= MAX_CHOICES or len(q) != len(choices):

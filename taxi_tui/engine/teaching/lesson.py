@@ -327,27 +327,29 @@ def random_text(figures: dict) -> str:
             f"{TUTORIAL_RANDOM[0]:,} and {TUTORIAL_RANDOM[1]:,}): the exact expectation is {exact.steps:,.0f} steps and {exact.penalties:,.0f} penalties.")
 
 
-def page_session(page: Page, table: QTable | None = None) -> DriveSession | LearnSession | None:
+def page_session(page: Page, table: QTable | None = None, config: EnvConfig | None = None,
+                 seed: int = 0) -> DriveSession | LearnSession | None:
     """The engine object behind a page's board: a drive session (the agent's table ``table``, or
-    the exact optimum on the optimum page), a learner, or None for the pages of figures.
+    the exact optimum on the optimum page), a learner, or None for the pages of figures. It runs
+    on the page's env and seed 0 unless given ``config`` and ``seed`` (the presenter's, in a class).
 
     Raises:
         TaxiTuiError: for an env that cannot be made.
     """
-    config = page_config(page)
-    # Seed 0 throughout: the lesson runs the same every time, as the teacher prepared it.
+    config = page_config(page) if config is None else config
+    # Seed 0 unless told: the lesson runs the same every time, as the teacher prepared it.
     if page.live == "learn" and page.algorithm is not None:
-        return LearnSession(race_config(config, page.algorithm, 0))
+        return LearnSession(race_config(config, page.algorithm, seed))
     if page.live == "learn":
-        return LearnSession(learning_config(config, seed=0))
+        return LearnSession(learning_config(config, seed=seed))
     if page.live == "map":
-        return LearnSession(default_config(config, seed=0))
+        return LearnSession(default_config(config, seed=seed))
     if page.live not in DRIVE_KINDS:
         return None
     if page.live == "optimum":
         table = optimum_table(config)[0]
     driver = {"random": "random", "next": "random", "train": "q", "optimum": "q"}.get(page.live, "human")
-    return DriveSession(config, 0, start_state=page.state, max_steps=0 if page.live == "random" else None,
+    return DriveSession(config, seed, start_state=page.state, max_steps=0 if page.live == "random" else None,
                         driver=driver, qtable=table if driver == "q" else None)
 
 
