@@ -68,6 +68,8 @@ class ClassBar(Static):
         self._settings_now = settings
         #: The presenter's page and settings this follower last turned to (so a change is taken once).
         self._followed: tuple[int, str] | None = None
+        #: This tab's page and following as its row has them (a turn tells the bar twice: one write).
+        self._written: tuple[int, bool] | None = None
         #: The question this tab has been shown (a question is shown once, not at every poll).
         self.question: int | None = None
         self._said = ""
@@ -108,16 +110,23 @@ class ClassBar(Static):
                 self.db.set_lead(page, settings)
             elif not same_settings(lead.settings, settings):
                 self.db.set_settings(settings)
-        self.db.set_page(self.seat.session, page, self.following)
+        self._write_page()
         self.poll()
 
     def toggle_following(self) -> bool:
         """Leave the presenter (explore alone) or follow again; whether the tab follows now."""
         self.following = not self.following
-        self.db.set_page(self.seat.session, self.page or 0, self.following)
+        self._write_page()
         self._followed = None  # back: the presenter's page and settings, whatever they were when it left
         self.poll()
         return self.following
+
+    def _write_page(self) -> None:
+        # Sixty tabs write their rows in the same moment of a turn, one write at a time.
+        row = (self.page or 0, self.following)
+        if row != self._written:
+            self._written = row
+            self.db.set_page(self.seat.session, *row)
 
     def _follow(self, lead: Lead) -> None:
         self._followed = (lead.page, settings_key(lead.settings))
