@@ -258,8 +258,10 @@ class LessonScreen(TaxiScreen):
 
     @on(ClassBar.PageLed)
     async def _led(self, event: ClassBar.PageLed) -> None:
+        if not 0 <= event.page < len(self.pages):
+            return
         # Another page, or the presenter's board changed on this one (a reward edited, the seed).
-        if 0 <= event.page < len(self.pages) and (event.page != self.index or event.settings is not None):
+        if event.page != self.index or not (event.settings is None or same_settings(event.settings, self.page_settings())):
             self.index = event.page
             await self.show_page(event.settings)
 
