@@ -38,7 +38,6 @@ from taxi_tui.engine.teaching.page_settings import (
     SettingsError,
     board_settings,
     read_settings,
-    same_settings,
     settings_note,
 )
 from taxi_tui.messages import ScreenRequested
@@ -206,14 +205,20 @@ class LessonScreen(TaxiScreen):
 
     async def _run_on(self, live: LivePage, settings: dict) -> None:
         """Make the page's board run on ``settings``, if it does not already."""
-        if same_settings(settings, self.page_settings()):
-            return
         try:
             config, seed = read_settings(settings, self.page.env)
         except SettingsError as exc:
             self.notify(f"This page keeps its own settings: {exc}", title="Class", severity="warning")
             return
-        await live.run_on(config, seed, self.materials)
+        if (config, seed) != self._board_on():
+            await live.run_on(config, seed, self.materials)
+
+    def _differs(self, settings: dict) -> bool:
+        """Whether the page's board runs on other settings than ``settings`` (or cannot run on them)."""
+        try:
+            return read_settings(settings, self.page.env) != self._board_on()
+        except SettingsError:
+            return True  # the page is shown again, and says why it keeps its own
 
     def _tell_class(self) -> None:
         if self._bar is not None:
@@ -233,13 +238,16 @@ class LessonScreen(TaxiScreen):
 
     def page_settings(self) -> dict:
         """What the page's board runs on (env with its rewards, seed): the class sees the same."""
+        return board_settings(*self._board_on())
+
+    def _board_on(self) -> tuple[EnvConfig, int]:
         session = self.session
         if isinstance(session, LearnSession):
-            return board_settings(session.config.env, session.config.seed)
+            return session.config.env, session.config.seed
         if isinstance(session, DriveSession):
-            return board_settings(session.config, session.seed)
+            return session.config, session.seed
         live = self._live()
-        return board_settings(*live.led) if live is not None and live.led else board_settings(page_config(self.page), 0)
+        return live.led if live is not None and live.led else (page_config(self.page), 0)
 
     @property
     def class_bar(self) -> ClassBar | None:
@@ -261,7 +269,7 @@ class LessonScreen(TaxiScreen):
         if not 0 <= event.page < len(self.pages):
             return
         # Another page, or the presenter's board changed on this one (a reward edited, the seed).
-        if event.page != self.index or not (event.settings is None or same_settings(event.settings, self.page_settings())):
+        if event.page != self.index or (event.settings is not None and self._differs(event.settings)):
             self.index = event.page
             await self.show_page(event.settings)
 
