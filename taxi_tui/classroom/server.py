@@ -35,6 +35,7 @@ from aiohttp.web_runner import GracefulExit
 from textual_serve.server import Server
 
 from taxi_tui.classroom.codes import CODE_ENV_VAR, TEACHER_ENV_VAR
+from taxi_tui.classroom.forked import Zygote
 from taxi_tui.classroom.hosts import Names, host_name, is_loopback
 from taxi_tui.classroom.log import SAID, AccessLog, classroom_log
 from taxi_tui.classroom.sessions import Session, reason_frame, size, stop_session
@@ -57,6 +58,8 @@ MAX_SESSIONS = 60
 QUOTA = Quota(files=100, bytes=20_000_000)
 #: A websocket close code for "the app ended by itself" (1011: the server met a condition).
 APP_ENDED = 1011
+#: The server's variables no tab's app may see.
+HIDDEN = (CODE_ENV_VAR, TEACHER_ENV_VAR)
 
 
 class ClassroomServer(Server):
@@ -78,6 +81,8 @@ class ClassroomServer(Server):
         # session stops the app itself.
         super().__init__("exec " + shlex.join(argv), host=host, port=port, title=title, public_url=public_url,
                          templates_path=TEMPLATES)
+        self.argv = argv
+        self.zygote: Zygote | None = None
         self.code = code
         self.cookie = COOKIE.format(port=port)
         self.teacher_code = teacher_code
@@ -180,10 +185,21 @@ class ClassroomServer(Server):
         """Quiet start (the command line prints the address and the code itself); the log's count of
         lines left out is said every second."""
         self._ticking = asyncio.create_task(self._tick_log())
+        self.zygote = await self._start_zygote()
         if self.teacher_code is not None and self.saves is not None:
             self.saves.mkdir(parents=True, exist_ok=True)
             self.class_db = ClassDB.in_folder(self.saves)
             self.class_db.close_all()  # a restarted server: the last one's tabs are gone, their answers kept
+
+    async def _start_zygote(self) -> Zygote | None:
+        """The fork server for the served command (None, and tabs start processes of their own, if
+        it cannot be started)."""
+        served = self.argv[3] if len(self.argv) > 3 else "play"
+        try:
+            return await Zygote.start(served, Session.shared_environment(hidden=HIDDEN, debug=self.debug))
+        except OSError as exc:
+            log.warning("no fork server (%s): each tab starts a process of its own", exc)
+            return None
 
     async def _tick_log(self) -> None:
         while True:
@@ -194,6 +210,8 @@ class ClassroomServer(Server):
         """The server is stopping: every session's app with it, none left behind."""
         self._ticking.cancel()
         await asyncio.gather(*(stop_session(s) for s in list(self.sessions)), return_exceptions=True)
+        if self.zygote is not None:
+            await self.zygote.close()
         if self.class_db is not None:
             self.class_db.close_all()
             self.class_db.close()
@@ -234,8 +252,8 @@ class ClassroomServer(Server):
             if self.class_db is not None:
                 seat = self.class_db.open_session("teacher" if self.teacher(request) else "student")
                 environment |= {DB_ENV_VAR: str(self.class_db.path), SESSION_ENV_VAR: str(seat)}
-            service = Session(self.command, environment=environment, hidden=(CODE_ENV_VAR, TEACHER_ENV_VAR),
-                              write_bytes=websocket.send_bytes, write_str=websocket.send_str, close=websocket.close,
+            service = Session(self.command, argv=self.argv, zygote=self.zygote, environment=environment,
+                              hidden=HIDDEN, write_bytes=websocket.send_bytes, write_str=websocket.send_str, close=websocket.close,
                               download_manager=self.download_manager, debug=self.debug)
             self.sessions.add(service)
             await service.start(width, height)

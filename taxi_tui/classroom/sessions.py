@@ -1,5 +1,6 @@
-"""One browser tab's app process: started in a session of its own, relayed to the tab, stopped
-(killed if need be) when the tab closes, and, when it ends by itself, able to say why."""
+"""One browser tab's app process: forked by the classroom's zygote (or, without one, started anew)
+in a session of its own, relayed to the tab, stopped (killed if need be) when the tab closes, and,
+when it ends by itself, able to say why."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ import signal
 
 from textual_serve.app_service import AppService
 
+from taxi_tui.classroom.forked import ForkedProcess, Zygote
 from taxi_tui.engine.errors import printable
 
 log = logging.getLogger("taxi-tui-serve")
@@ -33,15 +35,26 @@ class Session(AppService):
 
     Args:
         environment: variables set for the app beyond the server's own (its saves quota);
-        hidden: the server's variables the app must not see (the join code).
+        hidden: the server's variables the app must not see (the join code);
+        zygote: the fork server to ask for the app first, and ``argv`` the command as a list for it
+            (the app is started with ``command`` when there is none, or it cannot).
     """
 
-    def __init__(self, command: str, *, environment: dict[str, str], hidden: tuple[str, ...] = (), **kwargs) -> None:
+    def __init__(self, command: str, *, environment: dict[str, str], hidden: tuple[str, ...] = (),
+                 zygote: Zygote | None = None, argv: list[str] | None = None, **kwargs) -> None:
         super().__init__(command, **kwargs)
         self.environment = environment
         self.hidden = hidden
+        self.zygote = zygote
+        self.argv = argv
         self.stderr_tail = b""
         self.ended = asyncio.Event()
+
+    @classmethod
+    def shared_environment(cls, *, hidden: tuple[str, ...] = (), debug: bool = False) -> dict[str, str]:
+        """What every tab's app has of the environment, whatever its own (the zygote's)."""
+        return cls("", environment={}, hidden=hidden, write_bytes=None, write_str=None, close=None,
+                   download_manager=None, debug=debug)._build_environment()
 
     def _build_environment(self, width: int = 80, height: int = 24) -> dict[str, str]:
         environment = {**super()._build_environment(width=width, height=height), **self.environment}
@@ -49,13 +62,18 @@ class Session(AppService):
             environment.pop(name, None)
         return environment
 
-    async def _open_app_process(self, width: int = 80, height: int = 24) -> asyncio.subprocess.Process:
-        # textual-serve's own, with start_new_session (pinned textual-serve < 2).
-        self._process = process = await asyncio.create_subprocess_shell(
-            self.command, stdin=asyncio.subprocess.PIPE, stdout=asyncio.subprocess.PIPE,
-            stderr=asyncio.subprocess.PIPE, env=self._build_environment(width=width, height=height),
-            start_new_session=True,
-        )
+    async def _open_app_process(self, width: int = 80, height: int = 24) -> asyncio.subprocess.Process | ForkedProcess:
+        environment = self._build_environment(width=width, height=height)
+        process = None
+        if self.zygote is not None and self.argv is not None:
+            process = await self.zygote.spawn(self.argv, environment)
+        if process is None:
+            # textual-serve's own, with start_new_session (pinned textual-serve < 2).
+            process = await asyncio.create_subprocess_shell(
+                self.command, stdin=asyncio.subprocess.PIPE, stdout=asyncio.subprocess.PIPE,
+                stderr=asyncio.subprocess.PIPE, env=environment, start_new_session=True,
+            )
+        self._process = process
         assert process.stdin is not None
         self._stdin = process.stdin
         return process
@@ -153,7 +171,7 @@ async def stop_session(service: AppService, seconds: float = STOP_SECONDS) -> No
             await _end_group(process, seconds)
 
 
-async def _end_group(process: asyncio.subprocess.Process, seconds: float) -> None:
+async def _end_group(process: asyncio.subprocess.Process | ForkedProcess, seconds: float) -> None:
     try:
         os.killpg(process.pid, signal.SIGKILL)  # the app is its group's leader (start_new_session)
     except (ProcessLookupError, PermissionError):

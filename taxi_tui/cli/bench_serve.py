@@ -25,7 +25,7 @@ import tempfile
 import time
 
 from taxi_tui.probes.flood import fetch_seconds, fetches_meanwhile, flood
-from taxi_tui.probes.procfs import children_of, memory_kb
+from taxi_tui.probes.procfs import memory_kb, served_apps
 from taxi_tui.probes.tab_client import KEY_TIMEOUT, Client, free_port
 
 SESSIONS = (1, 10, 30)
@@ -90,7 +90,7 @@ async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid:
         clients = [Client(await http.ws_connect(url, max_msg_size=0)) for _ in range(sessions)]
         starts = await asyncio.gather(*(c.drawn() for c in clients))
         all_drawn = time.monotonic() - start
-        apps = children_of(server_pid)
+        apps = served_apps(server_pid)
         latencies: dict[str, list[float]] = {name: [] for name in PACES}
         missed = 0
         for name, (spread, share) in PACES.items():
@@ -103,9 +103,9 @@ async def _measure(port: int, code: str, sessions: int, rounds: int, server_pid:
         for client in clients:
             await client.ws.close()
         closed = time.monotonic()
-        while children_of(server_pid) and time.monotonic() - closed < 30:
+        while served_apps(server_pid) and time.monotonic() - closed < 30:
             await asyncio.sleep(0.1)
-        left = len(children_of(server_pid))
+        left = len(served_apps(server_pid))
     drawn = [s for s in starts if s is not None]
     return {
         "sessions": sessions, "app_processes": len(apps), "never_drawn": sessions - len(drawn),

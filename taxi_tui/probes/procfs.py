@@ -41,6 +41,26 @@ def children_of(pid: int) -> list[int]:
     return found
 
 
+def served_apps(server: int) -> list[int]:
+    """The tab apps of the classroom server ``server``: those its fork server made, and any it
+    started itself (the fork server is not one)."""
+    apps = []
+    for pid in children_of(server):
+        if is_zygote(pid):
+            apps += children_of(pid)
+        else:
+            apps.append(pid)
+    return apps
+
+
+def is_zygote(pid: int) -> bool:
+    """Whether ``pid`` is a classroom's fork server (:mod:`taxi_tui.classroom.zygote`)."""
+    try:
+        return b"taxi_tui.classroom.zygote" in Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return False
+
+
 def memory_kb(pid: int) -> tuple[int, int]:
     """(RSS, PSS) of ``pid`` in kB; PSS is 0 where the kernel does not say."""
     rss = pss = 0

@@ -14,7 +14,7 @@ import aiohttp
 import pyte
 
 from taxi_tui.probes.tab_client import Client, free_port  # noqa: F401 - conftest uses free_port
-from taxi_tui.probes.procfs import alive, children_of  # noqa: F401 - the tests use both
+from taxi_tui.probes.procfs import alive, children_of, served_apps  # noqa: F401 - the tests use both
 
 CODE = "class-code-42"
 WIDTH, HEIGHT = 120, 40
@@ -48,7 +48,7 @@ class Classroom:
         return f"{self.base}/ws?width={width}&height={height}" + (f"&code={code}" if code else "")
 
     def app_processes(self) -> list[int]:
-        return children_of(self.process.pid)
+        return served_apps(self.process.pid)
 
     def stop(self) -> int:
         if self.process.poll() is None:
