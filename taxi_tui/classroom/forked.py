@@ -22,6 +22,9 @@ log = logging.getLogger("taxi-tui-serve")
 READ_AT_START = ("TEXTUAL", "ESCDELAY", "PYTHON", "NUMBA")
 #: The exit code of an app whose zygote ended before it did (its real one went with the zygote).
 LOST = 255
+#: Bytes the zygote starts with beyond its own command line and environment, for a child's (which
+#: /proc shows in their place) to fit: a tab's command line and its variables of its own.
+ROOM = 4096
 #: Seconds the zygote has to end once the server lets it go.
 CLOSE_SECONDS = 5.0
 
@@ -93,9 +96,10 @@ class Zygote:
         ours, theirs = socket.socketpair(socket.AF_UNIX, socket.SOCK_SEQPACKET)
         with theirs:
             process = await asyncio.create_subprocess_exec(
-                *APP_ARGV[:2], "taxi_tui.classroom.zygote", str(theirs.fileno()), command,
-                pass_fds=(theirs.fileno(),), env=environment, stdin=asyncio.subprocess.DEVNULL,
-                stdout=asyncio.subprocess.DEVNULL, start_new_session=True,  # the teacher's Ctrl+C is the server's
+                *APP_ARGV[:2], "taxi_tui.classroom.zygote", str(theirs.fileno()), command, " " * ROOM,
+                pass_fds=(theirs.fileno(),), env={**environment, "TAXI_TUI_ZYGOTE_ROOM": " " * ROOM},
+                stdin=asyncio.subprocess.DEVNULL, stdout=asyncio.subprocess.DEVNULL,
+                start_new_session=True,  # the teacher's Ctrl+C is the server's alone
             )
         ours.setblocking(False)
         return cls(process, ours, environment)

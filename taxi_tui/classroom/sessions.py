@@ -21,6 +21,8 @@ log = logging.getLogger("taxi-tui-serve")
 STOP_SECONDS = 5.0
 #: Bytes of an app's stderr kept to say why it ended (its last line is the reason).
 STDERR_TAIL = 4096
+#: Seconds an app's stderr is read on once its output has ended (what it printed as it ended).
+LAST_WORDS_SECONDS = 1.0
 #: What a websocket close frame can carry of a reason (RFC 6455: 125 bytes with the code).
 REASON_BYTES = 123
 #: The line textual-serve's driver writes before its packets.
@@ -97,6 +99,8 @@ class Session(AppService):
         except (asyncio.IncompleteReadError, ConnectionResetError, asyncio.CancelledError):
             pass
         finally:
+            # Its last words may come just after its output ends: they are why it ended.
+            await asyncio.wait((keeping,), timeout=LAST_WORDS_SECONDS)
             keeping.cancel()
             await asyncio.gather(keeping, return_exceptions=True)
             self.ended.set()

@@ -4,8 +4,10 @@ widgets, the served command) and then forks a child per tab that runs the app at
 per tab spends most of its first second importing all of that again; sixty tabs opened together
 pay it sixty times over on two cores.
 
-``python -m taxi_tui.classroom.zygote FD COMMAND``: ``FD`` is a ``SOCK_SEQPACKET`` socket to the
-server (:mod:`taxi_tui.classroom.forked` holds the other end), ``COMMAND`` the served command. One
+``python -m taxi_tui.classroom.zygote FD COMMAND ROOM``: ``FD`` is a ``SOCK_SEQPACKET`` socket to
+the server (:mod:`taxi_tui.classroom.forked` holds the other end), ``COMMAND`` the served command,
+``ROOM`` blanks: room for each child's own command line in /proc (the zygote's environment has room
+for the child's too, in ``TAXI_TUI_ZYGOTE_ROOM``). One
 message each way at a time, JSON:
 
 - the server asks ``{"argv": [...], "env": {...}, "cwd": ...}`` with the tab's stdin, stdout and
@@ -185,8 +187,11 @@ def become(request: Request) -> int:
     for target, fd in enumerate(request.fds):
         os.dup2(fd, target)
         os.close(fd)
-    os.environ.clear()
+    os.environ.clear()  # the C library's environ no longer points into the zygote's: it may be rewritten
     os.environ.update(request.env)
+    shown = _areas()
+    _rewrite(*shown["environ"], [f"{name}={value}" for name, value in request.env.items()])
+    _rewrite(*shown["cmdline"], [*APP_ARGV, *request.args])
     os.chdir(request.cwd)
     import numpy
 
@@ -203,6 +208,26 @@ def become(request: Request) -> int:
 def threads() -> int:
     """How many threads this process has (the native ones too, which :mod:`threading` does not see)."""
     return len(os.listdir("/proc/self/task"))
+
+
+def _areas() -> dict[str, tuple[int, int]]:
+    """Where this process's command line and initial environment are, which is what /proc (``ps``,
+    and whoever looks at a tab's app from outside) shows of it."""
+    fields = [int(f) for f in open("/proc/self/stat").read().rsplit(")", 1)[1].split()[45:49]]
+    return {"cmdline": (fields[0], fields[1]), "environ": (fields[2], fields[3])}
+
+
+def _rewrite(start: int, end: int, items: list[str]) -> bool:
+    """Show ``items`` in /proc in place of what the zygote started with (as setproctitle does): a
+    child's environment and command line are then its own there too. The zygote starts with room for
+    them; when they do not fit, the zygote's are left (and False)."""
+    import ctypes
+
+    data = b"".join(item.encode("utf-8", "surrogateescape") + b"\0" for item in items)
+    if len(data) > end - start:
+        return False
+    ctypes.memmove(start, data.ljust(end - start, b"\0"), end - start)
+    return True
 
 
 def main(argv: list[str]) -> int:
