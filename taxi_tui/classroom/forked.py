@@ -88,6 +88,7 @@ class Zygote:
         self.ready = asyncio.Event()
         self._answers: collections.deque[tuple[asyncio.Future[ForkedProcess | None], tuple]] = collections.deque()
         self._apps: dict[int, ForkedProcess] = {}
+        self._sending = asyncio.Lock()
         self._listening = asyncio.create_task(self._listen())
 
     @classmethod
@@ -133,25 +134,31 @@ class Zygote:
 
     async def _ask(self, message: bytes, fds: list[int], streams: tuple) -> ForkedProcess | None:
         loop = asyncio.get_running_loop()
-        while self.alive:
-            try:
-                socket.send_fds(self.channel, [message], fds)
-            except BlockingIOError:
-                writable = loop.create_future()
-                loop.add_writer(self.channel, writable.set_result, None)
+        # One sender at a time: a tab that waits for room in the zygote's queue waits for the
+        # socket to be writable, and the loop keeps one such wait per socket (a second would
+        # replace the first, which then never hears).
+        async with self._sending:
+            while self.alive:
                 try:
-                    await writable
-                finally:
-                    loop.remove_writer(self.channel)
-                continue
-            except OSError:
-                self._lost()
+                    socket.send_fds(self.channel, [message], fds)
+                except BlockingIOError:
+                    writable = loop.create_future()
+                    loop.add_writer(self.channel, writable.set_result, None)
+                    try:
+                        await writable
+                    finally:
+                        loop.remove_writer(self.channel)
+                    continue
+                except OSError:
+                    self._lost()
+                    return None
+                answer = loop.create_future()
+                # No await since the send: the answers come in this order.
+                self._answers.append((answer, streams))
+                break
+            else:
                 return None
-            answer = loop.create_future()
-            # No await since the send: the answers come in this order.
-            self._answers.append((answer, streams))
-            return await answer
-        return None
+        return await answer
 
     async def _listen(self) -> None:
         loop = asyncio.get_running_loop()

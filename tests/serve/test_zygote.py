@@ -54,7 +54,13 @@ async def test_an_app_that_ends_with_an_error_says_why_and_without_the_zygote_ta
     # "exec ...": what a tab would start were the zygote not asked (its words are not argparse's).
     plain = "exec sh -c 'echo started on its own >&2; exit 3'"
     try:
-        await asyncio.wait_for(zygote.ready.wait(), 60)
+        # Asked before it is ready, more at once than its socket holds (a sixth of it each): each
+        # waits its turn.
+        heavy = {**Session.shared_environment(), "TAXI_TUI_TEST_BULK": "x" * 40_000}
+        burst = [zygote.spawn([*play, "--episodes-of-nothing"], heavy) for _ in range(16)]
+        burst = await asyncio.wait_for(asyncio.gather(*burst), 60)
+        assert all(isinstance(app, ForkedProcess) for app in burst)
+        assert [await asyncio.wait_for(app.wait(), 30) for app in burst] == [2] * 16
         failing = session(plain, [*play, "--episodes-of-nothing"], zygote)
         await failing.start(80, 24)
         await asyncio.wait_for(failing.ended.wait(), 30)
