@@ -213,7 +213,8 @@ def threads() -> int:
 def _areas() -> dict[str, tuple[int, int]]:
     """Where this process's command line and initial environment are, which is what /proc (``ps``,
     and whoever looks at a tab's app from outside) shows of it."""
-    fields = [int(f) for f in open("/proc/self/stat").read().rsplit(")", 1)[1].split()[45:49]]
+    with open("/proc/self/stat") as stat:
+        fields = [int(f) for f in stat.read().rsplit(")", 1)[1].split()[45:49]]
     return {"cmdline": (fields[0], fields[1]), "environ": (fields[2], fields[3])}
 
 

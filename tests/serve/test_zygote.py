@@ -13,7 +13,6 @@ from pathlib import Path
 
 import aiohttp
 from served import Tab, alive, wait_until
-
 from textual_serve.download_manager import DownloadManager
 
 from taxi_tui.classroom.forked import LOST, ForkedProcess, Zygote
