@@ -30,6 +30,7 @@ from taxi_tui.cli.bench_serve import (
     stop_server,
     wait_listening,
 )
+from taxi_tui.probes.procfs import cpu_seconds, served_apps
 from taxi_tui.probes.tab_client import START_TIMEOUT, Client, free_port
 
 STUDENTS = (10, 30)
@@ -102,7 +103,7 @@ async def _read_on(client: Client) -> None:
         client.seen.clear()
 
 
-async def _measure(port: int, code: str, teacher_code: str, students: int, saves: Path) -> dict:
+async def _measure(port: int, code: str, teacher_code: str, students: int, saves: Path, server: int) -> dict:
     import aiohttp
 
     url = f"http://127.0.0.1:{port}/ws?width=120&height=40&code={code}"
@@ -113,13 +114,15 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
         presenter_drawn = time.monotonic() - start
         kept = await _kept(presenter, saves, START_TIMEOUT)
         reading = asyncio.ensure_future(_read_on(presenter))
-        start = time.monotonic()
+        start, others = time.monotonic(), set(served_apps(server))
         async def connect() -> Client:
             return Client(await http.ws_connect(url, max_msg_size=0))
 
         tabs: list = [connect() for _ in range(students)]  # connected at once, each read once it is
         drawn = await _all_until(tabs, b"Your name for the class", START_TIMEOUT)
         all_drawn = time.monotonic() - start
+        # What the students' apps took of the cores until the last was drawn (whatever else ran).
+        spent = [cpu_seconds(pid) for pid in set(served_apps(server)) - others]
         for tab in tabs:
             await tab.send_key("\r")  # the name offered
         # Until the toast naming each student has gone (3 s): its frame is no answer to a key.
@@ -147,6 +150,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
     ready = [d for d in drawn if d is not None]
     return {"students": students, "tabs_closed": sum(tab.closed for tab in tabs), "presenter_drawn_s": presenter_drawn, "materials_kept_s": kept,
             "never_drawn": students - len(ready), "all_drawn_s": all_drawn,
+            "cpu_per_tab_s": statistics.mean(spent) if spent else None,
             "pages": PAGES, "reached": len(reached), "never_reached": missed,
             "reach_median_ms": 1000 * statistics.median(reached) if reached else None,
             "reach_max_ms": 1000 * max(reached) if reached else None,
@@ -168,7 +172,7 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
             wait_listening(server, port, errors)
             runs = []
             for n in students:
-                runs.append(asyncio.run(_measure(port, code, teacher, n, Path(saves))))
+                runs.append(asyncio.run(_measure(port, code, teacher, n, Path(saves), server.pid)))
                 # The last run's apps end before the next starts; room for all of them in any case
                 # (on a loaded machine they may end later: the next run's tabs must not be refused).
                 time.sleep(2.0)
@@ -184,8 +188,9 @@ def format_presenter(data: dict) -> list[str]:
                    if run["reach_median_ms"] is not None else "never")
         kept = "never" if run["materials_kept_s"] is None else f"{run['materials_kept_s']:.0f} s later"
         lines.append(f"{run['students']:>5} students: presenter drawn in {run['presenter_drawn_s']:.1f} s, its "
-                     f"materials kept {kept}; the students all drawn in {run['all_drawn_s']:.1f} s; a page reached them "
-                     f"in {figures}" + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s"
+                     f"materials kept {kept}; the students all drawn in {run['all_drawn_s']:.1f} s"
+                     + (f" ({run['cpu_per_tab_s']:.2f} s of CPU per tab by then)" if run.get("cpu_per_tab_s") else "")
+                     + f"; a page reached them in {figures}" + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s"
                                         if run["never_reached"] else "")
                      + (f"; {run['tabs_closed']} tabs closed by the server" if run["tabs_closed"] else ""))
         if run.get("own_pace_p95_ms") is not None:

@@ -61,6 +61,15 @@ def is_zygote(pid: int) -> bool:
         return False
 
 
+def cpu_seconds(pid: int) -> float:
+    """The CPU ``pid`` has used (user and system), in seconds; 0 when there is no such process."""
+    try:
+        fields = _stat(pid)
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def memory_kb(pid: int) -> tuple[int, int]:
     """(RSS, PSS) of ``pid`` in kB; PSS is 0 where the kernel does not say."""
     rss = pss = 0
