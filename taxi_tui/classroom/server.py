@@ -253,8 +253,8 @@ class ClassroomServer(Server):
                 seat = self.class_db.open_session("teacher" if self.teacher(request) else "student")
                 environment |= {DB_ENV_VAR: str(self.class_db.path), SESSION_ENV_VAR: str(seat)}
             service = Session(self.command, argv=self.argv, zygote=self.zygote, environment=environment,
-                              hidden=HIDDEN, write_bytes=websocket.send_bytes, write_str=websocket.send_str, close=websocket.close,
-                              download_manager=self.download_manager, debug=self.debug)
+                              hidden=HIDDEN, write_bytes=websocket.send_bytes, write_str=websocket.send_str,
+                              close=websocket.close, download_manager=self.download_manager, debug=self.debug)
             self.sessions.add(service)
             await service.start(width, height)
             await self._until_either_ends(websocket, service, free)

@@ -190,8 +190,8 @@ def format_presenter(data: dict) -> list[str]:
         lines.append(f"{run['students']:>5} students: presenter drawn in {run['presenter_drawn_s']:.1f} s, its "
                      f"materials kept {kept}; the students all drawn in {run['all_drawn_s']:.1f} s"
                      + (f" ({run['cpu_per_tab_s']:.2f} s of CPU per tab by then)" if run.get("cpu_per_tab_s") else "")
-                     + f"; a page reached them in {figures}" + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s"
-                                        if run["never_reached"] else "")
+                     + f"; a page reached them in {figures}"
+                     + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s" if run["never_reached"] else "")
                      + (f"; {run['tabs_closed']} tabs closed by the server" if run["tabs_closed"] else ""))
         if run.get("own_pace_p95_ms") is not None:
             lines.append(f"{'':>5} their keys at the class's own pace, on the first page: key to frame median "
