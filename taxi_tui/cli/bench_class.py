@@ -79,7 +79,9 @@ async def _all_until(tabs: list, text: bytes, seconds: float) -> list[float | No
         joined[n] = tab
         took = await _until(tab, text, seconds)
         there[0] += 1
-        while there[0] < len(tabs) and time.monotonic() - start < seconds:
+        # A closed tab returns from frame() at once, without yielding: read it no more, or it
+        # would starve every other tab (and the server's pings) until ``seconds``.
+        while there[0] < len(tabs) and not tab.closed and time.monotonic() - start < seconds:
             await tab.frame(0.2)
         return took
 
