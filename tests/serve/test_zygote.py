@@ -6,6 +6,7 @@ tabs start processes of their own."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import os
 import signal
 import sys
@@ -52,12 +53,14 @@ async def test_an_app_that_ends_with_an_error_says_why_and_without_the_zygote_ta
     play = [sys.executable, "-m", "taxi_tui", "play", "--saves", str(tmp_path)]
     # "exec ...": what a tab would start were the zygote not asked (its words are not argparse's).
     plain = "exec sh -c 'echo started on its own >&2; exit 3'"
+    burst: list = []
+    failing = orphan = later = session(plain, play, zygote)  # each replaced by the one it stands for
     try:
         # Asked before it is ready, more at once than its socket holds (a sixth of it each): each
         # waits its turn.
         heavy = {**Session.shared_environment(), "TAXI_TUI_TEST_BULK": "x" * 40_000}
-        burst = [zygote.spawn([*play, "--episodes-of-nothing"], heavy) for _ in range(16)]
-        burst = await asyncio.wait_for(asyncio.gather(*burst), 60)
+        asked = [zygote.spawn([*play, "--episodes-of-nothing"], heavy) for _ in range(16)]
+        burst = await asyncio.wait_for(asyncio.gather(*asked), 60)
         assert all(isinstance(app, ForkedProcess) for app in burst)
         assert [await asyncio.wait_for(app.wait(), 30) for app in burst] == [2] * 16
         failing = session(plain, [*play, "--episodes-of-nothing"], zygote)
@@ -80,4 +83,10 @@ async def test_an_app_that_ends_with_an_error_says_why_and_without_the_zygote_ta
         await stop_session(orphan, seconds=1)  # it cannot quit before it is drawn: killed
         assert orphan._process.returncode == LOST and not alive(orphan._process.pid)
     finally:
+        # An app whose server has gone waits for ever (Textual's web driver does not quit at the end
+        # of its input): a test that fails half-way must not leave one.
+        for started in (*burst, *(s._process for s in (failing, orphan, later) if s._process)):
+            if started.returncode is None:
+                with contextlib.suppress(ProcessLookupError, PermissionError):
+                    os.killpg(started.pid, signal.SIGKILL)
         await zygote.close()
