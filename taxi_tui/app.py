@@ -17,6 +17,7 @@ import asyncio
 import gc
 import os
 import signal
+import stat
 import sys
 import threading
 import time
@@ -66,13 +67,17 @@ class _Toast(Notification):
         return max(MIN_TOAST_SECONDS, (self.raised_at + self.timeout) - time.time())
 
 
-def _terminal_fd() -> int | None:
-    """The terminal's file descriptor (stdin's), None when stdin is no terminal."""
+def _terminal_fd(served: bool) -> int | None:
+    """The file whose hang-up means the app's terminal has gone: stdin's, when it is a terminal or,
+    for an app ``served`` to a browser tab, the pipe its server writes the tab's keys into (Textual's
+    web driver reads on to that pipe's end and the app stayed for ever once its server had gone);
+    None when there is neither."""
     try:
         fd = sys.__stdin__.fileno()
+        pipe = stat.S_ISFIFO(os.fstat(fd).st_mode)
     except (AttributeError, OSError, ValueError):
         return None
-    return fd if os.isatty(fd) else None
+    return fd if os.isatty(fd) or (served and pipe) else None
 
 
 def _close(loop: asyncio.AbstractEventLoop) -> None:
@@ -130,7 +135,8 @@ class TaxiApp(App[int]):
         self._run_loop = loop = asyncio.new_event_loop()
         self._exit_guard = guard = ExitGuard()
         previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals()}
-        guard.start(_terminal_fd())
+        web = sys.modules.get("textual.drivers.web_driver")  # imported if it is the driver
+        guard.start(_terminal_fd(web is not None and issubclass(self.driver_class, web.WebDriver)))
         try:
             # Our own loop, not asyncio.run's: that waits at its end for every worker thread, and one
             # busy with a lesson's figures or a training would hold the exit for seconds.
