@@ -57,48 +57,47 @@ async def still(pilot) -> str:
     return shown
 
 
-def orders(views: int) -> list[list[tuple[str, tuple[int, int]]]]:
-    """The (theme, size) of each picture, view by view. One view: each size in every theme (a plot's
+def steps(views: int) -> list[tuple[int, str, tuple[int, int]]]:
+    """The (view, theme, size) of each picture in turn. One view: each size in every theme (a plot's
     tick labels depend on the sizes it was drawn at before, textual-plotext#5, so this order is the
-    recorded one). Several (the lesson's pages, whose plots are stand-ins): the themes and sizes go
-    there and back, each view starting where the last ended, because a new theme restyles every
-    widget of every screen, the dearest change: 2 a view instead of 6."""
+    recorded one). Several (the lesson's pages, whose plots are stand-ins): every view in one theme,
+    then every view back in the next, the sizes going there and back, because a new theme restyles
+    every widget of every screen (each page built so far), the dearest change: 2 a lesson half
+    instead of 12."""
     if views == 1:
-        return [[(theme, size) for size in SIZES for theme in THEMES]]
-    themes, sizes, order = list(THEMES), list(SIZES), []
-    for _ in range(views):
-        order.append([])
-        for theme in themes:
-            order[-1] += [(theme, size) for size in sizes]
+        return [(0, theme, size) for size in SIZES for theme in THEMES]
+    order, sizes = [], list(SIZES)
+    for turn, theme in enumerate(THEMES):
+        for view in range(views) if turn % 2 == 0 else reversed(range(views)):
+            order += [(view, theme, size) for size in sizes]
             sizes.reverse()
-        themes.reverse()
     return order
 
 
 async def pictures(pilot, svg, name: str, show=None) -> None:
-    """``name`` at each size in each theme; ``show(pilot)`` brings each view (a lesson page) in turn
-    and returns its name, or None when there is no other."""
+    """``name`` at each size in each theme; ``show`` is a list of coroutines that each bring a view
+    (a lesson page) and return its name."""
     app = pilot.app
-    views = [None] if show is None else show
-    # Each view is shown once, then resized and re-themed: showing a lesson page builds its live
-    # board, and a page must follow a resize and a new theme as a teacher makes them.
-    for view, order in zip(views, orders(len(views))):
-        label = name if view is None else await view(pilot)
-        for theme, (width, height) in order:
-            if show is None:
-                # One view as it was recorded: resized to each new size, then themed (a plot's ticks
-                # follow the sizes and themes it was drawn in before).
-                if (width, height) != tuple(app.size):
-                    await pilot.resize_terminal(width, height)
-                app.theme = theme
-            else:
-                # The lesson's pages are resized even to the size they have: a new theme alone leaves
-                # some of their colours as they were until the next layout (as a teacher's resize makes).
-                app.theme = theme
+    shown, label = None, name
+    for view, theme, (width, height) in steps(1 if show is None else len(show)):
+        if show is None:
+            # One view as it was recorded: resized to each new size, then themed (a plot's ticks
+            # follow the sizes and themes it was drawn in before).
+            if (width, height) != tuple(app.size):
                 await pilot.resize_terminal(width, height)
-            await settle(pilot)
-            app.clear_notifications()
-            assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
+            app.theme = theme
+        else:
+            # A page is built the first time it is shown, in the first theme, and must follow the
+            # themes and sizes that come after, as a teacher changes them.
+            if view != shown:
+                shown, label = view, await show[view](pilot)
+            # The lesson's pages are resized even to the size they have: a new theme alone leaves
+            # some of their colours as they were until the next layout (as a teacher's resize makes).
+            app.theme = theme
+            await pilot.resize_terminal(width, height)
+        await settle(pilot)
+        app.clear_notifications()
+        assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
 
 
 async def test_drive(svg, isolated_saves, optimal_qtable):
