@@ -91,10 +91,11 @@ async def pictures(pilot, svg, name: str, show=None) -> None:
             # themes and sizes that come after, as a teacher changes them.
             if view != shown:
                 shown, label = view, await show[view](pilot)
-            # The lesson's pages are resized even to the size they have: a new theme alone leaves
-            # some of their colours as they were until the next layout (as a teacher's resize makes).
+            # Themed, then resized only to a new size: a new theme alone must restyle the page
+            # (no layout comes with it when a teacher picks one from the palette).
             app.theme = theme
-            await pilot.resize_terminal(width, height)
+            if (width, height) != tuple(app.size):
+                await pilot.resize_terminal(width, height)
         await settle(pilot)
         app.clear_notifications()
         assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
