@@ -132,6 +132,8 @@ CHECKS = {"drive": check_drive, "editor": check_editor, "reward": check_reward, 
 
 @pytest.mark.parametrize("size", [SMALL, LARGE], ids=["80x24", "200x55"])
 async def test_every_page_forward_and_back_with_its_board_live(make_app, lesson_materials, size):
+    """PageDown and PageUp turn the pages, and the buttons do too, disabled at the edges (they take
+    the second page and leave it): one lesson built at each size checks both."""
     app = make_app()
     async with app.run_test(size=size) as pilot:
         screen = LessonScreen(load_pages(), materials=lesson_materials, clock=FakeClock())
@@ -139,37 +141,32 @@ async def test_every_page_forward_and_back_with_its_board_live(make_app, lesson_
         await pilot.pause()
         pages = screen.pages
         assert [p.live for p in pages] == list(CHECKS)  # the package's lesson has one page of each kind
+        assert screen.query_one("#lesson-prev").disabled
         for number, page in enumerate(pages, start=1):
-            if number > 1:
+            if number == 2:
+                await pilot.click("#lesson-next")
+            elif number > 2:
                 await pilot.press("pagedown")
             await wait_for(pilot, lambda: screen.index == number - 1 and live(screen) is not None,
                            f"page {number}")
             assert title(screen) == f"Page {number} of {len(pages)} · {page.title}"
             assert screen.query_one(f"#text-{number - 1}").display
             await CHECKS[page.live](screen, pilot)
+        assert screen.query_one("#lesson-next").disabled
         await pilot.press("pagedown")  # past the last page: nothing happens
         assert screen.index == len(pages) - 1
         steps_on_first_page = screen.sessions[0].episode.tally.timesteps
         for number in range(len(pages) - 1, 0, -1):
-            await pilot.press("pageup")
+            if number > 1:
+                await pilot.press("pageup")
+            else:
+                assert not screen.query_one("#lesson-prev").disabled
+                await pilot.click("#lesson-prev")
+                await wait_for(pilot, lambda: screen.index == 0, "page 1")
             assert title(screen).startswith(f"Page {number} of")
         # The first page's board is as it was left.
         assert screen.sessions[0].episode.tally.timesteps == steps_on_first_page == 1
         assert live(screen).query_one(StatsPanel).tally.timesteps == 1
-
-
-async def test_the_buttons_turn_pages_and_the_edges_are_disabled(make_app, lesson_materials):
-    app = make_app()
-    async with app.run_test(size=SMALL) as pilot:
-        screen = LessonScreen(load_pages(), materials=lesson_materials, clock=FakeClock())
-        await app.push_screen(screen)
-        await pilot.pause()
-        assert screen.query_one("#lesson-prev").disabled
-        await pilot.click("#lesson-next")
-        await wait_for(pilot, lambda: screen.index == 1, "page 2")
-        assert not screen.query_one("#lesson-prev").disabled
-        await pilot.click("#lesson-prev")
-        await wait_for(pilot, lambda: screen.index == 0, "page 1")
 
 
 async def test_a_page_is_left_to_explore_and_the_lesson_resumes_where_it_was(make_app, lesson_materials):
