@@ -183,9 +183,9 @@ async def test_a_page_is_left_to_explore_and_the_lesson_resumes_where_it_was(mak
         await wait_for(pilot, lambda: app.screen is screen, "back to the lesson")
         assert screen.index == 0 and screen.session.episode.tally.timesteps == 2
         assert live(screen).query_one(StatsPanel).tally.timesteps == 2
-        # The learning page opens the Learn screen with its learner.
-        for _ in range(4):
-            await pilot.press("pagedown")
+        # The learning page opens the Learn screen with its learner (reached at once: the pages
+        # between are another test's).
+        await screen.action_page(4)
         await pilot.press("n", "x")
         await wait_for(pilot, lambda: isinstance(app.screen, LearnScreen), "the Learn screen")
         assert app.screen.session is screen.session and isinstance(screen.session, LearnSession)
