@@ -111,7 +111,7 @@ async def test_watch_q_without_a_table_trains_one_on_the_spot(make_app, isolated
     # A short step-wise run keeps the test fast (and numba out of it); the flow is the real one.
     monkeypatch.setattr(
         training, "train",
-        lambda config, trainer="auto", **kw: real_train(replace(config, episodes=200), trainer="step", **kw),
+        lambda config, trainer="auto", **kw: real_train(replace(config, episodes=50), trainer="step", **kw),
     )
     app = make_app(driver="q", start_state=328, autoplay=True, speed=60)
     async with app.run_test(size=SIZE) as pilot:
