@@ -4,13 +4,24 @@ mounts a widget per key: a burst of keys once spent a third of its time there); 
 from __future__ import annotations
 
 from helpers import SIZE
+from textual.dom import DOMNode
 
 from taxi_tui.app import TaxiApp
 from taxi_tui.settings import PlaySettings
 from taxi_tui.widgets.key_footer import KeyFooter
 
 
-async def test_the_footer_is_rebuilt_only_when_its_keys_change(isolated_saves):
+async def test_the_footer_is_rebuilt_only_when_its_keys_change(isolated_saves, monkeypatch):
+    """A rebuild styles each new key once, as it is mounted (Textual's compact keys were styled a
+    second time by their watcher, a lesson's page turn spent a twentieth of its time there)."""
+    restyled = []
+    add_class = DOMNode.add_class
+
+    def counted(node, *names, **kwargs):
+        if kwargs.get("update", True) and not node.has_class(*names):
+            restyled.append((type(node).__name__, names))
+        return add_class(node, *names, **kwargs)
+
     app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
@@ -21,10 +32,12 @@ async def test_the_footer_is_rebuilt_only_when_its_keys_change(isolated_saves):
             app.screen.refresh_bindings()
             await pilot.pause()
         assert list(footer.children) == shown  # the same widgets: nothing was rebuilt
+        monkeypatch.setattr(DOMNode, "add_class", counted)
         await pilot.press("v")  # the map's keys appear
         await pilot.pause()
         assert list(footer.children) != shown
         assert "map_passenger" in {key.action for key in footer.query("FooterKey")}
+        assert ("FooterKey", ("-compact",)) not in restyled
 
 
 async def test_an_app_without_focus_shows_its_keys_from_the_start(isolated_saves):
