@@ -39,7 +39,8 @@ def svg(snapshot):
 
 
 async def settle(pilot) -> None:
-    await pilot.pause()
+    # Waiting for the animations starts by waiting for the screen, as a pause would: each wait
+    # walks every widget of the screen (a lesson's every page built so far).
     await pilot.wait_for_scheduled_animations()
     await pilot.pause()
 
