@@ -9,28 +9,38 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
 
 #: The numba cache this run made (None when the caller chose one with NUMBA_CACHE_DIR).
 _numba_cache: dict[str, object] = {}
+#: The file the warm-up holds locked until every kernel family is in the run's cache.
+WARMING = "warming.lock"
+#: What the warm-up compiles: every family, the model-free one first (most tests run it).
+_WARM_UP = ("from taxi_tui.engine.rl.bulk import warm_up\n"
+            "for algorithm in ('q-learning', 'dyna-q', 'prioritized-sweeping'):\n"
+            "    warm_up(algorithm)\n")
 
 
 def pytest_configure(config):
-    """Compile the kernel once per run, into a folder of its own, while the tests are collected.
+    """Compile the kernels once per run, into a folder of its own, while the tests are collected.
 
     Without this numba writes its cache into the package (a test run should not), and each xdist
-    worker would compile the kernel itself. Workers inherit the variable from the controller, which
-    starts them after this hook; a worker that needs the kernel before the warm-up has saved it
-    compiles it as it would anyway.
+    worker would compile the kernels itself. Workers inherit the variable from the controller,
+    which starts them after this hook; a worker that needs a kernel before the warm-up has saved
+    it compiles it as it would anyway, unless it waits for :func:`warm_kernel_cache`.
     """
     if hasattr(config, "workerinput") or "NUMBA_CACHE_DIR" in os.environ:
         return
     folder = tempfile.mkdtemp(prefix="taxi-tui-numba-")
     os.environ["NUMBA_CACHE_DIR"] = folder
-    warm = subprocess.Popen([sys.executable, "-c", "from taxi_tui.engine.rl.bulk import warm_up; warm_up()"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # The warm-up inherits the locked file and so holds the lock until it ends, however it ends.
+    with open(Path(folder) / WARMING, "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        warm = subprocess.Popen([sys.executable, "-c", _WARM_UP], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, pass_fds=(lock.fileno(),))
     _numba_cache.update(folder=folder, warm=warm)
 
 
@@ -42,6 +52,24 @@ def pytest_unconfigure(config):
         warm.wait()
         del os.environ["NUMBA_CACHE_DIR"]
         shutil.rmtree(_numba_cache.pop("folder"), ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def warm_kernel_cache() -> Path:
+    """The run's numba cache, once the warm-up has compiled every kernel family into it (at most
+    two minutes' wait). For tests that would otherwise compile a family while the warm-up does, or
+    in both workers at once: waiting costs less than compiling again."""
+    folder = Path(os.environ["NUMBA_CACHE_DIR"])
+    if (folder / WARMING).exists():
+        deadline = time.monotonic() + 120
+        with open(folder / WARMING) as lock:
+            while time.monotonic() < deadline:
+                try:
+                    fcntl.flock(lock, fcntl.LOCK_SH | fcntl.LOCK_NB)
+                    break
+                except BlockingIOError:
+                    time.sleep(0.05)
+    return folder
 
 
 def read_only(q):

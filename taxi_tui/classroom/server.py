@@ -57,6 +57,10 @@ MAX_SESSIONS = 60
 QUOTA = Quota(files=100, bytes=20_000_000)
 #: A websocket close code for "the app ended by itself" (1011: the server met a condition).
 APP_ENDED = 1011
+#: Seconds the server waits for a tab to answer its close frame. A stopping server reads nothing
+#: more (aiohttp drops what comes once it shuts down), so each tab it closes then waits this out:
+#: aiohttp's default of ten seconds was the whole of the server's ten-second stop.
+CLOSE_SECONDS = 1.0
 
 
 class ClassroomServer(Server):
@@ -201,7 +205,7 @@ class ClassroomServer(Server):
     # Sessions.
     async def handle_websocket(self, request: web.Request) -> web.StreamResponse:
         """One browser tab: its own app process, stopped (and if need be killed) when the tab closes."""
-        websocket = web.WebSocketResponse(heartbeat=15)
+        websocket = web.WebSocketResponse(heartbeat=15, timeout=CLOSE_SECONDS)
         if not websocket.can_prepare(request).ok:
             return refused(request, 400, "/ws without a websocket upgrade",
                            "taxi-tui: /ws is the page's websocket; open / in a browser\n")

@@ -187,7 +187,10 @@ async def test_stopping_the_server_stops_every_session(classroom):
         for tab in tabs:
             await tab.pump(20, lambda: tab.closed)
         room.process.wait(30)
+        stopped = time.monotonic() - start
     assert time.monotonic() - start < 25
+    # Ten seconds more, once: each tab the stopping server closed waited for an answer it could not read.
+    assert stopped < 6, f"the server took {stopped:.1f} s to stop"
     wait_until(lambda: not any(map(alive, apps)), 15, "the apps to end with the server")
     assert "Traceback" not in room.process.stderr.read()
 

@@ -1,8 +1,11 @@
 """The command line as scripts call it: exact names, help everywhere, one-line errors."""
 
 import json
+import shutil
 import subprocess
 import sys
+from contextlib import contextmanager
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -11,6 +14,7 @@ from helpers import run_cli
 
 from taxi_tui import __version__
 from taxi_tui.__main__ import main
+from taxi_tui.cli import bench
 from taxi_tui.cli.parser import COMMANDS
 
 
@@ -132,7 +136,15 @@ def test_bad_qtable_file_is_one_line(tmp_path):
     assert result.stderr.strip() == f"taxi-tui eval: error: {bad}: not an .npz file (not a zip archive)"
 
 
-def test_bench_json_runs_both_loops(capsys):
+def test_bench_json_runs_both_loops(capsys, monkeypatch, tmp_path, warm_kernel_cache):
+    # The "first compile" is timed on a copy of the run's warm cache: a cold one would compile
+    # every family again (ten seconds) to check the same report.
+    @contextmanager
+    def warm_copy(prefix):
+        shutil.copytree(warm_kernel_cache, tmp_path / "numba")
+        yield str(tmp_path / "numba")
+
+    monkeypatch.setattr(bench, "tempfile", SimpleNamespace(TemporaryDirectory=warm_copy))
     result = run_cli(capsys, "bench", "--seconds", "0.3", "--episodes", "2000", "--json")
     assert result.returncode == 0, result.stderr
     data = json.loads(result.stdout)

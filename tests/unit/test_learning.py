@@ -26,18 +26,23 @@ def test_the_first_updates_are_the_tutorials_formula_by_hand():
     assert np.array_equal(session.q, q) and session.visited == len(cells)
 
 
+#: The episode skipped to: the first episodes that end before their time limit are within it, and
+#: stepping is slow (most early episodes take their 200 steps, at about 0.15 ms each).
+SKIPPED_TO = 50
+
+
 @pytest.mark.parametrize("env", [EnvConfig(), EnvConfig(kwargs={"is_rainy": True}),
                                  EnvConfig("FrozenLake-v1", {"map_name": "8x8"})], ids=["taxi", "rainy", "lake"])
 def test_skipping_ahead_gives_the_table_watching_gives_bit_for_bit(env):
     config = preset("fast", env=env, seed=3, episodes=400)
     watched = LearnSession(config)
-    while watched.episode < 300:
+    while watched.episode < SKIPPED_TO:
         watched.step()
     skipped = LearnSession(config)
     for _ in range(57):  # stopped in the middle of an episode
         skipped.step()
-    run = skipped.skip(300 - skipped.episode)
-    assert skipped.episode == 300 and run.trainer == "bulk"
+    run = skipped.skip(SKIPPED_TO - skipped.episode)
+    assert skipped.episode == SKIPPED_TO and run.trainer == "bulk"
     assert np.array_equal(watched.q, skipped.q)
     a, b = watched.curves(), skipped.curves()
     for name in ("returns", "steps", "penalties"):

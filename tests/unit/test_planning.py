@@ -22,6 +22,9 @@ from taxi_tui.engine.rl.qlearning import StepLearner, TrainConfig, preset
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.teaching.update_lines import aside, figure, planning_line
 
+#: The planners' kernels, compiled once by the run's warm-up rather than here, in each worker.
+pytestmark = pytest.mark.usefixtures("warm_kernel_cache")
+
 ENVS = {
     "taxi": EnvConfig(max_steps=20),
     "lake": EnvConfig("FrozenLake-v1"),  # slippery: the model counts three outcomes per move

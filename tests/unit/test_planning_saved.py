@@ -6,6 +6,7 @@ import json
 import zipfile
 
 import numpy as np
+import pytest
 from helpers import run_cli
 
 from taxi_tui.engine.files.storage import load_qtable, save_qtable
@@ -14,6 +15,9 @@ from taxi_tui.engine.rl.qlearning import TrainConfig
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.tables import work_text
 from taxi_tui.engine.training import train_and_save
+
+#: The planners' kernels, compiled once by the run's warm-up rather than here, in each worker.
+pytestmark = pytest.mark.usefixtures("warm_kernel_cache")
 
 
 def test_a_planners_file_counts_env_steps_and_planning_updates_apart(tmp_path, capsys):
