@@ -5,6 +5,7 @@ itself). (Not in conftest.py: two test folders' ``from conftest import`` would m
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -40,9 +41,14 @@ def packed(names: list[str], limit: int = 64) -> dict[str, str]:
     return {"+".join(group): "".join(HOSTILE[n] for n in group) for group in groups}
 
 
+#: A control character: C0 but newline and tab, DEL and C1, and the right-to-left override.
+CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u202e]")
+
+
 def no_control(text: str) -> bool:
-    """Whether ``text`` holds no control character (what reaches a terminal must not)."""
-    return not any(ord(c) < 0x20 and c not in "\n\t" or 0x7f <= ord(c) < 0xa0 or c == "\u202e" for c in text)
+    """Whether ``text`` holds no control character (what reaches a terminal must not); a regular
+    expression, as a screen's whole SVG is searched (a loop over its characters took 0.4 s)."""
+    return CONTROL.search(text) is None
 
 
 def run_cli(capsys, *args: str) -> tuple[int, str, str]:

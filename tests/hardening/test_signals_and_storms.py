@@ -230,7 +230,10 @@ async def test_every_key_a_screen_binds_leaves_the_app_running(isolated_saves, o
 
         settings = LearnSettings(saves=isolated_saves, config=preset("tutorial"))
     else:
-        settings = TeachSettings(saves=isolated_saves, screen=screen, qtable=optimal_qtable, episodes=2, seed=0)
+        # A step a second: the comparison still plays while its keys are pressed, but no longer
+        # keeps the app busy (each key waited a second for an idle app, drawing thirty steps).
+        settings = TeachSettings(saves=isolated_saves, screen=screen, qtable=optimal_qtable, episodes=2, seed=0,
+                                 speed=1.0)
     app = TaxiApp(settings)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
