@@ -56,7 +56,15 @@ async def test_a_flood_of_notifications_and_resizes_leaves_the_app_answering_and
         assert len(app.screen.query("Toast")) <= 60  # repeats shown once, expired ones gone
 
 
+def backlog_time() -> float:
+    """A key's time two seconds before now, on Textual's own clock: a key that old, with newer ones
+    behind, is stale. Taken before the app is made: a key made while the first screen opens is kept
+    however late, and on a loaded machine "two seconds ago" fell within that (the test then failed)."""
+    return events.Key("right", None).time - 2.0
+
+
 async def test_a_storm_of_keys_is_dropped_not_queued_and_the_newest_is_served(isolated_saves):
+    backlog = backlog_time()
     app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
@@ -64,7 +72,7 @@ async def test_a_storm_of_keys_is_dropped_not_queued_and_the_newest_is_served(is
         late = events.Key("right", None)
         for _ in range(500):
             key = events.Key("left" if _ % 2 else "right", None)
-            key.time -= 2.0  # they waited two seconds for their turn: a backlog
+            key.time = backlog  # they waited two seconds or more for their turn: a backlog
             app.post_message(key)
         app.post_message(late)
         await wait_for(pilot, lambda: app.dropped_keys >= 500, "the backlog to be dropped", timeout=10)
@@ -307,6 +315,7 @@ async def test_keys_read_from_the_terminal_reach_the_storm_filter_and_the_footer
 
     from taxi_tui.key_filter import noting_keys
 
+    backlog = backlog_time()
     app = TaxiApp(PlaySettings(saves=isolated_saves, max_steps=0))
     assert issubclass(app.driver_class, LinuxDriver) or sys.platform == "win32"
     assert app.driver_class.process_message is not LinuxDriver.process_message  # the app's driver notes keys
@@ -316,7 +325,7 @@ async def test_keys_read_from_the_terminal_reach_the_storm_filter_and_the_footer
         terminal = noting_keys(HeadlessDriver, lambda key: app.key_filter.posted(key))(app)
         for i in range(200):
             stale = events.Key("left" if i % 2 else "right", None)
-            stale.time -= 2.0
+            stale.time = backlog
             terminal.process_message(stale)
         terminal.process_message(events.Key("right", None))
         await wait_for(pilot, lambda: app.dropped_keys >= 200, "the stale keys to be dropped", timeout=10)
