@@ -23,8 +23,9 @@ def chromium() -> str | None:
     return None
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def browser():
+    """Headless Chromium, one per module: a launch costs two seconds (each test opens its own page)."""
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:

@@ -12,6 +12,9 @@ import pytest
 from served import wait_until
 from test_browser import browser, open_room  # noqa: F401 (browser: the fixture)
 
+#: The screens on one worker, one after the other: they share one browser (the module's).
+pytestmark = pytest.mark.xdist_group("browser-screens")
+
 #: (command, what its screen must show whole at 1280x800, the keys pressed first).
 SCREENS = {
     "drive": (("play", "--seed", "0"), "-10.", ""),  # the goal's last words, in either wording
