@@ -16,12 +16,18 @@ import pytest
 
 #: The numba cache this run made (None when the caller chose one with NUMBA_CACHE_DIR).
 _numba_cache: dict[str, object] = {}
-#: The file the warm-up holds locked until every kernel family is in the run's cache.
-WARMING = "warming.lock"
-#: What the warm-up compiles: every family, the model-free one first (most tests run it).
-_WARM_UP = ("from taxi_tui.engine.rl.bulk import warm_up\n"
-            "for algorithm in ('q-learning', 'dyna-q', 'prioritized-sweeping'):\n"
-            "    warm_up(algorithm)\n")
+#: Files the warm-up holds locked: until the model-free kernel (the one most tests run) is in the
+#: run's cache, and until every family is.
+MODEL_FREE, WARMING = "model-free.lock", "warming.lock"
+#: The warm-up: the model-free kernel, its lock let go (its descriptor is argv[1]), then the planners.
+_WARM_UP = """
+import os, sys
+from taxi_tui.engine.rl.bulk import warm_up
+warm_up("q-learning")
+os.close(int(sys.argv[1]))
+warm_up("dyna-q")
+warm_up("prioritized-sweeping")
+"""
 
 
 def pytest_configure(config):
@@ -30,18 +36,21 @@ def pytest_configure(config):
     Without this numba writes its cache into the package (a test run should not), and each xdist
     worker would compile the kernels itself. Workers inherit the variable from the controller,
     which starts them after this hook; a worker that needs a kernel before the warm-up has saved
-    it compiles it as it would anyway, unless it waits for :func:`warm_kernel_cache`.
+    it compiles it as it would anyway, unless it waits (:func:`warm_kernel_cache`,
+    :func:`model_free_kernel`).
     """
     if hasattr(config, "workerinput") or "NUMBA_CACHE_DIR" in os.environ:
         return
-    folder = tempfile.mkdtemp(prefix="taxi-tui-numba-")
-    os.environ["NUMBA_CACHE_DIR"] = folder
-    # The warm-up inherits the locked file and so holds the lock until it ends, however it ends.
-    with open(Path(folder) / WARMING, "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        warm = subprocess.Popen([sys.executable, "-c", _WARM_UP], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL, pass_fds=(lock.fileno(),))
-    _numba_cache.update(folder=folder, warm=warm)
+    folder = Path(tempfile.mkdtemp(prefix="taxi-tui-numba-"))
+    os.environ["NUMBA_CACHE_DIR"] = str(folder)
+    # The warm-up inherits the locked files, and so holds each lock until it closes the file or
+    # ends, however it ends.
+    with open(folder / MODEL_FREE, "w") as first, open(folder / WARMING, "w") as every:
+        for lock in (first, every):
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        warm = subprocess.Popen([sys.executable, "-c", _WARM_UP, str(first.fileno())], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, pass_fds=(first.fileno(), every.fileno()))
+    _numba_cache.update(folder=str(folder), warm=warm)
 
 
 def pytest_unconfigure(config):
@@ -54,15 +63,13 @@ def pytest_unconfigure(config):
         shutil.rmtree(_numba_cache.pop("folder"), ignore_errors=True)
 
 
-@pytest.fixture(scope="session")
-def warm_kernel_cache() -> Path:
-    """The run's numba cache, once the warm-up has compiled every kernel family into it (at most
-    two minutes' wait). For tests that would otherwise compile a family while the warm-up does, or
-    in both workers at once: waiting costs less than compiling again."""
+def _warmed(name: str) -> Path:
+    """The run's numba cache once the warm-up has let go of its lock ``name`` (at most two
+    minutes' wait: past that, a test compiles what it needs itself)."""
     folder = Path(os.environ["NUMBA_CACHE_DIR"])
-    if (folder / WARMING).exists():
+    if (folder / name).exists():
         deadline = time.monotonic() + 120
-        with open(folder / WARMING) as lock:
+        with open(folder / name) as lock:
             while time.monotonic() < deadline:
                 try:
                     fcntl.flock(lock, fcntl.LOCK_SH | fcntl.LOCK_NB)
@@ -70,6 +77,20 @@ def warm_kernel_cache() -> Path:
                 except BlockingIOError:
                     time.sleep(0.05)
     return folder
+
+
+@pytest.fixture(scope="session")
+def warm_kernel_cache() -> Path:
+    """The run's numba cache, once the warm-up has compiled every kernel family into it. For tests
+    that would otherwise compile a family while the warm-up does, or in both workers at once:
+    waiting costs less than compiling again."""
+    return _warmed(WARMING)
+
+
+@pytest.fixture(scope="session")
+def model_free_kernel() -> Path:
+    """The run's numba cache, once the warm-up has compiled the model-free kernel into it."""
+    return _warmed(MODEL_FREE)
 
 
 def read_only(q):
@@ -121,7 +142,7 @@ def optimal_qtable(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def lesson_materials(tmp_path_factory):
+def lesson_materials(tmp_path_factory, model_free_kernel):
     """What the lesson computes when it opens (the tutorial's table, the comparison with it, three
     runs), computed in the test's process (the lesson runs the comparison in one of its own;
     ``test_lesson_engine`` checks the two agree). The table and runs take a second; the comparison
