@@ -100,8 +100,11 @@ async def test_saves_from_browsers_go_to_the_servers_saves_folder_under_unique_n
         tabs = [Tab(await http.ws_connect(room.ws_url())) for _ in range(2)]
         for tab in tabs:
             await tab.wait_for("Timesteps")
-            for key in ("\x1b[B", "\x1b[A", "p"):
-                await tab.press(key, settle=0.3)
+            # Each key once the one before has counted: under load a key with the next behind it
+            # waits past the storm filter's half second and is dropped (the replay had two steps).
+            for steps, key in enumerate(("\x1b[B", "\x1b[A", "p"), start=1):
+                await tab.press(key)
+                await tab.pump(10, lambda steps=steps, tab=tab: counter(tab, "Timesteps") == str(steps))
         for tab in tabs:  # ctrl+s in both, within the same second: one name each
             await tab.ws.send_str('["stdin", "\\u0013"]')
         await tabs[0].pump(10, lambda: len(list(room.saves.glob("replay-*.json"))) == 2)
