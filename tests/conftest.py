@@ -9,29 +9,48 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import pytest
 
 #: The numba cache this run made (None when the caller chose one with NUMBA_CACHE_DIR).
 _numba_cache: dict[str, object] = {}
+#: Files the warm-up holds locked: until the model-free kernel (the one most tests run) is in the
+#: run's cache, and until every family is.
+MODEL_FREE, WARMING = "model-free.lock", "warming.lock"
+#: The warm-up: the model-free kernel, its lock let go (its descriptor is argv[1]), then the planners.
+_WARM_UP = """
+import os, sys
+from taxi_tui.engine.rl.bulk import warm_up
+warm_up("q-learning")
+os.close(int(sys.argv[1]))
+warm_up("dyna-q")
+warm_up("prioritized-sweeping")
+"""
 
 
 def pytest_configure(config):
-    """Compile the kernel once per run, into a folder of its own, while the tests are collected.
+    """Compile the kernels once per run, into a folder of its own, while the tests are collected.
 
     Without this numba writes its cache into the package (a test run should not), and each xdist
-    worker would compile the kernel itself. Workers inherit the variable from the controller, which
-    starts them after this hook; a worker that needs the kernel before the warm-up has saved it
-    compiles it as it would anyway.
+    worker would compile the kernels itself. Workers inherit the variable from the controller,
+    which starts them after this hook; a worker that needs a kernel before the warm-up has saved
+    it compiles it as it would anyway, unless it waits (:func:`warm_kernel_cache`,
+    :func:`model_free_kernel`).
     """
     if hasattr(config, "workerinput") or "NUMBA_CACHE_DIR" in os.environ:
         return
-    folder = tempfile.mkdtemp(prefix="taxi-tui-numba-")
-    os.environ["NUMBA_CACHE_DIR"] = folder
-    warm = subprocess.Popen([sys.executable, "-c", "from taxi_tui.engine.rl.bulk import warm_up; warm_up()"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    _numba_cache.update(folder=folder, warm=warm)
+    folder = Path(tempfile.mkdtemp(prefix="taxi-tui-numba-"))
+    os.environ["NUMBA_CACHE_DIR"] = str(folder)
+    # The warm-up inherits the locked files, and so holds each lock until it closes the file or
+    # ends, however it ends.
+    with open(folder / MODEL_FREE, "w") as first, open(folder / WARMING, "w") as every:
+        for lock in (first, every):
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        warm = subprocess.Popen([sys.executable, "-c", _WARM_UP, str(first.fileno())], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, pass_fds=(first.fileno(), every.fileno()))
+    _numba_cache.update(folder=str(folder), warm=warm)
 
 
 def pytest_unconfigure(config):
@@ -42,6 +61,36 @@ def pytest_unconfigure(config):
         warm.wait()
         del os.environ["NUMBA_CACHE_DIR"]
         shutil.rmtree(_numba_cache.pop("folder"), ignore_errors=True)
+
+
+def _warmed(name: str) -> Path:
+    """The run's numba cache once the warm-up has let go of its lock ``name`` (at most two
+    minutes' wait: past that, a test compiles what it needs itself)."""
+    folder = Path(os.environ["NUMBA_CACHE_DIR"])
+    if (folder / name).exists():
+        deadline = time.monotonic() + 120
+        with open(folder / name) as lock:
+            while time.monotonic() < deadline:
+                try:
+                    fcntl.flock(lock, fcntl.LOCK_SH | fcntl.LOCK_NB)
+                    break
+                except BlockingIOError:
+                    time.sleep(0.05)
+    return folder
+
+
+@pytest.fixture(scope="session")
+def warm_kernel_cache() -> Path:
+    """The run's numba cache, once the warm-up has compiled every kernel family into it. For tests
+    that would otherwise compile a family while the warm-up does, or in both workers at once:
+    waiting costs less than compiling again."""
+    return _warmed(WARMING)
+
+
+@pytest.fixture(scope="session")
+def model_free_kernel() -> Path:
+    """The run's numba cache, once the warm-up has compiled the model-free kernel into it."""
+    return _warmed(MODEL_FREE)
 
 
 def read_only(q):
@@ -93,7 +142,7 @@ def optimal_qtable(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
-def lesson_materials(tmp_path_factory):
+def lesson_materials(tmp_path_factory, model_free_kernel):
     """What the lesson computes when it opens (the tutorial's table, the comparison with it, three
     runs), computed in the test's process (the lesson runs the comparison in one of its own;
     ``test_lesson_engine`` checks the two agree). The table and runs take a second; the comparison
