@@ -43,6 +43,9 @@ TURN_GAP = 8.0
 PAGE_DOWN = "\x1b[6~"
 #: Seconds a page has to reach a tab before it counts as never reached.
 REACH_TIMEOUT = 30.0
+#: Seconds a whole class may take (its tabs drawn, their keys, the pages turned): a class whose
+#: tabs the server closed once left the bench waiting for ever, with no figures.
+RUN_TIMEOUT = 600.0
 
 
 async def _until(client: Client, text: bytes, seconds: float) -> float | None:
@@ -174,7 +177,11 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
             wait_listening(server, port, errors)
             runs = []
             for n in students:
-                runs.append(asyncio.run(_measure(port, code, teacher, n, Path(saves), server.pid)))
+                try:
+                    runs.append(asyncio.run(asyncio.wait_for(
+                        _measure(port, code, teacher, n, Path(saves), server.pid), RUN_TIMEOUT)))
+                except TimeoutError:
+                    runs.append({"students": n, "timed_out_s": RUN_TIMEOUT})
                 # The last run's apps end before the next starts; room for all of them in any case
                 # (on a loaded machine they may end later: the next run's tabs must not be refused).
                 time.sleep(2.0)
@@ -186,6 +193,10 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
 def format_presenter(data: dict) -> list[str]:
     lines = [f"the presenter turns {PAGES} pages of the lesson; from the key to each student's tab showing it"]
     for run in data["runs"]:
+        if "timed_out_s" in run:
+            lines.append(f"{run['students']:>5} students: no figures, the class had not ended after "
+                         f"{run['timed_out_s']:g} s")
+            continue
         figures = (f"median {run['reach_median_ms']:.0f} ms, max {run['reach_max_ms']:.0f} ms"
                    if run["reach_median_ms"] is not None else "never")
         kept = "never" if run["materials_kept_s"] is None else f"{run['materials_kept_s']:.0f} s later"

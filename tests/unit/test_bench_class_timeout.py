@@ -1,0 +1,27 @@
+"""The class bench never waits for ever: a class that has not ended within its time gives a line
+saying so, and the bench goes on (once, a class whose tabs the server had closed left it waiting,
+idle, with no figures, until it was stopped)."""
+
+from __future__ import annotations
+
+import asyncio
+
+from taxi_tui.cli import bench_class
+
+
+def test_a_class_that_never_ends_is_cut_and_said(monkeypatch):
+    async def never(*args):
+        await asyncio.sleep(3600)
+
+    class Server:
+        pid = 0
+
+    monkeypatch.setattr(bench_class, "_measure", never)
+    monkeypatch.setattr(bench_class, "RUN_TIMEOUT", 0.05)
+    monkeypatch.setattr(bench_class.subprocess, "Popen", lambda *args, **kwargs: Server())
+    monkeypatch.setattr(bench_class, "wait_listening", lambda *args: None)
+    monkeypatch.setattr(bench_class, "stop_server", lambda server: None)
+    monkeypatch.setattr(bench_class.time, "sleep", lambda seconds: None)
+    data = bench_class.measure_presenter((3,))
+    assert data == {"runs": [{"students": 3, "timed_out_s": 0.05}]}
+    assert bench_class.format_presenter(data)[1:] == ["    3 students: no figures, the class had not ended after 0.05 s"]
