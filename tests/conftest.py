@@ -3,6 +3,7 @@ read-only Q-tables for the app's tests, computed once per run for all the worker
 cache for the whole run."""
 
 import fcntl
+import gc
 import json
 import os
 import shutil
@@ -39,6 +40,9 @@ def pytest_configure(config):
     it compiles it as it would anyway, unless it waits (:func:`warm_kernel_cache`,
     :func:`model_free_kernel`).
     """
+    # A young collection every 10,000 new objects, not 700: a UI test makes millions, and each
+    # tenth young round that survives climbs to a full one (see _freeze_what_lasts).
+    gc.set_threshold(10_000, 10, 10)
     if hasattr(config, "workerinput") or "NUMBA_CACHE_DIR" in os.environ:
         return
     folder = Path(tempfile.mkdtemp(prefix="taxi-tui-numba-"))
@@ -113,6 +117,22 @@ def made_once(tmp_path_factory, name: str, make) -> Path:
         if not path.exists():
             make(path)
     return path
+
+
+@pytest.fixture(autouse=True)
+def _freeze_what_lasts():
+    """After each test, its garbage collected and what outlives it frozen (modules imported on
+    demand such as numba's, the session's fixtures, Textual's caches): the collector's full rounds
+    then walk only what the test running makes. Unfrozen, those rounds walked everything every
+    test before had left, half a second each, dozens of times a run: a fifth of a worker's time.
+    Textual's ``StylesCache.get_inner_outer`` is an ``lru_cache`` on a method, whose keys keep the
+    last 1,024 widgets alive with every line each drew: let go of them first."""
+    yield
+    from textual._styles_cache import StylesCache  # the cache is Textual's own, in no public module
+
+    StylesCache.get_inner_outer.cache_clear()
+    gc.collect()
+    gc.freeze()
 
 
 @pytest.fixture(autouse=True)

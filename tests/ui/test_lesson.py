@@ -147,8 +147,9 @@ async def test_every_page_forward_and_back_with_its_board_live(make_app, lesson_
                 await pilot.click("#lesson-next")
             elif number > 2:
                 await pilot.press("pagedown")
-            await wait_for(pilot, lambda: screen.index == number - 1 and live(screen) is not None,
-                           f"page {number}")
+            # The page is shown once its live side is (a page built ahead is there before the turn).
+            await wait_for(pilot, lambda: screen.index == number - 1 and live(screen) is not None
+                           and live(screen).display, f"page {number}")
             assert title(screen) == f"Page {number} of {len(pages)} · {page.title}"
             assert screen.query_one(f"#text-{number - 1}").display
             await CHECKS[page.live](screen, pilot)
