@@ -122,3 +122,26 @@ def test_decode_out_of_range(taxi):
 
 def test_gymnasium_taxi_v3_is_not_the_default():
     assert gym.spec("Taxi-v4").max_episode_steps == 200
+
+
+def test_a_table_is_checked_once_per_env_and_a_bad_one_every_time(monkeypatch):
+    from taxi_tui.engine.rl import envs
+
+    checked = []
+    check = envs._check_table
+    monkeypatch.setattr(envs, "_check_table", lambda config, table: (checked.append(config), check(config, table)))
+    monkeypatch.setattr(envs, "_TABLES_CHECKED", set())
+    config = EnvConfig(kwargs={"is_rainy": True})
+    make_env(config)
+    make_env(EnvConfig(kwargs={"is_rainy": True}, rewards={"step": 0}))  # the same table: rewards come after
+    assert len(checked) == 1
+
+    def refuse(config, table):
+        checked.append(config)
+        raise EnvError("refused")
+
+    monkeypatch.setattr(envs, "_check_table", refuse)
+    for _ in range(2):
+        with pytest.raises(EnvError, match="refused"):
+            make_env(EnvConfig(kwargs={"is_rainy": False}))
+    assert len(checked) == 3  # a table refused is looked at again the next time

@@ -339,7 +339,7 @@ def make_env(config: EnvConfig, *, unbounded: bool = False, render_mode: str | N
     ):
         env.close()
         raise EnvError(f"{config.id} is not a tabular env (needs discrete spaces and a table P)")
-    _check_table(config, base.P)
+    _check_table_once(config, base.P)
     apply_rewards(base, config.family, config.rewards)
     return base if unbounded or not limit else env
 
@@ -366,6 +366,23 @@ def _check_reproducible(env_id: str, kwargs: dict[str, Any]) -> None:
             and kwargs.get("desc") is None:
         raise EnvError(f"{env_id} with map_name=none draws a new random map each time it is made: "
                        "runs could not be repeated (use map_name=4x4 or 8x8)")
+
+
+#: The (id, arguments) whose tables have passed :func:`_check_table` in this process: gymnasium
+#: builds the same table from them each time (a random map is refused before), and checking its
+#: every outcome took a third of making a Taxi (3 ms), every screen, page and run making one.
+_TABLES_CHECKED: set[str] = set()
+
+
+def _check_table_once(config: EnvConfig, table: dict) -> None:
+    try:
+        key = json.dumps([config.id, config.kwargs], sort_keys=True)
+    except (TypeError, ValueError):  # arguments that are not plain data are checked every time
+        key = None
+    if key is None or key not in _TABLES_CHECKED:
+        _check_table(config, table)
+        if key is not None and len(_TABLES_CHECKED) < 1024:
+            _TABLES_CHECKED.add(key)
 
 
 def _check_table(config: EnvConfig, table: dict) -> None:
