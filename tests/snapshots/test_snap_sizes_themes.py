@@ -10,11 +10,13 @@ them before committing.
 
 from __future__ import annotations
 
-from dataclasses import replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
 
 import pytest
 from helpers import SIZE, FakeClock, wait_for
-from pytest_textual_snapshot import SVGImageExtension
+from pytest_textual_snapshot import SVGImageExtension, normalize_svg
 from rich.text import Text
 
 from taxi_tui.app import TaxiApp
@@ -33,9 +35,25 @@ SIZES = ((80, 24), SIZE)
 THEMES = ("textual-dark", "textual-light", "taxi-high-contrast")
 
 
+#: Where this module's pictures are recorded.
+RECORDED = Path(__file__).parent / "__snapshots__" / Path(__file__).stem
+
+
+@dataclass
+class Pictures:
+    """A test's SVG snapshot, and each picture it recorded (None for one not recorded yet)."""
+
+    assertion: object
+    recorded: Callable[[str], str | None]
+
+
 @pytest.fixture
-def svg(snapshot):
-    return snapshot.use_extension(SVGImageExtension)
+def svg(snapshot, request):
+    def recorded(name: str) -> str | None:
+        path = RECORDED / f"{request.node.name}[{name}].svg"
+        return normalize_svg(path.read_text(encoding="utf-8")) if path.is_file() else None
+
+    return Pictures(snapshot.use_extension(SVGImageExtension), recorded)
 
 
 async def settle(pilot) -> None:
@@ -45,10 +63,13 @@ async def settle(pilot) -> None:
     await pilot.pause()
 
 
-async def still(pilot) -> str:
+async def still(pilot, recorded: str | None = None) -> str:
     """The screen once two pictures in a row agree: a page's Markdown and its layout settle a few
-    frames after it is shown (at most a second)."""
+    frames after it is shown (at most a second). A first picture equal to the one ``recorded`` is
+    as good: a screen still moving would not be that picture by chance."""
     shown = pilot.app.export_screenshot(title="taxi-tui")
+    if recorded is not None and normalize_svg(shown) == recorded:
+        return shown
     for _ in range(20):
         await settle(pilot)
         again = pilot.app.export_screenshot(title="taxi-tui")
@@ -99,7 +120,8 @@ async def pictures(pilot, svg, name: str, show=None) -> None:
                 await pilot.resize_terminal(width, height)
         await settle(pilot)
         app.clear_notifications()
-        assert svg(name=f"{label}-{width}x{height}-{theme}") == await still(pilot)
+        picture = f"{label}-{width}x{height}-{theme}"
+        assert svg.assertion(name=picture) == await still(pilot, svg.recorded(picture))
 
 
 async def test_drive(svg, isolated_saves, optimal_qtable):
