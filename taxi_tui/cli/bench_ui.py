@@ -405,7 +405,7 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: f
             for target in range(1, len(screen.pages)):
                 def shown(target=target) -> bool:
                     live = screen._live() if screen.index == target else None
-                    return live is not None and live.display and live.region.height > 0
+                    return live is not None and live.display and not live.staged and live.region.height > 0
                 took = await _press_and_time(app, clock, "pagedown", shown)
                 if took is not None:
                     samples.append(took)

@@ -1,9 +1,11 @@
 """The lesson's body: a deck of page texts beside a ``ContentSwitcher`` of their live sides.
 
 Each page's text and live side are mounted the first time it is shown (or, in the background, just
-before) and kept, so turning back to a page shows it at once, as it was. The deck owns what the
-lesson computes once for its pages (:class:`~taxi_tui.engine.teaching.lesson.Materials`): its worker
-prepares them, and a page that waited for them shows them as soon as they are there.
+before) and kept, so turning back to a page shows it at once, as it was; the page built beforehand
+waits laid out and drawn, unseen (:meth:`LessonDeck._stage`), so turning to it costs little. The
+deck owns what the lesson computes once for its pages
+(:class:`~taxi_tui.engine.teaching.lesson.Materials`): its worker prepares them, and a page that
+waited for them shows them as soon as they are there.
 """
 
 from __future__ import annotations
@@ -36,6 +38,10 @@ PREBUILD_AFTER = 0.6
 #: took the machine from the tabs still drawing it. A presenter talks longer than this on a page.
 PREBUILD_IN_CLASS = 3.0
 PREBUILD_SPREAD = 2.0
+#: The layer a page built beforehand waits in, off the screen (see :meth:`LessonDeck._stage`), and
+#: the seconds after which its lines are drawn ahead (once it is laid out: a few frames).
+STAGED_LAYER = "staged"
+DRAW_STAGED_AFTER = 1.0
 #: What the materials hold, and the pages that wait for each.
 MATERIAL_KINDS = ("train", "compare", "hyper")
 
@@ -113,6 +119,8 @@ class LessonDeck(Horizontal):
         self._lives: dict[int, LivePage] = {}
         self._fill_lock = asyncio.Lock()
         self._prebuild_timer: Timer | None = None
+        #: The page built beforehand and laid out unseen, if any (see :meth:`_stage`).
+        self._staged: int | None = None
         self.prebuild_after = PREBUILD_AFTER
         #: Whether the objects alive once a page is built are kept out of the garbage collector's
         #: rounds (a student's tab, see :meth:`_build`).
@@ -160,6 +168,11 @@ class LessonDeck(Horizontal):
         left = lives.visible_content
         if isinstance(left, LivePage) and left.id != f"live-{index}":
             left.leave()
+        staged = self._staged
+        if staged is not None and staged != index:
+            self._stage(staged, False)
+            self._displayed(staged, False)  # not shown: out of the layout, as any page left
+        self._stage(index, False)
         self.query_one("#lesson-texts", ContentSwitcher).current = f"text-{index}"
         lives.current = f"live-{index}"
         if self._prebuild_timer is not None:
@@ -192,6 +205,52 @@ class LessonDeck(Horizontal):
         except (MountError, NoMatches):
             # The screen is closing (the app quits): the page will be built if it is ever shown.
             self._builds.pop(index, None)
+            return
+        if self.is_attached and self._staged is None and self.live(index) is not self._shown():
+            self._stage(index, True)
+            self._displayed(index, True)
+            self.set_timer(DRAW_STAGED_AFTER, partial(self._draw_staged, index))
+
+    def _shown(self) -> LivePage | None:
+        shown = self.query_one("#live", ContentSwitcher).visible_content
+        return shown if isinstance(shown, LivePage) else None
+
+    def _displayed(self, index: int, displayed: bool) -> None:
+        self.query_one(f"#text-{index}").display = displayed
+        self.live(index).display = displayed
+
+    def _stage(self, index: int, staged: bool) -> None:
+        """Put page ``index`` (its text and live side) where a page built beforehand waits, or take it out.
+
+        A page shown for the first time is laid out, then each of its widgets, sized for the first
+        time, asks Textual for a second layout and a repaint, and every line of it is drawn for the
+        first time: a follower's turn spent most of its time there, sixty tabs at once. A staged
+        page goes through it while the page before is read: it is in the layout at the size it will
+        have, in a layer of its own (so it takes the whole side, not half of it), moved off by its
+        own height (so nothing of it reaches the screen or the mouse), and its lines are drawn
+        ahead (:meth:`_draw_staged`). The turn only moves it into place. Its keys are out of reach
+        meanwhile (:meth:`LivePage.allow_focus`).
+        """
+        if staged == (self._staged == index):
+            return
+        self._staged = index if staged else None
+        text, live = self.query_one(f"#text-{index}"), self.live(index)
+        for widget in (text, live):
+            widget.styles.layer = STAGED_LAYER if staged else None
+            widget.styles.offset = (0, "100%") if staged else None
+        text.can_focus_children = not staged
+        live.staged = staged
+
+    def _draw_staged(self, index: int) -> None:
+        # Each widget keeps the lines it drew while its size and content stay: drawn here, once the
+        # staged page is laid out (its widgets sized twice), they are what the turn's frame shows,
+        # not drawn again then. Off the screen, nothing else would draw them before the turn.
+        if self._staged != index:
+            return
+        for page in (self.query_one(f"#text-{index}"), self.live(index)):
+            for widget in (page, *page.query("*")):
+                if widget.display and widget.size:
+                    widget.render_lines(widget.size.region)
 
     async def _build(self, index: int) -> None:
         page = self.pages[index]

@@ -84,6 +84,14 @@ class LivePage(Vertical):
         self._made = False
         #: The env and seed the board runs on, when not the page's own (the presenter's, in a class).
         self.led: tuple[EnvConfig, int] | None = None
+        #: Whether the page waits off the screen, built beforehand (its keys out of reach meanwhile).
+        self.staged = False
+
+    def allow_focus(self) -> bool:
+        return self.can_focus and not self.staged
+
+    def allow_focus_children(self) -> bool:
+        return self.can_focus_children and not self.staged
 
     def fit(self, small: bool) -> None:
         """Show the panels of the small or the large layout."""
