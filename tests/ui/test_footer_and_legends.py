@@ -68,3 +68,61 @@ async def test_v_swaps_the_grids_legend_for_the_maps_and_back(isolated_saves):
         assert grid_legend.display and not app.screen.query_one(MapLegend).display
         await pilot.press("W")  # the lake editor, on Taxi: says what it is for (it once did nothing)
         assert any("W draws FrozenLake maps" in n.message for n in app._notifications)
+
+
+def drawn(key, footer) -> bool:
+    """Whether ``key`` is drawn: neither it nor its group is hidden."""
+    node = key
+    while node is not footer:
+        if not node.display:
+            return False
+        node = node.parent
+    return True
+
+
+def footer_shows(footer) -> list[tuple[str, bool]]:
+    """(action, enabled) of each key the footer draws, in order."""
+    return [(key.action, not key.has_class("-disabled")) for key in footer.query("FooterKey") if drawn(key, footer)]
+
+
+def keys_to_show(screen) -> list[tuple[str, bool]]:
+    """(action, enabled) of each key the screen's bindings give the footer, in order."""
+    firsts = {}
+    for active in screen.active_bindings.values():
+        if active.binding.show:
+            firsts.setdefault(active.binding.action, active.enabled)
+    return list(firsts.items())
+
+
+async def test_a_burst_of_binding_changes_rebuilds_the_footer_only_for_keys_it_never_showed(isolated_saves, monkeypatch):
+    """v and e change which keys act on every press, a step lights Back and going back dims it:
+    the footer was rebuilt for each (its ~25 widgets unmounted and mounted again), more than half
+    of what such a key cost. Once it holds the keys (the map's shown once), it shows, hides, dims
+    and lights them in place, drawing what the screen's bindings say: nothing is rebuilt."""
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        footer = app.screen.query_one(KeyFooter)
+        await pilot.press("v")  # the map's keys join the rest: every key the burst below shows
+        await pilot.pause()
+        rebuilt = []
+        recompose = KeyFooter.recompose
+
+        async def counted(self):
+            rebuilt.append(self)
+            return await recompose(self)
+
+        monkeypatch.setattr(KeyFooter, "recompose", counted)
+        for key in "evevdb":  # keys hidden and shown again (e, v), lit and dimmed (d steps, b goes back)
+            await pilot.press(key)
+            await pilot.pause()
+            assert footer_shows(footer) == keys_to_show(app.screen), key
+        assert rebuilt == []
+        await pilot.press("d")  # Back lit again, in place: a click on it goes back (a dimmed key rings the bell)
+        await pilot.pause()
+        episode = app.screen.session.episode
+        steps = episode.tally.timesteps
+        back = next(key for key in footer.query("FooterKey") if key.action == "back" and drawn(key, footer))
+        await pilot.click(back)
+        await pilot.pause()
+        assert episode.tally.timesteps == steps - 1
