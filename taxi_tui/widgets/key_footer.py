@@ -104,6 +104,8 @@ class KeyFooter(Footer):
 
     #: Whether keys have been shown (an app without focus keeps them, as Textual's Footer does).
     _shown = False
+    #: Whether a rebuild is on its way (it reads the bindings as they are then).
+    _rebuilding = False
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
@@ -111,6 +113,7 @@ class KeyFooter(Footer):
         self._leaving: WeakSet[Widget] = WeakSet()
 
     def compose(self) -> ComposeResult:
+        self._rebuilding = False
         for widget in super().compose():
             # A key's compact watcher adds the class on mount, restyling a key just styled; given
             # the class now, the watcher finds it there and nothing is styled again.
@@ -159,9 +162,11 @@ class KeyFooter(Footer):
             return
         if not screen.app.app_focus and self._shown:
             return  # as Textual's: an app without focus keeps the keys it shows
+        if self._rebuilding:
+            return  # a second rebuild would only replace the keys the first one builds
         if self._shown and self._show_in_place(footer_items(self, screen)):
             return
-        self._shown = True
+        self._shown = self._rebuilding = True
         super().bindings_changed(screen)
         if not screen.app.app_focus:
             # Textual's Footer waits for the app to have focus before its first keys: a browser tab
