@@ -384,7 +384,7 @@ async def _learn_playback(saves: Path, speed: float, seconds: float, key_seconds
 
 
 async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: float = 1.0,
-                        pages=None) -> dict[str, Any]:
+                        pages=None, timeout: float = 2.0) -> dict[str, Any]:
     """PageDown to the first frame showing the next page's board: every page the first time,
     ``settle`` seconds after the page before it was shown (the lesson builds the next page
     meanwhile), then again after going back; the slowest page of each round is named."""
@@ -406,7 +406,7 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: f
                 def shown(target=target) -> bool:
                     live = screen._live() if screen.index == target else None
                     return live is not None and live.display and not live.staged and live.region.height > 0
-                took = await _press_and_time(app, clock, "pagedown", shown)
+                took = await _press_and_time(app, clock, "pagedown", shown, timeout)
                 if took is not None:
                     samples.append(took)
                     slowest = max(slowest, (took, screen.pages[target].live))
@@ -419,20 +419,21 @@ async def _lesson_pages(saves: Path, materials, size: tuple[int, int], settle: f
 
 
 def lesson_pages(saves: Path, materials=None, sizes=((80, 24), (200, 55)),
-                 settle: float = 1.0, pages=None) -> list[dict[str, Any]]:
+                 settle: float = 1.0, pages=None, timeout: float = 2.0) -> list[dict[str, Any]]:
     """Page-to-page times of the lesson at 80x24 and on a projector-sized 200x55.
 
     Args:
         materials: the lesson's ``Materials``, prepared here (a few seconds) when not given.
         settle: seconds between one page shown and the next PageDown.
         pages: the lesson's pages to turn (all of the package's when None).
+        timeout: seconds a page may take to show before it is left out of the figures.
     """
     from taxi_tui.engine.teaching.lesson import Materials, prepare
 
     if materials is None:
         materials = Materials()
         prepare(materials)
-    return [asyncio.run(_lesson_pages(saves, materials, size, settle, pages)) for size in sizes]
+    return [asyncio.run(_lesson_pages(saves, materials, size, settle, pages, timeout)) for size in sizes]
 
 
 def measure_ui(keys: int = 60, playback_seconds: float = 4.0, speed: float = 60.0,

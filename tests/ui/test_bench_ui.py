@@ -21,7 +21,9 @@ def test_the_lesson_is_paged_and_reported(tmp_path, lesson_materials):
     from taxi_tui.engine.teaching.lesson import load_pages
 
     first = load_pages()[:3]  # boards that are quick to build: the paging is under test, not the pages
-    (pages,) = lesson_pages(tmp_path, lesson_materials, sizes=((80, 24),), settle=0.05, pages=first)
+    # A page turn is a few frames; a loaded machine may take seconds, and a page left out would
+    # make it look as if the paging had failed.
+    (pages,) = lesson_pages(tmp_path, lesson_materials, sizes=((80, 24),), settle=0.05, pages=first, timeout=30)
     for visit in ("first_visit_ms", "again_ms"):
         assert pages[visit]["n"] == 2 and pages[visit]["slowest_page"] in [page.live for page in first[1:]]
     quick = {"startup_headless": {"seconds": 1.0, "numba_imported": False}, "key_to_frame_ms": {"n": 0},

@@ -3,7 +3,7 @@ mounts a widget per key: a burst of keys once spent a third of its time there); 
 
 from __future__ import annotations
 
-from helpers import SIZE
+from helpers import SIZE, wait_for
 from textual.dom import DOMNode
 
 from taxi_tui.app import TaxiApp
@@ -24,10 +24,9 @@ async def test_the_footer_is_rebuilt_only_when_its_keys_change(isolated_saves, m
 
     app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
     async with app.run_test(size=SIZE) as pilot:
-        await pilot.pause()
         footer = app.screen.query_one(KeyFooter)
+        await wait_for(pilot, lambda: list(footer.children), "the footer's keys")  # a loaded machine: frames later
         shown = list(footer.children)
-        assert shown
         for _ in range(3):
             app.screen.refresh_bindings()
             await pilot.pause()
