@@ -37,9 +37,22 @@ def comparison_bars(figures: dict) -> Text:
     return text
 
 
+class FittingTable(Table):
+    """A table that, where its columns would not fit, gives up its outer edge and the padding
+    doubled between its columns before Rich cuts its last column off: at 80x24 the evaluation
+    page's table was two columns too wide, and its optimum read "optimu" and "7.9" in front of a
+    class. Where it fits it is drawn as any table."""
+
+    def __rich_console__(self, console, options):
+        self.show_edge, self.collapse_padding = True, False
+        if self.__rich_measure__(console, options).minimum > options.max_width:
+            self.show_edge, self.collapse_padding = False, True
+        yield from super().__rich_console__(console, options)
+
+
 def comparison_table(figures: dict) -> Table:
     """The comparison's figures (``Comparison.to_json()``) as the tutorial's table, row by row."""
-    table = Table(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
+    table = FittingTable(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
                   title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
     rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
                            family=family_of(figures["env"]["id"]))
