@@ -15,7 +15,6 @@ Needs tmux (not a dependency of the package, hence a script and not part of ``ta
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import subprocess
@@ -23,6 +22,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from ab_args import trees_and_rounds
 
 #: One round of the burst: 14 keys, 40 times over (560). No q, escape or ? (never dropped, or the help).
 PATTERN = ["e", "Up", "Left", "p", "d", "Enter", "v", ",", ".", "V", "b", "n", "Space", "Right"]
@@ -83,18 +84,14 @@ def load() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("trees", nargs="+", type=Path, help="checkouts to run taxi_tui from (PYTHONPATH)")
-    parser.add_argument("--rounds", type=int, default=5)
-    args = parser.parse_args(argv)
-    trees = [tree.resolve() for tree in args.trees]
+    trees, rounds = trees_and_rounds(__doc__.splitlines()[0], argv)
     with tempfile.TemporaryDirectory(prefix="burst-bench-") as folder:
         saves = Path(folder)
         subprocess.run([sys.executable, "-m", "taxi_tui", "train", "--preset", "fast", "--seed", "0",
                         "--saves", str(saves), "--quiet"], check=True, env={**os.environ, "PYTHONPATH": str(trees[0])},
                        stdout=subprocess.DEVNULL)
         results: dict[Path, list[tuple[float | None, float | None]]] = {tree: [] for tree in trees}
-        for round_ in range(args.rounds):
+        for round_ in range(rounds):
             for i, tree in enumerate(trees):
                 before = load()
                 answered, quit_in = one_run(tree, saves, f"burst-bench-{os.getpid()}-{i}")

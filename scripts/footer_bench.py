@@ -12,13 +12,14 @@ rounds for each tree)::
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import statistics
 import subprocess
 import sys
 from pathlib import Path
+
+from ab_args import trees_and_rounds
 
 KEYS = "evevdbevevdb" * 2
 
@@ -63,13 +64,9 @@ def one_run(tree: Path) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("trees", nargs="+", type=Path, help="checkouts to run taxi_tui from (PYTHONPATH)")
-    parser.add_argument("--rounds", type=int, default=5)
-    args = parser.parse_args(argv)
-    trees = [tree.resolve() for tree in args.trees]
+    trees, rounds = trees_and_rounds(__doc__.splitlines()[0], argv)
     runs: dict[Path, list[dict]] = {tree: [] for tree in trees}
-    for _ in range(args.rounds):
+    for _ in range(rounds):
         for tree in trees:
             runs[tree].append(one_run(tree))
     for tree, results in runs.items():
