@@ -52,8 +52,8 @@ class FittingTable(Table):
 
 def comparison_table(figures: dict) -> Table:
     """The comparison's figures (``Comparison.to_json()``) as the tutorial's table, row by row."""
-    table = FittingTable(title=f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents",
-                  title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
+    title = f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents"
+    table = FittingTable(title=title, title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
     rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
                            family=family_of(figures["env"]["id"]))
     table.add_column("measure", no_wrap=True)
