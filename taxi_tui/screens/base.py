@@ -7,7 +7,9 @@ from __future__ import annotations
 from textual import events
 from textual.binding import Binding
 from textual.dom import DOMNode
+from textual.reactive import Reactive
 from textual.screen import Screen
+from textual.widget import Widget
 
 from taxi_tui.widgets.bindings import declared_bindings, key_reason
 
@@ -47,6 +49,12 @@ def help_bindings(screen: Screen) -> list[tuple[Binding, str]]:
 
 class TaxiScreen(Screen):
     """A screen whose disabled keys say why they do nothing (see :meth:`why_not`)."""
+
+    #: Textual's own, less its repaint of the whole screen at each change of focus: the widgets
+    #: whose looks follow the focus are restyled (``:focus`` rules) or redrawn (``has_focus``
+    #: watchers) by the change itself. The repaint sent a second, full frame after each page a
+    #: follower turned to, sixty tabs of a class at once.
+    focused: Reactive[Widget | None] = Reactive(None, repaint=False)
 
     #: Whether a refresh of the bindings (the footer's rebuild) is due after the next frame.
     _footer_due = False

@@ -18,7 +18,7 @@ from textual.widgets import Footer, Header, Static
 
 from taxi_tui.engine.rl.envs import EnvConfig, action_mask, decode_state, make_env
 from taxi_tui.engine.rl.grid_map import GridMap
-from taxi_tui.engine.teaching.class_db import ClassError, Question, Seat
+from taxi_tui.engine.teaching.class_db import Changes, ClassError, Question, Seat
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_bar import POLL_SECONDS
 from taxi_tui.widgets.q_values import QValues
@@ -83,7 +83,9 @@ class ClassQuizScreen(TaxiScreen):
     def on_mount(self) -> None:
         self.title = f"taxi-tui: the class quiz (question {self.asked.id})"
         self.sub_title = f"{self.asked.env}, state {self.asked.state}"
-        self.set_interval(POLL_SECONDS, self.poll)
+        changes = Changes(self.db)
+        self.set_interval(POLL_SECONDS, lambda: changes.new() and self.poll())
+        changes.new()
         self.poll()
 
     def poll(self) -> None:

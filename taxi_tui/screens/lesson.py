@@ -196,6 +196,8 @@ class LessonScreen(TaxiScreen):
         self.sub_title = printable(page.env)
         self._tell_class()  # now, not once the page is built: the class turns with the presenter
         live = await self._deck.show(index)
+        if live is None:
+            return  # the app quits
         if settings is not None and index == self.index:
             await self._run_on(live, settings)
         if index == self.index:  # not turned again meanwhile

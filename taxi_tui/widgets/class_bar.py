@@ -6,9 +6,10 @@ of the class file every :data:`POLL_SECONDS`: a follower's bar posts :class:`Cla
 the presenter's page is another or its board's settings changed, and :class:`ClassBar.QuestionPosed`
 when a question is posed. The presenter's bar writes the page's settings whenever they change (a
 reward edited on the board explored full screen reaches the class while the teacher is there). A
-poll reads one row (well under a millisecond), so sixty tabs polling four times a second cost the
-machine little, and a page the presenter turns reaches every follower within a poll and a frame,
-with no channel to set up, keep alive or lose when the server restarts.
+poll asks the file whether another tab has changed it since (``PRAGMA data_version``, a few
+microseconds) and reads its rows only then, so sixty tabs polling ten times a second cost the machine
+little, and a page the presenter turns reaches every follower within a poll and a frame, with no
+channel to set up, keep alive or lose when the server restarts.
 """
 
 from __future__ import annotations
@@ -21,12 +22,12 @@ from rich.text import Text
 from textual.message import Message
 from textual.widgets import Static
 
-from taxi_tui.engine.teaching.class_db import Lead, Seat
+from taxi_tui.engine.teaching.class_db import Changes, Lead, Seat
 from taxi_tui.engine.teaching.page_settings import same_settings, settings_key
 from taxi_tui.messages import ScreenRequested
 
-#: Seconds between two reads of the class file.
-POLL_SECONDS = 0.25
+#: Seconds between two looks at the class file.
+POLL_SECONDS = 0.1
 
 
 class ClassBar(Static):
@@ -73,6 +74,7 @@ class ClassBar(Static):
         #: The question this tab has been shown (a question is shown once, not at every poll).
         self.question: int | None = None
         self._said = ""
+        self._changes = Changes(self.db)
         #: The page this tab is on its way to (the class's, when it opened): the presenter's tab
         #: leads only once there, so opening it again does not take the class back to page 1.
         self._landing: int | None = None
@@ -93,7 +95,7 @@ class ClassBar(Static):
                 self.db.set_name(self.seat.session, "Teacher")
         elif not self.db.name(self.seat.session):
             self.post_message(ScreenRequested("class-name"))
-        self.set_interval(POLL_SECONDS, self.poll)
+        self.set_interval(POLL_SECONDS, self._poll_if_changed)
         self.poll()
 
     def showing(self, page: int, settings: dict[str, Any], note: str = "") -> None:
@@ -110,7 +112,9 @@ class ClassBar(Static):
                 self.db.set_lead(page, settings)
             elif not same_settings(lead.settings, settings):
                 self.db.set_settings(settings)
-        self._write_page()
+        # After the frame: sixty followers write their rows in the same moment of a turn, one
+        # write at a time, and a tab waiting its turn to write would hold its new page back.
+        self.call_after_refresh(self._write_page)
         self.poll()
 
     def toggle_following(self) -> bool:
@@ -132,13 +136,21 @@ class ClassBar(Static):
         self._followed = (lead.page, settings_key(lead.settings))
         self.post_message(self.PageLed(lead.page, lead.settings))
 
+    def _poll_if_changed(self) -> None:
+        # The presenter's own board may have changed its settings, which is no change to the file.
+        if self._changes.new() or (self.teacher and self._settings_changed()):
+            self.poll()
+
+    def _settings_changed(self) -> bool:
+        now = None if self._settings_now is None or self.page is None else self._settings_now()
+        return now is not None and not same_settings(now, self.settings)
+
     def poll(self) -> None:
         """Read the class file: follow the presenter, or count the class for them."""
         lead = self.db.lead()
         if self.teacher:
-            now = None if self._settings_now is None or self.page is None else self._settings_now()
-            if now is not None and not same_settings(now, self.settings):
-                self.showing(self.page, now)  # the board's settings changed on the page shown
+            if self._settings_changed():
+                self.showing(self.page, self._settings_now())  # the board's settings changed on the page shown
                 return
             connected, following, answered = self.db.counts(lead.question if lead else None)
             asked = f" · {answered} of {connected} answered" if lead is not None and lead.question else ""

@@ -159,11 +159,18 @@ class LessonDeck(Horizontal):
         """Page ``index``'s live side (None before it is built)."""
         return self._lives.get(index)
 
-    async def show(self, index: int) -> LivePage:
+    async def show(self, index: int) -> LivePage | None:
         """Turn to page ``index`` (built the first time; the page left stops where it is); the next one
         is built while it is read."""
         self._fit()
-        await self._built(index)
+        try:
+            await self._built(index)
+        except (MountError, NoMatches):
+            if self.app.is_running:
+                raise
+            # The app quits while the page is built (a follower turned, then q): not an error.
+            self._builds.pop(index, None)
+            return None
         lives = self.query_one("#live", ContentSwitcher)
         left = lives.visible_content
         if isinstance(left, LivePage) and left.id != f"live-{index}":
@@ -199,6 +206,11 @@ class LessonDeck(Horizontal):
 
     async def _prebuild(self, index: int) -> None:
         if index >= len(self.pages) or not self.materials.ready_for(self.pages[index].live):
+            return
+        if self.is_attached and self.app.screen is not self.screen:
+            # Something is over the lesson (a student's name asked as they join, a question): a
+            # class of sixty joining at once draws its first screens first, and builds ahead after.
+            self._prebuild_timer = self.set_timer(self.prebuild_after, partial(self._prebuild, index))
             return
         try:
             await self._built(index)

@@ -177,3 +177,26 @@ async def test_the_presenters_board_settings_reach_the_followers_not_a_student_o
         await pilot.press("f")
         await wait_for(pilot, lambda: "illegal=-20, seed 5" in bar_text(screen), "the presenter's settings, back")
         assert screen.session.config.rewards == {"illegal": -20.0} and screen.session.seed == 5
+
+
+async def test_a_followers_poll_reads_no_row_until_another_tab_writes(make_app, optimal_qtable, seated):
+    db, seat = seated
+    db.set_name(db.open_session("teacher"), "Teacher")
+    db.set_lead(0, {"env": {"id": ENV}, "seed": 0})
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        db.set_name(seat("student"), "Ana")
+        screen = LessonScreen(PAGES, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
+                              clock=FakeClock())
+        await app.push_screen(screen)
+        bar = screen.query_one(ClassBar)
+        await wait_for(pilot, lambda: "Ana · following" in bar_text(screen), "the student's bar")
+        await pilot.pause(0.3)
+        statements = []
+        bar.db.db.set_trace_callback(statements.append)
+        await pilot.pause(0.35)  # three polls or more
+        assert statements and set(statements) == {"PRAGMA data_version"}
+        db.set_lead(1, {"env": {"id": ENV}, "seed": 0})
+        await wait_for(pilot, lambda: screen.index == 1, "the page the presenter turned to")
+        assert any(s.startswith("SELECT") for s in statements)
+        bar.db.db.set_trace_callback(None)

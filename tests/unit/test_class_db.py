@@ -15,6 +15,7 @@ from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.engine.teaching.class_db import (
     DB_ENV_VAR,
     SESSION_ENV_VAR,
+    Changes,
     ClassDB,
     ClassError,
     class_figures,
@@ -112,3 +113,14 @@ def test_a_students_training_is_their_best_and_taxi_tui_class_prints_the_class(t
     assert rows[0][:3] == ["id", "role", "name"] and rows[1][2] == "Bo"
     text = run_cli(capsys, "class", "--saves", str(tmp_path))
     assert "Bo" in text.stdout and "question 1" in text.stdout
+
+
+def test_changes_are_another_tabs_writes_not_its_own(tmp_path):
+    mine, theirs = ClassDB.in_folder(tmp_path), ClassDB.in_folder(tmp_path)
+    changes = Changes(mine)
+    assert changes.new()  # the first look: nothing seen yet
+    assert not changes.new()
+    theirs.set_lead(1, {"env": {"id": DEFAULT_ENV_ID}, "seed": 0})
+    assert changes.new() and not changes.new()
+    mine.set_lead(2, {"env": {"id": DEFAULT_ENV_ID}, "seed": 0})
+    assert not changes.new()  # a tab's own write: what it wrote, it knows

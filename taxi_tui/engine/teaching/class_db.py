@@ -121,6 +121,12 @@ class ClassDB:
     def close(self) -> None:
         self.db.close()
 
+    def version(self) -> int:
+        """A number that changes whenever another connection (another tab) has changed the file
+        since this one last asked (``PRAGMA data_version``: no row is read)."""
+        with self._lock:
+            return self.db.execute("PRAGMA data_version").fetchone()[0]
+
     @contextmanager
     def _transaction(self) -> Iterator[sqlite3.Connection]:
         """One write transaction, taken at once (BEGIN IMMEDIATE): a read-then-write (a name made
@@ -393,3 +399,16 @@ def record_in_class(figures: dict[str, Any]) -> None:
 def forget_class_seat() -> None:
     """Read the environment again at the next :func:`class_seat` (tests that set the variables)."""
     _seat.clear()
+
+
+class Changes:
+    """Whether another tab has changed the class file since the last look: a poll that finds it
+    unchanged has nothing to read (sixty tabs polling ten times a second read no rows between turns)."""
+
+    def __init__(self, db: ClassDB) -> None:
+        self.db = db
+        self._seen: int | None = None
+
+    def new(self) -> bool:
+        seen, self._seen = self._seen, self.db.version()
+        return seen != self._seen
