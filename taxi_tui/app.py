@@ -32,6 +32,7 @@ from textual.notifications import Notification, Notify
 from textual.screen import Screen
 
 from taxi_tui.engine.errors import TaxiTuiError, Terminated, ending_signals, printable
+from taxi_tui.engine.pacer import MAX_TICKS_PER_SECOND, SERVED_TICKS_PER_SECOND
 from taxi_tui.exit_guard import (
     ENDING_SECONDS,
     LINGER_SECONDS,
@@ -135,8 +136,7 @@ class TaxiApp(App[int]):
         self._run_loop = loop = asyncio.new_event_loop()
         self._exit_guard = guard = ExitGuard()
         previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals()}
-        web = sys.modules.get("textual.drivers.web_driver")  # imported if it is the driver
-        guard.start(_terminal_fd(web is not None and issubclass(self.driver_class, web.WebDriver)))
+        guard.start(_terminal_fd(self.served))
         try:
             # Our own loop, not asyncio.run's: that waits at its end for every worker thread, and one
             # busy with a lesson's figures or a training would hold the exit for seconds.
@@ -152,6 +152,17 @@ class TaxiApp(App[int]):
         if self._terminated:
             raise Terminated(self._terminated)
         return result
+
+    @property
+    def served(self) -> bool:
+        """Whether the app runs for a browser tab (``taxi-tui serve``), not in a terminal."""
+        web = sys.modules.get("textual.drivers.web_driver")  # imported if it is the driver
+        return web is not None and issubclass(self.driver_class, web.WebDriver)
+
+    @property
+    def max_ticks_per_second(self) -> int:
+        """The fastest a board's playback timer fires (above it, each tick takes several steps)."""
+        return SERVED_TICKS_PER_SECOND if self.served else MAX_TICKS_PER_SECOND
 
     def _signalled(self, signum: int, frame) -> None:
         # On the main thread, between any two bytecodes, even while it is blocked on a write to a

@@ -8,6 +8,10 @@ import math
 SPEEDS = (1, 2, 3, 5, 10, 20, 30, 60, 120, 250, 500, 1000)
 #: The timer never fires faster than the screen can show; above it, each tick takes several steps.
 MAX_TICKS_PER_SECOND = 60
+#: The same for an app served to a browser tab: its frames cross a socket to a page that shows a
+#: few a second well, and one machine draws every tab of a class. An agent's page played at 60
+#: frames a second took 0.6 s of CPU a second per tab: sixty tabs wanted thirty cores.
+SERVED_TICKS_PER_SECOND = 15
 
 
 class Pacer:

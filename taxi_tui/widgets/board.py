@@ -210,7 +210,7 @@ class Board(MapAndEditor, Widget, can_focus=True):
 
     def steps_per_tick(self) -> int:
         """Steps each timer tick takes at the current speed (above 60 steps/s, more than one)."""
-        return Pacer(self.speed, 0.0, min(self.speed, MAX_TICKS_PER_SECOND)).nominal
+        return Pacer(self.speed, 0.0, min(self.speed, self._max_ticks())).nominal
 
     def watch_playing(self, playing: bool) -> None:
         self._restart_timer(playing)
@@ -226,9 +226,12 @@ class Board(MapAndEditor, Widget, can_focus=True):
             self._timer.stop()
             self._timer = None
         if playing:
-            ticks = min(self.speed, MAX_TICKS_PER_SECOND)
+            ticks = min(self.speed, self._max_ticks())
             self._pacer = Pacer(self.speed, self.clock(), ticks)
             self._timer = self.set_interval(1 / ticks, self.tick)
+
+    def _max_ticks(self) -> int:
+        return getattr(self.app, "max_ticks_per_second", MAX_TICKS_PER_SECOND)
 
     def tick(self) -> None:
         """One timer tick: the steps due by the clock, then playback stops if nothing is left."""

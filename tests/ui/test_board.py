@@ -3,10 +3,13 @@ the state editor, and the keys an env lacks."""
 
 from __future__ import annotations
 
+import math
+
 from helpers import FakeClock
 from textual.app import App, ComposeResult
 
 from taxi_tui.engine.rl.envs import EnvConfig, encode_state
+from taxi_tui.engine.pacer import MAX_TICKS_PER_SECOND, SERVED_TICKS_PER_SECOND
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.session import DriveSession
 from taxi_tui.screens.base import merged_bindings
@@ -120,3 +123,22 @@ async def test_keys_an_env_lacks_are_not_bound():
         keys = {k.strip() for b in merged_bindings(app.query_one(Board)) for k in b.key.split(",")}
         assert {"up", "down", "left", "right", "3"} <= keys
         assert not keys & {"p", "d", "4", "5"}
+
+
+async def test_a_served_app_plays_in_fewer_bigger_ticks(monkeypatch):
+    # One machine draws every tab of a class: sixty agents' pages at 60 frames a second wanted thirty cores.
+    from taxi_tui.app import TaxiApp
+
+    assert TaxiApp().max_ticks_per_second == MAX_TICKS_PER_SECOND
+    monkeypatch.setattr(TaxiApp, "served", property(lambda self: True))
+    assert TaxiApp().max_ticks_per_second == SERVED_TICKS_PER_SECOND
+    app = board_app()
+    app.max_ticks_per_second = SERVED_TICKS_PER_SECOND
+    async with app.run_test():
+        board = app.query_one(Board)
+        board.speed = 250
+        assert board.steps_per_tick() == math.ceil(250 / SERVED_TICKS_PER_SECOND)
+        board.playing = True
+        app.clock.advance(1.0)
+        board.tick()
+        assert app.session.episode.tally.timesteps == 4 * math.ceil(250 / SERVED_TICKS_PER_SECOND)  # a tick's burst
