@@ -68,6 +68,12 @@ class _Toast(Notification):
         return max(MIN_TOAST_SECONDS, (self.raised_at + self.timeout) - time.time())
 
 
+def served(app: App) -> bool:
+    """Whether ``app`` runs for a browser tab (``taxi-tui serve``), not in a terminal."""
+    web = sys.modules.get("textual.drivers.web_driver")  # imported if it is the driver
+    return web is not None and issubclass(app.driver_class, web.WebDriver)
+
+
 def _terminal_fd(served: bool) -> int | None:
     """The file whose hang-up means the app's terminal has gone: stdin's, when it is a terminal or,
     for an app ``served`` to a browser tab, the pipe its server writes the tab's keys into (Textual's
@@ -112,6 +118,7 @@ class TaxiApp(App[int]):
         self.settings = settings or PlaySettings()
         self.register_theme(HIGH_CONTRAST)
         self.key_filter = KeyStormFilter()
+        self.max_ticks_per_second = SERVED_TICKS_PER_SECOND if served(self) else MAX_TICKS_PER_SECOND
         self._lesson_materials = None
         #: Until when each notification shown (message, title, severity) stays on screen.
         self._showing: dict[tuple[str, str, str], float] = {}
@@ -136,7 +143,7 @@ class TaxiApp(App[int]):
         self._run_loop = loop = asyncio.new_event_loop()
         self._exit_guard = guard = ExitGuard()
         previous = {signum: signal.signal(signum, self._signalled) for signum in ending_signals()}
-        guard.start(_terminal_fd(self.served))
+        guard.start(_terminal_fd(served(self)))
         try:
             # Our own loop, not asyncio.run's: that waits at its end for every worker thread, and one
             # busy with a lesson's figures or a training would hold the exit for seconds.
@@ -152,17 +159,6 @@ class TaxiApp(App[int]):
         if self._terminated:
             raise Terminated(self._terminated)
         return result
-
-    @property
-    def served(self) -> bool:
-        """Whether the app runs for a browser tab (``taxi-tui serve``), not in a terminal."""
-        web = sys.modules.get("textual.drivers.web_driver")  # imported if it is the driver
-        return web is not None and issubclass(self.driver_class, web.WebDriver)
-
-    @property
-    def max_ticks_per_second(self) -> int:
-        """The fastest a board's playback timer fires (above it, each tick takes several steps)."""
-        return SERVED_TICKS_PER_SECOND if self.served else MAX_TICKS_PER_SECOND
 
     def _signalled(self, signum: int, frame) -> None:
         # On the main thread, between any two bytecodes, even while it is blocked on a write to a

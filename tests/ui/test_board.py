@@ -127,11 +127,11 @@ async def test_keys_an_env_lacks_are_not_bound():
 
 async def test_a_served_app_plays_in_fewer_bigger_ticks(monkeypatch):
     # One machine draws every tab of a class: sixty agents' pages at 60 frames a second wanted thirty cores.
-    from taxi_tui.app import TaxiApp
+    from taxi_tui import app as taxi_app
 
-    assert TaxiApp().max_ticks_per_second == MAX_TICKS_PER_SECOND
-    monkeypatch.setattr(TaxiApp, "served", property(lambda self: True))
-    assert TaxiApp().max_ticks_per_second == SERVED_TICKS_PER_SECOND
+    assert taxi_app.TaxiApp().max_ticks_per_second == MAX_TICKS_PER_SECOND
+    monkeypatch.setattr(taxi_app, "served", lambda app: True)
+    assert taxi_app.TaxiApp().max_ticks_per_second == SERVED_TICKS_PER_SECOND
     app = board_app()
     app.max_ticks_per_second = SERVED_TICKS_PER_SECOND
     async with app.run_test():
