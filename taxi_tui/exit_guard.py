@@ -30,6 +30,8 @@ ENDING_SECONDS = 2.0
 LINGER_SECONDS = 0.3
 #: How long after the thread's deadline the kernel's timer ends the process, if the thread could not.
 BACKSTOP_SECONDS = 0.1
+#: How long threads the interpreter's exit would wait for get to end before they count as lingering.
+SETTLE_SECONDS = 0.1
 
 
 class ExitGuard:
@@ -106,7 +108,16 @@ class ExitGuard:
         os._exit(code)
 
 
-def lingering_threads() -> bool:
-    """Whether a thread the interpreter's exit would wait for is still running."""
+def lingering_threads(settle: float = SETTLE_SECONDS) -> bool:
+    """Whether a thread the interpreter's exit would wait for is still running ``settle`` seconds on.
+
+    The app's thread workers run in its loop's executor, whose idle threads end within milliseconds
+    of the loop's close: counted at once, they armed the short deadline after every run that had
+    used one, and the interpreter's own exit (0.8 s after a lesson) was then ended by the kernel's
+    timer ("Alarm clock", exit code 142, after a plain q)."""
     main = threading.main_thread()
+    deadline = time.monotonic() + settle
+    for thread in threading.enumerate():
+        if thread.is_alive() and not thread.daemon and thread is not main:
+            thread.join(max(0.0, deadline - time.monotonic()))
     return any(t.is_alive() and not t.daemon and t is not main for t in threading.enumerate())
