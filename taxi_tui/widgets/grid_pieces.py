@@ -70,12 +70,19 @@ def _draw_marks(canvas: Canvas, grid: GridMap, lay: Layout, pieces: Pieces, row:
     passenger = base + style("passenger", partial=True)
     destination = base + style("destination", partial=True)
     if h == 1:
-        # One line: the letter, then the taxi (or the passenger), then the destination.
+        # One line: the letter, then the taxi with what it carries or did (T●, T!: a lone T, in its
+        # colour only, said nothing on a projector), then the marks while there is room. A passenger
+        # waiting in the taxi's cell comes before it (●T), so that T● means aboard here as in the legend.
         x = x0 + 1
         if here:
-            text, body = _body(pieces, 1, style)
-            canvas.put(x, y0, text, body)
-            x += 1
+            if PASSENGER in marks and w >= 3:
+                canvas.put(x, y0, PASSENGER, passenger)
+                marks = [mark for mark in marks if mark != PASSENGER]
+                x += 1
+            text, body = _body(pieces, x0 + w - x, style)
+            text = text.strip()
+            canvas.text(x, y0, text, body)
+            x += len(text)
         for mark in marks:
             if x < x0 + w:
                 canvas.put(x, y0, mark, passenger if mark == PASSENGER else destination)
