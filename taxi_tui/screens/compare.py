@@ -50,6 +50,9 @@ class CompareScreen(TaxiScreen):
         /* Two lines each, the same on both sides (the grids stay level): who drives, then what with. */
         .side-title { height: 2; text-style: bold; color: $text-accent; padding: 0 1; }
         .side-stats { height: 1; color: $text; padding: 0 1; }
+        /* The least a grid can be drawn in (one-line cells, no lines between rows): at 80x24 the
+           table and the note leave the grids 7 lines, and the grid's own 11 cut them off. */
+        .side TaxiGrid { min-height: 7; }
         #compare-table { height: auto; padding: 0 1; }
         #compare-note { height: auto; color: $text-warning; padding: 0 1; }
     }

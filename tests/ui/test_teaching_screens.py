@@ -222,3 +222,22 @@ async def test_two_algorithms_learn_side_by_side_and_one_key_plays_both(isolated
         for board in screen.boards:  # the cliff's 12 columns in narrow cells, not a note of the size it needs
             text = "\n".join(line.text for line in board.query_one(TaxiGrid).lines)
             assert "needs" not in text and "┃S" in text and "G" in text, text
+
+
+async def test_at_80x24_the_comparisons_grids_and_stats_are_whole_once_the_table_fills_in(isolated_saves,
+                                                                                         optimal_qtable):
+    # The table's rows and the note took the room the grids had at the start: at their least height
+    # (11 lines) the grids were cut off at the Y and B pads, and the episodes' lines under them hidden.
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="compare", qtable=optimal_qtable, episodes=3, seed=0,
+                                speed=1000))
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = app.screen
+        screen.board.playing = False
+        await pilot.press("n")
+        await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
+        await pilot.pause()
+        for key in ("random", "q"):
+            board = screen.query_one(f"#board-{key}")
+            grid, stats = screen.query_one(f"#grid-{key}", TaxiGrid), screen.query_one(f"#stats-{key}")
+            assert grid.layout() is not None, key
+            assert grid.region.bottom <= stats.region.y and stats.region.bottom <= board.region.bottom, key
