@@ -17,6 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from rich.cells import cell_len
 from rich.text import Text
 from textual.message import Message
 from textual.widgets import Static
@@ -142,8 +143,10 @@ class ClassBar(Static):
                 return
             connected, following, answered = self.db.counts(lead.question if lead else None)
             asked = f" · {answered} of {connected} answered" if lead is not None and lead.question else ""
-            self._say(f"Presenter · {connected} student{'s' * (connected != 1)} connected · {following} following"
-                      f"{asked} · a: ask the class  c: class board")
+            students = f"{connected} student{'s' * (connected != 1)}"
+            self._say(f"Presenter · {students} connected · {following} following{asked} · a: ask the class  c: class board",
+                      f"Presenter · {students} · {following} following{asked} · a: ask  c: class",
+                      f"Presenter · {students} · {following} following{asked}")
             return
         named = self.db.name(self.seat.session)
         if self.following and lead is not None:
@@ -157,12 +160,19 @@ class ClassBar(Static):
         name = named or "you"
         if self.following:
             note = f" · {self.note}" if self.note else ""
-            self._say(f"{name} · following the teacher{note} · f: explore on your own")
+            self._say(f"{name} · following the teacher{note} · f: explore on your own",
+                      f"{name} · following{note} · f: on your own")
         else:
             where = f" (the teacher is on page {lead.page + 1})" if lead is not None else ""
-            self._say(f"{name} · on your own{where} · f: follow the teacher again")
+            short = f" (teacher: page {lead.page + 1})" if lead is not None else ""
+            self._say(f"{name} · on your own{where} · f: follow the teacher again",
+                      f"{name} · on your own{short} · f: follow again")
 
-    def _say(self, text: str) -> None:
+    def _say(self, *wordings: str) -> None:
+        """Say the longest of ``wordings`` that fits the line (the last, the shortest, if none does):
+        at 80 columns the presenter's line was cut off in the middle of its keys."""
+        room = self.content_size.width
+        text = next((w for w in wordings if not room or cell_len(w) <= room), wordings[-1])
         if text != self._said:
             self._said = text
             self.update(Text(text))

@@ -1,0 +1,43 @@
+"""The class's line on a served lesson at 80 columns: its counts and its keys whole, not cut off."""
+
+from __future__ import annotations
+
+import pytest
+from helpers import wait_for
+from textual.app import App, ComposeResult
+
+from taxi_tui.engine.teaching.class_db import ClassDB, Seat
+from taxi_tui.widgets.class_bar import ClassBar
+
+
+class BarApp(App):
+    def __init__(self, seat: Seat) -> None:
+        super().__init__()
+        self.seat = seat
+
+    def compose(self) -> ComposeResult:
+        yield ClassBar(self.seat)
+
+
+@pytest.mark.parametrize(("width", "says"), [
+    (80, "Presenter · 12 students · 11 following · 3 of 12 answered · a: ask  c: class"),
+    (120, "Presenter · 12 students connected · 11 following · 3 of 12 answered · a: ask the class  c: class board"),
+])
+async def test_the_presenters_line_fits_its_counts_and_keys_in_the_width(tmp_path, width, says):
+    db = ClassDB.in_folder(tmp_path)
+    teacher = db.open_session("teacher")
+    db.set_name(teacher, "Teacher")
+    students = [db.open_session("student") for _ in range(12)]
+    for n, student in enumerate(students):
+        db.set_name(student, f"S{n}")
+    db.set_lead(0, {"env": {"id": "Taxi-v4"}, "seed": 0})
+    question = db.pose(0, 328, "Taxi-v4", ["South"] * 6, [0], [0.0] * 6)
+    for student in students[:3]:
+        db.answer(question, student, 0)
+    db.set_page(students[0], 0, following=False)
+    app = BarApp(Seat(db, teacher, "teacher"))
+    async with app.run_test(size=(width, 10)) as pilot:
+        bar = app.query_one(ClassBar)
+        await wait_for(pilot, lambda: "answered" in str(bar.render()), "the counts")
+        bar.poll()
+        assert str(bar.render()) == says
