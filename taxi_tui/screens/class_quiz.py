@@ -16,6 +16,7 @@ from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.widgets import Footer, Header, Static
 
+from taxi_tui.engine.rl.env_facts import EnvFacts
 from taxi_tui.engine.rl.envs import EnvConfig, action_mask, decode_state, make_env
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.teaching.class_db import ClassError, Question, Seat
@@ -75,7 +76,7 @@ class ClassQuizScreen(TaxiScreen):
                 yield Static(id="class-quiz-prompt", classes="class-quiz-text", markup=False)
                 yield Static(id="class-quiz-verdict", classes="class-quiz-text", markup=False)
                 yield Static(id="class-quiz-tally", classes="class-quiz-text", markup=False)
-                q = QValues(self.asked.choices, id="class-quiz-q")
+                q = QValues(self.asked.choices, EnvFacts.of(env).reward_scale, id="class-quiz-q")
                 q.missing = "The values show when the teacher reveals the answer."
                 yield q
         yield Footer(compact=True)

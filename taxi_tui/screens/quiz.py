@@ -17,6 +17,7 @@ from textual.containers import Horizontal, Vertical
 from textual.widgets import Header, Static
 
 from taxi_tui.engine.files.storage import QTable
+from taxi_tui.engine.rl.env_facts import EnvFacts
 from taxi_tui.engine.rl.envs import action_mask, action_names, decode_state, encoding
 from taxi_tui.engine.rl.evaluate import optimum
 from taxi_tui.engine.rl.grid_map import GridMap
@@ -81,7 +82,8 @@ class QuizScreen(TaxiScreen):
                     yield TaxiGrid(GridMap.from_env(self.env), decode_state(self.env, self.quiz.state), id="grid")
                 with Vertical(id="quiz-side"):
                     yield StatePanel(self.names, id="state")
-                    yield QValues(self.names, id="q-values")
+                    # Scaled as the drive screen's: the same state's bars the same length on both.
+                    yield QValues(self.names, EnvFacts.of(self.env).reward_scale, id="q-values")
                     yield Static(id="quiz-verdict", markup=False)
                     yield Static(id="quiz-score", markup=False)
         yield KeyFooter(compact=True)

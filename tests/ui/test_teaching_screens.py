@@ -24,6 +24,7 @@ from taxi_tui.screens.curves import CurvesScreen
 from taxi_tui.screens.quiz import QuizScreen
 from taxi_tui.settings import TeachSettings
 from taxi_tui.widgets.curves_plot import RunsPlot
+from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 SIZE = (120, 40)
@@ -241,3 +242,17 @@ async def test_at_80x24_the_comparisons_grids_and_stats_are_whole_once_the_table
             grid, stats = screen.query_one(f"#grid-{key}", TaxiGrid), screen.query_one(f"#stats-{key}")
             assert grid.layout() is not None, key
             assert grid.region.bottom <= stats.region.y and stats.region.bottom <= board.region.bottom, key
+
+
+async def test_the_quizs_bars_are_scaled_as_the_drive_screens_to_at_least_the_largest_reward(isolated_saves,
+                                                                                           optimal_qtable):
+    # The quiz's panel scaled its bars to the values' own spread (with a floor of 1), so the same
+    # state's bars were longer there than on the drive screen, and tiny differences looked large.
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="quiz", qtable=optimal_qtable, seed=1))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        await pilot.press("0")
+        row = optimal_qtable.q[screen.quiz.state]
+        assert row.max() - row.min() < 20
+        panel = screen.query_one("#q-values", QValues)
+        assert str(panel.rows()[-1]).endswith("full = 20")
