@@ -94,7 +94,13 @@ def run_cells(label: str, table: QTable, planners: bool = True) -> tuple[Text, .
 
 def _option(table: QTable, index: int, picked: bool) -> tuple[Text, int, bool]:
     """The table as an entry of the list to pick from."""
-    return Text(f"{run_label(table)}: {table.name}"), index, picked
+    return _prompt(table, picked), index, picked
+
+
+def _prompt(table: QTable, picked: bool) -> Text:
+    """The entry's text, marked when it is on the plot: the list's own box shows an X for every
+    entry, picked or not, told apart by its colour alone (on a projector, every run looked picked)."""
+    return Text(f"{'✓' if picked else ' '} {run_label(table)}: {table.name}")
 
 
 class CurvesScreen(Screen):
@@ -193,7 +199,12 @@ class CurvesScreen(Screen):
         self._show()
 
     def _show(self) -> None:
-        picked = [self.tables[i] for i in self.query_one(SelectionList).selected]
+        picker = self.query_one(SelectionList)
+        chosen = set(picker.selected)
+        for index in range(picker.option_count):
+            value = picker.get_option_at_index(index).value
+            picker.replace_option_prompt_at_index(index, _prompt(self.tables[value], value in chosen))
+        picked = [self.tables[i] for i in picker.selected]
         self.query_one(RunsPlot).runs = tuple((run_label(t), t.curves) for t in picked if t.curves is not None)
         grid = self.query_one(DataTable)
         planners = any(t.meta.planning_updates is not None for t in picked)

@@ -110,9 +110,13 @@ async def test_three_runs_compared_by_their_curves(isolated_saves):
         alphas = [str(grid.get_row_at(i)[alpha]) for i in range(3)]
         assert alphas == ["0.1", "1", "1"]
         # Deselecting one takes it off the plot and the table.
-        screen.query_one(SelectionList).deselect(2)
+        picker = screen.query_one(SelectionList)
+        picker.deselect(2)
         await pilot.pause()
         assert len(plot.runs) == 2 and grid.row_count == 2
+        # The list says which runs are on the plot in its text, not in the colour of its boxes alone.
+        marks = [str(picker.get_option_at_index(i).prompt)[:1] for i in range(3)]
+        assert marks == ["✓", "✓", " "]
         await pilot.press("g")
         assert plot.measure == "returns"
 
