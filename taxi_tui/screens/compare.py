@@ -61,7 +61,7 @@ class CompareScreen(TaxiScreen):
     BINDINGS = [
         Binding("n", "next_episode", "Next episode", tooltip="Finish this episode at once (both agents) and go on."),
         Binding("f", "finish", "Finish all", tooltip="Play every remaining episode at once: the final table."),
-        Binding("escape", "close", "Close", tooltip="Close the comparison."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison and go back (or quit, when it is the only screen)."),
     ]
 
     def __init__(self, side: SideBySide, *, speed: float = 30.0, clock=None) -> None:

@@ -122,7 +122,7 @@ class CurvesScreen(Screen):
         Binding("g", "measure", "Greedy/training", tooltip="Plot the greedy return or the training return."),
         Binding("x", "share", "Episodes/share",
                 tooltip="x axis: the episode, or each run's share of its own episodes (runs of different lengths)."),
-        Binding("escape", "close", "Close", tooltip="Close the comparison of curves."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison of curves and go back (or quit, when it is the only screen)."),
     ]
 
     @dataclass

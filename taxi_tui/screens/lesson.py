@@ -91,7 +91,7 @@ class LessonScreen(TaxiScreen):
                 tooltip="Scroll the page's text down (the arrows are the board's, PageDown turns the page)."),
         Binding("k", "scroll_text(-1)", "Text up", group=TEXT, key_display="k", tooltip="Scroll the page's text up."),
         Binding("x", "explore", "Explore", tooltip="Open this page's board full screen; closing it comes back here."),
-        Binding("escape", "close", "Close", tooltip="Close the lesson and go back."),
+        Binding("escape", "close", "Close", tooltip="Close the lesson and go back (or quit, when it is the only screen: in a served class, the tab's session ends)."),
         Binding("f", "follow", "Follow", tooltip="Explore on your own, or follow the teacher's page again."),
         Binding("a", "ask_class", "Ask the class",
                 tooltip="Pose the quiz's question about this board's state to every following tab."),

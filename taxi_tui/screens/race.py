@@ -57,7 +57,7 @@ class RaceScreen(TaxiScreen):
     """
 
     BINDINGS = [
-        Binding("escape", "close", "Close", tooltip="Close the side-by-side run."),
+        Binding("escape", "close", "Close", tooltip="Close the side-by-side run and go back (or quit, when it is the only screen)."),
     ]
 
     def __init__(self, env: EnvConfig, algorithms: tuple[str, str], seed: int = 0, *, speed: float = 30.0,
