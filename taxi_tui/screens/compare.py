@@ -11,6 +11,7 @@ and plays both sides together (its source steps the pair), the Q-agent's only sh
 
 from __future__ import annotations
 
+from rich.cells import cell_len
 from rich.table import Table
 from rich.text import Text
 from textual import on
@@ -101,8 +102,9 @@ class CompareScreen(TaxiScreen):
         self.board.playing = True
 
     def on_resize(self) -> None:
-        # The table's labels are the short ones on a narrow screen: a resize writes it again.
-        self.query_one("#compare-table", Static).update(self._table())
+        # The table's labels and the lines under the grids are the short ones on a narrow screen:
+        # a resize writes them again.
+        self.call_after_refresh(self._show)
 
     @property
     def board(self) -> Board:
@@ -147,9 +149,12 @@ class CompareScreen(TaxiScreen):
             grid.done = episode.done
             grid.penalty = bool(episode.last is not None and episode.last.penalty)
             t, names = episode.tally, penalty_names(side.config.family)
-            counts = [counted(t.timesteps, ("step", "steps"))] + ([counted(t.penalties, names)] if names else [])
-            self.query_one(f"#stats-{key}", Static).update(
-                f"episode {min(side.index + 1, side.episodes)}: {', '.join(counts)}, reward {signed(t.total_reward)}")
+            counts = ", ".join([counted(t.timesteps, ("step", "steps"))] + ([counted(t.penalties, names)] if names else []))
+            stats = self.query_one(f"#stats-{key}", Static)
+            # The longest that fits (at 80 columns a side has 38): the reward was cut off first.
+            stats.update(fitting(stats.content_size.width,
+                                 f"episode {min(side.index + 1, side.episodes)}: {counts}, reward {signed(t.total_reward)}",
+                                 f"{counts}, reward {signed(t.total_reward)}", f"{counts}, {signed(t.total_reward)}"))
         self.query_one("#compare-table", Static).update(self._table())
         done = "" if not side.done else (f"Done: {side.episodes} episodes. These are `taxi-tui eval --json --seed "
                                          f"{side.seed} --episodes {side.episodes}`'s figures for this table.")
@@ -169,3 +174,9 @@ class CompareScreen(TaxiScreen):
         for row in rows:
             table.add_row(*row)
         return table
+
+
+def fitting(width: int, *wordings: str) -> str:
+    """The longest of ``wordings`` that fits in ``width`` cells (the last if none does; the first
+    before the layout, when ``width`` is 0)."""
+    return next((w for w in wordings if not width or cell_len(w) <= width), wordings[-1])

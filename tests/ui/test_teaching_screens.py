@@ -260,3 +260,19 @@ async def test_the_quizs_bars_are_scaled_as_the_drive_screens_to_at_least_the_la
         assert row.max() - row.min() < 20
         panel = screen.query_one("#q-values", QValues)
         assert str(panel.rows()[-1]).endswith("full = 20")
+
+
+async def test_at_80x24_the_lines_under_the_comparisons_grids_keep_the_reward(isolated_saves, optimal_qtable):
+    # "episode 2: 2,249 steps, 733 penalties, reward -8,825" in a side 38 columns wide lost its reward.
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="compare", qtable=optimal_qtable, episodes=3, seed=0,
+                                speed=1000))
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = app.screen
+        screen.board.playing = False
+        await pilot.press("n")
+        await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
+        await pilot.pause()
+        for key in ("random", "q"):
+            stats = screen.query_one(f"#stats-{key}")
+            text = str(stats.content)
+            assert len(text) <= stats.content_size.width and "reward" in text, (key, text)
