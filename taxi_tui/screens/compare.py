@@ -11,6 +11,7 @@ and plays both sides together (its source steps the pair), the Q-agent's only sh
 
 from __future__ import annotations
 
+from rich.cells import cell_len
 from rich.table import Table
 from rich.text import Text
 from textual import on
@@ -50,6 +51,9 @@ class CompareScreen(TaxiScreen):
         /* Two lines each, the same on both sides (the grids stay level): who drives, then what with. */
         .side-title { height: 2; text-style: bold; color: $text-accent; padding: 0 1; }
         .side-stats { height: 1; color: $text; padding: 0 1; }
+        /* The least a grid can be drawn in (one-line cells, no lines between rows): at 80x24 the
+           table and the note leave the grids 7 lines, and the grid's own 11 cut them off. */
+        .side TaxiGrid { min-height: 7; }
         #compare-table { height: auto; padding: 0 1; }
         #compare-note { height: auto; color: $text-warning; padding: 0 1; }
     }
@@ -58,7 +62,7 @@ class CompareScreen(TaxiScreen):
     BINDINGS = [
         Binding("n", "next_episode", "Next episode", tooltip="Finish this episode at once (both agents) and go on."),
         Binding("f", "finish", "Finish all", tooltip="Play every remaining episode at once: the final table."),
-        Binding("escape", "close", "Close", tooltip="Close the comparison."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison and go back (or quit, when it is the only screen)."),
     ]
 
     def __init__(self, side: SideBySide, *, speed: float = 30.0, clock=None) -> None:
@@ -98,8 +102,9 @@ class CompareScreen(TaxiScreen):
         self.board.playing = True
 
     def on_resize(self) -> None:
-        # The table's labels are the short ones on a narrow screen: a resize writes it again.
-        self.query_one("#compare-table", Static).update(self._table())
+        # The table's labels and the lines under the grids are the short ones on a narrow screen:
+        # a resize writes them again.
+        self.call_after_refresh(self._show)
 
     @property
     def board(self) -> Board:
@@ -144,9 +149,12 @@ class CompareScreen(TaxiScreen):
             grid.done = episode.done
             grid.penalty = bool(episode.last is not None and episode.last.penalty)
             t, names = episode.tally, penalty_names(side.config.family)
-            counts = [counted(t.timesteps, ("step", "steps"))] + ([counted(t.penalties, names)] if names else [])
-            self.query_one(f"#stats-{key}", Static).update(
-                f"episode {min(side.index + 1, side.episodes)}: {', '.join(counts)}, reward {signed(t.total_reward)}")
+            counts = ", ".join([counted(t.timesteps, ("step", "steps"))] + ([counted(t.penalties, names)] if names else []))
+            stats = self.query_one(f"#stats-{key}", Static)
+            # The longest that fits (at 80 columns a side has 38): the reward was cut off first.
+            stats.update(fitting(stats.content_size.width,
+                                 f"episode {min(side.index + 1, side.episodes)}: {counts}, reward {signed(t.total_reward)}",
+                                 f"{counts}, reward {signed(t.total_reward)}", f"{counts}, {signed(t.total_reward)}"))
         self.query_one("#compare-table", Static).update(self._table())
         done = "" if not side.done else (f"Done: {side.episodes} episodes. These are `taxi-tui eval --json --seed "
                                          f"{side.seed} --episodes {side.episodes}`'s figures for this table.")
@@ -166,3 +174,9 @@ class CompareScreen(TaxiScreen):
         for row in rows:
             table.add_row(*row)
         return table
+
+
+def fitting(width: int, *wordings: str) -> str:
+    """The longest of ``wordings`` that fits in ``width`` cells (the last if none does; the first
+    before the layout, when ``width`` is 0)."""
+    return next((w for w in wordings if not width or cell_len(w) <= width), wordings[-1])

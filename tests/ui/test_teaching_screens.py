@@ -24,6 +24,7 @@ from taxi_tui.screens.curves import CurvesScreen
 from taxi_tui.screens.quiz import QuizScreen
 from taxi_tui.settings import TeachSettings
 from taxi_tui.widgets.curves_plot import RunsPlot
+from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
 SIZE = (120, 40)
@@ -109,9 +110,13 @@ async def test_three_runs_compared_by_their_curves(isolated_saves):
         alphas = [str(grid.get_row_at(i)[alpha]) for i in range(3)]
         assert alphas == ["0.1", "1", "1"]
         # Deselecting one takes it off the plot and the table.
-        screen.query_one(SelectionList).deselect(2)
+        picker = screen.query_one(SelectionList)
+        picker.deselect(2)
         await pilot.pause()
         assert len(plot.runs) == 2 and grid.row_count == 2
+        # The list says which runs are on the plot in its text, not in the colour of its boxes alone.
+        marks = [str(picker.get_option_at_index(i).prompt)[:1] for i in range(3)]
+        assert marks == ["✓", "✓", " "]
         await pilot.press("g")
         assert plot.measure == "returns"
 
@@ -222,3 +227,52 @@ async def test_two_algorithms_learn_side_by_side_and_one_key_plays_both(isolated
         for board in screen.boards:  # the cliff's 12 columns in narrow cells, not a note of the size it needs
             text = "\n".join(line.text for line in board.query_one(TaxiGrid).lines)
             assert "needs" not in text and "┃S" in text and "G" in text, text
+
+
+async def test_at_80x24_the_comparisons_grids_and_stats_are_whole_once_the_table_fills_in(isolated_saves,
+                                                                                         optimal_qtable):
+    # The table's rows and the note took the room the grids had at the start: at their least height
+    # (11 lines) the grids were cut off at the Y and B pads, and the episodes' lines under them hidden.
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="compare", qtable=optimal_qtable, episodes=3, seed=0,
+                                speed=1000))
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = app.screen
+        screen.board.playing = False
+        await pilot.press("n")
+        await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
+        await pilot.pause()
+        for key in ("random", "q"):
+            board = screen.query_one(f"#board-{key}")
+            grid, stats = screen.query_one(f"#grid-{key}", TaxiGrid), screen.query_one(f"#stats-{key}")
+            assert grid.layout() is not None, key
+            assert grid.region.bottom <= stats.region.y and stats.region.bottom <= board.region.bottom, key
+
+
+async def test_the_quizs_bars_are_scaled_as_the_drive_screens_to_at_least_the_largest_reward(isolated_saves,
+                                                                                           optimal_qtable):
+    # The quiz's panel scaled its bars to the values' own spread (with a floor of 1), so the same
+    # state's bars were longer there than on the drive screen, and tiny differences looked large.
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="quiz", qtable=optimal_qtable, seed=1))
+    async with app.run_test(size=SIZE) as pilot:
+        screen = app.screen
+        await pilot.press("0")
+        row = optimal_qtable.q[screen.quiz.state]
+        assert row.max() - row.min() < 20
+        panel = screen.query_one("#q-values", QValues)
+        assert str(panel.rows()[-1]).endswith("full = 20")
+
+
+async def test_at_80x24_the_lines_under_the_comparisons_grids_keep_the_reward(isolated_saves, optimal_qtable):
+    # "episode 2: 2,249 steps, 733 penalties, reward -8,825" in a side 38 columns wide lost its reward.
+    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="compare", qtable=optimal_qtable, episodes=3, seed=0,
+                                speed=1000))
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = app.screen
+        screen.board.playing = False
+        await pilot.press("n")
+        await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
+        await pilot.pause()
+        for key in ("random", "q"):
+            stats = screen.query_one(f"#stats-{key}")
+            text = str(stats.content)
+            assert len(text) <= stats.content_size.width and "reward" in text, (key, text)
