@@ -75,6 +75,7 @@ class ClassBar(Static):
         #: The question this tab has been shown (a question is shown once, not at every poll).
         self.question: int | None = None
         self._said = ""
+        self._wordings: tuple[str, ...] = ()
         self._changes = Changes(self.db)
         #: The page this tab is on its way to (the class's, when it opened): the presenter's tab
         #: leads only once there, so opening it again does not take the class back to page 1.
@@ -180,9 +181,15 @@ class ClassBar(Static):
             self._say(f"{name} · on your own{where} · f: follow the teacher again",
                       f"{name} · on your own{short} · f: follow again")
 
+    def on_resize(self) -> None:
+        # A poll finds nothing new in the file to say it again: the line fits itself to its width.
+        if self._wordings:
+            self._say(*self._wordings)
+
     def _say(self, *wordings: str) -> None:
         """Say the longest of ``wordings`` that fits the line (the last, the shortest, if none does):
         at 80 columns the presenter's line was cut off in the middle of its keys."""
+        self._wordings = wordings
         room = self.content_size.width
         text = next((w for w in wordings if not room or cell_len(w) <= room), wordings[-1])
         if text != self._said:

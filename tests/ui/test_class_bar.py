@@ -41,3 +41,19 @@ async def test_the_presenters_line_fits_its_counts_and_keys_in_the_width(tmp_pat
         await wait_for(pilot, lambda: "answered" in str(bar.render()), "the counts")
         bar.poll()
         assert str(bar.render()) == says
+
+
+async def test_the_line_fits_itself_again_when_the_window_is_resized(tmp_path):
+    # A poll of a class file nobody changed reads nothing and says nothing again.
+    db = ClassDB.in_folder(tmp_path)
+    teacher = db.open_session("teacher")
+    db.set_name(teacher, "Teacher")
+    db.set_lead(0, {"env": {"id": "Taxi-v4"}, "seed": 0})
+    app = BarApp(Seat(db, teacher, "teacher"))
+    async with app.run_test(size=(120, 10)) as pilot:
+        bar = app.query_one(ClassBar)
+        await pilot.pause(0.3)
+        assert "a: ask the class" in str(bar.render())
+        await pilot.resize_terminal(60, 10)
+        await pilot.pause(0.3)  # three polls
+        assert str(bar.render()) == "Presenter · 0 students · 0 following · a: ask  c: class"

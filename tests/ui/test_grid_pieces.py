@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import pytest
 from rich.style import Style
-from textual.geometry import Size
 
 from taxi_tui.engine.rl.envs import TAXI_IN_TAXI, EnvConfig, TaxiState, make_env
 from taxi_tui.engine.rl.grid_map import GridMap
