@@ -5,7 +5,7 @@ themselves when they cannot act. Everything here reads Textual's public API: the
 from __future__ import annotations
 
 from textual import events
-from textual.binding import Binding
+from textual.binding import ActiveBinding, Binding
 from textual.dom import DOMNode
 from textual.reactive import Reactive
 from textual.screen import Screen
@@ -47,6 +47,16 @@ def help_bindings(screen: Screen) -> list[tuple[Binding, str]]:
     return listed
 
 
+#: The keys every footer starts with: a footer cut short by a small terminal (the drive screen's, at
+#: 120 columns too) lost the two a newcomer looks for, and that lead to all the others.
+FOOTER_LEADS = ("help", "quit")
+
+
+def footer_lead(active: ActiveBinding) -> int:
+    action = active.binding.action.rpartition(".")[2]
+    return FOOTER_LEADS.index(action) if action in FOOTER_LEADS else len(FOOTER_LEADS)
+
+
 class TaxiScreen(Screen):
     """A screen whose disabled keys say why they do nothing (see :meth:`why_not`)."""
 
@@ -60,6 +70,12 @@ class TaxiScreen(Screen):
     _footer_due = False
     #: Whether the screen has been the current one before.
     _resumed = False
+
+    @property
+    def active_bindings(self) -> dict[str, ActiveBinding]:
+        # The footer's order (it shows them in this order); the rest keep theirs after help and quit.
+        bindings = super().active_bindings
+        return dict(sorted(bindings.items(), key=lambda item: footer_lead(item[1])))
 
     def on_screen_resume(self, event: events.ScreenResume) -> None:
         # Textual restyles every widget of a screen each time it becomes the current one, in case

@@ -54,9 +54,10 @@ EXPLORE = {**{kind: "drive" for kind in DRIVE_KINDS}, "learn": "learn", "map": "
 TEXT = Binding.Group("Text", compact=True)
 #: Lines one press of j or k scrolls the page's text: a few, so the reader keeps their place.
 TEXT_STEP = 4
-#: The order of the footer: the presenter's keys, then the page's, then the board's.
-FOOTER_FIRST = ("follow", "ask_class", "class_board", "page", "scroll_text", "explore", "advance", "next_trip",
-                "plot_next", "pickup", "dropoff")
+#: The order of the footer: help and quit (as on every screen), the presenter's keys, then the
+#: page's, then the board's.
+FOOTER_FIRST = ("help", "quit", "follow", "ask_class", "class_board", "page", "scroll_text", "explore", "advance",
+                "next_trip", "plot_next", "pickup", "dropoff")
 #: The keys of a lesson served to a class: the students' and the presenter's.
 STUDENT_KEYS = ("follow",)
 TEACHER_KEYS = ("ask_class", "class_board")

@@ -125,3 +125,13 @@ async def test_a_burst_of_binding_changes_rebuilds_the_footer_only_for_keys_it_n
         await pilot.click(back)
         await pilot.pause()
         assert episode.tally.timesteps == steps - 1
+
+
+async def test_the_footer_starts_with_help_and_quit(isolated_saves):
+    # The drive screen's footer, cut short at 120 columns, ended before its ? and q.
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
+    async with app.run_test(size=(80, 24)) as pilot:
+        footer = app.screen.query_one(KeyFooter)
+        await wait_for(pilot, lambda: footer_shows(footer), "the footer's keys")
+        assert [action for action, _ in footer_shows(footer)[:2]] == ["help", "quit"]
+        assert all(key.region.right <= footer.region.right for key in footer.query("FooterKey")[:2])
