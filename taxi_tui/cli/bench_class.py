@@ -165,29 +165,30 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
 
 
 def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
-    """Start ``taxi-tui serve lesson`` and time the presenter's pages reaching each number of students."""
+    """Start ``taxi-tui serve lesson`` and time the presenter's pages reaching each number of students,
+    each class on a server and in a saves folder of its own: a presenter opening the lesson lands on
+    the class's page, and the second class began where the first had ended (page 4, whose agent
+    plays on every tab), so its tabs were never quiet and it never ended."""
+    return {"runs": [_one_class(n) for n in students]}
+
+
+def _one_class(students: int) -> dict:
     port, code, teacher = free_port(), secrets.token_urlsafe(8), secrets.token_urlsafe(8)
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
         server = subprocess.Popen(
             [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--teacher-code",
-             teacher, "--saves", saves, "--max-sessions", str(sum(students) + 1), "lesson"],
+             teacher, "--saves", saves, "--max-sessions", str(students + 1), "lesson"],
             stdout=subprocess.DEVNULL, stderr=errors, start_new_session=True,
         )
         try:
             wait_listening(server, port, errors)
-            runs = []
-            for n in students:
-                try:
-                    runs.append(asyncio.run(asyncio.wait_for(
-                        _measure(port, code, teacher, n, Path(saves), server.pid), RUN_TIMEOUT)))
-                except TimeoutError:
-                    runs.append({"students": n, "timed_out_s": RUN_TIMEOUT})
-                # The last run's apps end before the next starts; room for all of them in any case
-                # (on a loaded machine they may end later: the next run's tabs must not be refused).
-                time.sleep(2.0)
+            try:
+                return asyncio.run(asyncio.wait_for(_measure(port, code, teacher, students, Path(saves), server.pid),
+                                                    RUN_TIMEOUT))
+            except TimeoutError:
+                return {"students": students, "timed_out_s": RUN_TIMEOUT}
         finally:
             stop_server(server)
-    return {"runs": runs}
 
 
 def format_presenter(data: dict) -> list[str]:

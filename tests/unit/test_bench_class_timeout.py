@@ -25,3 +25,24 @@ def test_a_class_that_never_ends_is_cut_and_said(monkeypatch):
     data = bench_class.measure_presenter((3,))
     assert data == {"runs": [{"students": 3, "timed_out_s": 0.05}]}
     assert bench_class.format_presenter(data)[1:] == ["    3 students: no figures, the class had not ended after 0.05 s"]
+
+
+def test_each_class_has_a_server_and_a_saves_folder_of_its_own(monkeypatch):
+    # A presenter lands on the class's page: on a shared server the second class began on the
+    # first's last page, whose agent plays on every tab, and never ended.
+    classes = []
+
+    async def measure(port, code, teacher, students, saves, server):
+        classes.append((saves, server))
+        return {"students": students}
+
+    class Server:
+        def __init__(self, *args, **kwargs) -> None:
+            self.pid = id(self)
+
+    monkeypatch.setattr(bench_class, "_measure", measure)
+    monkeypatch.setattr(bench_class.subprocess, "Popen", Server)
+    monkeypatch.setattr(bench_class, "wait_listening", lambda *args: None)
+    monkeypatch.setattr(bench_class, "stop_server", lambda server: None)
+    assert bench_class.measure_presenter((2, 3)) == {"runs": [{"students": 2}, {"students": 3}]}
+    assert len({saves for saves, _ in classes}) == len({server for _, server in classes}) == 2
