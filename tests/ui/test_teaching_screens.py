@@ -229,18 +229,27 @@ async def test_two_algorithms_learn_side_by_side_and_one_key_plays_both(isolated
             assert "needs" not in text and "┃S" in text and "G" in text, text
 
 
+def compare_app(saves, table) -> TaxiApp:
+    return TaxiApp(TeachSettings(saves=saves, screen="compare", qtable=table, episodes=3, seed=0, speed=1000))
+
+
+async def fast_forwarded(app, pilot):
+    """The comparison, its first episode fast-forwarded (``n``): the table and the note filled in."""
+    screen = app.screen
+    screen.board.playing = False
+    await pilot.press("n")
+    await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
+    await pilot.pause()
+    return screen
+
+
 async def test_at_80x24_the_comparisons_grids_and_stats_are_whole_once_the_table_fills_in(isolated_saves,
                                                                                          optimal_qtable):
     # The table's rows and the note took the room the grids had at the start: at their least height
     # (11 lines) the grids were cut off at the Y and B pads, and the episodes' lines under them hidden.
-    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="compare", qtable=optimal_qtable, episodes=3, seed=0,
-                                speed=1000))
+    app = compare_app(isolated_saves, optimal_qtable)
     async with app.run_test(size=(80, 24)) as pilot:
-        screen = app.screen
-        screen.board.playing = False
-        await pilot.press("n")
-        await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
-        await pilot.pause()
+        screen = await fast_forwarded(app, pilot)
         for key in ("random", "q"):
             board = screen.query_one(f"#board-{key}")
             grid, stats = screen.query_one(f"#grid-{key}", TaxiGrid), screen.query_one(f"#stats-{key}")
@@ -264,14 +273,9 @@ async def test_the_quizs_bars_are_scaled_as_the_drive_screens_to_at_least_the_la
 
 async def test_at_80x24_the_lines_under_the_comparisons_grids_keep_the_reward(isolated_saves, optimal_qtable):
     # "episode 2: 2,249 steps, 733 penalties, reward -8,825" in a side 38 columns wide lost its reward.
-    app = TaxiApp(TeachSettings(saves=isolated_saves, screen="compare", qtable=optimal_qtable, episodes=3, seed=0,
-                                speed=1000))
+    app = compare_app(isolated_saves, optimal_qtable)
     async with app.run_test(size=(80, 24)) as pilot:
-        screen = app.screen
-        screen.board.playing = False
-        await pilot.press("n")
-        await wait_for(pilot, lambda: "fast-forwarded" in str(screen.query_one("#compare-note").content), "the note")
-        await pilot.pause()
+        screen = await fast_forwarded(app, pilot)
         for key in ("random", "q"):
             stats = screen.query_one(f"#stats-{key}")
             text = str(stats.content)
