@@ -69,6 +69,24 @@ def footer_rank(active: ActiveBinding) -> int:
     return FOOTER_FIRST.index(action) if action in FOOTER_FIRST else len(FOOTER_FIRST)
 
 
+#: The lesson's keys (the board's own come from its Board).
+LESSON_KEYS = [
+    Binding("pagedown", "page(1)", "Next", key_display="PgDn",
+            tooltip="The next page (a presentation clicker sends this)."),
+    Binding("pageup", "page(-1)", "Prev", key_display="PgUp", tooltip="The previous page."),
+    Binding("j", "scroll_text(1)", "Text down", group=TEXT, key_display="j",
+            tooltip="Scroll the page's text down (the arrows are the board's, PageDown turns the page)."),
+    Binding("k", "scroll_text(-1)", "Text up", group=TEXT, key_display="k", tooltip="Scroll the page's text up."),
+    Binding("x", "explore", "Explore", tooltip="Open this page's board full screen; closing it comes back here."),
+    Binding("escape", "close", "Close", tooltip="Close the lesson and go back (or quit, when it is the only screen; "
+            "not in a served class, where a reflexive escape would end the tab's session: q quits there)."),
+    Binding("f", "follow", "Follow", tooltip="Explore on your own, or follow the teacher's page again."),
+    Binding("a", "ask_class", "Ask the class",
+            tooltip="Pose the quiz's question about this board's state to every following tab."),
+    Binding("c", "class_board", "Class", tooltip="The class board: names, pages, quiz scores, best tables."),
+]
+
+
 class LessonScreen(TaxiScreen):
     """Click through ``pages``; each page's board is live."""
 
@@ -84,20 +102,7 @@ class LessonScreen(TaxiScreen):
     }
     """
 
-    BINDINGS = [
-        Binding("pagedown", "page(1)", "Next", key_display="PgDn",
-                tooltip="The next page (a presentation clicker sends this)."),
-        Binding("pageup", "page(-1)", "Prev", key_display="PgUp", tooltip="The previous page."),
-        Binding("j", "scroll_text(1)", "Text down", group=TEXT, key_display="j",
-                tooltip="Scroll the page's text down (the arrows are the board's, PageDown turns the page)."),
-        Binding("k", "scroll_text(-1)", "Text up", group=TEXT, key_display="k", tooltip="Scroll the page's text up."),
-        Binding("x", "explore", "Explore", tooltip="Open this page's board full screen; closing it comes back here."),
-        Binding("escape", "close", "Close", tooltip="Close the lesson and go back (or quit, when it is the only screen: in a served class, the tab's session ends)."),
-        Binding("f", "follow", "Follow", tooltip="Explore on your own, or follow the teacher's page again."),
-        Binding("a", "ask_class", "Ask the class",
-                tooltip="Pose the quiz's question about this board's state to every following tab."),
-        Binding("c", "class_board", "Class", tooltip="The class board: names, pages, quiz scores, best tables."),
-    ]
+    BINDINGS = LESSON_KEYS
 
     def __init__(self, pages: list[Page], *, start: int = 0, materials: Materials | None = None, clock=None) -> None:
         super().__init__()
@@ -335,6 +340,8 @@ class LessonScreen(TaxiScreen):
             return self.seat is not None and not self.seat.teacher
         if action in TEACHER_KEYS:
             return self.presenting
+        if action == "close":
+            return self.seat is None or self.stacked
         if action == "page":
             return not self.following and 0 <= self.index + int(parameters[0]) < len(self.pages)
         if action == "explore":
@@ -343,6 +350,8 @@ class LessonScreen(TaxiScreen):
         return True
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
+        if action == "close":
+            return "In a class, escape keeps this tab: q quits it (and ends its session)."
         if action == "page":
             if self.following:
                 return "You follow the teacher's page: f explores on your own."

@@ -200,3 +200,23 @@ async def test_a_followers_poll_reads_no_row_until_another_tab_writes(make_app, 
         await wait_for(pilot, lambda: screen.index == 1, "the page the presenter turned to")
         assert any(s.startswith("SELECT") for s in statements)
         bar.db.db.set_trace_callback(None)
+
+
+
+async def test_escape_keeps_a_class_tab_and_says_that_q_quits(make_app, optimal_qtable, seated, monkeypatch):
+    # The lesson is a served tab's only screen: escape (pressed to close a question, twice) ended it.
+    monkeypatch.setattr(LessonScreen, "stacked", property(lambda self: False))
+    db, seat = seated
+    db.set_name(db.open_session("teacher"), "Teacher")
+    db.set_lead(0, {"env": {"id": ENV}, "seed": 0})
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        db.set_name(seat("student"), "Ana")
+        screen = LessonScreen(PAGES, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
+                              clock=FakeClock())
+        await app.push_screen(screen)
+        await wait_for(pilot, lambda: "Ana · following" in bar_text(screen), "the student's bar")
+        await pilot.press("escape")
+        await pilot.pause()
+        assert app.is_running and app.screen is screen
+        assert any("q quits" in n.message for n in app._notifications)
