@@ -4,6 +4,7 @@ of working off a backlog, and the ways out (q, escape) always get through."""
 from __future__ import annotations
 
 import time
+from collections import deque
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
@@ -16,6 +17,11 @@ if TYPE_CHECKING:
 
 #: A key that waited longer than this for its turn, with newer keys behind it, is dropped.
 STALE_KEY_SECONDS = 0.5
+#: Keys made this fast are a storm (a paste, a stuck key, a script), not typing: a held key repeats
+#: at 25 to 40 a second. In a storm a key may wait only :data:`STORM_STALE_SECONDS`: on a quiet
+#: machine a 560-key burst was worked through for most of a second before the help it ended with.
+STORM_KEYS, STORM_WINDOW = 30, 0.5
+STORM_STALE_SECONDS = 0.2
 #: Keys never dropped, however late: the ways out.
 NEVER_DROPPED = frozenset({"q", "escape", "ctrl+c", "ctrl+q"})
 #: A span of kept keys ends by itself this long after it began: a screen that never draws (one
@@ -57,6 +63,8 @@ class KeyStormFilter:
         self.dropped = 0
         #: [start, end] spans: keys made within one are kept, however late (see :meth:`hold`).
         self.spans: list[list[float]] = []
+        #: When the last :data:`STORM_KEYS` keys were made.
+        self._recent: deque[float] = deque(maxlen=STORM_KEYS)
 
     def hold(self, since: float | None = None) -> Callable[[], None]:
         """Keep the keys made from ``since`` (now, by default) until the returned callable is called
@@ -91,6 +99,12 @@ class KeyStormFilter:
     def posted(self, key: events.Key) -> None:
         """Note ``key`` as it is posted (on the driver's thread)."""
         self.newest = max(self.newest, key.time)
+        self._recent.append(key.time)
+
+    def storming(self) -> bool:
+        """Whether the last :data:`STORM_KEYS` keys were made within :data:`STORM_WINDOW` seconds."""
+        recent = tuple(self._recent)  # appended to on the driver's thread
+        return len(recent) == STORM_KEYS and recent[-1] - recent[0] < STORM_WINDOW
 
     def drops(self, key: events.Key) -> bool:
         """Whether ``key``, whose turn has come, is stale (and counted as dropped).
@@ -103,7 +117,8 @@ class KeyStormFilter:
             return False
         if self.kept(key):
             return False
-        if self.newest > key.time and self.clock() - key.time > self.stale_seconds:
+        stale = min(self.stale_seconds, STORM_STALE_SECONDS) if self.storming() else self.stale_seconds
+        if self.newest > key.time and self.clock() - key.time > stale:
             self.dropped += 1
             return True
         return False

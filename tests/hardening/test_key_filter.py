@@ -12,6 +12,8 @@ from taxi_tui.key_filter import (
     KEEP_AT_MOST,
     NEVER_DROPPED,
     STALE_KEY_SECONDS,
+    STORM_KEYS,
+    STORM_STALE_SECONDS,
     KeyStormFilter,
     message_clock,
 )
@@ -134,3 +136,19 @@ def test_keys_are_kept_from_a_screen_s_request_until_it_is_drawn_and_never_for_l
     keys.posted(later)
     clock.now = later.time + 1
     assert keys.drops(late)
+
+
+def test_in_a_storm_a_key_waits_less_before_it_goes_and_typing_keeps_the_longer_wait():
+    clock = FakeClock()
+    typed, stormed = KeyStormFilter(clock), KeyStormFilter(clock)
+    typing = [key("right", 100.0 + n / 20) for n in range(STORM_KEYS)]  # 20 a second: a held key
+    storm = [key("right", 100.0 + n / 1000) for n in range(STORM_KEYS)]  # a paste
+    for keys, made in ((typed, typing), (stormed, storm)):
+        for k in made:
+            keys.posted(k)
+    assert stormed.storming() and not typed.storming()
+    clock.now = 100.0 + STORM_STALE_SECONDS + 0.01
+    assert stormed.drops(storm[0])
+    assert not typed.drops(typing[0])  # waited less than STALE_KEY_SECONDS
+    clock.now = 100.0 + STALE_KEY_SECONDS + 0.01
+    assert typed.drops(typing[0])
