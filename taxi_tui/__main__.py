@@ -14,5 +14,14 @@ def main(argv: list[str] | None = None) -> int:
     return run(args)
 
 
+def entry() -> None:
+    """The console script and ``python -m taxi_tui``: :func:`main`, then the process ends without
+    the interpreter's teardown when nothing is left to wait for (see
+    :func:`~taxi_tui.exit_guard.exit_without_teardown`). Tests call :func:`main`."""
+    from taxi_tui.exit_guard import exit_without_teardown
+
+    exit_without_teardown(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -121,3 +121,27 @@ def lingering_threads(settle: float = SETTLE_SECONDS) -> bool:
         if thread.is_alive() and not thread.daemon and thread is not main:
             thread.join(max(0.0, deadline - time.monotonic()))
     return any(t.is_alive() and not t.daemon and t is not main for t in threading.enumerate())
+
+
+def exit_without_teardown(code: int) -> None:
+    """End the process once its command is done, without the interpreter's own teardown, when
+    nothing is left for it to wait for (no thread it would join, no child process of ours).
+
+    Freeing every object of Textual, numpy, gymnasium and numba took 0.4 s after a lesson's q, whose
+    app had ended in 0.22 s: twice the app's own time, and over the second under load. The exit
+    handlers (``atexit``, which flush and clean up) run first, and stdout and stderr are flushed.
+    With a thread or a child still running it is the ordinary exit, which waits for them.
+    """
+    import atexit
+
+    processes = sys.modules.get("multiprocessing")  # looked up: a command that started none has not loaded it
+    run_exit_handlers = getattr(atexit, "_run_exitfuncs", None)  # CPython's, which its own exit calls
+    if lingering_threads(0.0) or run_exit_handlers is None or (processes is not None and processes.active_children()):
+        sys.exit(code)
+    run_exit_handlers()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError, AttributeError):
+            pass
+    os._exit(code)

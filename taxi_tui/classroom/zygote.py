@@ -247,7 +247,11 @@ def main(argv: list[str]) -> int:
     # touching (and so copying) those pages in each child.
     gc.freeze()
     _send(channel, {"ready": os.getpid()})
-    return become(serve(channel))
+    code = become(serve(channel))  # in a child, once its app has ended
+    from taxi_tui.exit_guard import exit_without_teardown
+
+    exit_without_teardown(code)  # a tab closing spent 0.4 s of a core freeing what the fork shared
+    return code
 
 
 if __name__ == "__main__":
