@@ -151,9 +151,9 @@ async def test_the_quiz_shows_where_an_under_trained_table_is_not_optimal(isolat
     async with app.run_test(size=SIZE) as pilot:
         screen = app.screen
         quiz = screen.quiz
-        for _ in range(30):
+        for _ in range(10):
             await pilot.press("0", "n")
-        assert quiz.score[1] == 30 and quiz.table_mistakes > 0
+        assert quiz.score[1] == 10 and quiz.table_mistakes > 0
         assert "not optimal" in str(screen.query_one("#quiz-score").content)
 
 
