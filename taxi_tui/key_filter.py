@@ -103,7 +103,7 @@ class KeyStormFilter:
 
     def storming(self) -> bool:
         """Whether the last :data:`STORM_KEYS` keys were made within :data:`STORM_WINDOW` seconds."""
-        recent = tuple(self._recent)  # appended to on the driver's thread
+        recent = self._recent.copy()  # appended to on the driver's thread: copied at once, in C
         return len(recent) == STORM_KEYS and recent[-1] - recent[0] < STORM_WINDOW
 
     def drops(self, key: events.Key) -> bool:
