@@ -179,18 +179,23 @@ async def test_the_presenters_board_settings_reach_the_followers_not_a_student_o
         assert screen.session.config.rewards == {"illegal": -20.0} and screen.session.seed == 5
 
 
-async def test_a_followers_poll_reads_no_row_until_another_tab_writes(make_app, optimal_qtable, seated):
-    db, seat = seated
+async def ana_follows(app, pilot, db, seat, table) -> LessonScreen:
+    """A presenter on page 1, and this tab a student named Ana following them: the lesson, its bar drawn."""
     db.set_name(db.open_session("teacher"), "Teacher")
     db.set_lead(0, {"env": {"id": ENV}, "seed": 0})
+    db.set_name(seat("student"), "Ana")
+    screen = LessonScreen(PAGES, materials=Materials(table=table, comparison={}, hyper=[]), clock=FakeClock())
+    await app.push_screen(screen)
+    await wait_for(pilot, lambda: "Ana · following" in bar_text(screen), "the student's bar")
+    return screen
+
+
+async def test_a_followers_poll_reads_no_row_until_another_tab_writes(make_app, optimal_qtable, seated):
+    db, seat = seated
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
-        db.set_name(seat("student"), "Ana")
-        screen = LessonScreen(PAGES, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
-                              clock=FakeClock())
-        await app.push_screen(screen)
+        screen = await ana_follows(app, pilot, db, seat, optimal_qtable)
         bar = screen.query_one(ClassBar)
-        await wait_for(pilot, lambda: "Ana · following" in bar_text(screen), "the student's bar")
         await pilot.pause(0.3)
         statements = []
         bar.db.db.set_trace_callback(statements.append)
@@ -202,20 +207,13 @@ async def test_a_followers_poll_reads_no_row_until_another_tab_writes(make_app, 
         bar.db.db.set_trace_callback(None)
 
 
-
 async def test_escape_keeps_a_class_tab_and_says_that_q_quits(make_app, optimal_qtable, seated, monkeypatch):
     # The lesson is a served tab's only screen: escape (pressed to close a question, twice) ended it.
     monkeypatch.setattr(LessonScreen, "stacked", property(lambda self: False))
     db, seat = seated
-    db.set_name(db.open_session("teacher"), "Teacher")
-    db.set_lead(0, {"env": {"id": ENV}, "seed": 0})
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
-        db.set_name(seat("student"), "Ana")
-        screen = LessonScreen(PAGES, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
-                              clock=FakeClock())
-        await app.push_screen(screen)
-        await wait_for(pilot, lambda: "Ana · following" in bar_text(screen), "the student's bar")
+        screen = await ana_follows(app, pilot, db, seat, optimal_qtable)
         await pilot.press("escape")
         await pilot.pause()
         assert app.is_running and app.screen is screen
