@@ -11,7 +11,6 @@ and plays both sides together (its source steps the pair), the Q-agent's only sh
 
 from __future__ import annotations
 
-from rich.cells import cell_len
 from rich.table import Table
 from rich.text import Text
 from textual import on
@@ -32,6 +31,7 @@ from taxi_tui.widgets.board_sources import SideSource
 from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.panel import counted, signed
 from taxi_tui.widgets.taxi_grid import TaxiGrid
+from taxi_tui.widgets.wording import fitting
 
 #: Steps of a random episode shown before the rest of it is fast-forwarded.
 SHOWN_STEPS = 300
@@ -175,8 +175,3 @@ class CompareScreen(TaxiScreen):
             table.add_row(*row)
         return table
 
-
-def fitting(width: int, *wordings: str) -> str:
-    """The longest of ``wordings`` that fits in ``width`` cells (the last if none does; the first
-    before the layout, when ``width`` is 0)."""
-    return next((w for w in wordings if not width or cell_len(w) <= width), wordings[-1])

@@ -18,7 +18,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from rich.cells import cell_len
 from rich.text import Text
 from textual.message import Message
 from textual.widgets import Static
@@ -26,6 +25,7 @@ from textual.widgets import Static
 from taxi_tui.engine.teaching.class_db import Changes, Lead, Seat
 from taxi_tui.engine.teaching.page_settings import same_settings, settings_key
 from taxi_tui.messages import ScreenRequested
+from taxi_tui.widgets.wording import fitting
 
 #: Seconds between two looks at the class file.
 POLL_SECONDS = 0.1
@@ -190,8 +190,7 @@ class ClassBar(Static):
         """Say the longest of ``wordings`` that fits the line (the last, the shortest, if none does):
         at 80 columns the presenter's line was cut off in the middle of its keys."""
         self._wordings = wordings
-        room = self.content_size.width
-        text = next((w for w in wordings if not room or cell_len(w) <= room), wordings[-1])
+        text = fitting(self.content_size.width, *wordings)
         if text != self._said:
             self._said = text
             self.update(Text(text))
