@@ -47,14 +47,11 @@ def help_bindings(screen: Screen) -> list[tuple[Binding, str]]:
     return listed
 
 
-#: The keys every footer starts with: a footer cut short by a small terminal (the drive screen's, at
-#: 120 columns too) lost the two a newcomer looks for, and that lead to all the others.
-FOOTER_LEADS = ("help", "quit")
-
-
-def footer_lead(active: ActiveBinding) -> int:
-    action = active.binding.action.rpartition(".")[2]
-    return FOOTER_LEADS.index(action) if action in FOOTER_LEADS else len(FOOTER_LEADS)
+def footer_rank(active: ActiveBinding, first: tuple[str, ...]) -> int:
+    """Where a key stands in the footer: its action's place in ``first`` (an action named without
+    its arguments or its ``app.``), the rest after these in their own order."""
+    action = active.binding.action.partition("(")[0].rpartition(".")[2]
+    return first.index(action) if action in first else len(first)
 
 
 class TaxiScreen(Screen):
@@ -71,11 +68,15 @@ class TaxiScreen(Screen):
     #: Whether the screen has been the current one before.
     _resumed = False
 
+    #: The actions the footer starts with, in this order: a footer cut short by a small terminal (the
+    #: drive screen's, at 120 columns too) lost the two a newcomer looks for, that lead to all the others.
+    FOOTER_FIRST: tuple[str, ...] = ("help", "quit")
+
     @property
     def active_bindings(self) -> dict[str, ActiveBinding]:
-        # The footer's order (it shows them in this order); the rest keep theirs after help and quit.
+        # The footer shows them in this order.
         bindings = super().active_bindings
-        return dict(sorted(bindings.items(), key=lambda item: footer_lead(item[1])))
+        return dict(sorted(bindings.items(), key=lambda item: footer_rank(item[1], self.FOOTER_FIRST)))
 
     def on_screen_resume(self, event: events.ScreenResume) -> None:
         # Textual restyles every widget of a screen each time it becomes the current one, in case

@@ -25,7 +25,6 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.screen import ActiveBinding
 from textual.widgets import Button, Header, Static
 
 from taxi_tui.engine.errors import printable
@@ -54,19 +53,9 @@ EXPLORE = {**{kind: "drive" for kind in DRIVE_KINDS}, "learn": "learn", "map": "
 TEXT = Binding.Group("Text", compact=True)
 #: Lines one press of j or k scrolls the page's text: a few, so the reader keeps their place.
 TEXT_STEP = 4
-#: The order of the footer: help and quit (as on every screen), the presenter's keys, then the
-#: page's, then the board's.
-FOOTER_FIRST = ("help", "quit", "follow", "ask_class", "class_board", "page", "scroll_text", "explore", "advance",
-                "next_trip", "plot_next", "pickup", "dropoff")
 #: The keys of a lesson served to a class: the students' and the presenter's.
 STUDENT_KEYS = ("follow",)
 TEACHER_KEYS = ("ask_class", "class_board")
-
-
-def footer_rank(active: ActiveBinding) -> int:
-    """Where a key stands in the lesson's footer (the rest keep their order after these)."""
-    action = active.binding.action.partition("(")[0]
-    return FOOTER_FIRST.index(action) if action in FOOTER_FIRST else len(FOOTER_FIRST)
 
 
 #: The lesson's keys (the board's own come from its Board).
@@ -103,6 +92,10 @@ class LessonScreen(TaxiScreen):
     """
 
     BINDINGS = LESSON_KEYS
+    #: The order of the footer: help and quit (as on every screen), the presenter's keys (they lead
+    #: it though the board has focus), then the page's, then the board's.
+    FOOTER_FIRST = ("help", "quit", "follow", "ask_class", "class_board", "page", "scroll_text", "explore",
+                    "advance", "next_trip", "plot_next", "pickup", "dropoff")
 
     def __init__(self, pages: list[Page], *, start: int = 0, materials: Materials | None = None, clock=None) -> None:
         super().__init__()
@@ -117,12 +110,6 @@ class LessonScreen(TaxiScreen):
         # of its time in such walks).
         self._bar: ClassBar | None = None
         self._deck: LessonDeck | None = None
-
-    @property
-    def active_bindings(self) -> dict[str, ActiveBinding]:
-        # The presenter's keys lead the footer (a small terminal cuts it short), though the board has focus.
-        bindings = super().active_bindings
-        return dict(sorted(bindings.items(), key=lambda item: footer_rank(item[1])))
 
     # Pages.
     @property
