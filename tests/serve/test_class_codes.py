@@ -34,6 +34,10 @@ async def test_the_teacher_code_makes_the_presenter_and_only_it(classroom):
             assert response.status == 200  # and the cookie it sets makes this browser's tabs the presenter's
         teacher = await http.ws_connect(room.ws_url())
         wait_until(lambda: len(room.app_processes()) == 2, 30, "the presenter's app")
+        # A child of the fork server is listed from its fork; /proc shows its own environment a
+        # moment later, once it has taken the tab's.
+        wait_until(lambda: all(DB_ENV_VAR in environment(pid) for pid in room.app_processes()), 15,
+                   "the apps' own environments")
         for pid in room.app_processes():
             env = environment(pid)
             assert "TAXI_TUI_TEACHER_CODE" not in env and "TAXI_TUI_CODE" not in env
