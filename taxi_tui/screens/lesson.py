@@ -13,7 +13,7 @@ follows again), and the presenter asks the class the quiz's question about the b
 opens the class board (``c``).
 
 The screen is a composition: a :class:`~taxi_tui.widgets.lesson_deck.LessonDeck` of page texts beside
-a ``ContentSwitcher`` of live pages, each page with its own Board
+a switcher of live pages, each page with its own Board
 (:class:`~taxi_tui.widgets.lesson_page.LivePage`); the screen turns the pages and opens them full screen.
 """
 

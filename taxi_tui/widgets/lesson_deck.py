@@ -1,4 +1,4 @@
-"""The lesson's body: a deck of page texts beside a ``ContentSwitcher`` of their live sides.
+"""The lesson's body: a deck of page texts beside a switcher of their live sides.
 
 Each page's text and live side are mounted the first time it is shown (or, in the background, just
 before) and kept, so turning back to a page shows it at once, as it was; the page built beforehand
@@ -20,9 +20,11 @@ from textual import work
 from textual.app import ComposeResult
 from textual.containers import Horizontal, VerticalScroll
 from textual.css.query import NoMatches
+from textual.css.scalar import Scalar, ScalarOffset, Unit
 from textual.message import Message
+from textual.reactive import Reactive
 from textual.timer import Timer
-from textual.widget import MountError
+from textual.widget import MountError, Widget
 from textual.widgets import ContentSwitcher, Markdown
 from textual.worker import Worker, WorkerState, get_current_worker
 
@@ -41,6 +43,7 @@ PREBUILD_SPREAD = 2.0
 #: The layer a page built beforehand waits in, off the screen (see :meth:`LessonDeck._stage`), and
 #: the seconds after which its lines are drawn ahead (once it is laid out: a few frames).
 STAGED_LAYER = "staged"
+STAGED_OFFSET = ScalarOffset(Scalar(0, Unit.CELLS, Unit.WIDTH), Scalar.parse("100%", Unit.HEIGHT))
 DRAW_STAGED_AFTER = 1.0
 #: What the materials hold, and the pages that wait for each.
 MATERIAL_KINDS = ("train", "compare", "hyper")
@@ -55,6 +58,26 @@ def class_materials() -> MaterialsCache | None:
     """Where a served class keeps the lesson's materials (beside its class file), or None: not in one."""
     seat = class_seat()
     return None if seat is None else MaterialsCache(seat.db.path.parent)
+
+
+class PageSwitcher(ContentSwitcher):
+    """A ``ContentSwitcher`` that does not draw itself again when it turns: the page it shows and the
+    one it hides are laid out and drawn as they change, and its own lines (blank, behind them) stay
+    as they were. Drawing them again, with the staged page's (see :func:`move`), took a follower's
+    turn from 23 ms of CPU to 30."""
+
+    current: Reactive[str | None] = Reactive(None, init=False, repaint=False)
+
+
+def move(widget: Widget, layer: str | None, offset: ScalarOffset | None) -> None:
+    """Put ``widget`` in ``layer`` at ``offset`` (None: as its styles say), laid out again but not
+    drawn again: where a widget is does not change its lines (Textual's style properties mark a
+    widget to be drawn again whatever changed, and a staged page's lines were drawn ahead)."""
+    changed = False
+    for rule, value in (("layer", layer), ("offset", offset)):
+        changed |= widget.styles.clear_rule(rule) if value is None else widget.styles.set_rule(rule, value)
+    if changed:
+        widget.refresh(layout=True, repaint=False)
 
 
 class LessonDeck(Horizontal):
@@ -127,8 +150,8 @@ class LessonDeck(Horizontal):
         self.freeze_built = False
 
     def compose(self) -> ComposeResult:
-        yield ContentSwitcher(id="lesson-texts")
-        yield ContentSwitcher(id="live")
+        yield PageSwitcher(id="lesson-texts")
+        yield PageSwitcher(id="live")
 
     def on_mount(self) -> None:
         self._fit()
@@ -248,8 +271,7 @@ class LessonDeck(Horizontal):
         self._staged = index if staged else None
         text, live = self.query_one(f"#text-{index}"), self.live(index)
         for widget in (text, live):
-            widget.styles.layer = STAGED_LAYER if staged else None
-            widget.styles.offset = (0, "100%") if staged else None
+            move(widget, STAGED_LAYER if staged else None, STAGED_OFFSET if staged else None)
         text.can_focus_children = not staged
         live.staged = staged
 

@@ -185,7 +185,9 @@ class LivePage(Vertical):
         if board is None:
             self.focus()
             return
-        board.focus()
+        # Focused now, not after the next frame as ``focus()`` does: the turn's frame shows the
+        # page with its keys, where the focus coming later cost a second frame and a second footer.
+        self.screen.set_focus(board, scroll_visible=False)
         self.show()
         if self.page.live in AGENT_KINDS:
             board.playing = board.source.can_play()

@@ -97,3 +97,25 @@ async def test_nothing_is_built_ahead_while_a_screen_is_over_the_lesson(make_app
         assert deck.live(1) is None
         app.pop_screen()
         await wait_for(pilot, lambda: deck.live(1) is not None, "the next page built once the lesson is back")
+
+
+async def test_the_turn_draws_no_line_of_the_staged_page_nor_of_the_switchers_again(make_app, optimal_qtable,
+                                                                                  staging):
+    # Moving the staged page into place is a change of where, not of what: Textual's style setters
+    # had every line of the page (and of both switchers, as their page changed) drawn again.
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        screen, staged, _ = await show_staged(app, pilot, optimal_qtable)
+        await pilot.pause(0.2)
+        deck = screen._deck
+        watched = [deck.query_one("#live"), deck.query_one("#lesson-texts"), staged, deck.query_one("#text-1")]
+        drawn = []
+        for widget in watched:
+            def counted(y, widget=widget, inner=widget.render_line):
+                drawn.append(widget)
+                return inner(y)
+            widget.render_line = counted
+        await pilot.press("pagedown")
+        await wait_for(pilot, lambda: screen.index == 1 and app.screen.focused is staged.board, "the turn")
+        await pilot.pause(0.2)
+        assert drawn == [], {w.id for w in drawn}
