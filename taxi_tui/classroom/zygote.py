@@ -53,7 +53,8 @@ class Request:
 
 
 def preload(command: str) -> None:
-    """Import what a tab's app imports on its way to its first frame (its lazy imports too)."""
+    """Import what a tab's app imports on its way to its first frame (its lazy imports too), and
+    compute what each tab of a lesson would compute alike."""
     import importlib
     import pkgutil
 
@@ -69,6 +70,13 @@ def preload(command: str) -> None:
     from taxi_tui.cli.parser import build_parser
 
     build_parser(command)
+    if command == "lesson":
+        from taxi_tui.engine.rl.envs import EnvConfig
+        from taxi_tui.engine.teaching.lesson import optimum_table
+
+        # Every tab of a class computed the same exact optimum (33 ms) for the pages that show it:
+        # computed here, each child has it from the fork.
+        optimum_table(EnvConfig())
 
 
 def serve(channel: socket.socket) -> Request:

@@ -139,6 +139,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             keyed += [g for g in got if g is not None]
             unanswered += sum(g is None for g in got)
         reached: list[float] = []
+        by_page: dict[int, list[float]] = {}
         missed = 0
         for page in range(2, 2 + PAGES):
             for tab in tabs:
@@ -146,6 +147,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             await presenter.send_key(PAGE_DOWN)
             times = await _all_until(tabs, f"Page {page} of".encode(), REACH_TIMEOUT)
             reached += [t for t in times if t is not None]
+            by_page[page] = [t for t in times if t is not None]
             missed += sum(t is None for t in times)
             await asyncio.gather(*(_read_for(tab, TURN_GAP) for tab in tabs))
         reading.cancel()
@@ -159,6 +161,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             "pages": PAGES, "reached": len(reached), "never_reached": missed,
             "reach_median_ms": 1000 * statistics.median(reached) if reached else None,
             "reach_max_ms": 1000 * max(reached) if reached else None,
+            "reach_by_page_ms": {page: (1000 * statistics.median(t), 1000 * max(t)) for page, t in by_page.items() if t},
             "keys": len(keyed), "keys_unanswered": unanswered,
             "own_pace_median_ms": 1000 * statistics.median(keyed) if keyed else None,
             "own_pace_p95_ms": 1000 * percentile(keyed, 0.95) if keyed else None}
@@ -207,6 +210,9 @@ def format_presenter(data: dict) -> list[str]:
                      + f"; a page reached them in {figures}"
                      + (f"; {run['never_reached']} never within {REACH_TIMEOUT:g} s" if run["never_reached"] else "")
                      + (f"; {run['tabs_closed']} tabs closed by the server" if run["tabs_closed"] else ""))
+        if run.get("reach_by_page_ms"):
+            lines.append(f"{'':>5} page by page, median (max): " + ", ".join(
+                f"{page} {median:.0f} ({top:.0f}) ms" for page, (median, top) in run["reach_by_page_ms"].items()))
         if run.get("own_pace_p95_ms") is not None:
             lines.append(f"{'':>5} their keys at the class's own pace, on the first page: key to frame median "
                          f"{run['own_pace_median_ms']:.0f} ms, p95 {run['own_pace_p95_ms']:.0f} ms "

@@ -12,6 +12,21 @@ MAX_TICKS_PER_SECOND = 60
 #: few a second well, and one machine draws every tab of a class. An agent's page played at 60
 #: frames a second took 0.6 s of CPU a second per tab: sixty tabs wanted thirty cores.
 SERVED_TICKS_PER_SECOND = 15
+#: In a class, the students' tabs together may spend this many cores playing an agent's page, so
+#: that the presenter's next page still reaches them at once; a tick of the lesson's random agent
+#: costs about ``TICK_SECONDS`` of CPU, its frame included (at 120x40). Sixty tabs at 15 ticks a
+#: second wanted ten cores of the two, and the page after the random agent's reached them in 11 s.
+#: The presenter's tab keeps the served rate: the projector shows it.
+CLASS_PLAY_CORES = 0.6
+TICK_SECONDS = 0.011
+#: The fewest ticks a student's tab plays (each then takes a second's steps).
+CLASS_MIN_TICKS = 1.0
+
+
+def class_ticks_per_second(students: int) -> float:
+    """The ticks a second a student's tab plays, in a class of ``students`` on this machine."""
+    share = CLASS_PLAY_CORES / (max(1, students) * TICK_SECONDS)
+    return max(CLASS_MIN_TICKS, min(float(SERVED_TICKS_PER_SECOND), share))
 
 
 class Pacer:

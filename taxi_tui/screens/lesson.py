@@ -56,6 +56,10 @@ TEXT_STEP = 4
 #: The keys of a lesson served to a class: the students' and the presenter's.
 STUDENT_KEYS = ("follow",)
 TEACHER_KEYS = ("ask_class", "class_board")
+#: Seconds after a turn that a student's footer is rebuilt for keys it has never held, and how far
+#: apart the tabs' rebuilds are spread: before the next page is built, after the turn is drawn.
+FOOTER_IN_CLASS = 1.0
+FOOTER_SPREAD = 1.0
 
 
 #: The lesson's keys (the board's own come from its Board).
@@ -148,12 +152,15 @@ class LessonScreen(TaxiScreen):
             self._bar = ClassBar(self.seat, settings=self.page_settings)
             yield self._bar
         self._deck = LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
+        footer_later = None
         if self.seat is not None and not self.seat.teacher:
             # Each tab of the class a little apart (by its seat: no randomness), after the turn is drawn.
-            self._deck.prebuild_after = PREBUILD_IN_CLASS + PREBUILD_SPREAD * (self.seat.session % 8) / 8
+            apart = (self.seat.session % 8) / 8
+            self._deck.prebuild_after = PREBUILD_IN_CLASS + PREBUILD_SPREAD * apart
             self._deck.freeze_built = True
+            footer_later = FOOTER_IN_CLASS + FOOTER_SPREAD * apart
         yield self._deck
-        yield KeyFooter(compact=True)
+        yield KeyFooter(compact=True, rebuild_after=footer_later)
 
     async def on_mount(self) -> None:
         self.title = "taxi-tui: lesson"

@@ -230,13 +230,19 @@ class Board(MapAndEditor, Widget, can_focus=True):
             self._pacer = Pacer(self.speed, self.clock(), ticks)
             self._timer = self.set_interval(1 / ticks, self.tick)
 
-    def _max_ticks(self) -> int:
+    def _max_ticks(self) -> float:
         return getattr(self.app, "max_ticks_per_second", MAX_TICKS_PER_SECOND)
 
     def tick(self) -> None:
         """One timer tick: the steps due by the clock, then playback stops if nothing is left."""
         if not self.playing or self._pacer is None:
             return
+        ticks = min(self.speed, self._max_ticks())
+        if self._pacer.ticks_per_second != ticks and self._timer is not None:
+            # The app's rate changed (a class grew or shrank): the same clock, ticking at the new rate.
+            self._pacer.ticks_per_second = ticks
+            self._timer.stop()
+            self._timer = self.set_interval(1 / ticks, self.tick)
         due = self._pacer.due(self.clock())
         taken = self.play(due) if due else 0
         self._pacer.took(taken)

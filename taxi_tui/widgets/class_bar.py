@@ -22,6 +22,7 @@ from rich.text import Text
 from textual.message import Message
 from textual.widgets import Static
 
+from taxi_tui.engine.pacer import class_ticks_per_second
 from taxi_tui.engine.teaching.class_db import Changes, Lead, Seat
 from taxi_tui.engine.teaching.page_settings import same_settings, settings_key
 from taxi_tui.messages import ScreenRequested
@@ -162,6 +163,8 @@ class ClassBar(Static):
                       f"Presenter · {students} · {following} following{asked}")
             return
         named = self.db.name(self.seat.session)
+        # Every student's tab shares the machine: an agent's page plays at the class's share of it.
+        self.app.max_ticks_per_second = class_ticks_per_second(self.db.students())
         if self.following and lead is not None:
             if lead.page != self.page or self._followed != (lead.page, settings_key(lead.settings)):
                 self._follow(lead)

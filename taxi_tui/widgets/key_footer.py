@@ -30,6 +30,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.reactive import Reactive
 from textual.screen import Screen
+from textual.timer import Timer
 from textual.widget import Widget
 from textual.widgets import Footer
 
@@ -107,10 +108,16 @@ class KeyFooter(Footer):
     #: Whether a rebuild is on its way (it reads the bindings as they are then).
     _rebuilding = False
 
-    def __init__(self, *args, **kwargs) -> None:
+    def __init__(self, *args, rebuild_after: float | None = None, **kwargs) -> None:
+        """``rebuild_after``: seconds a rebuild waits, the keys it lacks left out meanwhile (None: at
+        once). A student's tab in a class: the class turns to a page with keys no footer holds yet,
+        and sixty footers rebuilt at once doubled what the turn cost each tab (a second layout),
+        holding the page back from the last tabs by seconds."""
         super().__init__(*args, **kwargs)
         #: Keys removed for a lit or dimmed one, until they are gone.
         self._leaving: WeakSet[Widget] = WeakSet()
+        self.rebuild_after = rebuild_after
+        self._later: Timer | None = None
 
     def compose(self) -> ComposeResult:
         self._rebuilding = False
@@ -121,19 +128,22 @@ class KeyFooter(Footer):
                 widget.add_class("-compact", update=False)
             yield widget
 
-    def _show_in_place(self, items: list[tuple[KeySpec, ...]]) -> bool:
-        """Show ``items`` with the widgets built, if these hold them all, in order; else False."""
+    def _show_in_place(self, items: list[tuple[KeySpec, ...]], partial: bool = False) -> bool:
+        """Show ``items`` with the widgets built, if these hold them all, in order; else False (or,
+        ``partial``, show those they hold, in order, and True)."""
         built = built_items(self, self._leaving)
         idents = [tuple(ident_of(key) for key in keys) for _, keys in built]
         places, at = {}, 0
         for item in items:
             ident = tuple(spec.ident for spec in item)
             try:
-                at = idents.index(ident, at)
+                found = idents.index(ident, at)
             except ValueError:
+                if partial:
+                    continue
                 return False
-            places[at] = item
-            at += 1
+            places[found] = item
+            at = found + 1
         for i, (widgets, keys) in enumerate(built):
             for widget in widgets:
                 if widget.display != (i in places):
@@ -144,6 +154,10 @@ class KeyFooter(Footer):
                 elif (key.tooltip or "") != spec.tooltip:
                     key.tooltip = spec.tooltip or None
         return True
+
+    def _rebuild_later(self) -> None:
+        self._later = None
+        self.bindings_changed(self.screen, now=True)
 
     def _relight(self, key: Widget, spec: KeySpec) -> None:
         """Put a key dimmed or lit as ``spec`` says in place of ``key``: a key is told whether it is
@@ -157,15 +171,22 @@ class KeyFooter(Footer):
         self._leaving.add(key)
         key.remove()
 
-    def bindings_changed(self, screen: Screen) -> None:
+    def bindings_changed(self, screen: Screen, now: bool = False) -> None:
         if not (self.is_attached and screen is self.screen):
             return
         if not screen.app.app_focus and self._shown:
             return  # as Textual's: an app without focus keeps the keys it shows
         if self._rebuilding:
             return  # a second rebuild would only replace the keys the first one builds
-        if self._shown and self._show_in_place(footer_items(self, screen)):
-            return
+        if self._shown:
+            items = footer_items(self, screen)
+            if self._show_in_place(items):
+                return
+            if self.rebuild_after is not None and not now:
+                self._show_in_place(items, partial=True)
+                if self._later is None:
+                    self._later = self.set_timer(self.rebuild_after, self._rebuild_later)
+                return
         self._shown = self._rebuilding = True
         super().bindings_changed(screen)
         if not screen.app.app_focus:

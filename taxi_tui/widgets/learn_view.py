@@ -121,8 +121,11 @@ class LearnView(Widget):
     frame: reactive[LearnFrame | None] = reactive(None, always_update=True, repaint=False)
 
     def __init__(self, env: gym.Env, frame: LearnFrame | None = None, *, optimum: float | None = None,
-                 updates_shown: int = 4, algorithm: str = DEFAULT_ALGORITHM, **kwargs) -> None:
+                 updates_shown: int = 4, algorithm: str = DEFAULT_ALGORITHM, width: int | None = None,
+                 **kwargs) -> None:
+        """``width``: the columns the view will have, if known (else the terminal's), to start in its layout."""
         super().__init__(**kwargs)
+        self.expected_width = width
         self.env = env
         self.family = family_of(env.spec.id if env.spec else "")
         self.names = action_names(env)
@@ -133,8 +136,14 @@ class LearnView(Widget):
 
     def compose(self) -> ComposeResult:
         position = self.frame.position if self.frame is not None else None
-        with Vertical(id="learn-left"):
-            yield TaxiGrid(GridMap.from_env(self.env), position, id="grid")
+        grid = GridMap.from_env(self.env)
+        left = Vertical(id="learn-left")
+        # The layout chosen before the children exist (on_resize corrects it), so they are styled
+        # once, in it: chosen once the view had its size, it restyled all of it, a quarter of what
+        # building a lesson's page of learning cost each tab of a class.
+        self._fit(left, self.expected_width or self.app.size.width, minimum_size(grid).width, update=False)
+        with left:
+            yield TaxiGrid(grid, position, id="grid")
             yield GridLegend(self.family, id="legend")
             yield MapLegend(id="map-legend")
         with VerticalScroll(id="learn-right", can_focus=False):
@@ -148,12 +157,14 @@ class LearnView(Widget):
         self._show(self.frame)
 
     def on_resize(self) -> None:
-        self.set_class(self.size.width < 80 + self.GRID_ROOM, "-narrow")
+        self._fit(self.query_one("#learn-left"), self.size.width, minimum_size(self.query_one(TaxiGrid).grid).width)
+
+    def _fit(self, left: Widget, width: int, need: int, update: bool = True) -> None:
+        self.set_class(width < 80 + self.GRID_ROOM, "-narrow", update=update)
         # A wide grid (the cliff's 12 columns, an 8 x 8 lake) takes the columns it needs from the panels.
-        need = minimum_size(self.query_one(TaxiGrid).grid).width
-        wide = self.size.width - self.PANELS_WIDTH < need
-        self.set_class(wide, "-wide-grid")
-        self.query_one("#learn-left").styles.min_width = need if wide else None
+        wide = width - self.PANELS_WIDTH < need
+        self.set_class(wide, "-wide-grid", update=update)
+        left.styles.min_width = need if wide else None
 
     @property
     def showing_code(self) -> bool:

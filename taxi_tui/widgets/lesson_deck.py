@@ -38,7 +38,7 @@ PREBUILD_AFTER = 0.6
 #: The same for a student's tab in a class, and how far the tabs' builds are spread after it: the
 #: whole class turns at once, and sixty tabs building the next page 0.6 s after showing this one
 #: took the machine from the tabs still drawing it. A presenter talks longer than this on a page.
-PREBUILD_IN_CLASS = 3.0
+PREBUILD_IN_CLASS = 2.0
 PREBUILD_SPREAD = 2.0
 #: The layer a page built beforehand waits in, off the screen (see :meth:`LessonDeck._stage`), and
 #: the seconds after which its lines are drawn ahead (once it is laid out: a few frames).

@@ -158,7 +158,9 @@ class LivePage(Vertical):
     def _view(self) -> Dashboard | LearnView:
         session = self.session
         if isinstance(session, LearnSession):
+            # As wide as the page shown beside it (this one is not laid out yet).
             return LearnView(session.env, LearnFrame.of(session), optimum=optimum_return(session.config.env),
+                             width=self.parent.size.width or None,
                              algorithm=session.config.algorithm, updates_shown=1 if self.small else 4,
                              classes="lesson-board")
         return Dashboard(session.env, BoardFrame.of_drive(self.session), classes="lesson-board")

@@ -90,3 +90,16 @@ async def test_an_app_that_ends_with_an_error_says_why_and_without_the_zygote_ta
                 with contextlib.suppress(ProcessLookupError, PermissionError):
                     os.killpg(started.pid, signal.SIGKILL)
         await zygote.close()
+
+
+def test_a_lessons_zygote_computes_the_optimum_its_tabs_all_need_once():
+    # Each tab of a class computed the same exact optimum for the pages that show it.
+    from taxi_tui.classroom.zygote import preload
+    from taxi_tui.engine.rl.envs import EnvConfig
+    from taxi_tui.engine.teaching.lesson import optimum_table
+
+    optimum_table.cache_clear()
+    preload("lesson")
+    hits = optimum_table.cache_info().hits
+    optimum_table(EnvConfig())
+    assert optimum_table.cache_info().hits == hits + 1

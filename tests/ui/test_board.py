@@ -142,3 +142,21 @@ async def test_a_served_app_plays_in_fewer_bigger_ticks(monkeypatch):
         app.clock.advance(1.0)
         board.tick()
         assert app.session.episode.tally.timesteps == 4 * math.ceil(250 / SERVED_TICKS_PER_SECOND)  # a tick's burst
+
+
+async def test_a_playing_board_takes_the_apps_new_rate_at_its_next_tick_on_the_same_clock():
+    # A class grew while its tabs played an agent's page: they play at the class's share at once.
+    app = board_app()
+    app.max_ticks_per_second = SERVED_TICKS_PER_SECOND
+    async with app.run_test():
+        board = app.query_one(Board)
+        board.speed = 30
+        board.playing = True
+        for _ in range(5):
+            app.clock.advance(0.1)
+            board.tick()
+        assert app.session.episode.tally.timesteps == 15
+        app.max_ticks_per_second = 2
+        app.clock.advance(0.5)
+        board.tick()
+        assert board.steps_per_tick() == 15 and app.session.episode.tally.timesteps == 30  # no step lost

@@ -57,3 +57,27 @@ async def test_the_line_fits_itself_again_when_the_window_is_resized(tmp_path):
         await pilot.resize_terminal(60, 10)
         await pilot.pause(0.3)  # three polls
         assert str(bar.render()) == "Presenter · 0 students · 0 following · a: ask  c: class"
+
+
+async def test_a_students_tab_plays_at_the_class_share_and_the_presenters_at_its_own(tmp_path):
+    from taxi_tui.engine.pacer import class_ticks_per_second
+
+    db = ClassDB.in_folder(tmp_path)
+    teacher = db.open_session("teacher")
+    db.set_name(teacher, "Teacher")
+    db.set_lead(0, {"env": {"id": "Taxi-v4"}, "seed": 0})
+    students = [db.open_session("student") for _ in range(30)]
+    db.set_name(students[0], "Ana")
+    for role, session in (("student", students[0]), ("teacher", teacher)):
+        app = BarApp(Seat(db, session, role))
+        app.max_ticks_per_second = 15
+        async with app.run_test(size=(120, 10)) as pilot:
+            await pilot.pause(0.2)
+            expected = class_ticks_per_second(30) if role == "student" else 15
+            assert app.max_ticks_per_second == expected < 15 or role == "teacher"
+            if role == "student":
+                server = ClassDB.in_folder(tmp_path)  # another process's writes, as the server's are
+                for student in students[10:]:
+                    server.close_session(student)
+                await wait_for(pilot, lambda: app.max_ticks_per_second == class_ticks_per_second(10),
+                               "the share of a class of ten")

@@ -135,3 +135,28 @@ async def test_the_footer_starts_with_help_and_quit(isolated_saves):
         await wait_for(pilot, lambda: footer_shows(footer), "the footer's keys")
         assert [action for action, _ in footer_shows(footer)[:2]] == ["help", "quit"]
         assert all(key.region.right <= footer.region.right for key in footer.query("FooterKey")[:2])
+
+
+async def test_a_footer_told_to_wait_shows_the_keys_it_holds_and_rebuilds_for_new_ones_later(isolated_saves,
+                                                                                             monkeypatch):
+    # A student's tab: sixty footers rebuilt in the moment of a turn doubled what it cost each tab.
+    app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=isolated_saves))
+    async with app.run_test(size=SIZE) as pilot:
+        footer = app.screen.query_one(KeyFooter)
+        await wait_for(pilot, lambda: list(footer.children), "the footer's keys")
+        footer.rebuild_after = 0.5
+        rebuilt = []
+        recompose = KeyFooter.recompose
+
+        async def counted(self):
+            rebuilt.append(self)
+            return await recompose(self)
+
+        monkeypatch.setattr(KeyFooter, "recompose", counted)
+        await pilot.press("v")  # the map's keys, which the footer has never held
+        await pilot.pause()
+        shown, wanted = footer_shows(footer), keys_to_show(app.screen)
+        assert rebuilt == [] and "map_passenger" in dict(wanted) and "map_passenger" not in dict(shown)
+        assert shown == [key for key in wanted if key in shown] and ("help", True) in shown  # the rest, in order
+        await wait_for(pilot, lambda: footer_shows(footer) == keys_to_show(app.screen), "the new keys")
+        assert len(rebuilt) == 1

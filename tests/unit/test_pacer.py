@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from taxi_tui.engine.pacer import SPEEDS, Pacer, faster, slower
+from taxi_tui.engine.pacer import (CLASS_MIN_TICKS, CLASS_PLAY_CORES, SERVED_TICKS_PER_SECOND, SPEEDS, TICK_SECONDS,
+                                   Pacer, class_ticks_per_second, faster, slower)
 
 
 def test_pacer_keeps_the_rate_and_catches_up_a_late_tick():
@@ -35,3 +36,12 @@ def test_speed_ladder_steps_and_stops_at_its_ends():
     assert faster(5) == 10 and slower(5) == 3
     assert faster(SPEEDS[-1]) == SPEEDS[-1] and slower(SPEEDS[0]) == SPEEDS[0]
     assert faster(7) == 10 and slower(7) == 5  # a speed between two rungs goes to the next one
+
+
+def test_a_class_of_students_shares_its_playing_ticks_and_never_stops():
+    # Sixty tabs at the served rate wanted ten cores of two, and the next page reached them in 11 s.
+    assert class_ticks_per_second(1) == class_ticks_per_second(0) == SERVED_TICKS_PER_SECOND
+    rates = [class_ticks_per_second(n) for n in (3, 10, 30, 60, 200)]
+    assert rates == sorted(rates, reverse=True) and rates[-1] == CLASS_MIN_TICKS
+    for students in (10, 30):
+        assert students * class_ticks_per_second(students) * TICK_SECONDS <= CLASS_PLAY_CORES + 1e-9

@@ -276,6 +276,11 @@ class ClassDB:
             "(SELECT session FROM answers WHERE question = ?) ORDER BY id", (question,))]
         return Tally(asked, tuple(counts), tuple(answered), tuple(waiting))
 
+    def students(self) -> int:
+        """How many students' tabs are connected."""
+        return self.db.execute(
+            "SELECT COUNT(*) FROM sessions WHERE role = 'student' AND connected = 1").fetchone()[0]
+
     def counts(self, question: int | None) -> tuple[int, int, int]:
         """(students connected, following the presenter's page, answered ``question``)."""
         lead = self.lead()
