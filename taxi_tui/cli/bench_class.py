@@ -34,8 +34,9 @@ from taxi_tui.probes.procfs import cpu_seconds, served_apps
 from taxi_tui.probes.tab_client import START_TIMEOUT, Client, free_port
 
 STUDENTS = (10, 30)
-#: Pages the presenter turns in a run.
-PAGES = 3
+#: Pages the presenter turns in a run: 1 to 6, the random agent's page (4, whose agent plays on
+#: every tab) and the page after it among them (reached last by seconds, at first).
+PAGES = 5
 #: Seconds the presenter stays on a page before the next (a presenter talks a while on each; the
 #: tabs build the next page meanwhile, as they do in a class).
 TURN_GAP = 8.0

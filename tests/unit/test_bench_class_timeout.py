@@ -46,3 +46,12 @@ def test_each_class_has_a_server_and_a_saves_folder_of_its_own(monkeypatch):
     monkeypatch.setattr(bench_class, "stop_server", lambda server: None)
     assert bench_class.measure_presenter((2, 3)) == {"runs": [{"students": 2}, {"students": 3}]}
     assert len({saves for saves, _ in classes}) == len({server for _, server in classes}) == 2
+
+
+def test_the_presenter_figures_say_each_page_apart():
+    # The page after the random agent's took seconds where the others took one: a median hid it.
+    run = {"students": 60, "presenter_drawn_s": 0.8, "materials_kept_s": 4.0, "all_drawn_s": 12.0,
+           "cpu_per_tab_s": 0.4, "reach_median_ms": 600.0, "reach_max_ms": 3900.0, "never_reached": 0,
+           "tabs_closed": 0, "reach_by_page_ms": {2: (560.0, 840.0), 5: (3600.0, 3900.0)}}
+    lines = bench_class.format_presenter({"runs": [run]})
+    assert lines[2] == "      page by page, median (max): 2 560 (840) ms, 5 3600 (3900) ms"
