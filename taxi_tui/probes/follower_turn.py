@@ -21,8 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-#: The pages the class bench turns (the lesson's 1 -> 2 -> 3 -> 4).
-TURNS = 3
+#: The pages the class bench turns (the lesson's 1 to 6).
+TURNS = 5
 #: Seconds without a frame after which the tab counts as quiet.
 QUIET = 0.4
 
