@@ -93,6 +93,19 @@ def keys_to_show(screen) -> list[tuple[str, bool]]:
     return list(firsts.items())
 
 
+def count_rebuilds(monkeypatch) -> list[KeyFooter]:
+    """The footers rebuilt from now on, one entry per rebuild."""
+    rebuilt = []
+    recompose = KeyFooter.recompose
+
+    async def counted(self):
+        rebuilt.append(self)
+        return await recompose(self)
+
+    monkeypatch.setattr(KeyFooter, "recompose", counted)
+    return rebuilt
+
+
 async def test_a_burst_of_binding_changes_rebuilds_the_footer_only_for_keys_it_never_showed(isolated_saves, monkeypatch):
     """v and e change which keys act on every press, a step lights Back and going back dims it:
     the footer was rebuilt for each (its ~25 widgets unmounted and mounted again), more than half
@@ -104,14 +117,7 @@ async def test_a_burst_of_binding_changes_rebuilds_the_footer_only_for_keys_it_n
         footer = app.screen.query_one(KeyFooter)
         await pilot.press("v")  # the map's keys join the rest: every key the burst below shows
         await pilot.pause()
-        rebuilt = []
-        recompose = KeyFooter.recompose
-
-        async def counted(self):
-            rebuilt.append(self)
-            return await recompose(self)
-
-        monkeypatch.setattr(KeyFooter, "recompose", counted)
+        rebuilt = count_rebuilds(monkeypatch)
         for key in "evevdb":  # keys hidden and shown again (e, v), lit and dimmed (d steps, b goes back)
             await pilot.press(key)
             await pilot.pause()
@@ -145,14 +151,7 @@ async def test_a_footer_told_to_wait_shows_the_keys_it_holds_and_rebuilds_for_ne
         footer = app.screen.query_one(KeyFooter)
         await wait_for(pilot, lambda: list(footer.children), "the footer's keys")
         footer.rebuild_after = 0.5
-        rebuilt = []
-        recompose = KeyFooter.recompose
-
-        async def counted(self):
-            rebuilt.append(self)
-            return await recompose(self)
-
-        monkeypatch.setattr(KeyFooter, "recompose", counted)
+        rebuilt = count_rebuilds(monkeypatch)
         await pilot.press("v")  # the map's keys, which the footer has never held
         await pilot.pause()
         shown, wanted = footer_shows(footer), keys_to_show(app.screen)
