@@ -115,6 +115,9 @@ COMPARISON_ROWS = (
 )
 #: The same measures, named for a narrow table: one line each, however narrow (the lesson at 80x24).
 SHORT_LABELS = ("reward/move", "{many}/ep", "steps/trip", "return ± std", "success")
+#: The label of the spread's own row, where the return and its spread take a row each (the lesson's
+#: table, 44 columns at 80x24: "-9,469.86 ± 8,774.22" in one cell wrapped).
+SHORT_SPREAD = ("return", "  ± std")
 
 
 def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
@@ -130,9 +133,10 @@ def optimum_cells(optimum: dict[str, Any]) -> dict[str | None, str]:
 
 
 def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | None,
-                    short: bool = False, family: str = "taxi") -> list[list[str]]:
+                    short: bool = False, family: str = "taxi", spread_row: bool = False) -> list[list[str]]:
     """The comparison table's rows: a measure, one cell per agent (evaluation JSON), the optimum;
-    ``short``: the measures' short names; ``family``: the env's, which names what its penalties are."""
+    ``short``: the measures' short names; ``family``: the env's, which names what its penalties are;
+    ``spread_row``: the return's spread in a row of its own (short names only)."""
     best = optimum_cells(optimum) if optimum else None
     names = penalty_names(family)
     rows = []
@@ -140,6 +144,10 @@ def comparison_rows(columns: list[dict[str, Any]], optimum: dict[str, Any] | Non
         if key == "mean_penalties" and names is None:
             continue
         label = (short_label if short else label).format(many=names[1] if names else "")
+        if key is None and short and spread_row:
+            rows.append([SHORT_SPREAD[0], *(f"{r['mean_return']:,.2f}" for r in columns), *([best[key]] if best else [])])
+            rows.append([SHORT_SPREAD[1], *(f"{r['std_return']:,.2f}" for r in columns), *(["-"] if best else [])])
+            continue
         if key is None:
             plus = "±" if short else "+-"
             cells = [f"{r['mean_return']:,.2f} {plus} {r['std_return']:,.2f}" for r in columns]

@@ -55,7 +55,7 @@ def comparison_table(figures: dict) -> Table:
     title = f"{figures['episodes']} episodes from seed {figures['seed']}, the same for both agents"
     table = FittingTable(title=title, title_justify="left", box=box.SIMPLE_HEAD, expand=True, pad_edge=False)
     rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
-                           family=family_of(figures["env"]["id"]))
+                           family=family_of(figures["env"]["id"]), spread_row=True)
     table.add_column("measure", no_wrap=True)
     for k, head in enumerate(("random", "Q-agent", "optimum"), start=1):
         # A narrow page wraps "-9,469.86 ± 8,774.22" at its spaces, never inside a number.

@@ -11,6 +11,17 @@ def speed_label(speed: float) -> str:
     return f"{speed:g} step/s" if speed == 1 else f"{speed:g} steps/s"
 
 
+def short_names(driver: str) -> list[str]:
+    """``driver``'s name, then shorter ones that say nearly as much (the longest first):
+    "epsilon-greedy agent, learning", "ε-greedy agent, learning", "ε-greedy, learning", "ε-greedy"."""
+    names = [driver]
+    shorter = driver.replace("epsilon-", "ε-")
+    for shorter in (shorter, shorter.replace(" agent", ""), shorter.replace(" agent", "").partition(",")[0]):
+        if shorter and shorter not in names:
+            names.append(shorter)
+    return names
+
+
 class StatusBar(Widget):
     """Feed it ``driver`` (a label), ``playing``, ``speed``, ``limit`` (0: none), ``seed`` and ``note``."""
 
@@ -42,12 +53,16 @@ class StatusBar(Widget):
         width = self.content_size.width
         parts = self._parts("  ·  ", "Time limit ")
         if width and sum(len(text) for text, _ in parts) > width:
-            # Narrow (80 columns): tighter words first, then a shorter driver, so the seed stays.
+            # Narrow (80 columns): tighter words first, then a shorter name for the driver (cut
+            # short only as a last resort: "epsilon-gr…" said less than "ε-greedy"), so the seed stays.
             parts = self._parts(" · ", "Limit ")
-            over = sum(len(text) for text, _ in parts) - width
-            driver = parts[1][0]
+            others = sum(len(text) for text, _ in parts) - len(parts[1][0])
+            names = short_names(parts[1][0])
+            driver = next((name for name in names if others + len(name) <= width), names[-1])
+            over = others + len(driver) - width
             if over > 0 and len(driver) > 8:
-                parts[1] = (driver[:max(7, len(driver) - over - 1)] + "…", parts[1][1])
+                driver = driver[:max(7, len(driver) - over - 1)] + "…"
+            parts[1] = (driver, parts[1][1])
         return Text.assemble(*parts)
 
     def _parts(self, sep: str, limit_label: str) -> list[tuple[str, object]]:

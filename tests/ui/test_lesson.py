@@ -100,7 +100,8 @@ async def check_map(screen, pilot):
 async def check_compare(screen, pilot):
     text = live(screen).query_one(".lesson-figures", Static).content
     figures = screen.materials.comparison
-    rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True)
+    rows = comparison_rows([figures["random_unbounded"], figures["q"]], figures["optimum"], short=True,
+                           spread_row=True)
     # The table shown is the comparison's figures (eval --json's, see test_compare_screen), cell by cell.
     assert [list(column.cells) for column in text.columns] == [list(column) for column in zip(*rows)]
 

@@ -64,8 +64,8 @@ async def test_the_lesson_at_80x24_scrolls_by_key_and_its_tables_labels_stay_who
                        and screen.query_one("#live-7 .lesson-figures").content_size.width, "page 8's figures")
         figures = screen.query_one("#live-7 .lesson-figures")
         shown = lines_of(figures.content, figures.content_size.width)
-        for label, *_ in comparison_rows([lesson_materials.comparison["q"]], None, short=True):
-            assert any(line.lstrip().startswith(label) for line in shown), (label, shown)
+        for label, *_ in comparison_rows([lesson_materials.comparison["q"]], None, short=True, spread_row=True):
+            assert any(line.lstrip().startswith(label.lstrip()) for line in shown), (label, shown)
 
 
 async def test_the_drive_screen_at_80_columns_keeps_the_seed_and_the_goal(make_app):
@@ -77,6 +77,11 @@ async def test_the_drive_screen_at_80_columns_keeps_the_seed_and_the_goal(make_a
         await pilot.pause()
         status = bar.render().plain
         assert "Seed 0" in status and len(status) <= bar.content_size.width
+        # A name said shorter before one cut short: "epsilon-gr…" said less than "ε-greedy".
+        bar.driver, bar.seed = "epsilon-greedy agent", 1677936353
+        await pilot.pause()
+        status = bar.render().plain
+        assert "Driver ε-greedy · " in status and "Seed 1677936353" in status and "…" not in status
         assert "-10" in bar.app.screen.query_one(EpisodeBanner).render().plain
         # Help explains the grid where there is one, and not over a screen without one (the Train screen).
         await pilot.press("question_mark")

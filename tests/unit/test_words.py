@@ -53,8 +53,13 @@ def test_figures_are_written_alike():
     rows = {r[0]: r[1:] for r in comparison_rows([AGENT], OPTIMUM)}
     assert rows["average number of timesteps per trip"] == ["2,427.93", "13.07"]
     assert rows["mean return +- std"] == ["-9,469.86 +- 8,774.22", "7.93"]
-    # The lesson's narrow table: labels short enough never to wrap.
+    # The lesson's narrow table: labels short enough never to wrap, and cells too (the return and
+    # its spread in one cell wrapped at 80x24).
     assert max(len(r[0]) for r in comparison_rows([AGENT], OPTIMUM, short=True)) <= 12
+    short = comparison_rows([AGENT], OPTIMUM, short=True, spread_row=True)
+    assert max(len(cell) for r in short for cell in r[1:]) <= 9
+    assert {r[0]: r[1:] for r in short}["return"] == ["-9,469.86", "7.93"]
+    assert {r[0]: r[1:] for r in short}["  ± std"] == ["8,774.22", "-"]
 
 
 def test_a_sampled_greedy_return_says_so_and_an_exact_one_never_beats_the_optimum():
