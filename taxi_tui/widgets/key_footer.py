@@ -9,9 +9,9 @@ keys come and go, the editor hides the env's), and each press rebuilt the footer
 
 This one keeps the keys it has built: a key that stops acting is hidden, one that acts again is
 shown, and one that is dimmed or lit is put back as a new key (it reads whether it is dimmed, for a
-click, only from how it was made). It is rebuilt only for keys it has not built, or in a new order:
-on the drive screen, once, the first time the map's keys appear (with them it holds every key the
-map and the editor show). What it draws is what Textual's Footer draws for the keys shown: Textual
+click, only from how it was made). A key it has not built is added in its place; it is rebuilt only
+for keys in a new order or a group of keys it lacks: on the drive screen, once, the first time the
+map's keys appear (with them it holds every key the map and the editor show). What it draws is what Textual's Footer draws for the keys shown: Textual
 builds the widgets, and hidden ones take no room.
 
 It also shows its keys from the start in an app without focus (a browser tab that loads unfocused),
@@ -155,6 +155,37 @@ class KeyFooter(Footer):
                     key.tooltip = spec.tooltip or None
         return True
 
+    def _grow(self, items: list[tuple[KeySpec, ...]]) -> bool:
+        """Add the keys of ``items`` the footer has not built, each in its place, when every item it
+        has built comes in their order and every one it lacks is a key alone; whether it did. A
+        rebuild for a lesson's page with two new keys mounted and styled all twenty again."""
+        built = built_items(self, self._leaving)
+        idents = [tuple(ident_of(key) for key in keys) for _, keys in built]
+        at, missing = 0, []
+        for item in items:
+            ident = tuple(spec.ident for spec in item)
+            if ident in idents[at:]:
+                at = idents.index(ident, at) + 1
+            elif len(item) == 1 and item[0].ident[4] == "":
+                missing.append((at, item[0]))
+            else:
+                return False  # out of order, or a group of keys: a rebuild
+        if not built or not missing:
+            return False
+        model = built[0][1][0]  # the kind of key Textual makes, as compact as the footer's
+        after = None
+        for place, spec in missing:
+            key, display, description, action, _ = spec.ident
+            new = type(model)(key, display, description, action, disabled=not spec.enabled,
+                              tooltip=spec.tooltip or None, classes="-compact" if model.has_class("-compact") else "")
+            new.set_reactive(type(model).compact, model.compact)
+            if place < len(built):
+                self.mount(new, before=built[place][0][0])
+            else:
+                self.mount(new, after=after or built[-1][0][-1])
+                after = new
+        return True
+
     def _rebuild_later(self) -> None:
         self._later = None
         self.bindings_changed(self.screen, now=True)
@@ -181,6 +212,8 @@ class KeyFooter(Footer):
         if self._shown:
             items = footer_items(self, screen)
             if self._show_in_place(items):
+                return
+            if (self.rebuild_after is None or now) and self._grow(items) and self._show_in_place(items):
                 return
             if self.rebuild_after is not None and not now:
                 self._show_in_place(items, partial=True)

@@ -158,4 +158,36 @@ async def test_a_footer_told_to_wait_shows_the_keys_it_holds_and_rebuilds_for_ne
         assert rebuilt == [] and "map_passenger" in dict(wanted) and "map_passenger" not in dict(shown)
         assert shown == [key for key in wanted if key in shown] and ("help", True) in shown  # the rest, in order
         await wait_for(pilot, lambda: footer_shows(footer) == keys_to_show(app.screen), "the new keys")
-        assert len(rebuilt) == 1
+        assert len(rebuilt) <= 1  # rebuilt, or the new keys added in place
+
+
+async def test_a_key_the_footer_never_held_is_added_in_its_place_not_by_a_rebuild(monkeypatch):
+    # A lesson's page with two keys of its own rebuilt all twenty (mounted and styled again).
+    from textual.app import App
+    from textual.binding import Binding
+    from textual.screen import Screen
+
+    class Keys(Screen):
+        BINDINGS = [Binding("a", "one", "One"), Binding("b", "two", "Two"), Binding("c", "three", "Three")]
+        two = False
+
+        def compose(self):
+            yield KeyFooter(compact=True, show_command_palette=False)
+
+        def check_action(self, action, parameters):
+            return self.two or action != "two"
+
+    app = App()
+    async with app.run_test(size=(80, 10)) as pilot:
+        screen = Keys()
+        await app.push_screen(screen)
+        footer = screen.query_one(KeyFooter)
+        await wait_for(pilot, lambda: footer.query("FooterKey"), "the footer's keys")
+        assert [action for action, _ in footer_shows(footer)] == ["one", "three"]
+        rebuilt = count_rebuilds(monkeypatch)
+        kept = set(footer.query("FooterKey"))
+        screen.two = True
+        screen.refresh_bindings()
+        await wait_for(pilot, lambda: len(footer_shows(footer)) == 3, "the new key")
+        assert footer_shows(footer) == keys_to_show(screen) and [a for a, _ in footer_shows(footer)] == ["one", "two", "three"]
+        assert rebuilt == [] and kept < set(footer.query("FooterKey"))
