@@ -6,7 +6,6 @@ the rules are tested without an app (``tests/unit/test_session.py``).
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -218,7 +217,9 @@ class DriveSession:
             raise TaxiTuiError("the Q-agent has no Q-table yet")
         agent = self._agent()
         rng = getattr(agent, "rng", None)
-        turn = Turn(self.driver, agent, copy.deepcopy(rng.bit_generator.state) if rng is not None else None)
+        # The generator gives a new dict of its state each time it is asked (a deep copy of it was a
+        # quarter of a step: sixty tabs of a class on the random agent's page take 15,000 a second).
+        turn = Turn(self.driver, agent, rng.bit_generator.state if rng is not None else None)
         record = self.episode.step(agent.act(self.episode.state))
         self._turns.append(turn)
         return record

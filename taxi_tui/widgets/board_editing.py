@@ -43,7 +43,8 @@ class MapAndEditor:
 
     def show_map(self) -> None:
         """Draw the map on the grid again, or take it away (call it when the source changed elsewhere)."""
-        grid = self.query(TaxiGrid).first() if self.query(TaxiGrid) else None
+        grids = self.query(TaxiGrid)  # one walk of the board's widgets (asked twice, it walked them twice)
+        grid = grids.first() if grids else None
         if grid is None:
             return
         if not self.map_on and grid.policy is None:

@@ -82,6 +82,9 @@ class LivePage(Vertical):
         #: Whether the page still waits for the lesson's materials (its note says for what).
         self.waiting = True
         self._made = False
+        #: The board's view (a Dashboard or a LearnView) once shown: kept, as a query walked the
+        #: page's widgets three times a tick of an agent's play.
+        self._view_shown: Dashboard | LearnView | None = None
         #: The env and seed the board runs on, when not the page's own (the presenter's, in a class).
         self.led: tuple[EnvConfig, int] | None = None
         #: Whether the page waits off the screen, built beforehand (its keys out of reach meanwhile).
@@ -134,6 +137,7 @@ class LivePage(Vertical):
     async def _show_made(self, materials: Materials) -> None:
         page = self.page
         await self.remove_children()
+        self._view_shown = None
         # A page without a board takes the keys itself (g plots the next measure); a board page's Board does.
         self.can_focus = self.session is None
         if self.waiting or (self.session is None and page.live in DRIVE_KINDS + LEARN_KINDS):
@@ -148,7 +152,8 @@ class LivePage(Vertical):
                 # One slice throughout, the passenger in the taxi: the values spread back from the destination.
                 board.map.slice = (TAXI_IN_TAXI, 0)
             await self.mount(board, before=0)
-            await board.mount(self._view())
+            self._view_shown = self._view()
+            await board.mount(self._view_shown)
 
     def _source(self) -> LessonDriveSource | LessonLearnSource:
         if isinstance(self.session, LearnSession):
@@ -212,13 +217,11 @@ class LivePage(Vertical):
             board.show_map()
 
     def _draw(self, board: LessonBoard) -> None:
-        edited = board.edited_state
-        if isinstance(self.session, LearnSession):
-            for view in self.query(LearnView):
-                view.frame = LearnFrame.of(self.session, edited)
-        else:
-            for view in self.query(Dashboard):
-                view.frame = BoardFrame.of_drive(self.session, edited)
+        edited, view = board.edited_state, self._view_shown
+        if isinstance(view, LearnView) and isinstance(self.session, LearnSession):
+            view.frame = LearnFrame.of(self.session, edited)
+        elif isinstance(view, Dashboard):
+            view.frame = BoardFrame.of_drive(self.session, edited)
 
     @on(Board.Stepped)
     @on(Board.SteppedBack)
@@ -230,9 +233,10 @@ class LivePage(Vertical):
 
     @on(Board.MapChanged)
     def _map_changed(self, event: Board.MapChanged) -> None:
-        for view in self.query(Dashboard):
+        view = self._view_shown
+        if isinstance(view, Dashboard):
             view.show_map_legend(event.view)
-        for view in self.query(LearnView):
+        elif isinstance(view, LearnView):
             view.show_map(event.view)
 
     # Keys.
