@@ -14,11 +14,12 @@ MAX_TICKS_PER_SECOND = 60
 SERVED_TICKS_PER_SECOND = 15
 #: In a class, the students' tabs together may spend this many cores playing an agent's page, so
 #: that the presenter's next page still reaches them at once; a tick of the lesson's random agent
-#: costs about ``TICK_SECONDS`` of CPU, its frame included (at 120x40). Sixty tabs at 15 ticks a
-#: second wanted ten cores of the two, and the page after the random agent's reached them in 11 s.
-#: The presenter's tab keeps the served rate: the projector shows it.
+#: costs about ``TICK_SECONDS`` of CPU at a tick a second (at 120x40: its frame about 15 ms, its
+#: 250 steps 8 ms). Sixty tabs at 15 ticks a second wanted more than two cores of the two, and the
+#: page after the random agent's reached them in 11 s. The presenter's tab keeps the served rate:
+#: the projector shows it.
 CLASS_PLAY_CORES = 0.6
-TICK_SECONDS = 0.011
+TICK_SECONDS = 0.024
 #: The fewest ticks a student's tab plays (each then takes a second's steps).
 CLASS_MIN_TICKS = 1.0
 

@@ -43,5 +43,5 @@ def test_a_class_of_students_shares_its_playing_ticks_and_never_stops():
     assert class_ticks_per_second(1) == class_ticks_per_second(0) == SERVED_TICKS_PER_SECOND
     rates = [class_ticks_per_second(n) for n in (3, 10, 30, 60, 200)]
     assert rates == sorted(rates, reverse=True) and rates[-1] == CLASS_MIN_TICKS
-    for students in (10, 30):
+    for students in (5, 10, 20):  # above the floor of a tick a second
         assert students * class_ticks_per_second(students) * TICK_SECONDS <= CLASS_PLAY_CORES + 1e-9
