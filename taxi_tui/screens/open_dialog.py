@@ -40,6 +40,12 @@ SHOWN_AHEAD = 20
 COLUMNS = ("Kind", "Env", "Driver / training", "Steps", "Penalties", "Reward", "Saved", "File")
 
 
+def shows_up_to(table: DataTable, column: int) -> bool:
+    """Whether ``table`` shows its columns up to ``column`` (0-based) whole, as it is scrolled."""
+    end = sum(c.get_render_width(table) for c in list(table.columns.values())[:column + 1])
+    return end <= table.scroll_x + table.scrollable_content_region.width
+
+
 @dataclass(frozen=True)
 class SavedFile:
     """One row of the dialog: a replay or a Q-table, summarised (``error`` when it cannot be read)."""
@@ -234,7 +240,11 @@ class OpenDialog(ModalScreen[Path | None]):
         if event.cursor_row >= table.row_count - SHOWN_AHEAD:
             self._show_rows(table.row_count + SHOWN_PAGE)
         if item is not None:
-            detail.update(printable(item.path) + (f": {printable(item.error)}" if item.error else ""))
+            said = printable(item.path) + (f": {printable(item.error)}" if item.error else "")
+            if item.error is None and not shows_up_to(table, COLUMNS.index("Saved")):
+                # Narrow (80 columns): the reward and the date are off to the right of the table.
+                said = f"reward {printable(item.reward)} · saved {printable(item.date)} · {said}"
+            detail.update(said)
             detail.set_class(item.error is not None, "-error")
 
     @on(DataTable.RowSelected)

@@ -193,3 +193,21 @@ async def test_the_table_is_given_rows_a_page_at_a_time_as_the_cursor_nears_the_
         assert "2 shown, more as you scroll" in str(dialog.query_one("#dialog-hint").render())
         await pilot.press("down")
         assert table.row_count == 3 and "shown" not in str(dialog.query_one("#dialog-hint").render())
+
+
+async def test_at_80_columns_the_line_below_says_what_the_table_cannot_show(saves):
+    # The reward and the date were off to the right of the table, unseen unless scrolled.
+    folder, good = saves
+    first = replay_from_episode(Episode(EnvConfig(), seed=1), "human", created="2025-01-01T00:00:00+00:00")
+    app = viewer_app(first, resimulate(first), folder)
+    async with app.run_test(size=(80, 24)) as pilot:
+        dialog = await open_dialog(app, pilot)
+        dialog.query_one(DataTable).move_cursor(row=row_of(dialog, good.name))
+        await pilot.pause()
+        said = str(dialog.query_one("#detail").render())
+        assert said.startswith("reward 11 · saved 2025-01-02 03:04:05 · ") and good.name in said
+    async with viewer_app(first, resimulate(first), folder).run_test(size=SIZE) as pilot:
+        dialog = await open_dialog(pilot.app, pilot)
+        dialog.query_one(DataTable).move_cursor(row=row_of(dialog, good.name))
+        await pilot.pause()
+        assert not str(dialog.query_one("#detail").render()).startswith("reward")  # the table shows them
