@@ -56,8 +56,8 @@ TEXT_STEP = 4
 #: The keys of a lesson served to a class: the students' and the presenter's.
 STUDENT_KEYS = ("follow",)
 TEACHER_KEYS = ("ask_class", "class_board")
-#: Seconds after a turn that a student's footer is rebuilt for keys it has never held, and how far
-#: apart the tabs' rebuilds are spread: before the next page is built, after the turn is drawn.
+#: Seconds after a turn that a student's footer takes the keys it has never held, and how far apart
+#: the tabs do it: after the turn is drawn, before the next page is built.
 FOOTER_IN_CLASS = 1.0
 FOOTER_SPREAD = 1.0
 

@@ -11,8 +11,9 @@ This one keeps the keys it has built: a key that stops acting is hidden, one tha
 shown, and one that is dimmed or lit is put back as a new key (it reads whether it is dimmed, for a
 click, only from how it was made). A key it has not built is added in its place; it is rebuilt only
 for keys in a new order or a group of keys it lacks: on the drive screen, once, the first time the
-map's keys appear (with them it holds every key the map and the editor show). What it draws is what Textual's Footer draws for the keys shown: Textual
-builds the widgets, and hidden ones take no room.
+map's keys appear (with them it holds every key the map and the editor show). What it draws is
+what Textual's Footer draws for the keys shown: Textual builds the widgets, and hidden ones take
+no room.
 
 It also shows its keys from the start in an app without focus (a browser tab that loads unfocused),
 and builds its keys compact from the start (Textual's gain the class once mounted, which styled every

@@ -15,10 +15,10 @@ def short_names(driver: str) -> list[str]:
     """``driver``'s name, then shorter ones that say nearly as much (the longest first):
     "epsilon-greedy agent, learning", "ε-greedy agent, learning", "ε-greedy, learning", "ε-greedy"."""
     names = [driver]
-    shorter = driver.replace("epsilon-", "ε-")
-    for shorter in (shorter, shorter.replace(" agent", ""), shorter.replace(" agent", "").partition(",")[0]):
-        if shorter and shorter not in names:
-            names.append(shorter)
+    greek = driver.replace("epsilon-", "ε-")
+    for name in (greek, greek.replace(" agent", ""), greek.replace(" agent", "").partition(",")[0]):
+        if name and name not in names:
+            names.append(name)
     return names
 
 
