@@ -139,7 +139,6 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             got = await asyncio.gather(*(tab.key_to_frame(KEYS[n % 2], rng.uniform(0, spread)) for tab in tabs))
             keyed += [g for g in got if g is not None]
             unanswered += sum(g is None for g in got)
-        reached: list[float] = []
         by_page: dict[int, list[float]] = {}
         missed = 0
         for page in range(2, 2 + PAGES):
@@ -147,10 +146,10 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
                 tab.seen.clear()
             await presenter.send_key(PAGE_DOWN)
             times = await _all_until(tabs, f"Page {page} of".encode(), REACH_TIMEOUT)
-            reached += [t for t in times if t is not None]
             by_page[page] = [t for t in times if t is not None]
             missed += sum(t is None for t in times)
             await asyncio.gather(*(_read_for(tab, TURN_GAP) for tab in tabs))
+        reached = [t for got in by_page.values() for t in got]
         reading.cancel()
         await asyncio.gather(reading, return_exceptions=True)
         for tab in (presenter, *tabs):

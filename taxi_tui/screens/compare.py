@@ -174,4 +174,3 @@ class CompareScreen(TaxiScreen):
         for row in rows:
             table.add_row(*row)
         return table
-

@@ -210,7 +210,7 @@ class Board(MapAndEditor, Widget, can_focus=True):
 
     def steps_per_tick(self) -> int:
         """Steps each timer tick takes at the current speed (above 60 steps/s, more than one)."""
-        return Pacer(self.speed, 0.0, min(self.speed, self._max_ticks())).nominal
+        return Pacer(self.speed, 0.0, self._ticks()).nominal
 
     def watch_playing(self, playing: bool) -> None:
         self._restart_timer(playing)
@@ -226,18 +226,19 @@ class Board(MapAndEditor, Widget, can_focus=True):
             self._timer.stop()
             self._timer = None
         if playing:
-            ticks = min(self.speed, self._max_ticks())
+            ticks = self._ticks()
             self._pacer = Pacer(self.speed, self.clock(), ticks)
             self._timer = self.set_interval(1 / ticks, self.tick)
 
-    def _max_ticks(self) -> float:
-        return getattr(self.app, "max_ticks_per_second", MAX_TICKS_PER_SECOND)
+    def _ticks(self) -> float:
+        """Timer ticks a second at this speed: one a step, up to the app's rate."""
+        return min(self.speed, getattr(self.app, "max_ticks_per_second", MAX_TICKS_PER_SECOND))
 
     def tick(self) -> None:
         """One timer tick: the steps due by the clock, then playback stops if nothing is left."""
         if not self.playing or self._pacer is None:
             return
-        ticks = min(self.speed, self._max_ticks())
+        ticks = self._ticks()
         if self._pacer.ticks_per_second != ticks and self._timer is not None:
             # The app's rate changed (a class grew or shrank): the same clock, ticking at the new rate.
             self._pacer.ticks_per_second = ticks

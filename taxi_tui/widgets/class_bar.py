@@ -141,19 +141,21 @@ class ClassBar(Static):
 
     def _poll_if_changed(self) -> None:
         # The presenter's own board may have changed its settings, which is no change to the file.
-        if self._changes.new() or (self.teacher and self._settings_changed()):
+        if self._changes.new() or (self.teacher and self._changed_settings() is not None):
             self.poll()
 
-    def _settings_changed(self) -> bool:
+    def _changed_settings(self) -> dict[str, Any] | None:
+        """The presenter's board's settings on the page shown, if they are no longer those the class has."""
         now = None if self._settings_now is None or self.page is None else self._settings_now()
-        return now is not None and not same_settings(now, self.settings)
+        return None if now is None or same_settings(now, self.settings) else now
 
     def poll(self) -> None:
         """Read the class file: follow the presenter, or count the class for them."""
         lead = self.db.lead()
         if self.teacher:
-            if self._settings_changed():
-                self.showing(self.page, self._settings_now())  # the board's settings changed on the page shown
+            changed = self._changed_settings()
+            if changed is not None:
+                self.showing(self.page, changed)  # the board's settings changed on the page shown
                 return
             connected, following, answered = self.db.counts(lead.question if lead else None)
             asked = f" · {answered} of {connected} answered" if lead is not None and lead.question else ""

@@ -96,6 +96,35 @@ def built_items(footer: Footer, leaving: WeakSet[Widget]) -> list[tuple[list[Wid
     return items
 
 
+def placed(built: list[tuple[list[Widget], list[Widget]]], items: list[tuple[KeySpec, ...]]
+           ) -> list[tuple[tuple[KeySpec, ...], int | None, int]]:
+    """Each of ``items`` with where it stands among the ``built`` ones, taken in order: (the item,
+    the index of the built one that shows it or None, the index of the built one it comes before)."""
+    idents = [tuple(ident_of(key) for key in keys) for _, keys in built]
+    found, at = [], 0
+    for item in items:
+        ident = tuple(spec.ident for spec in item)
+        try:
+            index = idents.index(ident, at)
+        except ValueError:
+            found.append((item, None, at))
+            continue
+        found.append((item, index, index))
+        at = index + 1
+    return found
+
+
+def made_like(model: Widget, key: str, display: str, description: str, action: str, spec: KeySpec,
+              classes: str) -> Widget:
+    """A key of ``model``'s kind, lit or dimmed as ``spec`` says (a key reads whether it is dimmed,
+    for a click, only from how it was made)."""
+    new = type(model)(key, display, description, action, disabled=not spec.enabled,
+                      tooltip=spec.tooltip or None, classes=classes)
+    # The footer's compactness is set once, when a screen makes it: the new key takes it as it is.
+    new.set_reactive(type(model).compact, model.compact)
+    return new
+
+
 def ident_of(key: Widget) -> tuple:
     classes = next((c for c in ("-grouped", "-command-palette") if key.has_class(c)), "")
     return key_ident(key.key, key.key_display, key.description, key.action, classes)
@@ -133,18 +162,10 @@ class KeyFooter(Footer):
         """Show ``items`` with the widgets built, if these hold them all, in order; else False (or,
         ``partial``, show those they hold, in order, and True)."""
         built = built_items(self, self._leaving)
-        idents = [tuple(ident_of(key) for key in keys) for _, keys in built]
-        places, at = {}, 0
-        for item in items:
-            ident = tuple(spec.ident for spec in item)
-            try:
-                found = idents.index(ident, at)
-            except ValueError:
-                if partial:
-                    continue
-                return False
-            places[found] = item
-            at = found + 1
+        found = placed(built, items)
+        if not partial and any(at is None for _, at, _ in found):
+            return False
+        places = {at: item for item, at, _ in found if at is not None}
         for i, (widgets, keys) in enumerate(built):
             for widget in widgets:
                 if widget.display != (i in places):
@@ -161,27 +182,17 @@ class KeyFooter(Footer):
         has built comes in their order and every one it lacks is a key alone; whether it did. A
         rebuild for a lesson's page with two new keys mounted and styled all twenty again."""
         built = built_items(self, self._leaving)
-        idents = [tuple(ident_of(key) for key in keys) for _, keys in built]
-        at, missing = 0, []
-        for item in items:
-            ident = tuple(spec.ident for spec in item)
-            if ident in idents[at:]:
-                at = idents.index(ident, at) + 1
-            elif len(item) == 1 and item[0].ident[4] == "":
-                missing.append((at, item[0]))
-            else:
-                return False  # out of order, or a group of keys: a rebuild
-        if not built or not missing:
-            return False
+        missing = [(before, item) for item, at, before in placed(built, items) if at is None]
+        if not built or not missing or any(len(item) != 1 or item[0].ident[4] for _, item in missing):
+            return False  # nothing to add, or a group of keys: a rebuild
         model = built[0][1][0]  # the kind of key Textual makes, as compact as the footer's
         after = None
-        for place, spec in missing:
+        for before, (spec,) in missing:
             key, display, description, action, _ = spec.ident
-            new = type(model)(key, display, description, action, disabled=not spec.enabled,
-                              tooltip=spec.tooltip or None, classes="-compact" if model.has_class("-compact") else "")
-            new.set_reactive(type(model).compact, model.compact)
-            if place < len(built):
-                self.mount(new, before=built[place][0][0])
+            new = made_like(model, key, display, description, action, spec,
+                            "-compact" if model.has_class("-compact") else "")
+            if before < len(built):
+                self.mount(new, before=built[before][0][0])
             else:
                 self.mount(new, after=after or built[-1][0][-1])
                 after = new
@@ -195,10 +206,7 @@ class KeyFooter(Footer):
         """Put a key dimmed or lit as ``spec`` says in place of ``key``: a key is told whether it is
         dimmed only when it is made (a click reads it: the bell for a dimmed key), so a new one."""
         classes = " ".join(name for name in key.classes if name != "-disabled")
-        lit = type(key)(key.key, key.key_display, key.description, key.action, disabled=not spec.enabled,
-                        tooltip=spec.tooltip, classes=classes)
-        # The footer's compactness is set once, when a screen makes it: the new key takes it as it is.
-        lit.set_reactive(type(key).compact, key.compact)
+        lit = made_like(key, key.key, key.key_display, key.description, key.action, spec, classes)
         key.parent.mount(lit, after=key)
         self._leaving.add(key)
         key.remove()
@@ -214,12 +222,12 @@ class KeyFooter(Footer):
             items = footer_items(self, screen)
             if self._show_in_place(items):
                 return
-            if (self.rebuild_after is None or now) and self._grow(items) and self._show_in_place(items):
-                return
             if self.rebuild_after is not None and not now:
                 self._show_in_place(items, partial=True)
                 if self._later is None:
                     self._later = self.set_timer(self.rebuild_after, self._rebuild_later)
+                return
+            if self._grow(items) and self._show_in_place(items):
                 return
         self._shown = self._rebuilding = True
         super().bindings_changed(screen)

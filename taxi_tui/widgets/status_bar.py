@@ -6,6 +6,8 @@ from rich.text import Text
 from textual.reactive import reactive
 from textual.widget import Widget
 
+from taxi_tui.widgets.wording import fitting
+
 
 def speed_label(speed: float) -> str:
     return f"{speed:g} step/s" if speed == 1 else f"{speed:g} steps/s"
@@ -57,8 +59,7 @@ class StatusBar(Widget):
             # short only as a last resort: "epsilon-gr…" said less than "ε-greedy"), so the seed stays.
             parts = self._parts(" · ", "Limit ")
             others = sum(len(text) for text, _ in parts) - len(parts[1][0])
-            names = short_names(parts[1][0])
-            driver = next((name for name in names if others + len(name) <= width), names[-1])
+            driver = fitting(max(1, width - others), *short_names(parts[1][0]))
             over = others + len(driver) - width
             if over > 0 and len(driver) > 8:
                 driver = driver[:max(7, len(driver) - over - 1)] + "…"
