@@ -42,6 +42,12 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                         help="also measure the classroom: 1, 10 and 30 browser tabs on taxi-tui serve, then a "
                              "rebinding attempt and a flood of malformed requests while a tab plays (needs "
                              "taxi-tui[serve]; about two minutes)")
+    parser.add_argument("--class-students", type=bounded_int(1, 200, "students"), action="append", metavar="N",
+                        help="with --serve: the class sizes the presenter's pages are timed on, repeatable "
+                             "(default 10 and 30; 60 takes about two minutes)")
+    parser.add_argument("--class-pace", type=float_in(1, 120, "seconds"), default=None, metavar="S",
+                        help="with --serve: the seconds the presenter stays on each page (default 8; a tab "
+                             "builds the next page meanwhile)")
     parser.add_argument("--presets", action="store_true",
                         help="also search each env family's default preset and check it on 100 held-out seeds "
                              "(greedy policy against the exact optimum; the README's table; minutes)")
@@ -173,10 +179,11 @@ def _measure_sections(args: argparse.Namespace, say, data: dict) -> None:
         say("  the classroom: 1, 10 and 30 tabs on taxi-tui serve, keys to frames; a rebinding and a flood ...")
         data["serve"] = measure_serve(flood_size=FLOOD)
 
-        from taxi_tui.cli.bench_class import STUDENTS, measure_presenter
+        from taxi_tui.cli.bench_class import STUDENTS, TURN_GAP, measure_presenter
 
-        say(f"  the class: the presenter's pages reaching {' and '.join(map(str, STUDENTS))} students' tabs ...")
-        data["serve"]["presenter"] = measure_presenter()
+        sizes = tuple(args.class_students or STUDENTS)
+        say(f"  the class: the presenter's pages reaching {' and '.join(map(str, sizes))} students' tabs ...")
+        data["serve"]["presenter"] = measure_presenter(sizes, args.class_pace or TURN_GAP)
     if args.presets:
         from taxi_tui.cli.bench_presets import measure_presets
 

@@ -109,7 +109,8 @@ async def _read_on(client: Client) -> None:
         client.seen.clear()
 
 
-async def _measure(port: int, code: str, teacher_code: str, students: int, saves: Path, server: int) -> dict:
+async def _measure(port: int, code: str, teacher_code: str, students: int, saves: Path, server: int,
+                   turn_gap: float) -> dict:
     import aiohttp
 
     url = f"http://127.0.0.1:{port}/ws?width=120&height=40&code={code}"
@@ -148,7 +149,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             times = await _all_until(tabs, f"Page {page} of".encode(), REACH_TIMEOUT)
             by_page[page] = [t for t in times if t is not None]
             missed += sum(t is None for t in times)
-            await asyncio.gather(*(_read_for(tab, TURN_GAP) for tab in tabs))
+            await asyncio.gather(*(_read_for(tab, turn_gap) for tab in tabs))
         reached = [t for got in by_page.values() for t in got]
         reading.cancel()
         await asyncio.gather(reading, return_exceptions=True)
@@ -158,7 +159,7 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
     return {"students": students, "tabs_closed": sum(tab.closed for tab in tabs), "presenter_drawn_s": presenter_drawn, "materials_kept_s": kept,
             "never_drawn": students - len(ready), "all_drawn_s": all_drawn,
             "cpu_per_tab_s": statistics.mean(spent) if spent else None,
-            "pages": PAGES, "reached": len(reached), "never_reached": missed,
+            "pages": PAGES, "turn_gap_s": turn_gap, "reached": len(reached), "never_reached": missed,
             "reach_median_ms": 1000 * statistics.median(reached) if reached else None,
             "reach_max_ms": 1000 * max(reached) if reached else None,
             "reach_by_page_ms": {page: (1000 * statistics.median(t), 1000 * max(t)) for page, t in by_page.items() if t},
@@ -167,15 +168,15 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
             "own_pace_p95_ms": 1000 * percentile(keyed, 0.95) if keyed else None}
 
 
-def measure_presenter(students: tuple[int, ...] = STUDENTS) -> dict:
+def measure_presenter(students: tuple[int, ...] = STUDENTS, turn_gap: float = TURN_GAP) -> dict:
     """Start ``taxi-tui serve lesson`` and time the presenter's pages reaching each number of students,
-    each class on a server and in a saves folder of its own: a presenter opening the lesson lands on
+    ``turn_gap`` seconds on each page, each class on a server and in a saves folder of its own: a presenter opening the lesson lands on
     the class's page, and the second class began where the first had ended (page 4, whose agent
     plays on every tab), so its tabs were never quiet and it never ended."""
-    return {"runs": [_one_class(n) for n in students]}
+    return {"runs": [_one_class(n, turn_gap) for n in students]}
 
 
-def _one_class(students: int) -> dict:
+def _one_class(students: int, turn_gap: float = TURN_GAP) -> dict:
     port, code, teacher = free_port(), secrets.token_urlsafe(8), secrets.token_urlsafe(8)
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
         server = subprocess.Popen(
@@ -186,8 +187,8 @@ def _one_class(students: int) -> dict:
         try:
             wait_listening(server, port, errors)
             try:
-                return asyncio.run(asyncio.wait_for(_measure(port, code, teacher, students, Path(saves), server.pid),
-                                                    RUN_TIMEOUT))
+                return asyncio.run(asyncio.wait_for(
+                    _measure(port, code, teacher, students, Path(saves), server.pid, turn_gap), RUN_TIMEOUT))
             except TimeoutError:
                 return {"students": students, "timed_out_s": RUN_TIMEOUT}
         finally:
@@ -195,7 +196,9 @@ def _one_class(students: int) -> dict:
 
 
 def format_presenter(data: dict) -> list[str]:
-    lines = [f"the presenter turns {PAGES} pages of the lesson; from the key to each student's tab showing it"]
+    gaps = {run["turn_gap_s"] for run in data["runs"] if "turn_gap_s" in run}
+    pace = f", {'/'.join(f'{g:g}' for g in sorted(gaps))} s on each" if gaps else ""
+    lines = [f"the presenter turns {PAGES} pages of the lesson{pace}; from the key to each student's tab showing it"]
     for run in data["runs"]:
         if "timed_out_s" in run:
             lines.append(f"{run['students']:>5} students: no figures, the class had not ended after "

@@ -4,8 +4,9 @@ A student's :class:`ClassQuestionScreen` shows the state on the grid and takes o
 answer (the arrows, ``p``, ``d``, or the action's number), which is one row in the class file; when
 the presenter reveals it, the right answer and the Q-values that decide it. The presenter's
 :class:`ClassTallyScreen` shows the tally live, a bar per answer and who has not answered, and
-reveals it (``r``). Both read the class file every :data:`~taxi_tui.widgets.class_bar.POLL_SECONDS`,
-and a student's closes by itself when the presenter puts the question away.
+reveals it (``r``). Both read the class file when it changes (a student's when the presenter's tab
+rings it, see :class:`~taxi_tui.widgets.class_watch.ClassWatch`), and a student's closes by itself
+when the presenter puts the question away.
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ from textual.widgets import Footer, Header, Static
 from taxi_tui.engine.rl.env_facts import EnvFacts
 from taxi_tui.engine.rl.envs import EnvConfig, action_mask, decode_state, make_env
 from taxi_tui.engine.rl.grid_map import GridMap
-from taxi_tui.engine.teaching.class_db import Changes, ClassError, Question, Seat
+from taxi_tui.engine.teaching.class_db import ClassError, Question, Seat
 from taxi_tui.screens.base import TaxiScreen
-from taxi_tui.widgets.class_bar import POLL_SECONDS
+from taxi_tui.widgets.class_watch import ClassWatch
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
@@ -84,10 +85,12 @@ class ClassQuizScreen(TaxiScreen):
     def on_mount(self) -> None:
         self.title = f"taxi-tui: the class quiz (question {self.asked.id})"
         self.sub_title = f"{self.asked.env}, state {self.asked.state}"
-        changes = Changes(self.db)
-        self.set_interval(POLL_SECONDS, lambda: changes.new() and self.poll())
-        changes.new()
+        self._watch = ClassWatch(self.db, self.poll, rung=not self.seat.teacher)
+        self._watch.start(self)
         self.poll()
+
+    def on_unmount(self) -> None:
+        self._watch.stop()
 
     def poll(self) -> None:
         """Read the class file: the tally, the reveal, the question put away."""

@@ -1,15 +1,15 @@
 """The lesson's line about the class, for a tab served in one: the presenter's counts, or a
 student's name and whether they follow.
 
-It owns the tab's seat in the class (:class:`~taxi_tui.engine.teaching.class_db.Seat`) and a poll
-of the class file every :data:`POLL_SECONDS`: a follower's bar posts :class:`ClassBar.PageLed` when
-the presenter's page is another or its board's settings changed, and :class:`ClassBar.QuestionPosed`
-when a question is posed. The presenter's bar writes the page's settings whenever they change (a
-reward edited on the board explored full screen reaches the class while the teacher is there). A
-poll asks the file whether another tab has changed it since (``PRAGMA data_version``, a few
-microseconds) and reads its rows only then, so sixty tabs polling ten times a second cost the machine
-little, and a page the presenter turns reaches every follower within a poll and a frame, with no
-channel to set up, keep alive or lose when the server restarts.
+It owns the tab's seat in the class (:class:`~taxi_tui.engine.teaching.class_db.Seat`) and reads
+the class file when it changes (:class:`~taxi_tui.widgets.class_watch.ClassWatch`: a follower when
+the presenter's tab rings it, the presenter at a small poll): a follower's bar posts
+:class:`ClassBar.PageLed` when the presenter's page is another or its board's settings changed, and
+:class:`ClassBar.QuestionPosed` when a question is posed. The presenter's bar writes the page's
+settings whenever they change (a reward edited on the board explored full screen reaches the class
+while the teacher is there). A poll asks the file whether another tab has changed it since (``PRAGMA
+data_version``, a few microseconds) and reads its rows only then; nothing is a channel to set up,
+keep alive or lose when the server restarts.
 """
 
 from __future__ import annotations
@@ -23,14 +23,11 @@ from textual.message import Message
 from textual.widgets import Static
 
 from taxi_tui.engine.pacer import class_ticks_per_second
-from taxi_tui.engine.teaching.class_db import Changes, Lead, Seat
+from taxi_tui.engine.teaching.class_db import Lead, Seat
 from taxi_tui.engine.teaching.page_settings import same_settings, settings_key
 from taxi_tui.messages import ScreenRequested
+from taxi_tui.widgets.class_watch import ClassWatch
 from taxi_tui.widgets.wording import fitting
-
-#: Seconds between two looks at the class file.
-POLL_SECONDS = 0.1
-
 
 class ClassBar(Static):
     """``seat``'s line; the screen says which page it shows with :meth:`showing`, and ``settings``
@@ -77,7 +74,9 @@ class ClassBar(Static):
         self.question: int | None = None
         self._said = ""
         self._wordings: tuple[str, ...] = ()
-        self._changes = Changes(self.db)
+        # The presenter's own board may have changed its settings, which is no change to the file.
+        self._watch = ClassWatch(self.db, self.poll, rung=not seat.teacher,
+                                 due=lambda: self.teacher and self._changed_settings() is not None)
         #: The page this tab is on its way to (the class's, when it opened): the presenter's tab
         #: leads only once there, so opening it again does not take the class back to page 1.
         self._landing: int | None = None
@@ -98,8 +97,11 @@ class ClassBar(Static):
                 self.db.set_name(self.seat.session, "Teacher")
         elif not self.db.name(self.seat.session):
             self.post_message(ScreenRequested("class-name"))
-        self.set_interval(POLL_SECONDS, self._poll_if_changed)
+        self._watch.start(self)
         self.poll()
+
+    def on_unmount(self) -> None:
+        self._watch.stop()
 
     def showing(self, page: int, settings: dict[str, Any], note: str = "") -> None:
         """The screen shows ``page`` with ``settings`` (the class's, when this is the presenter);
@@ -138,11 +140,6 @@ class ClassBar(Static):
     def _follow(self, lead: Lead) -> None:
         self._followed = (lead.page, settings_key(lead.settings))
         self.post_message(self.PageLed(lead.page, lead.settings))
-
-    def _poll_if_changed(self) -> None:
-        # The presenter's own board may have changed its settings, which is no change to the file.
-        if self._changes.new() or (self.teacher and self._changed_settings() is not None):
-            self.poll()
 
     def _changed_settings(self) -> dict[str, Any] | None:
         """The presenter's board's settings on the page shown, if they are no longer those the class has."""

@@ -190,12 +190,38 @@ async def ana_follows(app, pilot, db, seat, table) -> LessonScreen:
     return screen
 
 
-async def test_a_followers_poll_reads_no_row_until_another_tab_writes(make_app, optimal_qtable, seated):
+async def test_a_follower_reads_nothing_until_the_presenter_rings_and_turns_at_the_ring(
+        make_app, optimal_qtable, seated, monkeypatch):
+    from taxi_tui.widgets import class_watch
+
+    monkeypatch.setattr(class_watch, "SLOW_POLL_SECONDS", 600.0)  # no poll within the test: only the ring
     db, seat = seated
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
         screen = await ana_follows(app, pilot, db, seat, optimal_qtable)
         bar = screen.query_one(ClassBar)
+        assert bar._watch.watching
+        await pilot.pause(0.3)  # the tab's own row written
+        statements = []
+        bar.db.db.set_trace_callback(statements.append)
+        db.set_page(db.open_session("student"), 0, True)  # another student's row: no ring
+        await pilot.pause(0.35)
+        assert statements == [], statements
+        db.set_lead(1, {"env": {"id": ENV}, "seed": 0})
+        await wait_for(pilot, lambda: screen.index == 1, "the page the presenter turned to", timeout=3.0)
+        assert any(s.startswith("SELECT") for s in statements)
+        bar.db.db.set_trace_callback(None)
+
+
+async def test_a_follower_that_cannot_watch_polls_and_reads_no_row_until_another_tab_writes(
+        make_app, optimal_qtable, seated, monkeypatch):
+    monkeypatch.setattr(ClassDB, "watch", lambda self: None)  # no inotify here (another system, or none left)
+    db, seat = seated
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        screen = await ana_follows(app, pilot, db, seat, optimal_qtable)
+        bar = screen.query_one(ClassBar)
+        assert not bar._watch.watching
         await pilot.pause(0.3)
         statements = []
         bar.db.db.set_trace_callback(statements.append)

@@ -32,7 +32,7 @@ def test_each_class_has_a_server_and_a_saves_folder_of_its_own(monkeypatch):
     # first's last page, whose agent plays on every tab, and never ended.
     classes = []
 
-    async def measure(port, code, teacher, students, saves, server):
+    async def measure(port, code, teacher, students, saves, server, turn_gap):
         classes.append((saves, server))
         return {"students": students}
 
@@ -55,3 +55,11 @@ def test_the_presenter_figures_say_each_page_apart():
            "tabs_closed": 0, "reach_by_page_ms": {2: (560.0, 840.0), 5: (3600.0, 3900.0)}}
     lines = bench_class.format_presenter({"runs": [run]})
     assert lines[2] == "      page by page, median (max): 2 560 (840) ms, 5 3600 (3900) ms"
+
+
+def test_the_presenter_figures_say_how_long_the_presenter_stayed_on_each_page():
+    # A page's reach depends on whether the tabs built it meanwhile: the pace is part of the figure.
+    run = {"students": 60, "presenter_drawn_s": 0.8, "materials_kept_s": 4.0, "all_drawn_s": 12.0,
+           "reach_median_ms": 600.0, "reach_max_ms": 900.0, "never_reached": 0, "tabs_closed": 0, "turn_gap_s": 15.0}
+    lines = bench_class.format_presenter({"runs": [run]})
+    assert lines[0].startswith("the presenter turns 5 pages of the lesson, 15 s on each;")

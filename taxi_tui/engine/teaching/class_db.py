@@ -6,8 +6,9 @@ Every tab's app is a process of its own, and a restarted server must keep the cl
 database in WAL mode lets them all read while one writes, and survives the server. The server opens
 a row per tab and gives its app the file and the row's id (:data:`DB_ENV_VAR`,
 :data:`SESSION_ENV_VAR`); the app writes only its own row and its own answers. A follower reads
-the presenter's page with a small poll (a read of one row, well under a millisecond), which reaches
-every tab within the poll's period without a channel to keep alive.
+the presenter's page when the presenter's tab rings the file beside it
+(:mod:`~taxi_tui.engine.teaching.class_signal`), or with a small poll where it cannot be watched
+(a read of one row, well under a millisecond): no channel to keep alive either way.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from taxi_tui.engine.errors import TaxiTuiError
+from taxi_tui.engine.teaching.class_signal import Watch, ring, signal_path, watch
 
 #: The class's file in the saves folder.
 DB_NAME = "class.sqlite3"
@@ -104,6 +106,8 @@ class ClassDB:
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
+        #: The file the presenter's writes ring (see :meth:`watch`).
+        self.signal = signal_path(self.path)
         self._lock = threading.RLock()
         try:
             self.db = sqlite3.connect(self.path, timeout=BUSY_SECONDS, isolation_level=None,
@@ -120,6 +124,13 @@ class ClassDB:
 
     def close(self) -> None:
         self.db.close()
+
+    def watch(self) -> Watch | None:
+        """A watch that rings at each write of the presenter's that a follower needs (None: poll)."""
+        return watch(self.signal)
+
+    def _ring(self) -> None:
+        ring(self.signal)
 
     def version(self) -> int:
         """A number that changes whenever another connection (another tab) has changed the file
@@ -211,10 +222,12 @@ class ClassDB:
         self._write("INSERT INTO lead (id, page, settings, question, changed) VALUES (1, ?, ?, NULL, ?) "
                     "ON CONFLICT (id) DO UPDATE SET page = excluded.page, settings = excluded.settings, "
                     "question = NULL, changed = excluded.changed", (int(page), json.dumps(settings), time.time()))
+        self._ring()
 
     def set_settings(self, settings: dict[str, Any]) -> None:
         """The presenter's board runs on ``settings`` now, on the page it shows (a question stays posed)."""
         self._write("UPDATE lead SET settings = ?, changed = ? WHERE id = 1", (json.dumps(settings), time.time()))
+        self._ring()
 
     def pose(self, page: int, state: int, env: str, choices: list[str], rights: list[int], q: list[float]) -> int:
         """Pose a question to the class; its id."""
@@ -227,14 +240,17 @@ class ClassDB:
                  json.dumps([float(v) for v in q]), time.time()))
             question = int(cursor.lastrowid)
             self.db.execute("UPDATE lead SET question = ?, changed = ? WHERE id = 1", (question, time.time()))
+        self._ring()
         return question
 
     def reveal(self, question: int) -> None:
         self._write("UPDATE questions SET revealed = 1 WHERE id = ?", (question,))
+        self._ring()
 
     def put_away(self) -> None:
         """The presenter closes the question: the class goes back to the page."""
         self._write("UPDATE lead SET question = NULL, changed = ? WHERE id = 1", (time.time(),))
+        self._ring()
 
     def question(self, question: int) -> Question | None:
         row = self.db.execute("SELECT id, page, state, env, choices, rights, q, revealed FROM questions "

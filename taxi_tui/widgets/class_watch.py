@@ -1,0 +1,107 @@
+"""How a tab learns that the class file changed: when the presenter's tab rings it (a follower's,
+see :mod:`~taxi_tui.engine.teaching.class_signal`), or by a poll of its version.
+
+A follower reads the file as soon as the presenter rings, and otherwise once every
+:data:`SLOW_POLL_SECONDS` (the class's count, a server's row): sixty idle followers no longer wake
+ten times a second, and a turn reaches them without the poll's wait. The presenter's tab (whose
+line counts the students' rows as they change) and a follower whose file cannot be watched poll
+every :data:`POLL_SECONDS`.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from functools import partial
+from pathlib import Path
+from typing import Callable
+
+from textual.dom import DOMNode
+
+from taxi_tui.engine.teaching.class_db import Changes, ClassDB
+from taxi_tui.engine.teaching.class_signal import Watch
+
+#: Seconds between polls of the class file's version (well under a millisecond each).
+POLL_SECONDS = 0.1
+#: The same for a follower whose file rings: what the presenter writes comes with a ring.
+SLOW_POLL_SECONDS = 1.0
+
+
+class _Rings:
+    """The rings of one class file, shared by the watches of one tab (the bar and a question's screen:
+    inotify instances are limited per user, and sixty tabs with two each came near the limit)."""
+
+    def __init__(self, watch: Watch) -> None:
+        self.watch = watch
+        self.listeners: list[Callable[[], None]] = []
+
+    def add(self, listener: Callable[[], None]) -> None:
+        if not self.listeners:
+            asyncio.get_running_loop().add_reader(self.watch.fileno(), self._rang)
+        self.listeners.append(listener)
+
+    def remove(self, listener: Callable[[], None]) -> None:
+        if listener in self.listeners:
+            self.listeners.remove(listener)
+            if not self.listeners:
+                asyncio.get_running_loop().remove_reader(self.watch.fileno())
+                self.watch.close()
+                _rings.pop(self.watch.path, None)
+
+    def _rang(self) -> None:
+        self.watch.drain()
+        for listener in list(self.listeners):
+            listener()
+
+
+#: The rings of each class file this process watches now (closed when its last watch stops).
+_rings: dict[Path, _Rings] = {}
+
+
+def rings_of(db: ClassDB) -> _Rings | None:
+    """The rings of ``db``'s file, shared; None where it cannot be watched."""
+    if db.signal not in _rings:
+        watch = db.watch()
+        if watch is None:
+            return None
+        _rings[db.signal] = _Rings(watch)
+    return _rings[db.signal]
+
+
+class ClassWatch:
+    """Calls ``read`` whenever the class file ``db`` may have changed (see the module), or when
+    ``due`` (asked at each poll) says there is something else to read it for."""
+
+    def __init__(self, db: ClassDB, read: Callable[[], None], *, rung: bool,
+                 due: Callable[[], bool] = lambda: False) -> None:
+        self.db = db
+        self.read = read
+        self.due = due
+        self.changes = Changes(db)
+        #: Whether this tab listens for the presenter's rings (a follower) rather than polling fast.
+        self.rung = rung
+        self._rings: _Rings | None = None
+        self._listener: Callable[[], None] | None = None
+
+    @property
+    def watching(self) -> bool:
+        """Whether the file's rings reach this tab (False: it polls every :data:`POLL_SECONDS`)."""
+        return self._rings is not None
+
+    def start(self, node: DOMNode) -> None:
+        """Watch from now on, on ``node``'s timers (call :meth:`stop` when it unmounts)."""
+        self.changes.new()
+        self._rings = rings_of(self.db) if self.rung else None
+        if self._rings is not None:
+            self._listener = partial(node.call_next, self.poll)
+            self._rings.add(self._listener)
+        node.set_interval(SLOW_POLL_SECONDS if self.watching else POLL_SECONDS, self.poll)
+
+    def poll(self) -> None:
+        """Read the file if another tab changed it since the last look (or if it is due)."""
+        if self.changes.new() or self.due():
+            self.read()
+
+    def stop(self) -> None:
+        if self._rings is not None:
+            self._rings.remove(self._listener)
+            self._rings = None
