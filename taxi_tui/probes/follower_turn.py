@@ -7,7 +7,8 @@ student's tab is in a class: seated in a class file, the next page built beforeh
 page written to the file and read by the tab's poll. Each frame is rendered to the text a terminal
 would be sent (what the served app writes to its server). Run it as
 ``python -m taxi_tui.probes.follower_turn [--runs N] [--turns N] [--profile FILE]`` (the pages
-whose agent plays on their own are timed to their first frame only). Like the UI bench, it hooks
+whose agent plays on their own are timed to their first frame only), or with ``--idle S`` for the
+CPU a follower spends a second between turns. Like the UI bench, it hooks
 the app's ``_display`` to time frames: a probe, not the app.
 """
 
@@ -150,12 +151,48 @@ def format_turns(results: list[dict]) -> list[str]:
     return lines
 
 
+async def _idle(folder: Path, seconds: float, materials) -> tuple[float, bool]:
+    """The CPU a follower's tab spends a second between turns (on the first page, the next one built
+    and drawn), and whether the presenter's rings reach it (False: it polls)."""
+    from taxi_tui.app import TaxiApp
+    from taxi_tui.engine.teaching.lesson import load_pages
+    from taxi_tui.screens.lesson import LessonScreen
+    from taxi_tui.settings import PlaySettings
+
+    _seat(folder)
+    app = TaxiApp(PlaySettings(seed=0, saves=folder))
+    async with app.run_test(size=(120, 40)) as pilot:
+        screen = LessonScreen(load_pages(), materials=materials)
+        await app.push_screen(screen)
+        await pilot.pause(8)  # the next page built (2 to 4 s after the first) and drawn ahead
+        cpu = time.process_time()
+        await asyncio.sleep(seconds)
+        return 1000 * (time.process_time() - cpu) / seconds, screen.class_bar._watch.watching
+
+
+def measure_idle(seconds: float) -> str:
+    from taxi_tui.engine.teaching.lesson import Materials, prepare
+    from taxi_tui.engine.teaching.materials_cache import MaterialsCache
+
+    materials = Materials()
+    prepare(materials, cache=MaterialsCache(Path(tempfile.gettempdir()) / "taxi-tui-probe-materials"))
+    with tempfile.TemporaryDirectory(prefix="taxi-tui-idle-") as folder:
+        per_second, rung = asyncio.run(_idle(Path(folder), seconds, materials))
+    how = "the presenter's rings reach it" if rung else "it polls ten times a second"
+    return f"between turns: {per_second:.2f} ms of CPU a second over {seconds:g} s ({how})"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--turns", type=int, default=TURNS)
     parser.add_argument("--profile", metavar="FILE", help="write a cProfile of the turns (not the start) to FILE")
+    parser.add_argument("--idle", type=float, metavar="S",
+                        help="instead, the CPU a follower's tab spends a second between turns, over S seconds")
     args = parser.parse_args()
+    if args.idle:
+        print(measure_idle(args.idle))
+        return
     profile = None
     if args.profile:
         import cProfile

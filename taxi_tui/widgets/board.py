@@ -235,8 +235,13 @@ class Board(MapAndEditor, Widget, can_focus=True):
         return min(self.speed, getattr(self.app, "max_ticks_per_second", MAX_TICKS_PER_SECOND))
 
     def tick(self) -> None:
-        """One timer tick: the steps due by the clock, then playback stops if nothing is left."""
+        """One timer tick: the steps due by the clock, then playback stops if nothing is left. A tick
+        before the app's ``ticks_held_until`` (``time.monotonic``; set by a follower's tab the
+        presenter rang, see :class:`~taxi_tui.widgets.class_watch.ClassWatch`) waits: the next one
+        takes its steps."""
         if not self.playing or self._pacer is None:
+            return
+        if time.monotonic() < getattr(self.app, "ticks_held_until", 0.0):
             return
         ticks = self._ticks()
         if self._pacer.ticks_per_second != ticks and self._timer is not None:

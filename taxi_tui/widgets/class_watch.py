@@ -11,6 +11,7 @@ every :data:`POLL_SECONDS`.
 from __future__ import annotations
 
 import asyncio
+import time
 from functools import partial
 from pathlib import Path
 from typing import Callable
@@ -24,6 +25,11 @@ from taxi_tui.engine.teaching.class_signal import Watch
 POLL_SECONDS = 0.1
 #: The same for a follower whose file rings: what the presenter writes comes with a ring.
 SLOW_POLL_SECONDS = 1.0
+#: Seconds a follower's playing board skips its ticks once the presenter rang: a ring is mostly a
+#: turn, and sixty tabs still playing an agent's page (a tick about 20 ms, once a second each) took
+#: a third of the cores from the turn; the tick waits, its steps taken by the next one, and the page
+#: turned from stops playing anyway.
+HOLD_TICKS_SECONDS = 1.0
 
 
 class _Rings:
@@ -92,9 +98,15 @@ class ClassWatch:
         self.changes.new()
         self._rings = rings_of(self.db) if self.rung else None
         if self._rings is not None:
-            self._listener = partial(node.call_next, self.poll)
+            self._listener = partial(self._rang, node)
             self._rings.add(self._listener)
         node.set_interval(SLOW_POLL_SECONDS if self.watching else POLL_SECONDS, self.poll)
+
+    def _rang(self, node: DOMNode) -> None:
+        # Called first, from the event loop, before the timers due in the same moment: the hold
+        # comes before any agent's tick, the read right after.
+        node.app.ticks_held_until = time.monotonic() + HOLD_TICKS_SECONDS
+        node.call_next(self.poll)
 
     def poll(self) -> None:
         """Read the file if another tab changed it since the last look (or if it is due)."""

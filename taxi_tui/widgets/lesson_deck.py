@@ -37,8 +37,10 @@ from taxi_tui.widgets.lesson_page import LivePage
 PREBUILD_AFTER = 0.6
 #: The same for a student's tab in a class, and how far the tabs' builds are spread after it: the
 #: whole class turns at once, and sixty tabs building the next page 0.6 s after showing this one
-#: took the machine from the tabs still drawing it. A presenter talks longer than this on a page.
-PREBUILD_IN_CLASS = 2.0
+#: took the machine from the tabs still drawing it; a turn reaches sixty within a second now, and a
+#: build begun later than this left the tabs of a page whose agent plays still building it at the
+#: presenter's next turn (8 s later). A presenter talks longer than this on a page.
+PREBUILD_IN_CLASS = 1.5
 PREBUILD_SPREAD = 2.0
 #: The layer a page built beforehand waits in, off the screen (see :meth:`LessonDeck._stage`), and
 #: the seconds after which its lines are drawn ahead (once it is laid out: a few frames).

@@ -160,3 +160,24 @@ async def test_a_playing_board_takes_the_apps_new_rate_at_its_next_tick_on_the_s
         app.clock.advance(0.5)
         board.tick()
         assert board.steps_per_tick() == 15 and app.session.episode.tally.timesteps == 30  # no step lost
+
+
+
+async def test_a_tick_the_app_holds_waits_and_the_next_takes_its_steps():
+    # A follower told that the presenter turned holds its agent's ticks: sixty tabs' ticks took the
+    # cores from the turn.
+    import time
+
+    app = board_app()
+    app.max_ticks_per_second = 2  # a class's share: a tick takes many steps, and catches up a held one
+    async with app.run_test():
+        board = app.query_one(Board)
+        board.speed = 30
+        board.playing = True
+        app.ticks_held_until = time.monotonic() + 60
+        app.clock.advance(0.5)
+        board.tick()
+        assert app.session.episode.tally.timesteps == 0 and board.playing
+        app.ticks_held_until = 0.0
+        board.tick()
+        assert app.session.episode.tally.timesteps == 15  # no step lost

@@ -207,9 +207,11 @@ async def test_a_follower_reads_nothing_until_the_presenter_rings_and_turns_at_t
         db.set_page(db.open_session("student"), 0, True)  # another student's row: no ring
         await pilot.pause(0.35)
         assert statements == [], statements
+        assert getattr(app, "ticks_held_until", 0.0) == 0.0
         db.set_lead(1, {"env": {"id": ENV}, "seed": 0})
         await wait_for(pilot, lambda: screen.index == 1, "the page the presenter turned to", timeout=3.0)
         assert any(s.startswith("SELECT") for s in statements)
+        assert app.ticks_held_until > 0.0  # the ring held the agents' ticks for the turn
         bar.db.db.set_trace_callback(None)
 
 
