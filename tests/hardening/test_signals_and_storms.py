@@ -257,6 +257,9 @@ async def test_every_key_a_screen_binds_leaves_the_app_running(isolated_saves, o
                 await pilot.pause()
 
 
+#: Seconds within which every app of :func:`test_every_screen_ends_promptly_when_its_terminal_goes`
+#: must have ended (see there).
+ENDED_WITHIN = 3.0
 #: A command for each kind of screen, as started by hand; the Train screen is opened from play.
 GONE_SCREENS = {
     "play": ["play"],
@@ -272,10 +275,11 @@ GONE_SCREENS = {
 
 
 @pytest.mark.skipif(not hasattr(os, "openpty") or not Path("/proc").is_dir(), reason="needs pseudo-terminals and /proc")
-def test_every_screen_ends_within_a_second_when_its_terminal_goes(tmp_path):
+def test_every_screen_ends_promptly_when_its_terminal_goes(tmp_path):
     """A closed window (the terminal's end closed: a hang-up, and no signal, as here) or a SIGHUP,
-    every other app: each ends within a second, its worker processes with it, whatever it was doing
-    (once, a shutdown blocked for ever writing to the gone terminal, or waiting for a lesson's thread)."""
+    every other app: each ends, its worker processes with it, whatever it was doing (once, a shutdown
+    blocked for ever writing to the gone terminal, or waiting for a lesson's thread): within a
+    second alone, within :data:`ENDED_WITHIN` among the suite's workers."""
     ptys = {name: Pty([sys.executable, "-m", "taxi_tui", *argv], tmp_path) for name, argv in GONE_SCREENS.items()}
     try:
         deadline = time.monotonic() + 60
@@ -293,13 +297,16 @@ def test_every_screen_ends_within_a_second_when_its_terminal_goes(tmp_path):
         for i, pty in enumerate(ptys.values()):
             pty.hang_up() if i % 2 else pty.proc.send_signal(signal.SIGHUP)
         gone = time.monotonic()
-        # A second for all of them (each app kills its workers; the resource tracker ends on EOF).
-        while time.monotonic() - gone < 1.0 and (any(pty.proc.poll() is None for pty in ptys.values())
-                                                  or any(alive(pid) for pid in children)):
+        # Each app kills its workers; the resource tracker ends on EOF. The aim is a second for all of
+        # them; the test allows ENDED_WITHIN: what it catches is an app that never ends (a shutdown
+        # blocked writing to the gone terminal, or waiting for a lesson's thread), and here the suite's
+        # workers share the two cores with the nine apps (once, on CI, one took over a second).
+        while time.monotonic() - gone < ENDED_WITHIN and (any(pty.proc.poll() is None for pty in ptys.values())
+                                                         or any(alive(pid) for pid in children)):
             time.sleep(0.02)
         left = [name for name, pty in ptys.items() if pty.proc.poll() is None]
-        assert not left, f"still running 1 s after the terminal went: {left}"
-        assert not [pid for pid in children if alive(pid)], "a worker process outlived its app by a second"
+        assert not left, f"still running {ENDED_WITHIN:g} s after the terminal went: {left}"
+        assert not [pid for pid in children if alive(pid)], f"a worker process outlived its app by {ENDED_WITHIN:g} s"
     finally:
         for pty in ptys.values():
             pty.close()
