@@ -66,6 +66,7 @@ class ClassQuizScreen(TaxiScreen):
         self.seat, self.db, self.asked = seat, seat.db, question
         self.env = make_env(EnvConfig(id=question.env))
         self.revealed = False
+        self._watch = ClassWatch(self.db, self.poll, rung=not seat.teacher)
 
     def compose(self) -> ComposeResult:
         env, state = self.env, self.asked.state
@@ -85,7 +86,6 @@ class ClassQuizScreen(TaxiScreen):
     def on_mount(self) -> None:
         self.title = f"taxi-tui: the class quiz (question {self.asked.id})"
         self.sub_title = f"{self.asked.env}, state {self.asked.state}"
-        self._watch = ClassWatch(self.db, self.poll, rung=not self.seat.teacher)
         self._watch.start(self)
         self.poll()
 

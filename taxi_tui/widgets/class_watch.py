@@ -33,25 +33,27 @@ HOLD_TICKS_SECONDS = 1.0
 
 
 class _Rings:
-    """The rings of one class file, shared by the watches of one tab (the bar and a question's screen:
-    inotify instances are limited per user, and sixty tabs with two each came near the limit)."""
+    """The rings of one class file in one event loop, shared by the watches of one tab (the bar and a
+    question's screen: inotify instances are limited per user, 128 by default, and sixty tabs with
+    two each would take 120 of them)."""
 
-    def __init__(self, watch: Watch) -> None:
+    def __init__(self, watch: Watch, loop: asyncio.AbstractEventLoop) -> None:
         self.watch = watch
+        self.loop = loop
         self.listeners: list[Callable[[], None]] = []
 
     def add(self, listener: Callable[[], None]) -> None:
         if not self.listeners:
-            asyncio.get_running_loop().add_reader(self.watch.fileno(), self._rang)
+            self.loop.add_reader(self.watch.fileno(), self._rang)
         self.listeners.append(listener)
 
     def remove(self, listener: Callable[[], None]) -> None:
         if listener in self.listeners:
             self.listeners.remove(listener)
             if not self.listeners:
-                asyncio.get_running_loop().remove_reader(self.watch.fileno())
+                self.loop.remove_reader(self.watch.fileno())
                 self.watch.close()
-                _rings.pop(self.watch.path, None)
+                _rings.pop((self.watch.path, self.loop), None)
 
     def _rang(self) -> None:
         self.watch.drain()
@@ -59,18 +61,20 @@ class _Rings:
             listener()
 
 
-#: The rings of each class file this process watches now (closed when its last watch stops).
-_rings: dict[Path, _Rings] = {}
+#: The rings of each class file watched now, by file and event loop (an app's; tests run several
+#: in one process), each closed when its last watch stops.
+_rings: dict[tuple[Path, asyncio.AbstractEventLoop], _Rings] = {}
 
 
 def rings_of(db: ClassDB) -> _Rings | None:
-    """The rings of ``db``'s file, shared; None where it cannot be watched."""
-    if db.signal not in _rings:
+    """The rings of ``db``'s file in the running loop, shared; None where it cannot be watched."""
+    key = (db.signal, asyncio.get_running_loop())
+    if key not in _rings:
         watch = db.watch()
         if watch is None:
             return None
-        _rings[db.signal] = _Rings(watch)
-    return _rings[db.signal]
+        _rings[key] = _Rings(watch, key[1])
+    return _rings[key]
 
 
 class ClassWatch:

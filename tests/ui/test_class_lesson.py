@@ -89,6 +89,9 @@ async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(mak
         # A question: shown, answered with one key, revealed.
         question = db.pose(4, 328, ENV, ACTIONS, [0], [1.0, 0.5, 0.0, 0.0, -9.0, -9.0])
         await wait_for(pilot, lambda: isinstance(app.screen, ClassQuestionScreen), "the question")
+        # The bar and the question's screen listen to one watch of the file (inotify's are few).
+        await wait_for(pilot, lambda: app.screen._watch.watching, "the question's watch")
+        assert app.screen._watch._rings is screen.class_bar._watch._rings
         await pilot.press("down")
         assert db.my_answer(question, student) == 0
         db.reveal(question)
@@ -213,6 +216,7 @@ async def test_a_follower_reads_nothing_until_the_presenter_rings_and_turns_at_t
         assert any(s.startswith("SELECT") for s in statements)
         assert app.ticks_held_until > 0.0  # the ring held the agents' ticks for the turn
         bar.db.db.set_trace_callback(None)
+    assert not [key for key in class_watch._rings if key[0] == db.signal]  # closed with the app
 
 
 async def test_a_follower_that_cannot_watch_polls_and_reads_no_row_until_another_tab_writes(
