@@ -170,13 +170,14 @@ async def _measure(port: int, code: str, teacher_code: str, students: int, saves
 
 def measure_presenter(students: tuple[int, ...] = STUDENTS, turn_gap: float = TURN_GAP) -> dict:
     """Start ``taxi-tui serve lesson`` and time the presenter's pages reaching each number of students,
-    ``turn_gap`` seconds on each page, each class on a server and in a saves folder of its own: a presenter opening the lesson lands on
-    the class's page, and the second class began where the first had ended (page 4, whose agent
-    plays on every tab), so its tabs were never quiet and it never ended."""
+    ``turn_gap`` seconds on each page, each class on a server and in a saves folder of its own: a
+    presenter opening the lesson lands on the class's page, and the second class began where the
+    first had ended (page 4, whose agent plays on every tab), so its tabs were never quiet and it
+    never ended."""
     return {"runs": [_one_class(n, turn_gap) for n in students]}
 
 
-def _one_class(students: int, turn_gap: float = TURN_GAP) -> dict:
+def _one_class(students: int, turn_gap: float) -> dict:
     port, code, teacher = free_port(), secrets.token_urlsafe(8), secrets.token_urlsafe(8)
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
         server = subprocess.Popen(

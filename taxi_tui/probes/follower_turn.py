@@ -4,7 +4,7 @@ being read to the frame that shows it, and until the tab is quiet again.
 The class bench (:mod:`taxi_tui.cli.bench_class`) times sixty tabs on the same two cores, which
 says whether the aim is met but not where a tab's time goes; this times one tab, headless, as a
 student's tab is in a class: seated in a class file, the next page built beforehand, the presenter's
-page written to the file and read by the tab's poll. Each frame is rendered to the text a terminal
+page written to the file and read by the tab's bar. Each frame is rendered to the text a terminal
 would be sent (what the served app writes to its server). Run it as
 ``python -m taxi_tui.probes.follower_turn [--runs N] [--turns N] [--profile FILE]`` (the pages
 whose agent plays on their own are timed to their first frame only), or with ``--idle S`` for the
@@ -120,14 +120,19 @@ async def _turns(folder: Path, turns: int, materials, size=(120, 40), profile=No
     return results
 
 
-def measure_turns(runs: int = 5, turns: int = TURNS, profile=None) -> list[dict]:
-    """``runs`` apps, each turned ``turns`` pages as a follower; every turn's figures."""
+def _materials():
+    """The lesson's materials, computed once and kept in a temporary folder between runs of the probe."""
     from taxi_tui.engine.teaching.lesson import Materials, prepare
     from taxi_tui.engine.teaching.materials_cache import MaterialsCache
 
     materials = Materials()
-    cache_folder = Path(tempfile.gettempdir()) / "taxi-tui-probe-materials"
-    prepare(materials, cache=MaterialsCache(cache_folder))
+    prepare(materials, cache=MaterialsCache(Path(tempfile.gettempdir()) / "taxi-tui-probe-materials"))
+    return materials
+
+
+def measure_turns(runs: int = 5, turns: int = TURNS, profile=None) -> list[dict]:
+    """``runs`` apps, each turned ``turns`` pages as a follower; every turn's figures."""
+    materials = _materials()
     results = []
     for _ in range(runs):
         with tempfile.TemporaryDirectory(prefix="taxi-tui-turn-") as folder:
@@ -164,18 +169,15 @@ async def _idle(folder: Path, seconds: float, materials) -> tuple[float, bool]:
     async with app.run_test(size=(120, 40)) as pilot:
         screen = LessonScreen(load_pages(), materials=materials)
         await app.push_screen(screen)
-        await pilot.pause(8)  # the next page built (2 to 4 s after the first) and drawn ahead
+        await pilot.pause(8)  # the next page built (PREBUILD_IN_CLASS and its spread) and drawn ahead
         cpu = time.process_time()
         await asyncio.sleep(seconds)
         return 1000 * (time.process_time() - cpu) / seconds, screen.class_bar._watch.watching
 
 
 def measure_idle(seconds: float) -> str:
-    from taxi_tui.engine.teaching.lesson import Materials, prepare
-    from taxi_tui.engine.teaching.materials_cache import MaterialsCache
-
-    materials = Materials()
-    prepare(materials, cache=MaterialsCache(Path(tempfile.gettempdir()) / "taxi-tui-probe-materials"))
+    """What :func:`_idle` measures, said in a line."""
+    materials = _materials()
     with tempfile.TemporaryDirectory(prefix="taxi-tui-idle-") as folder:
         per_second, rung = asyncio.run(_idle(Path(folder), seconds, materials))
     how = "the presenter's rings reach it" if rung else "it polls ten times a second"

@@ -29,6 +29,7 @@ from taxi_tui.messages import ScreenRequested
 from taxi_tui.widgets.class_watch import ClassWatch
 from taxi_tui.widgets.wording import fitting
 
+
 class ClassBar(Static):
     """``seat``'s line; the screen says which page it shows with :meth:`showing`, and ``settings``
     gives the settings of the presenter's page as they are now."""

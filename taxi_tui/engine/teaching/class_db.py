@@ -129,9 +129,6 @@ class ClassDB:
         """A watch that rings at each write of the presenter's that a follower needs (None: poll)."""
         return watch(self.signal)
 
-    def _ring(self) -> None:
-        ring(self.signal)
-
     def version(self) -> int:
         """A number that changes whenever another connection (another tab) has changed the file
         since this one last asked (``PRAGMA data_version``: no row is read)."""
@@ -222,12 +219,12 @@ class ClassDB:
         self._write("INSERT INTO lead (id, page, settings, question, changed) VALUES (1, ?, ?, NULL, ?) "
                     "ON CONFLICT (id) DO UPDATE SET page = excluded.page, settings = excluded.settings, "
                     "question = NULL, changed = excluded.changed", (int(page), json.dumps(settings), time.time()))
-        self._ring()
+        ring(self.signal)
 
     def set_settings(self, settings: dict[str, Any]) -> None:
         """The presenter's board runs on ``settings`` now, on the page it shows (a question stays posed)."""
         self._write("UPDATE lead SET settings = ?, changed = ? WHERE id = 1", (json.dumps(settings), time.time()))
-        self._ring()
+        ring(self.signal)
 
     def pose(self, page: int, state: int, env: str, choices: list[str], rights: list[int], q: list[float]) -> int:
         """Pose a question to the class; its id."""
@@ -240,17 +237,17 @@ class ClassDB:
                  json.dumps([float(v) for v in q]), time.time()))
             question = int(cursor.lastrowid)
             self.db.execute("UPDATE lead SET question = ?, changed = ? WHERE id = 1", (question, time.time()))
-        self._ring()
+        ring(self.signal)
         return question
 
     def reveal(self, question: int) -> None:
         self._write("UPDATE questions SET revealed = 1 WHERE id = ?", (question,))
-        self._ring()
+        ring(self.signal)
 
     def put_away(self) -> None:
         """The presenter closes the question: the class goes back to the page."""
         self._write("UPDATE lead SET question = NULL, changed = ? WHERE id = 1", (time.time(),))
-        self._ring()
+        ring(self.signal)
 
     def question(self, question: int) -> Question | None:
         row = self.db.execute("SELECT id, page, state, env, choices, rights, q, revealed FROM questions "
