@@ -158,6 +158,7 @@ class LessonScreen(TaxiScreen):
             apart = (self.seat.session % 8) / 8
             self._deck.prebuild_after = PREBUILD_IN_CLASS + PREBUILD_SPREAD * apart
             self._deck.freeze_built = True
+            self._deck.ahead_of_agents = True
             footer_later = FOOTER_IN_CLASS + FOOTER_SPREAD * apart
         yield self._deck
         yield KeyFooter(compact=True, rebuild_after=footer_later)

@@ -124,8 +124,8 @@ class Dashboard(Widget):
         #panels { width: auto; height: 1fr; scrollbar-size-vertical: 1; }
         #panels > Horizontal { width: auto; height: auto; }
         .panel-column { width: 37; height: auto; }
-        &.-narrow #panels > Horizontal { layout: vertical; }
-        &.-short GridLegend { display: none; }
+        #panels > Horizontal.-narrow { layout: vertical; }
+        GridLegend.-short { display: none; }
         MapLegend { display: none; }
         MapLegend.-on { display: block; }
         GridLegend.-off { display: none; }
@@ -154,24 +154,26 @@ class Dashboard(Widget):
         self._waiting = self.WAITING if frame is None else ""
 
     def compose(self) -> ComposeResult:
-        # Choose the layout before the first frame (from the terminal's size; on_resize corrects it),
-        # so the app does not start in the wrong one; before the children exist, so they are styled
-        # once, in it, and not again (a restyle of every panel costs the first frame tens of ms).
-        self._fit_layout(self.app.size.width, self.app.size.height - 3, update=False)
         # The panels are kept as they are made: a grandchild is not always mounted yet when this
         # widget's Mount arrives (seen under load), so a query there could miss it.
         self._grid = TaxiGrid(self.grid_map, id="grid")
+        self._legend = GridLegend(self.family, id="legend")
         self._banner = EpisodeBanner(self.family, id="banner")
         self._stats = StatsPanel(self.names, self.family, self.slippery, id="stats")
         self._state = StatePanel(self.names, id="state")
         self._q = QValues(self.names, self.reward_scale, id="q-values")
         self._table = RewardTable(self.names, id="reward-table")
+        self._columns = Horizontal()
+        # The layout chosen before the first frame (from the terminal's size; on_resize corrects it),
+        # so the app does not start in the wrong one; before the children are mounted, so they are
+        # styled once, in it.
+        self._fit_layout(self.app.size.width, self.app.size.height - 3, update=False)
         with Vertical(id="grid-column"):
             yield self._grid
-            yield GridLegend(self.family, id="legend")
+            yield self._legend
             yield self._banner
         with VerticalScroll(id="panels", can_focus=False):
-            with Horizontal():
+            with self._columns:
                 with Vertical(classes="panel-column"):
                     yield self._stats
                     yield self._state
@@ -201,16 +203,18 @@ class Dashboard(Widget):
 
     def _fit_layout(self, width: int, height: int, update: bool = True) -> None:
         # One column of panels when they fit in height (the grid gets more room) or when the
-        # terminal is narrow; else two columns side by side.
-        self.set_class(height >= 36 or width < 110, "-narrow", update=update)
+        # terminal is narrow; else two columns side by side. The classes go on the widgets they
+        # change, not on the dashboard: a class there restyled all of it (a lesson page's board,
+        # sized under its plot, spent a fifth of its build there).
+        self._columns.set_class(height >= 36 or width < 110, "-narrow", update=update)
         # The legend is in the help screen too: give its lines to the grid when space is short.
-        self.set_class(height < 30, "-short", update=update)
+        self._legend.set_class(height < 30, "-short", update=update)
 
     def show_map_legend(self, view: MapView | None) -> None:
         """The map's legend in place of the grid's, while the map is shown."""
         # The classes go on the two legends, not on the dashboard: a class on the dashboard restyles
         # every widget in it (a quarter of a second per v on a loaded machine).
-        self.query_one(GridLegend).set_class(view is not None, "-off")
+        self._legend.set_class(view is not None, "-off")
         shown = self.query(MapLegend)
         if shown:
             shown.first().view = view

@@ -25,13 +25,14 @@ from textual.message import Message
 from textual.reactive import Reactive
 from textual.timer import Timer
 from textual.widget import MountError, Widget
-from textual.widgets import ContentSwitcher, Markdown
+from textual.widgets import ContentSwitcher
 from textual.worker import Worker, WorkerState, get_current_worker
 
 from taxi_tui.engine.teaching.class_db import class_seat
 from taxi_tui.engine.teaching.lesson import Materials, Page, prepare
 from taxi_tui.engine.teaching.materials_cache import MaterialsCache
-from taxi_tui.widgets.lesson_page import LivePage
+from taxi_tui.widgets.lesson_page import AGENT_KINDS, LivePage
+from taxi_tui.widgets.lesson_text import lesson_text
 
 #: Seconds after a page is shown that the next one is built (in the background of the talk).
 PREBUILD_AFTER = 0.6
@@ -92,7 +93,7 @@ class LessonDeck(Horizontal):
         /* The scrollbar's column kept whether or not it shows: a text that just fits would otherwise
            wrap one way, need the bar, wrap the other way, and draw either one. */
         .lesson-text { height: 1fr; padding: 0 1 0 0; scrollbar-size-vertical: 1; scrollbar-gutter: stable; }
-        .lesson-text Markdown { margin: 0; padding: 0 1; }
+        .lesson-text Markdown, .lesson-text LessonText { margin: 0; padding: 0 1; }
         #live { width: 1fr; height: 1fr; }
         .live { width: 1fr; height: 1fr; }
         .lesson-note { height: auto; padding: 0 1; color: $text-muted; }
@@ -150,6 +151,9 @@ class LessonDeck(Horizontal):
         #: Whether the objects alive once a page is built are kept out of the garbage collector's
         #: rounds (a student's tab, see :meth:`_build`).
         self.freeze_built = False
+        #: Whether the page after an agent's page is built with it, before either is shown (a
+        #: student's tab, see :meth:`_prebuild`).
+        self.ahead_of_agents = False
 
     def compose(self) -> ComposeResult:
         yield PageSwitcher(id="lesson-texts")
@@ -230,23 +234,39 @@ class LessonDeck(Horizontal):
             text.scroll_relative(y=lines, animate=False)
 
     async def _prebuild(self, index: int) -> None:
-        if index >= len(self.pages) or not self.materials.ready_for(self.pages[index].live):
+        if not self._can_build(index):
             return
         if self.is_attached and self.app.screen is not self.screen:
             # Something is over the lesson (a student's name asked as they join, a question): a
             # class of sixty joining at once draws its first screens first, and builds ahead after.
             self._prebuild_timer = self.set_timer(self.prebuild_after, partial(self._prebuild, index))
             return
-        try:
-            await self._built(index)
-        except (MountError, NoMatches):
-            # The screen is closing (the app quits): the page will be built if it is ever shown.
-            self._builds.pop(index, None)
+        if not await self._build_ahead(index):
             return
         if self.is_attached and self._staged is None and self.live(index) is not self._shown():
             self._stage(index, True)
             self._displayed(index, True)
             self.set_timer(DRAW_STAGED_AFTER, partial(self._draw_staged, index))
+        if self.ahead_of_agents and self.pages[index].live in AGENT_KINDS:
+            # The page after an agent's page is built now, on the quiet page before it (it is staged
+            # once the agent's page is shown): built while the agent played, sixty tabs' builds
+            # and the agent's frames wanted more of the two cores than the presenter's 8 s held.
+            await self._build_ahead(index + 1)
+
+    def _can_build(self, index: int) -> bool:
+        return index < len(self.pages) and self.materials.ready_for(self.pages[index].live)
+
+    async def _build_ahead(self, index: int) -> bool:
+        """Build page ``index`` before it is shown, if it can be; whether it is built."""
+        if not self._can_build(index):
+            return False
+        try:
+            await self._built(index)
+        except (MountError, NoMatches):
+            # The screen is closing (the app quits): the page will be built if it is ever shown.
+            self._builds.pop(index, None)
+            return False
+        return True
 
     def _shown(self) -> LivePage | None:
         shown = self.query_one("#live", ContentSwitcher).visible_content
@@ -290,7 +310,7 @@ class LessonDeck(Horizontal):
 
     async def _build(self, index: int) -> None:
         page = self.pages[index]
-        scroll = VerticalScroll(Markdown(page_text(page), open_links=False), id=f"text-{index}",
+        scroll = VerticalScroll(lesson_text(page_text(page)), id=f"text-{index}",
                                 classes="lesson-text", can_focus=False)
         scroll.display = False
         await self.query_one("#lesson-texts", ContentSwitcher).mount(scroll)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 from helpers import FakeClock, wait_for
+from textual.selection import Selection
 from textual.widgets import Markdown, Static
 
 from taxi_tui.engine.rl.envs import decode_state
@@ -17,6 +18,7 @@ from taxi_tui.screens.learn import LearnScreen
 from taxi_tui.screens.lesson import LessonScreen
 from taxi_tui.widgets.curves_plot import CurvesPlot, RunsPlot
 from taxi_tui.widgets.learn_panels import UpdatePanel
+from taxi_tui.widgets.lesson_text import LessonText
 from taxi_tui.widgets.reward_table import RewardTable
 from taxi_tui.widgets.state_panel import StatePanel
 from taxi_tui.widgets.stats import StatsPanel
@@ -213,17 +215,25 @@ async def test_pages_that_wait_for_the_tutorials_table_are_built_when_it_is_read
 
 
 async def test_a_teachers_own_pages_are_text_not_markup(make_app, tmp_path, lesson_materials):
+    """Both ways a page's text is drawn: by one LessonText (paragraphs, lists), or by Markdown (a
+    page with a heading); neither reads the text as markup or lets a control character through."""
     folder = tmp_path / "pages"
     folder.mkdir()
     (folder / "01-mine.md").write_text("---\ntitle: [b]Mine[/b]\nlive: drive\n---\nHello [red]class[/red]\x1b[2J.\n")
+    (folder / "02-head.md").write_text("---\ntitle: Two\nlive: drive\n---\n# [b]Head[/b]\n\nHi [red]you[/red]\x1b[2J.\n")
     app = make_app()
     async with app.run_test(size=SMALL) as pilot:
         screen = LessonScreen(load_pages(folder), materials=lesson_materials, clock=FakeClock())
         await app.push_screen(screen)
         await pilot.pause()
-        assert title(screen) == "Page 1 of 1 · [b]Mine[/b]"
+        assert title(screen) == "Page 1 of 2 · [b]Mine[/b]"
+        text = screen.query_one(LessonText)
+        assert "[red]class[/red]" in text.source and "\x1b" not in text.source
+        assert "Hello [red]class[/red][2J." in text.get_selection(Selection(None, None))[0]
+        await pilot.press("pagedown")
+        await wait_for(pilot, lambda: screen.query(Markdown), "page 2's Markdown")
         markdown = screen.query_one(Markdown)
-        assert "[red]class[/red]" in markdown.source and "\x1b" not in markdown.source
+        assert "[red]you[/red]" in markdown.source and "\x1b" not in markdown.source
 
 
 async def test_the_lesson_opened_again_reuses_what_it_computed(make_app, lesson_materials):

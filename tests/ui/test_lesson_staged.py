@@ -119,3 +119,28 @@ async def test_the_turn_draws_no_line_of_the_staged_page_nor_of_the_switchers_ag
         await wait_for(pilot, lambda: screen.index == 1 and app.screen.focused is staged.board, "the turn")
         await pilot.pause(0.2)
         assert drawn == [], {w.id for w in drawn}
+
+
+@pytest.mark.parametrize("in_class", [True, False])
+async def test_a_students_tab_builds_the_page_after_an_agents_page_with_it(make_app, optimal_qtable, staging,
+                                                                           in_class):
+    # The agent's page plays on every tab of the class: the page after it is built before it comes.
+    pages = [PAGES[0], Page("Random", "Text.", "random", state=328), PAGES[2]]
+    app = make_app()
+    async with app.run_test(size=(120, 40)) as pilot:
+        screen = LessonScreen(pages, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
+                              clock=FakeClock())
+        await app.push_screen(screen)
+        deck = screen._deck
+        deck.ahead_of_agents = in_class
+        await wait_for(pilot, lambda: deck.live(0) is not None and deck.live(0).board is not None, "the first page")
+        await deck._prebuild(1)
+        assert deck._staged == 1
+        if not in_class:
+            assert deck.live(2) is None
+            return
+        after = deck.live(2)
+        assert after is not None and after.board is not None and not after.display and not after.staged
+        deck.prebuild_after = 0.1
+        await pilot.press("pagedown")
+        await wait_for(pilot, lambda: screen.index == 1 and deck._staged == 2, "the page after it staged", timeout=3)
