@@ -15,9 +15,16 @@ CODE_ENV_VAR = "TAXI_TUI_CODE"
 TEACHER_ENV_VAR = "TAXI_TUI_TEACHER_CODE"
 
 
+#: What a code made here is drawn from: no "-" or "_" (a code that began with "-" read as an option
+#: when given back to ``serve --code``) and none of the letters and digits a projector confuses.
+CODE_ALPHABET = "23456789abcdefghijkmnpqrstuvwxyz"
+#: Ten of them: 50 bits, as many as the eight URL-safe characters made before.
+CODE_LENGTH = 10
+
+
 def new_code() -> str:
     """A join code: short enough to read off a projector, long enough not to be guessed."""
-    return secrets.token_urlsafe(6)
+    return "".join(secrets.choice(CODE_ALPHABET) for _ in range(CODE_LENGTH))
 
 
 def is_code(text: str) -> bool:

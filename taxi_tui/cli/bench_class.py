@@ -178,7 +178,8 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS, turn_gap: float = TU
 
 
 def _one_class(students: int, turn_gap: float) -> dict:
-    port, code, teacher = free_port(), secrets.token_urlsafe(8), secrets.token_urlsafe(8)
+    # Hex, not token_urlsafe: a code that began with "-" was read by serve as an option (one run in thirty).
+    port, code, teacher = free_port(), secrets.token_hex(8), secrets.token_hex(8)
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
         server = subprocess.Popen(
             [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--teacher-code",

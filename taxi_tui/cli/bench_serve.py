@@ -177,7 +177,7 @@ def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS, fl
     with ``flood_size``, then a rebinding attempt and a flood of that many malformed requests."""
     import secrets
 
-    port, code = free_port(), secrets.token_urlsafe(8)
+    port, code = free_port(), secrets.token_hex(8)  # hex: a code beginning with "-" reads as an option
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-serve-") as saves, \
             tempfile.TemporaryFile() as errors:  # a file, not a pipe: nobody reads it while the bench runs
         server = subprocess.Popen(

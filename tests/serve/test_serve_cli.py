@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from taxi_tui.__main__ import main
-from taxi_tui.classroom.codes import new_code
+from taxi_tui.classroom.codes import is_code, new_code
 from taxi_tui.classroom.hosts import is_loopback
 from taxi_tui.classroom.server import ClassroomServer, describe
 from taxi_tui.cli.serve import child_argv, default_url, join_code, only_this_machine
@@ -56,6 +56,13 @@ def test_the_banner_says_who_may_join_and_what_it_does_not_do():
     assert here[0] == "taxi-tui classroom: open http://127.0.0.1:8001/"
     assert any("this machine only" in line for line in here)
     assert new_code() != new_code()
+
+
+def test_a_code_made_here_reads_off_a_projector_and_can_be_given_back_to_serve():
+    # A code that began with "-" (one of the URL-safe characters) was read by serve as an option.
+    codes = [new_code() for _ in range(200)]
+    assert all(is_code(code) and set(code) <= set("23456789abcdefghijkmnpqrstuvwxyz") for code in codes)
+    assert len(set(codes)) == len(codes)
 
 
 def test_each_session_runs_the_command_with_the_servers_saves_folder(tmp_path):
