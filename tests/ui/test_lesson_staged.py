@@ -15,6 +15,10 @@ from taxi_tui.widgets import lesson_deck
 PAGES = [Page(f"Page {n}", f"Text {n}.", "drive", state=328) for n in range(1, 4)]
 
 
+def lesson(optimal_qtable, pages=PAGES) -> LessonScreen:
+    return LessonScreen(pages, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]), clock=FakeClock())
+
+
 def sizes(widget) -> dict:
     return {node: node.size for node in (widget, *widget.query("*"))}
 
@@ -22,8 +26,7 @@ def sizes(widget) -> dict:
 async def show_staged(app, pilot, optimal_qtable):
     """The lesson on its first page, the next one built beforehand: (the screen, the staged page,
     the screen as it was before that page was built)."""
-    screen = LessonScreen(PAGES, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
-                          clock=FakeClock())
+    screen = lesson(optimal_qtable)
     await app.push_screen(screen)
     deck = screen._deck
     await wait_for(pilot, lambda: deck.live(0) is not None and deck.live(0).board is not None
@@ -88,8 +91,7 @@ async def test_nothing_is_built_ahead_while_a_screen_is_over_the_lesson(make_app
     monkeypatch.setattr(lesson_deck, "PREBUILD_AFTER", 0.1)
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
-        screen = LessonScreen(PAGES, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
-                              clock=FakeClock())
+        screen = lesson(optimal_qtable)
         await app.push_screen(screen)
         deck = screen._deck
         await app.push_screen(ModalScreen())
@@ -128,8 +130,7 @@ async def test_a_students_tab_builds_the_page_after_an_agents_page_with_it(make_
     pages = [PAGES[0], Page("Random", "Text.", "random", state=328), PAGES[2]]
     app = make_app()
     async with app.run_test(size=(120, 40)) as pilot:
-        screen = LessonScreen(pages, materials=Materials(table=optimal_qtable, comparison={}, hyper=[]),
-                              clock=FakeClock())
+        screen = lesson(optimal_qtable, pages)
         await app.push_screen(screen)
         deck = screen._deck
         deck.ahead_of_agents = in_class
