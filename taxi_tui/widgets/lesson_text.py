@@ -1,11 +1,12 @@
 """A lesson page's text, drawn by one widget.
 
-Textual's ``Markdown`` makes a widget of every block (a list item is four): the lesson's page of
-Q-learning is nineteen, and a student's tab in a class spent about 40 % of building a page, and
-a third of turning to it, styling, laying out and drawing them. The package's pages hold only
+Textual's ``Markdown`` makes a widget of every block (a list item is four; the page of Q-learning
+had nineteen), and styling, laying out and drawing them took about a quarter of what a student's
+tab spent building a page and turning to it (half, on that page). The package's pages hold only
 paragraphs, lists and inline styles; :class:`LessonText` draws those as one piece of text, wrapped
-and indented as ``Markdown`` draws them. A page with anything else (a heading, a quote, code, a
-table, a link) is drawn by ``Markdown`` itself (:func:`lesson_text` chooses).
+and indented as ``Markdown`` draws them (``tests/ui/test_lesson_text.py`` compares the two cell for
+cell). A page with anything else (a heading, a quote, code, a table, a link) is drawn by
+``Markdown`` itself (:func:`lesson_text` chooses).
 """
 
 from __future__ import annotations
