@@ -94,6 +94,8 @@ async def test_every_page_is_drawn_as_markdown_draws_it(theme, width):
             assert one.outer_size == markdown.outer_size, text[:40]
             grid = screen_cells(app.export_screenshot(), width, 60)
             half = width // 2
+            drawn = "".join(cell[0] for row in grid for cell in row[half:])
+            assert len(drawn.replace(" ", "")) > 20  # the screenshot was read (a blank one would agree)
             for y, row in enumerate(grid):
                 left, right = row[:half], row[half:half * 2]
                 assert left == right, (text[:40], y, "".join(c[0] for c in left), "".join(c[0] for c in right))
