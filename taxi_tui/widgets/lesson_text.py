@@ -39,11 +39,10 @@ BULLET_STYLE = ".lesson-text--bullet"
 
 @dataclass(frozen=True)
 class Block:
-    """A paragraph, after the bullets of the list items it is in (``first`` on its first line,
-    ``rest``, as wide, on the others); None stands for the blank line after a block."""
+    """A paragraph, after the bullets of the list items it is in (``first``, on its first line; blanks
+    as wide on the others); None stands for the blank line after a block."""
 
     first: Content
-    rest: Content
     content: Content
 
 
@@ -76,11 +75,10 @@ def parse(markdown: str) -> list[Block | None] | None:
         elif kind == "list_item_close":
             items.pop()
         elif kind == "inline":
-            first = Content("").join(item.bullet if not item.drawn else Content(" " * item.bullet.cell_length)
-                                     for item in items)
+            first = Content("").join(_blank(item.bullet) if item.drawn else item.bullet for item in items)
             for item in items:
                 item.drawn = True
-            blocks.append(Block(first, Content(" " * first.cell_length), inline_content(token)))
+            blocks.append(Block(first, inline_content(token)))
         elif kind == "paragraph_close" and not items:
             blocks.append(None)  # a paragraph's margin under it, outside a list
     return blocks
@@ -175,10 +173,15 @@ def wrap(blocks: list[Block | None], width: int) -> list[Content]:
         if block is None:
             lines.append(Content(""))
             continue
-        room = max(1, width - block.first.cell_length)
+        room, rest = max(1, width - block.first.cell_length), _blank(block.first)
         for n, line in enumerate(block.content.wrap(room)):
-            lines.append((block.first if n == 0 else block.rest) + line)
+            lines.append((block.first if n == 0 else rest) + line)
     return lines
+
+
+def _blank(content: Content) -> Content:
+    """Blanks as wide as ``content``: a bullet's room under it."""
+    return Content(" " * content.cell_length)
 
 
 class LessonText(Widget):
