@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import asyncio
 import random
-import secrets
 import statistics
 import subprocess
 import sys
@@ -22,6 +21,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from taxi_tui.classroom.codes import new_code
 from taxi_tui.cli.bench_serve import (
     KEYS,
     PACES,
@@ -178,8 +178,7 @@ def measure_presenter(students: tuple[int, ...] = STUDENTS, turn_gap: float = TU
 
 
 def _one_class(students: int, turn_gap: float) -> dict:
-    # Hex, not token_urlsafe: a code that began with "-" was read by serve as an option (one run in thirty).
-    port, code, teacher = free_port(), secrets.token_hex(8), secrets.token_hex(8)
+    port, code, teacher = free_port(), new_code(), new_code()
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-class-") as saves, tempfile.TemporaryFile() as errors:
         server = subprocess.Popen(
             [sys.executable, "-m", "taxi_tui", "serve", "--port", str(port), "--code", code, "--teacher-code",

@@ -175,9 +175,9 @@ async def _guard(port: int, code: str, size: int) -> dict:
 def measure_serve(sessions: tuple[int, ...] = SESSIONS, rounds: int = ROUNDS, flood_size: int = 0) -> dict:
     """Start ``taxi-tui serve`` and measure each number of ``sessions`` in turn (see the module);
     with ``flood_size``, then a rebinding attempt and a flood of that many malformed requests."""
-    import secrets
+    from taxi_tui.classroom.codes import new_code
 
-    port, code = free_port(), secrets.token_hex(8)  # hex: a code beginning with "-" reads as an option
+    port, code = free_port(), new_code()
     with tempfile.TemporaryDirectory(prefix="taxi-tui-bench-serve-") as saves, \
             tempfile.TemporaryFile() as errors:  # a file, not a pipe: nobody reads it while the bench runs
         server = subprocess.Popen(
