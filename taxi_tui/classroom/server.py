@@ -107,9 +107,11 @@ class ClassroomServer(Server):
     @property
     def teacher_url(self) -> str | None:
         """The presenter's address (None without a class)."""
-        if self.teacher_code is None:
-            return None
-        return self.join_url + ("&" if self.code else "?") + "teacher=" + self.teacher_code
+        return None if self.teacher_code is None else self.teacher_url_with(self.teacher_code)
+
+    def teacher_url_with(self, code: str) -> str:
+        """The presenter's address with ``code`` in the teacher code's place."""
+        return self.join_url + ("&" if self.code else "?") + "teacher=" + code
 
     # Who may ask.
     def allowed(self, request: web.Request) -> bool:
@@ -321,14 +323,19 @@ def refused(request: web.Request, status: int, why: str, text: str) -> web.Respo
     return web.Response(status=status, text=text)
 
 
-def describe(server: ClassroomServer) -> list[str]:
-    """What the teacher's terminal says at start: where, who may join, how to stop."""
+def describe(server: ClassroomServer, teacher_code_given: bool = False) -> list[str]:
+    """What the teacher's terminal says at start: where, who may join, how to stop. A teacher code
+    the teacher gave (an option, the environment, a file) is not printed: a terminal's output may
+    end in a log (nohup, systemd), and they know it."""
     from urllib.parse import urlsplit
 
     lines = [f"taxi-tui classroom: open {server.join_url}"]
     if server.code:
         lines.append(f"join code: {server.code} (a browser without it gets 403)")
-    if server.teacher_url:
+    if server.teacher_url and teacher_code_given:
+        lines.append(f"the presenter (you): open {server.teacher_url_with('YOUR-TEACHER-CODE')} "
+                     "with the teacher code you gave in its place")
+    elif server.teacher_url:
         lines.append(f"the presenter (you): open {server.teacher_url} (teacher code {server.teacher_code}; "
                      "keep it to yourself)")
     if not is_loopback(server.host):

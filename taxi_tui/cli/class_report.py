@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+from pathlib import Path
 
 from taxi_tui.cli.common import add_saves_option, path_arg
 
@@ -23,6 +24,18 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
                      "example: taxi-tui class --saves saves --csv class.csv")
 
 
+#: What a spreadsheet reads as the start of a formula, in a cell typed by a student (their name).
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def spreadsheet_text(cell: object) -> object:
+    """``cell`` as a spreadsheet shows it and does not run: a text that would start a formula gets a
+    leading apostrophe (numbers stay numbers)."""
+    if isinstance(cell, str) and cell.startswith(FORMULA_STARTS):
+        return "'" + cell
+    return cell
+
+
 def csv_text(report: dict) -> str:
     """A row per tab (the best table's figures flattened), for a spreadsheet."""
     out = io.StringIO()
@@ -30,21 +43,36 @@ def csv_text(report: dict) -> str:
     writer.writerow(CSV_COLUMNS)
     for s in report["sessions"]:
         best = s["best"] or {}
-        writer.writerow([s["id"], s["role"], s["name"], s["page"], s["following"], s["connected"], s["score"],
-                         len(s["answers"]), best.get("return", ""), best.get("steps", ""),
-                         best.get("optimal_share", ""), best.get("episodes", "")])
+        writer.writerow([spreadsheet_text(cell) for cell in (
+            s["id"], s["role"], s["name"], s["page"], s["following"], s["connected"], s["score"],
+            len(s["answers"]), best.get("return", ""), best.get("steps", ""),
+            best.get("optimal_share", ""), best.get("episodes", ""))])
     return out.getvalue()
+
+
+def write_csv(path: Path, text: str) -> None:
+    """Write the CSV atomically; a folder, a device or a folder that cannot be written is one line."""
+    from taxi_tui.engine.errors import printable
+    from taxi_tui.engine.files.atomic import write_text_atomic
+    from taxi_tui.engine.files.reading import describe_os_error
+    from taxi_tui.engine.teaching.class_db import ClassError
+
+    if not path.parent.is_dir():
+        raise ClassError(f"cannot write {printable(path)}: {printable(path.parent)} is no folder")
+    try:
+        write_text_atomic(path, text)
+    except OSError as exc:
+        raise ClassError(f"cannot write {printable(path)}: {describe_os_error(exc)}") from None
 
 
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.output import print_json, print_table
-    from taxi_tui.engine.files.atomic import write_text_atomic
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.engine.teaching.class_db import read_report
 
     report = read_report(saves_dir(args.saves))
     if args.csv is not None:
-        write_text_atomic(args.csv, csv_text(report))
+        write_csv(Path(args.csv), csv_text(report))
     if args.json:
         print_json(report)
         return 0

@@ -47,12 +47,14 @@ def print_table(title: str, headers: Sequence[str], rows: Sequence[Sequence[str]
     if sys.stdout.isatty():
         from rich.console import Console
         from rich.table import Table
+        from rich.text import Text
 
-        table = Table(title=printable(title), title_justify="left", header_style="bold")
+        # Cells are data (a student's name, a file's): Text, never read as markup.
+        table = Table(title=Text(printable(title)), title_justify="left", header_style="bold")
         for i, head in enumerate(headers):
-            table.add_column(head, justify="right" if i in right else "left")
+            table.add_column(Text(head), justify="right" if i in right else "left")
         for row in rows:
-            table.add_row(*row)
+            table.add_row(*(Text(c) for c in row))
         Console().print(table)
         return
     widths = widths or [max(len(r[i]) for r in [headers, *rows]) for i in range(len(headers))]
@@ -73,12 +75,13 @@ def print_pairs(title: str, pairs: Sequence[tuple[str, str]]) -> None:
     if sys.stdout.isatty():
         from rich.console import Console
         from rich.table import Table
+        from rich.text import Text
 
         table = Table.grid(padding=(0, 2))
         table.add_column(style="bold", no_wrap=True)
         table.add_column()
         for label, value in pairs:
-            table.add_row(printable(label), printable(value))
+            table.add_row(Text(printable(label)), Text(printable(value)))
         console = Console()
         console.print(printable(title), style="bold", markup=False, highlight=False)
         console.print(table)

@@ -122,20 +122,27 @@ def join_code(args: argparse.Namespace, loopback: bool, environ=os.environ) -> s
 
 
 def teacher_code(args: argparse.Namespace, join: str | None, environ=os.environ) -> str:
-    """The teacher code given (``--teacher-code``, its file, ``$TAXI_TUI_TEACHER_CODE``), else a
-    new one: always one, and never the join code (a student must not become the presenter).
+    """The teacher code given (see :func:`given_teacher_code`), else a new one: always one."""
+    from taxi_tui.classroom.codes import new_code
+
+    return given_teacher_code(args, join, environ) or new_code()
+
+
+def given_teacher_code(args: argparse.Namespace, join: str | None, environ=os.environ) -> str | None:
+    """The teacher code given (``--teacher-code``, its file, ``$TAXI_TUI_TEACHER_CODE``), or None;
+    never the join code (a student must not become the presenter).
 
     Raises:
         TaxiTuiError: for a code that is no code, or one equal to the join code.
     """
-    from taxi_tui.classroom.codes import TEACHER_ENV_VAR, new_code
+    from taxi_tui.classroom.codes import TEACHER_ENV_VAR
     from taxi_tui.engine.errors import TaxiTuiError
 
     given = given_code(getattr(args, "teacher_code", None), getattr(args, "teacher_code_file", None), environ,
                        TEACHER_ENV_VAR, "--teacher-code")
     if given is not None and given == join:
         raise TaxiTuiError("--teacher-code: use a code other than the join code (every student has that one)")
-    return given or new_code()
+    return given
 
 
 def given_code(flag: str | None, code_file, environ, variable: str, where: str) -> str | None:
@@ -171,6 +178,8 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.files.quota import Quota
     from taxi_tui.engine.files.saves import saves_dir
 
+    from taxi_tui.classroom.codes import new_code
+
     try:
         from taxi_tui.classroom.server import ClassroomServer, describe
     except ImportError as exc:
@@ -183,12 +192,13 @@ def run(args: argparse.Namespace) -> int:
     # The class (a presenter, followers, a quiz) is the lesson's; the other commands serve tabs alone.
     if args.served != "lesson" and (args.teacher_code or args.teacher_code_file):
         raise TaxiTuiError(f"--teacher-code: a class has a presenter in the lesson (serve lesson), not in {args.served}")
-    teacher = teacher_code(args, code) if args.served == "lesson" else None
+    given = given_teacher_code(args, code) if args.served == "lesson" else None
+    teacher = (given or new_code()) if args.served == "lesson" else None
     server = ClassroomServer(argv, host=args.host, port=args.port, code=code, teacher_code=teacher, saves=saves,
                              public_url=args.public_url or default_url(args.host, args.port),
                              title=f"taxi-tui {args.served}", max_sessions=args.max_sessions,
                              quota=Quota(files=args.session_files, bytes=args.session_mb * 1_000_000))
-    for line in describe(server):
+    for line in describe(server, teacher_code_given=given is not None):
         print(line, flush=True)
     try:
         server.serve()

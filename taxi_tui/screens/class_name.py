@@ -10,6 +10,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Input, Static
 
 from taxi_tui.engine.teaching.class_db import NAME_CHARS, Seat
+from taxi_tui.widgets.class_watch import class_file
 from taxi_tui.widgets.ordered_input import OrderedInput
 
 
@@ -48,6 +49,7 @@ class ClassNameScreen(ModalScreen[str]):
 
     def keep(self, wanted: str) -> None:
         """Take ``wanted`` (the field as enter found it, not as later keys left it) and close."""
-        name = self.seat.db.set_name(self.seat.session, wanted)
-        self.notify(f"You are {name} in this class.", timeout=3)
-        self.dismiss(name)
+        with class_file(self):
+            name = self.seat.db.set_name(self.seat.session, wanted)
+            self.notify(f"You are {name} in this class.", timeout=3)
+            self.dismiss(name)

@@ -22,7 +22,7 @@ from taxi_tui.engine.rl.envs import EnvConfig, action_mask, decode_state, make_e
 from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.teaching.class_db import ClassError, Question, Seat
 from taxi_tui.screens.base import TaxiScreen
-from taxi_tui.widgets.class_watch import ClassWatch
+from taxi_tui.widgets.class_watch import CLASS_FILE_ERRORS, ClassWatch, class_file, say_class_file_failed
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 
@@ -64,7 +64,10 @@ class ClassQuizScreen(TaxiScreen):
     def __init__(self, seat: Seat, question: Question) -> None:
         super().__init__()
         self.seat, self.db, self.asked = seat, seat.db, question
-        self.env = make_env(EnvConfig(id=question.env))
+        # The env as the presenter's board ran it (its map, its rewards): the state is one of its states.
+        self.env = make_env(EnvConfig.from_json(question.config, "the question's env"))
+        if not 0 <= question.state < self.env.observation_space.n:
+            raise ClassError(f"question {question.id}: state {question.state} is not a state of {question.env}")
         self.revealed = False
         self._watch = ClassWatch(self.db, self.poll, rung=not seat.teacher)
 
@@ -87,7 +90,8 @@ class ClassQuizScreen(TaxiScreen):
         self.title = f"taxi-tui: the class quiz (question {self.asked.id})"
         self.sub_title = f"{self.asked.env}, state {self.asked.state}"
         self._watch.start(self)
-        self.poll()
+        with class_file(self):
+            self.poll()
 
     def on_unmount(self) -> None:
         self._watch.stop()
@@ -136,6 +140,9 @@ class ClassQuestionScreen(ClassQuizScreen):
             self.db.answer(self.asked.id, self.seat.session, choice)
         except ClassError:
             self.notify("This question is closed.", timeout=2)
+            return
+        except CLASS_FILE_ERRORS as exc:
+            say_class_file_failed(self, exc)
             return
         self.say("class-quiz-verdict", f"Your answer: {self.asked.choices[choice]}. Waiting for the teacher.")
 
@@ -193,13 +200,15 @@ class ClassTallyScreen(ClassQuizScreen):
 
     def action_reveal(self) -> None:
         """Reveal the answer to every following tab, with the Q-values that decide it."""
-        self.db.reveal(self.asked.id)
-        self.reveal()
-        self.poll()
+        with class_file(self):
+            self.db.reveal(self.asked.id)
+            self.reveal()
+            self.poll()
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         return not (action == "reveal" and self.revealed)
 
     def action_close(self) -> None:
-        self.db.put_away()
-        self.dismiss()
+        with class_file(self):
+            self.db.put_away()
+            self.dismiss()

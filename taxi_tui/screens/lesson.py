@@ -42,6 +42,7 @@ from taxi_tui.engine.teaching.page_settings import (
 from taxi_tui.messages import ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_bar import ClassBar
+from taxi_tui.widgets.class_watch import class_file
 from taxi_tui.widgets.key_footer import KeyFooter
 from taxi_tui.widgets.lesson_board import LessonBoard
 from taxi_tui.widgets.lesson_deck import PREBUILD_IN_CLASS, PREBUILD_SPREAD, LessonDeck
@@ -149,7 +150,7 @@ class LessonScreen(TaxiScreen):
             shared = getattr(self.app, "lesson_materials", None)
             self.materials = shared() if shared is not None else Materials()
         if self.seat is not None:
-            self._bar = ClassBar(self.seat, settings=self.page_settings)
+            self._bar = ClassBar(self.seat, settings=self.page_settings, pages=len(self.pages))
             yield self._bar
         self._deck = LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
         footer_later = None
@@ -305,8 +306,10 @@ class LessonScreen(TaxiScreen):
             here = session.episode.state
         state, rights = class_question(Quiz(env, q, q, np.random.default_rng()), here)
         names = [name.capitalize() for name in action_names(env)]
-        self.seat.db.pose(self.index, state, config.id, names, list(rights), [float(v) for v in q[state]])
-        self.post_message(ScreenRequested("class-tally"))
+        with class_file(self):
+            self.seat.db.pose(self.index, state, config.to_json(), names, list(rights),
+                              [float(v) for v in q[state]])
+            self.post_message(ScreenRequested("class-tally"))
 
     def action_class_board(self) -> None:
         """The class board: each student's name, page, following, quiz score and best table."""

@@ -26,13 +26,13 @@ from taxi_tui.engine.pacer import class_ticks_per_second
 from taxi_tui.engine.teaching.class_db import Lead, Seat
 from taxi_tui.engine.teaching.page_settings import same_settings, settings_key
 from taxi_tui.messages import ScreenRequested
-from taxi_tui.widgets.class_watch import ClassWatch
+from taxi_tui.widgets.class_watch import ClassWatch, class_file
 from taxi_tui.widgets.wording import fitting
 
 
 class ClassBar(Static):
-    """``seat``'s line; the screen says which page it shows with :meth:`showing`, and ``settings``
-    gives the settings of the presenter's page as they are now."""
+    """``seat``'s line; the screen says which page it shows with :meth:`showing`, ``settings``
+    gives the settings of the presenter's page as they are now, and ``pages`` how many the lesson has."""
 
     DEFAULT_CSS = """
     ClassBar {
@@ -57,9 +57,11 @@ class ClassBar(Static):
 
         question: int
 
-    def __init__(self, seat: Seat, settings: Callable[[], dict[str, Any]] | None = None, **kwargs) -> None:
+    def __init__(self, seat: Seat, settings: Callable[[], dict[str, Any]] | None = None, *,
+                 pages: int | None = None, **kwargs) -> None:
         super().__init__(markup=False, **kwargs)
         self.seat = seat
+        self.pages = pages
         self.db = seat.db
         self.page: int | None = None
         #: The settings of the page shown, and what the follower's line says of them.
@@ -87,22 +89,34 @@ class ClassBar(Static):
         return self.seat.teacher
 
     def on_mount(self) -> None:
+        with class_file(self):
+            self._seat_in_class()
+        self._watch.start(self)
+        self._read()
+
+    def _seat_in_class(self) -> None:
         lead = self.db.lead()
         if lead is not None:
             # A late joiner (or the presenter's tab opened again) lands where the class is; a
             # student's poll then shows the question open, once they have a name to answer with.
-            self._landing = lead.page if self.teacher else None
+            # (Not to a page this lesson lacks: the class file kept another lesson's, a longer one.)
+            self._landing = lead.page if self.teacher and self._has_page(lead.page) else None
             self._follow(lead)
         if self.teacher:
             if not self.db.name(self.seat.session):
                 self.db.set_name(self.seat.session, "Teacher")
         elif not self.db.name(self.seat.session):
             self.post_message(ScreenRequested("class-name"))
-        self._watch.start(self)
-        self.poll()
 
     def on_unmount(self) -> None:
         self._watch.stop()
+
+    def _read(self) -> None:
+        with class_file(self):
+            self.poll()
+
+    def _has_page(self, page: int) -> bool:
+        return 0 <= page and (self.pages is None or page < self.pages)
 
     def showing(self, page: int, settings: dict[str, Any], note: str = "") -> None:
         """The screen shows ``page`` with ``settings`` (the class's, when this is the presenter);
@@ -113,30 +127,32 @@ class ClassBar(Static):
                 return
             self._landing = None
         if self.teacher:
-            lead = self.db.lead()
-            if lead is None or lead.page != page:
-                self.db.set_lead(page, settings)
-            elif not same_settings(lead.settings, settings):
-                self.db.set_settings(settings)
+            with class_file(self):
+                lead = self.db.lead()
+                if lead is None or lead.page != page:
+                    self.db.set_lead(page, settings)
+                elif not same_settings(lead.settings, settings):
+                    self.db.set_settings(settings)
         # After the frame: sixty followers write their rows in the same moment of a turn, one
         # write at a time, and a tab waiting its turn to write would hold its new page back.
         self.call_after_refresh(self._write_page)
-        self.poll()
+        self._read()
 
     def toggle_following(self) -> bool:
         """Leave the presenter (explore alone) or follow again; whether the tab follows now."""
         self.following = not self.following
         self._write_page()
         self._followed = None  # back: the presenter's page and settings, whatever they were when it left
-        self.poll()
+        self._read()
         return self.following
 
     def _write_page(self) -> None:
         # Sixty tabs write their rows in the same moment of a turn, one write at a time.
         row = (self.page or 0, self.following)
         if row != self._written:
-            self._written = row
-            self.db.set_page(self.seat.session, *row)
+            with class_file(self):
+                self.db.set_page(self.seat.session, *row)
+                self._written = row
 
     def _follow(self, lead: Lead) -> None:
         self._followed = (lead.page, settings_key(lead.settings))

@@ -11,14 +11,19 @@ every :data:`POLL_SECONDS`.
 from __future__ import annotations
 
 import asyncio
+import sqlite3
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 from typing import Callable
+from weakref import WeakKeyDictionary
 
 from textual.dom import DOMNode
 
-from taxi_tui.engine.teaching.class_db import Changes, ClassDB
+from taxi_tui.engine.errors import printable
+from taxi_tui.engine.teaching.class_db import Changes, ClassDB, ClassError
 from taxi_tui.engine.teaching.class_signal import Watch
 
 #: Seconds between polls of the class file's version (well under a millisecond each).
@@ -30,6 +35,36 @@ SLOW_POLL_SECONDS = 1.0
 #: a third of the cores from the turn; the tick waits, its steps taken by the next one, and the page
 #: turned from stops playing anyway.
 HOLD_TICKS_SECONDS = 1.0
+
+
+#: What reading or writing the class file may raise: SQLite's errors (a full disk, a lock held past
+#: the busy wait), and a row it cannot read (damaged by hand).
+CLASS_FILE_ERRORS = (sqlite3.Error, ClassError, ValueError, KeyError, IndexError, TypeError)
+
+
+#: Seconds before a tab says again that the class file fails (a full disk fails every read and write).
+SAY_AGAIN_SECONDS = 10.0
+_said_at: WeakKeyDictionary = WeakKeyDictionary()
+
+
+def say_class_file_failed(node: DOMNode, exc: Exception) -> None:
+    """Say in a notification that the class file failed (once in :data:`SAY_AGAIN_SECONDS` a tab)."""
+    app, now = node.app, time.monotonic()
+    if now - _said_at.get(app, -SAY_AGAIN_SECONDS) < SAY_AGAIN_SECONDS:
+        return
+    _said_at[app] = now
+    node.notify(f"The class file failed: {printable(str(exc)) or type(exc).__name__}. The tab goes on.",
+                title="Class", severity="error", timeout=6)
+
+
+@contextmanager
+def class_file(node: DOMNode) -> Iterator[None]:
+    """Around a read or a write of the class file: an error is said in a notification, and the tab
+    goes on (what failed is left undone)."""
+    try:
+        yield
+    except CLASS_FILE_ERRORS as exc:
+        say_class_file_failed(node, exc)
 
 
 class _Rings:
@@ -91,6 +126,7 @@ class ClassWatch:
         self.rung = rung
         self._rings: _Rings | None = None
         self._listener: Callable[[], None] | None = None
+        self._node: DOMNode | None = None
 
     @property
     def watching(self) -> bool:
@@ -99,7 +135,9 @@ class ClassWatch:
 
     def start(self, node: DOMNode) -> None:
         """Watch from now on, on ``node``'s timers (call :meth:`stop` when it unmounts)."""
-        self.changes.new()
+        self._node = node
+        with class_file(node):
+            self.changes.new()
         self._rings = rings_of(self.db) if self.rung else None
         if self._rings is not None:
             self._listener = partial(self._rang, node)
@@ -114,8 +152,9 @@ class ClassWatch:
 
     def poll(self) -> None:
         """Read the file if another tab changed it since the last look (or if it is due)."""
-        if self.changes.new() or self.due():
-            self.read()
+        with class_file(self._node):
+            if self.changes.new() or self.due():
+                self.read()
 
     def stop(self) -> None:
         if self._rings is not None:

@@ -77,7 +77,7 @@ def type_name(page, screen, name: str) -> None:
                     reason="the class in Chromium: set TAXI_TUI_CLASS_BROWSER=1 (it takes over a minute)")
 def test_a_class_follows_the_presenter_answers_a_question_and_keeps_it(classroom, browser, tmp_path):  # noqa: F811
     room = classroom("--teacher-code", TEACHER, command=("lesson",))
-    assert any(f"teacher={TEACHER}" in line for line in room.banner)
+    assert any("teacher=YOUR-TEACHER-CODE" in line for line in room.banner)  # the code given is not printed
     teacher, teacher_screen = open_tab(browser, room, f"&teacher={TEACHER}")
     wait_on(teacher, teacher_screen, "Presenter ·", 90, "the presenter's lesson")
     students = []

@@ -21,7 +21,9 @@ def environment(pid: int) -> dict[str, str]:
 
 async def test_the_teacher_code_makes_the_presenter_and_only_it(classroom):
     room = classroom("--teacher-code", TEACHER, command=("lesson",), env={"TAXI_TUI_TEACHER_CODE": "ignored-1"})
-    assert any(f"?code={CODE}&teacher={TEACHER}" in line for line in room.banner)
+    # A code the teacher gave is not printed (a terminal's output may end in a log): its place is.
+    assert any(f"?code={CODE}&teacher=YOUR-TEACHER-CODE" in line for line in room.banner)
+    assert not any(TEACHER in line for line in room.banner)
     async with aiohttp.ClientSession(cookie_jar=aiohttp.CookieJar(unsafe=True)) as http:
         for wrong in ("", "wrong-code", TEACHER[:-1], CODE):
             async with http.get(f"{room.base}/?code={CODE}&teacher={wrong}") as response:

@@ -56,6 +56,11 @@ def test_the_banner_says_who_may_join_and_what_it_does_not_do():
     assert here[0] == "taxi-tui classroom: open http://127.0.0.1:8001/"
     assert any("this machine only" in line for line in here)
     assert new_code() != new_code()
+    room = ClassroomServer(["true"], host="127.0.0.1", port=8002, code="room-12", teacher_code="lead-34",
+                           public_url="http://127.0.0.1:8002")
+    assert any("teacher=lead-34" in line for line in describe(room))  # a code made here is said once
+    given = describe(room, teacher_code_given=True)  # one the teacher gave is theirs: not in a log
+    assert not any("lead-34" in line for line in given) and any("teacher=YOUR-TEACHER-CODE" in line for line in given)
 
 
 def test_a_code_made_here_reads_off_a_projector_and_can_be_given_back_to_serve():

@@ -31,7 +31,7 @@ async def test_the_presenters_line_fits_its_counts_and_keys_in_the_width(tmp_pat
     for n, student in enumerate(students):
         db.set_name(student, f"S{n}")
     db.set_lead(0, {"env": {"id": "Taxi-v4"}, "seed": 0})
-    question = db.pose(0, 328, "Taxi-v4", ["South"] * 6, [0], [0.0] * 6)
+    question = db.pose(0, 328, {"id": "Taxi-v4"}, ["South"] * 6, [0], [0.0] * 6)
     for student in students[:3]:
         db.answer(question, student, 0)
     db.set_page(students[0], 0, following=False)
@@ -81,3 +81,53 @@ async def test_a_students_tab_plays_at_the_class_share_and_the_presenters_at_its
                     server.close_session(student)
                 await wait_for(pilot, lambda: app.max_ticks_per_second == class_ticks_per_second(10),
                                "the share of a class of ten")
+
+
+class PagedBarApp(App):
+    """The bar as a lesson of ``pages`` pages makes it, noting which pages it is told to follow."""
+
+    def __init__(self, seat: Seat, pages: int) -> None:
+        super().__init__()
+        self.seat, self.pages, self.led = seat, pages, []
+
+    def compose(self) -> ComposeResult:
+        yield ClassBar(self.seat, pages=self.pages)
+
+    def on_class_bar_page_led(self, event: ClassBar.PageLed) -> None:
+        self.led.append(event.page)
+
+
+async def test_a_presenter_back_on_a_shorter_lesson_leads_from_its_own_page(tmp_path):
+    # The class file kept the last lesson's page 7; this lesson has 4: the presenter's page 1 is the class's.
+    db = ClassDB.in_folder(tmp_path)
+    db.set_lead(6, {"env": {"id": "Taxi-v4"}, "seed": 0})
+    teacher = db.open_session("teacher")
+    app = PagedBarApp(Seat(db, teacher, "teacher"), pages=4)
+    async with app.run_test(size=(120, 10)):
+        bar = app.query_one(ClassBar)
+        bar.showing(0, {"env": {"id": "Taxi-v4"}, "seed": 0})
+        assert db.lead().page == 0
+
+
+async def test_a_class_file_that_fails_is_a_notification_and_the_tab_goes_on(tmp_path, monkeypatch):
+    import sqlite3
+
+    db = ClassDB.in_folder(tmp_path)
+    db.set_lead(0, {"env": {"id": "Taxi-v4"}, "seed": 0})
+    student = db.open_session("student")
+    db.set_name(student, "Ana")
+    app = PagedBarApp(Seat(db, student, "student"), pages=4)
+    async with app.run_test(size=(120, 10)) as pilot:
+        bar = app.query_one(ClassBar)
+
+        def full(*args):
+            raise sqlite3.OperationalError("database or disk is full")
+
+        monkeypatch.setattr(db, "set_page", full)
+        monkeypatch.setattr(db, "lead", full)
+        bar.showing(1, {"env": {"id": "Taxi-v4"}, "seed": 0})
+        bar._watch.poll()
+        bar._watch.poll()  # said once, not at every poll
+        await pilot.pause(0.2)
+        said = [n.message for n in app._notifications]
+        assert app.is_running and len(said) == 1 and "disk is full" in said[0]

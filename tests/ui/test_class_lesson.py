@@ -87,7 +87,7 @@ async def test_a_student_follows_answers_and_the_presenter_leads_and_tallies(mak
         await pilot.press("f")
         await wait_for(pilot, lambda: screen.index == 4, "back on the presenter's page")
         # A question: shown, answered with one key, revealed.
-        question = db.pose(4, 328, ENV, ACTIONS, [0], [1.0, 0.5, 0.0, 0.0, -9.0, -9.0])
+        question = db.pose(4, 328, {"id": ENV}, ACTIONS, [0], [1.0, 0.5, 0.0, 0.0, -9.0, -9.0])
         await wait_for(pilot, lambda: isinstance(app.screen, ClassQuestionScreen), "the question")
         # The bar and the question's screen listen to one watch of the file (inotify's are few).
         await wait_for(pilot, lambda: app.screen._watch.watching, "the question's watch")
@@ -147,7 +147,7 @@ async def test_the_presenters_board_settings_reach_the_followers_not_a_student_o
         presenter = LessonScreen(SETTINGS_PAGES, materials=materials, clock=FakeClock())
         await app.push_screen(presenter)
         await wait_for(pilot, lambda: db.lead() is not None and presenter.session is not None, "the presenter's page")
-        asked = db.pose(0, 328, ENV, ACTIONS, [0], [0.0] * 6)
+        asked = db.pose(0, 328, {"id": ENV}, ACTIONS, [0], [0.0] * 6)
         presenter.session.set_rewards({"delivery": 30.0})
         await wait_for(pilot, lambda: db.lead().settings["env"].get("rewards") == {"delivery": 30.0},
                        "the edited rewards in the class file")

@@ -39,7 +39,7 @@ def test_a_class_kept_across_a_restart(tmp_path):
     assert db.set_name(ana2, " ana\x1b\n") == "ana 2"  # control characters out, a taken name numbered
     assert db.set_name(bo, "x" * 100) == "x" * 24
     db.set_page(bo, 4, following=False)
-    question = db.pose(2, 328, "Taxi-v3", ACTIONS, [0], [1.0, 0.0, 0.0, 0.0, -9.0, -9.0])
+    question = db.pose(2, 328, {"id": "Taxi-v3"}, ACTIONS, [0], [1.0, 0.0, 0.0, 0.0, -9.0, -9.0])
     assert db.lead().question == question
     db.answer(question, ana, 0)
     db.answer(question, bo, 1)
@@ -100,7 +100,7 @@ def test_a_students_training_is_their_best_and_taxi_tui_class_prints_the_class(t
     best = db.report()["sessions"][0]["best"]
     assert best["episodes"] == 300 and best["env"] == DEFAULT_ENV_ID and best["optimal_share"] == 0.75
     assert best["return"] == 7.9  # the worse table after it is not the best
-    question = db.pose(0, 328, DEFAULT_ENV_ID, ACTIONS, [0], [0.0] * 6)
+    question = db.pose(0, 328, {"id": DEFAULT_ENV_ID}, ACTIONS, [0], [0.0] * 6)
     db.answer(question, session, 0)
     out = run_cli(capsys, "class", "--saves", str(tmp_path), "--json", "--csv", str(tmp_path / "class.csv"))
     assert out.returncode == 0

@@ -84,7 +84,9 @@ class Question:
     id: int
     page: int
     state: int
+    #: The env's id, and the whole env as the board ran it (its map and rewards: ``EnvConfig.to_json``).
     env: str
+    config: dict[str, Any]
     choices: tuple[str, ...]
     rights: tuple[int, ...]
     q: tuple[float, ...]
@@ -167,16 +169,20 @@ class ClassDB:
         self._write("UPDATE sessions SET connected = 0 WHERE id = ?", (session,))
 
     def close_all(self) -> None:
-        """A server starting: no tab of the last one is connected any more."""
-        self._write("UPDATE sessions SET connected = 0")
+        """A server starting: no tab of the last one is connected any more, and no question is open
+        (the last class's, perhaps of another lesson, would greet every student who joins)."""
+        with self._transaction() as db:
+            db.execute("UPDATE sessions SET connected = 0")
+            db.execute("UPDATE lead SET question = NULL")
 
     # A tab's own row.
     def set_name(self, session: int, wanted: str) -> str:
-        """Give ``session`` the name ``wanted`` (cleaned; with a number when another tab has it)."""
+        """Give ``session`` the name ``wanted`` (cleaned; with a number when another tab connected has
+        it: a student whose tab reloaded, or who comes back after a restart, keeps their name)."""
         base = clean_name(wanted) or f"Student {session}"
         with self._transaction():
-            taken = {row[0].casefold() for row in
-                     self.db.execute("SELECT name FROM sessions WHERE id != ? AND name != ''", (session,))}
+            taken = {row[0].casefold() for row in self.db.execute(
+                "SELECT name FROM sessions WHERE id != ? AND name != '' AND connected = 1", (session,))}
             name, n = base, 2
             while name.casefold() in taken:
                 suffix = f" {n}"
@@ -196,14 +202,14 @@ class ClassDB:
         self._write("UPDATE sessions SET page = ?, following = ? WHERE id = ?", (int(page), int(following), session))
 
     def record_best(self, session: int, figures: dict[str, Any]) -> bool:
-        """Keep ``figures`` of a trained table (``return``, ``steps``, ...) if its return beats the
-        session's best; whether it did."""
+        """Keep ``figures`` of a trained table (``return``, ``steps``, ...) if it beats the session's
+        best (:func:`best_key`); whether it did."""
         with self._transaction():
             row = self.db.execute("SELECT best FROM sessions WHERE id = ?", (session,)).fetchone()
             if row is None:
                 return False
             best = json.loads(row[0]) if row[0] else None
-            if best is not None and (best["return"], -best["steps"]) >= (figures["return"], -figures["steps"]):
+            if best is not None and best_key(best) >= best_key(figures):
                 return False
             self.db.execute("UPDATE sessions SET best = ? WHERE id = ?", (json.dumps(figures), session))
         return True
@@ -226,14 +232,15 @@ class ClassDB:
         self._write("UPDATE lead SET settings = ?, changed = ? WHERE id = 1", (json.dumps(settings), time.time()))
         ring(self.signal)
 
-    def pose(self, page: int, state: int, env: str, choices: list[str], rights: list[int], q: list[float]) -> int:
-        """Pose a question to the class; its id."""
+    def pose(self, page: int, state: int, env: dict[str, Any], choices: list[str], rights: list[int],
+             q: list[float]) -> int:
+        """Pose a question to the class about ``state`` of the env ``env`` (``EnvConfig.to_json``); its id."""
         if not 0 < len(choices) <= MAX_CHOICES or len(q) != len(choices):
             raise ClassError("a question has 1 to 8 choices, a Q-value each")
         with self._transaction():
             cursor = self.db.execute(
                 "INSERT INTO questions (page, state, env, choices, rights, q, posed) VALUES (?, ?, ?, ?, ?, ?, ?)",
-                (int(page), int(state), env, json.dumps(choices), json.dumps([int(r) for r in rights]),
+                (int(page), int(state), json.dumps(env), json.dumps(choices), json.dumps([int(r) for r in rights]),
                  json.dumps([float(v) for v in q]), time.time()))
             question = int(cursor.lastrowid)
             self.db.execute("UPDATE lead SET question = ?, changed = ? WHERE id = 1", (question, time.time()))
@@ -254,26 +261,34 @@ class ClassDB:
                               "WHERE id = ?", (question,)).fetchone()
         if row is None:
             return None
-        return Question(row[0], row[1], row[2], row[3], tuple(json.loads(row[4])), tuple(json.loads(row[5])),
-                        tuple(json.loads(row[6])), bool(row[7]))
+        # A question of an older class file kept only the env's id.
+        config = json.loads(row[3]) if row[3].startswith("{") else {"id": row[3]}
+        if not isinstance(config, dict):
+            raise ClassError(f"question {question}: its env is not an env's description")
+        return Question(row[0], row[1], row[2], str(config.get("id", "")), config, tuple(json.loads(row[4])),
+                        tuple(json.loads(row[5])), tuple(json.loads(row[6])), bool(row[7]))
 
     # A student's answer: one row, one small number.
     def answer(self, question: int, session: int, choice: int) -> None:
-        """``session``'s answer to ``question`` (a later one replaces it, until the reveal)."""
-        asked = self.question(question)
-        if asked is None or asked.revealed or not 0 <= int(choice) < len(asked.choices):
-            raise ClassError("no such question open, or no such choice")
-        self._write("INSERT INTO answers (question, session, choice, at) VALUES (?, ?, ?, ?) "
-                    "ON CONFLICT (question, session) DO UPDATE SET choice = excluded.choice, at = excluded.at",
-                    (question, session, int(choice), time.time()))
+        """``session``'s answer to ``question`` (a later one replaces it, until the reveal: both read
+        and written in one transaction, so no answer lands after the reveal)."""
+        with self._transaction() as db:
+            asked = self.question(question)
+            if asked is None or asked.revealed or not 0 <= int(choice) < len(asked.choices):
+                raise ClassError("no such question open, or no such choice")
+            db.execute("INSERT INTO answers (question, session, choice, at) VALUES (?, ?, ?, ?) "
+                       "ON CONFLICT (question, session) DO UPDATE SET choice = excluded.choice, at = excluded.at",
+                       (question, session, int(choice), time.time()))
 
     def my_answer(self, question: int, session: int) -> int | None:
         row = self.db.execute("SELECT choice FROM answers WHERE question = ? AND session = ?",
                               (question, session)).fetchone()
         return None if row is None else row[0]
 
-    def tally(self, question: int) -> Tally | None:
-        """The answers so far, over the students connected now (and any who answered before leaving)."""
+    def tally(self, question: int, everyone: bool = False) -> Tally | None:
+        """The answers so far of the students connected now, as the presenter's line counts them (a
+        student whose tab reloaded answers again from their new tab, and is counted once); with
+        ``everyone``, of every tab that answered (the class's record, after it)."""
         asked = self.question(question)
         if asked is None:
             return None
@@ -281,7 +296,7 @@ class ClassDB:
         answered = []
         for choice, name in self.db.execute(
                 "SELECT a.choice, s.name FROM answers a JOIN sessions s ON s.id = a.session "
-                "WHERE a.question = ? ORDER BY s.id", (question,)):
+                f"WHERE a.question = ?{'' if everyone else ' AND s.connected = 1'} ORDER BY s.id", (question,)):
             counts[choice] += 1
             answered.append(name)
         waiting = [row[0] for row in self.db.execute(
@@ -330,7 +345,7 @@ class ClassDB:
                              "score": sum(a["right"] for a in mine), "best": json.loads(best) if best else None})
         listed = []
         for asked in questions.values():
-            tally = self.tally(asked.id)
+            tally = self.tally(asked.id, everyone=not connected_only)
             listed.append({"id": asked.id, "page": asked.page + 1, "state": asked.state, "env": asked.env,
                            "choices": list(asked.choices), "right": [asked.choices[r] for r in asked.rights],
                            "counts": dict(zip(asked.choices, tally.counts)), "answered": len(tally.answered),
@@ -381,6 +396,8 @@ def read_report(saves: Path) -> dict[str, Any]:
             return db.report()
     except sqlite3.Error as exc:
         raise ClassError(f"{path}: cannot read the class ({exc})") from None
+    except (ValueError, KeyError, IndexError, TypeError) as exc:  # a row damaged by hand: JSON, an orphan
+        raise ClassError(f"{path}: the class file is damaged ({type(exc).__name__}: {exc})") from None
 
 
 _seat: list[Seat | None] = []
@@ -393,6 +410,12 @@ def class_seat() -> Seat | None:
     return _seat[0]
 
 
+def best_key(figures: dict[str, Any]) -> tuple:
+    """What makes one trained table better than another: trained on the env's rewards before on
+    one's own (a return on other rewards is on another scale), then the return, then fewer steps."""
+    return (not figures.get("rewards"), figures["return"], -figures["steps"])
+
+
 def class_figures(result, summary) -> dict[str, Any]:
     """What the class board shows of a trained table (a ``TrainResult`` and its ``Summary``)."""
     config = result.config
@@ -400,7 +423,9 @@ def class_figures(result, summary) -> dict[str, Any]:
     return {"return": float(summary.mean_return), "steps": float(summary.mean_timesteps),
             "optimum_return": float(summary.optimum_return), "optimal_share": share,
             "episodes": int(result.episodes_done), "env": config.env.id, "alpha": config.alpha.describe(),
-            "gamma": config.gamma.describe(), "epsilon": config.epsilon.describe()}
+            "gamma": config.gamma.describe(), "epsilon": config.epsilon.describe(),
+            # A return earned on rewards of one's own is no score beside the class's (see the board).
+            "rewards": dict(config.env.rewards)}
 
 
 def record_in_class(figures: dict[str, Any]) -> None:
