@@ -20,6 +20,10 @@ from taxi_tui.export.replay_frames import ReplayFrames
 SUFFIXES = (".gif", ".cast", ".svg")
 #: How long a GIF shows its last frame before it loops, in milliseconds.
 LAST_FRAME_MS = 2500
+#: The most frames a GIF is made of: every frame is held in memory until the file is written
+#: (about half a megabyte each; a random agent's 3,461 steps took 1.8 GB), and a replay may hold
+#: 100,000 steps.
+MAX_GIF_FRAMES = 1000
 
 
 def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | None, theme: str, speed: float,
@@ -52,6 +56,9 @@ def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | 
     from taxi_tui.export.raster import require_pillow, write_gif
 
     require_pillow()
+    if n + 1 > MAX_GIF_FRAMES:
+        raise ExportError(f"a GIF holds at most {MAX_GIF_FRAMES:,} frames and this replay has {n + 1:,}: "
+                          "export it as a .cast (the viewer, step by step) or one step as an .svg (--step N)")
     scenes = [frames.scene(p) for p in range(n + 1)]
     durations = [round(1000 / speed)] * n + [LAST_FRAME_MS]
     write_picture(out, lambda f: write_gif(f, scenes, durations))

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 from rich.table import Table
 from rich.text import Text
-from textual import on
+from textual import on, work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
 from textual.widgets import Header, Static
+from textual.worker import Worker, WorkerState
 
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import decode_state, penalty_names
@@ -74,6 +75,8 @@ class CompareScreen(TaxiScreen):
         self.optimum = optimum(side.config)
         self.grid_map = GridMap.from_env(env)
         self.note = ""
+        #: Whether every remaining episode is being played (``f``, in a thread: a few seconds).
+        self.finishing = False
 
     @classmethod
     def of(cls, config, qtable: QTable, episodes: int = 100, seed: int = 0, speed: float = 30.0) -> CompareScreen:
@@ -118,9 +121,13 @@ class CompareScreen(TaxiScreen):
             self.note, source.note = source.note, ""
         self._show()
 
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        # While the remaining episodes are played, the episodes are the worker's.
+        return not (self.finishing and action in ("next_episode", "finish"))
+
     def action_next_episode(self) -> None:
         """Both agents finish the current episode at once."""
-        if self.side.done:
+        if self.side.done or self.finishing:
             return
         skipped = self.side.finish_episode()
         self.side.next_episode()
@@ -129,16 +136,42 @@ class CompareScreen(TaxiScreen):
         self._show()
 
     def action_finish(self) -> None:
-        """Every remaining episode, at once."""
+        """Every remaining episode, at once (in a thread: the random agent's take a few seconds, and
+        the screen says so meanwhile)."""
+        if self.side.done or self.finishing:
+            return
         self.board.playing = False
-        before = self.side.fast_forwarded
+        self.finishing = True
+        self.note = (f"Playing the {self.side.episodes - self.side.index} remaining episodes at once (f): the "
+                     "random agent's take a few seconds…")
+        self._show()
+        self.refresh_bindings()
+        self._finish(self.side.fast_forwarded)
+
+    @work(thread=True, exclusive=True, group="finish", exit_on_error=False)
+    def _finish(self, before: int) -> int:
         self.side.run_to_end()
-        self.note = (f"Every remaining episode played at once (f): {self.side.fast_forwarded - before:,} of the random "
-                     f"agent's steps fast-forwarded, {self.side.fast_forwarded:,} in all, every one counted.")
+        return before
+
+    def on_worker_state_changed(self, event: Worker.StateChanged) -> None:
+        if event.worker.group != "finish" or event.state not in (WorkerState.SUCCESS, WorkerState.ERROR):
+            return
+        self.finishing = False
+        self.refresh_bindings()
+        if event.state == WorkerState.ERROR:
+            self.note = f"The remaining episodes could not be played: {event.worker.error}"
+        else:
+            results = self.side.results()
+            played = sum(results[0].steps) if results else 0
+            now = self.side.fast_forwarded - event.worker.result
+            self.note = (f"Every remaining episode played at once (f): {now:,} of the random agent's steps "
+                         f"fast-forwarded now, {self.side.fast_forwarded:,} in all, of the {played:,} it took; "
+                         "every one counted.")
         self._show()
 
     def action_close(self) -> None:
         self.board.playing = False
+        self.workers.cancel_group(self, "finish")
         self.leave()
 
     def _show(self) -> None:

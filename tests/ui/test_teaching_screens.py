@@ -79,8 +79,21 @@ async def test_the_random_agents_long_episodes_are_fast_forwarded_and_it_says_so
         assert screen.side.fast_forwarded > 0 or screen.side.index == 1
         note = str(screen.query_one("#compare-note").content)
         assert "fast-forwarded" in note
+        # Played in a thread (the random agent's episodes take seconds), the screen saying so meanwhile.
+        import threading
+
+        go, run_to_end = threading.Event(), screen.side.run_to_end
+        screen.side.run_to_end = lambda: (go.wait(10), run_to_end())
         await pilot.press("f")
+        await pilot.pause()
+        assert screen.finishing and "remaining episodes at once" in str(screen.query_one("#compare-note").content)
+        assert not screen.check_action("next_episode", ())  # the episodes are the worker's meanwhile
+        go.set()
+        await wait_for(pilot, lambda: not screen.finishing, "the remaining episodes", timeout=20)
         assert screen.side.done
+        note = str(screen.query_one("#compare-note").content)
+        played = sum(screen.side.results()[0].steps)
+        assert f"{screen.side.fast_forwarded:,} in all, of the {played:,} it took" in note
 
 
 def saved_run(folder, name: str, **values):

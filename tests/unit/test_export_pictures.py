@@ -127,3 +127,13 @@ def test_two_screenshots_in_one_second_get_two_names(tmp_path):
     assert (first.name, second.name) == ("screenshot-drivescreen-20250102-030405.svg",
                                          "screenshot-drivescreen-20250102-030405-2.svg")
     assert first.read_text() == "<svg>1</svg>"
+
+
+def test_a_gif_of_more_frames_than_memory_can_hold_is_refused_before_any_is_drawn(capsys, tmp_path, monkeypatch):
+    # Every frame is held until the file is written: a 100,000-step replay asked for about 50 GB.
+    from taxi_tui.export import replay_export
+
+    monkeypatch.setattr(replay_export, "MAX_GIF_FRAMES", 12)  # the replay here has 13
+    result = run_cli(capsys, "replay", REPLAY, "--export", tmp_path / "long.gif")
+    assert result.returncode == 2 and "at most 12 frames and this replay has 13" in result.stderr
+    assert ".cast" in result.stderr and not any(tmp_path.iterdir())

@@ -12,7 +12,7 @@ import pytest
 
 from taxi_tui.engine.files import saves_index, storage
 from taxi_tui.engine.files.saves import QTABLE_READER, pick_qtable, qtable_header
-from taxi_tui.engine.files.saves_index import INDEX_NAME, MAX_INDEX_ENTRIES, Reader, list_headers
+from taxi_tui.engine.files.saves_index import INDEX_NAME, MAX_INDEX_ENTRIES, TMP_NAME, Reader, list_headers
 from taxi_tui.engine.rl.envs import EnvConfig
 
 #: The tables of a "big" folder: the folders here get an index from 4 files on, not 64 (cheaper).
@@ -94,12 +94,19 @@ def test_a_broken_or_lying_index_costs_a_read_and_nothing_worse(big_folder, inde
 
 
 def test_stale_temporary_files_of_atomic_writes_are_removed(tmp_path):
-    stale, fresh = tmp_path / ".qtable-a.npz.k3j_x9q2.tmp", tmp_path / ".qtable-b.npz.a8Bz01qq.tmp"
-    other = tmp_path / "notes.tmp"  # not one of ours
-    for path in (stale, fresh, other):
+    stale, fresh = tmp_path / ".qtable-a.npz.taxi-tui-k3j_x9q2.tmp", tmp_path / ".qtable-b.npz.taxi-tui-a8bz01qq.tmp"
+    # Not ours, though they look like temporary files: a user's own are never removed.
+    others = [tmp_path / "notes.tmp", tmp_path / ".thesis.draft01.tmp", tmp_path / ".qtable-c.npz.k3j_x9q2.tmp"]
+    for path in (stale, fresh, *others):
         path.write_bytes(b"half a table")
     old = time.time() - 2 * 3600
-    os.utime(stale, (old, old))
-    os.utime(other, (old, old))
+    for path in (stale, *others):
+        os.utime(path, (old, old))
     assert list(list_headers(tmp_path, {".npz": QTABLE_READER})) == []
-    assert not stale.exists() and fresh.exists() and other.exists()
+    assert not stale.exists() and fresh.exists() and all(path.exists() for path in others)
+    # The name a write gives its temporary file is one the scan knows.
+    from taxi_tui.engine.files.atomic import write_atomic
+
+    seen = []
+    write_atomic(tmp_path / "x.json", lambda f: seen.extend(p.name for p in tmp_path.glob(".x.json.*")))
+    assert len(seen) == 1 and TMP_NAME.match(seen[0])

@@ -77,6 +77,9 @@ def _meta(**changes):
         (lambda p: _npz(p, q=np.zeros((500, 4)), meta=_meta()), "the env needs (500, 6)"),
         (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(env={"id": "CliffWalking-v1", "kwargs": {}})),
          "trained on CliffWalking-v1"),
+        # Curves of no length at all (0-d arrays): len() of them raised a TypeError in every command.
+        (lambda p: _npz(p, q=np.zeros((500, 6)), meta=_meta(), returns=np.float64(1), steps=np.float64(1),
+                        penalties=np.float64(1)), "is not a list of"),
     ],
 )
 def test_bad_files_are_clear_errors(tmp_path, make, problem):

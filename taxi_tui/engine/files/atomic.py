@@ -11,6 +11,9 @@ from typing import BinaryIO, Callable
 from taxi_tui.engine.files.quota import session_quota
 from taxi_tui.engine.files.reading import file_kind
 
+#: What the temporary name of an atomic write carries after the target's (see the saves scan).
+TMP_MARK = "taxi-tui-"
+
 
 class NameTaken(FileExistsError):
     """The target exists and was not to be overwritten (distinct from other "exists" errors)."""
@@ -28,7 +31,8 @@ def write_atomic(path: Path, write: Callable[[BinaryIO], None], *, overwrite: bo
     check_target(path)
     quota = session_quota()
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    # Named so that the saves scan knows it for ours (TMP_NAME): it removes what a killed write left.
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{TMP_MARK}", suffix=".tmp")
     try:
         # mkstemp makes the file private (0600); a save should get the mode any new file gets.
         os.fchmod(fd, 0o666 & ~_umask())

@@ -7,8 +7,9 @@ atomically, bounded in entries and bytes, and only for folders big enough to nee
 folder is read in milliseconds, and a new user's folder holds only what they saved). A broken or
 foreign index is ignored and rewritten: every file is then read once more, nothing worse.
 
-The scan also removes what an atomic write killed midway leaves: hidden ``.NAME.xxxxxx.tmp`` files
-older than an hour (a live write renames its own within seconds).
+The scan also removes what an atomic write killed midway leaves: hidden
+``.NAME.taxi-tui-xxxxxxxx.tmp`` files older than an hour (a live write renames its own within
+seconds); nothing else, whatever its name (a ``.thesis.draft01.tmp`` of the user's was removed).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from taxi_tui.engine.files.atomic import write_text_atomic
+from taxi_tui.engine.files.atomic import TMP_MARK, write_text_atomic
 from taxi_tui.engine.files.reading import FileProblem, read_bounded
 
 INDEX_NAME = ".taxi-tui-index"
@@ -36,8 +37,8 @@ MAX_INDEX_ENTRIES = 50_000
 MAX_INDEX_BYTES = 64 * 2**20
 #: A temporary file of an atomic write this old belongs to a write that will never finish.
 STALE_TMP_SECONDS = 3600.0
-#: ``tempfile.mkstemp(prefix=".NAME.", suffix=".tmp")``, as :func:`write_atomic` names them.
-TMP_NAME = re.compile(r"^\..+\.[A-Za-z0-9_]{6,}\.tmp$")
+#: ``tempfile.mkstemp(prefix=".NAME.taxi-tui-", suffix=".tmp")``, as :func:`write_atomic` names them.
+TMP_NAME = re.compile(r"^\..+\." + re.escape(TMP_MARK) + r"[a-z0-9_]{8}\.tmp$")
 
 Header = dict[str, Any]
 

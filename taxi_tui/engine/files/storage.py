@@ -331,9 +331,10 @@ def _read_curves(arrays: dict[str, np.ndarray], fail) -> Curves | None:
     if len(present) != len(CURVE_ARRAYS):
         raise fail(f"holds only some learning curves ({', '.join(present)})")
     curves = [arrays[name] for name in CURVE_ARRAYS]
-    n = len(curves[0])
+    # (A 0-d array has no length: its shape is asked, never its len.)
+    n = curves[0].shape[0] if curves[0].ndim == 1 else 0
     for name, a in zip(CURVE_ARRAYS, curves):
-        if a.ndim != 1 or len(a) != n or a.dtype.kind not in "iuf":
+        if a.ndim != 1 or a.shape[0] != n or a.dtype.kind not in "iuf":
             raise fail(f"curve {name} is not a list of {n} numbers")
         if a.size and (not np.all(np.isfinite(a)) or np.abs(a).max() > MAX_FIGURE):
             raise fail(f"curve {name} holds values that are not sane figures")
