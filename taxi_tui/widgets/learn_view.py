@@ -99,6 +99,9 @@ class LearnView(Widget):
         height: 1fr;
         #learn-left { width: 1fr; height: 1fr; }
         #learn-right { width: 58; height: 1fr; scrollbar-size-vertical: 1; }
+        /* The updates grow with each one shown; past half the column they pushed the learning
+           figures and the Q-values (what the updates change) out of sight: the oldest are cut. */
+        #learn-right UpdatePanel { max-height: 50%; }
         MapLegend { display: none; }
         MapLegend.-on { display: block; }
         GridLegend.-off { display: none; }

@@ -9,8 +9,10 @@ from taxi_tui.widgets.panel import Panel
 
 BAR_WIDTH = 8
 BEST = "◀ best"
-#: Marks each of several actions of exactly the same best value: a greedy agent draws among them.
+#: Marks each of several actions of exactly the same best value: a greedy agent draws among them
+#: (the short one where the long one does not fit beside the bar).
 TIED = "◀ tied best"
+TIED_SHORT = "◀ tied"
 
 
 def bar(value: float, low: float, span: float, width: int = BAR_WIDTH) -> str:
@@ -78,9 +80,12 @@ class QValues(Panel):
         low, high = min(values), max(values)
         span = max(high - low, self.reward_scale)
         best = {i for i, value in enumerate(values) if value == high}
-        mark = BEST if len(best) == 1 else TIED
         decimals = telling_decimals(values)
         width = max(len(n) for n in self.action_names)
+        mark = BEST if len(best) == 1 else TIED
+        room = self.content_size.width
+        if mark == TIED and room and 2 + width + len(figure(high, decimals)) + 1 + BAR_WIDTH + 1 + len(TIED) > room:
+            mark = TIED_SHORT
         rows = []
         for i, (name, value) in enumerate(zip(self.action_names, values)):
             masked = i < len(self.mask) and not self.mask[i]
