@@ -121,6 +121,14 @@ def _train(settings: Settings, env, session, table) -> Screen:
     return TrainScreen(env)
 
 
+def _train_tutorial(settings: Settings, env, session, table) -> Screen:
+    """The Train screen on the tutorial's preset: the lesson's pages about the tutorial's training
+    open it so (its env's default, ``fast``, is another alpha and epsilon than the page's)."""
+    from taxi_tui.screens.train import TrainScreen
+
+    return TrainScreen(env, preset_name="tutorial")
+
+
 def _replay(settings: Settings, env, session, table) -> Screen:
     from taxi_tui.screens.replay_viewer import ReplayViewer
 
@@ -230,7 +238,7 @@ def _class_name(settings: Settings, env, session, table) -> Screen:
 
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
-    "drive": _drive, "learn": _learn, "train": _train, "replay": _replay, "table": _table, "open": _open,
+    "drive": _drive, "learn": _learn, "train": _train, "train-tutorial": _train_tutorial, "replay": _replay, "table": _table, "open": _open,
     "compare": _compare, "race": _race, "curves": _curves, "quiz": _quiz, "lesson": _lesson, "map": _map,
     "class-question": _class_question, "class-tally": _class_question, "class-board": _class_board,
     "class-name": _class_name,

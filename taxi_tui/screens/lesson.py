@@ -49,8 +49,8 @@ from taxi_tui.widgets.lesson_deck import PREBUILD_IN_CLASS, PREBUILD_SPREAD, Les
 from taxi_tui.widgets.lesson_page import LivePage
 
 #: The screen ``x`` opens for each kind of page.
-EXPLORE = {**{kind: "drive" for kind in DRIVE_KINDS}, "learn": "learn", "map": "learn", "train": "train",
-           "hyper": "train", "compare": "compare", "race": "race"}
+EXPLORE = {**{kind: "drive" for kind in DRIVE_KINDS}, "learn": "learn", "map": "learn", "train": "train-tutorial",
+           "hyper": "train-tutorial", "compare": "compare", "race": "race"}
 TEXT = Binding.Group("Text", compact=True)
 #: Lines one press of j or k scrolls the page's text: a few, so the reader keeps their place.
 TEXT_STEP = 4

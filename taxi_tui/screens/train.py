@@ -80,16 +80,18 @@ class TrainScreen(TaxiScreen):
     }
     """
 
-    def __init__(self, env: EnvConfig, *, workers: int | None = None) -> None:
+    def __init__(self, env: EnvConfig, *, workers: int | None = None, preset_name: str | None = None) -> None:
+        """``preset_name``: the preset the Train tab starts on (None: the env's default)."""
         super().__init__()
         self.env = env
         self.workers_default = workers
+        self.preset_name = preset_name
 
     def compose(self) -> ComposeResult:
         yield Header()
         with TabbedContent(initial=TRAIN_TAB):
             with TabPane("Train", id=TRAIN_TAB):
-                yield TrainPanel(self.env, self.app.saves, id="train-panel")
+                yield TrainPanel(self.env, self.app.saves, preset_name=self.preset_name, id="train-panel")
             # The search tab is filled when first shown: most visits only train, and its form
             # and table were a third of what the screen cost to open.
             yield TabPane("Grid search", id=SEARCH_TAB)

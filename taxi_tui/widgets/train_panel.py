@@ -22,7 +22,7 @@ from textual.widgets import Button, ProgressBar, Static
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.engine.errors import printable
 from taxi_tui.engine.fields import FormError
-from taxi_tui.engine.rl.qlearning import TrainConfig, default_config
+from taxi_tui.engine.rl.qlearning import TrainConfig, default_config, preset
 from taxi_tui.engine.tables import summary_rows, summary_title
 from taxi_tui.engine.training import TrainedTable
 from taxi_tui.widgets.curves_plot import CurvesPlot
@@ -69,9 +69,11 @@ class TrainPanel(Horizontal):
             super().__init__()
             self.message = message
 
-    def __init__(self, env: EnvConfig, saves: Path, *, id: str | None = None) -> None:
+    def __init__(self, env: EnvConfig, saves: Path, *, preset_name: str | None = None, id: str | None = None) -> None:
+        """``preset_name``: the preset the form starts on (None: the env's default)."""
         super().__init__(id=id)
         self.env = env
+        self.preset_name = preset_name
         self.saves = Path(saves)
         self.trained: TrainedTable | None = None
         self._plotted = 0.0
@@ -79,7 +81,8 @@ class TrainPanel(Horizontal):
 
     def compose(self) -> ComposeResult:
         with VerticalScroll(id="train-left"):
-            yield TrainForm(self.env, default_config(self.env), id="train-form")
+            start = default_config(self.env) if self.preset_name is None else preset(self.preset_name, env=self.env)
+            yield TrainForm(self.env, start, id="train-form")
             with Horizontal(classes="buttons"):
                 yield Button("Start", id="train-start", variant="primary", action="screen.start")
                 yield Button("Cancel", id="train-cancel", disabled=True, action="screen.cancel")

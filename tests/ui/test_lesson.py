@@ -263,3 +263,21 @@ async def test_the_cliffs_drive_page_offers_no_pickup_or_dropoff(make_app):
 
         await wait_for(pilot, lambda: screen.board is not None and "toggle_map" in shown(), "the cliff's board keys")
         assert not shown() & {"pickup", "dropoff"}
+
+
+async def test_the_training_page_opens_train_on_the_tutorials_hyperparameters(make_app, lesson_materials):
+    # The page is about alpha 0.1, gamma 0.6, epsilon 0.1: Train opened on the env's default preset
+    # (alpha 1, epsilon 0.95 for Taxi) in front of the class.
+    from textual.widgets import Select
+
+    from taxi_tui.screens.train import TrainScreen
+
+    app = make_app()
+    async with app.run_test(size=SMALL) as pilot:
+        screen = LessonScreen(load_pages(), start=5, materials=lesson_materials, clock=FakeClock())
+        await app.push_screen(screen)
+        await wait_for(pilot, lambda: screen.board is not None, "the training page's board")
+        await pilot.press("x")
+        await wait_for(pilot, lambda: isinstance(app.screen, TrainScreen), "the Train screen")
+        await pilot.pause()
+        assert app.screen.query_one("#preset", Select).value == "tutorial"
