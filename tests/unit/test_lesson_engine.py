@@ -72,7 +72,10 @@ HEADER = "---\ntitle: T\nlive: drive\n---\n"
     ("\n".join(f"# heading {i}" for i in range(4000)), "more than 80 blocks"),  # 6,000 took 33 s
     ("\n\n".join(f"Paragraph {i}." for i in range(1500)), "more than 80 blocks"),  # 10 s
     ("\n".join(f"| {i} | x |" for i in range(50)), "more than 40 rows"),
-], ids=["3000-columns", "headings", "paragraphs", "rows"])
+    # A fence the parser does not take for one (a backtick in its info): 16,000 took 39 s and 1.1 GB.
+    ("```a`b\n\n" + "# a\n" * 16_000, "more than 80 blocks"),
+    ("> " * 40 + "deep", "nested more than 12 deep"),
+], ids=["3000-columns", "headings", "paragraphs", "rows", "not-a-fence", "nested"])
 def test_a_page_too_big_to_draw_is_refused_in_one_line(tmp_path, body, problem):
     write(tmp_path, "01-big.md", HEADER + body)
     with pytest.raises(LessonError, match=problem) as caught:

@@ -72,6 +72,8 @@ MAX_PAGES = 100
 MAX_BLOCKS = 80
 MAX_TABLE_COLUMNS = 8
 MAX_TABLE_ROWS = 40
+#: How deep a page's blocks may nest (each level is a widget in the one around it).
+MAX_DEPTH = 12
 
 
 #: The fields a page's header may have.
@@ -200,6 +202,28 @@ def text_too_big(text: str) -> str | None:
                 return f"a table of more than {MAX_TABLE_ROWS} rows, more than a page may hold"
         blocks += after_blank or bool(_BLOCK_START.match(stripped)) or stripped.startswith("|")
         after_blank = False
+        if blocks > MAX_BLOCKS:
+            return f"more than {MAX_BLOCKS} blocks (headings, paragraphs, list items, table rows): split it into pages"
+    return parsed_too_big(text)
+
+
+#: The blocks the parser opens that Markdown draws as a widget each (a fence, a code block, a rule
+#: and HTML are whole blocks of their own).
+_DRAWN_BLOCKS = ("paragraph_open", "heading_open", "list_item_open", "blockquote_open", "tr_open", "fence",
+                 "code_block", "hr", "html_block")
+
+
+def parsed_too_big(text: str) -> str | None:
+    """The same bounds counted as the parser reads the page (the lines above are a first look,
+    which a fence the parser does not take for one got around: 16,000 headings after it took 39 s
+    and 1.1 GB to draw), and blocks nested at most :data:`MAX_DEPTH` deep."""
+    from markdown_it import MarkdownIt
+
+    blocks = 0
+    for token in MarkdownIt("gfm-like").parse(text):
+        if token.level > MAX_DEPTH:
+            return f"blocks nested more than {MAX_DEPTH} deep (lists in lists, quotes in quotes)"
+        blocks += token.type in _DRAWN_BLOCKS
         if blocks > MAX_BLOCKS:
             return f"more than {MAX_BLOCKS} blocks (headings, paragraphs, list items, table rows): split it into pages"
     return None
