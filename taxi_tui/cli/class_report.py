@@ -50,29 +50,16 @@ def csv_text(report: dict) -> str:
     return out.getvalue()
 
 
-def write_csv(path: Path, text: str) -> None:
-    """Write the CSV atomically; a folder, a device or a folder that cannot be written is one line."""
-    from taxi_tui.engine.errors import printable
-    from taxi_tui.engine.files.atomic import write_text_atomic
-    from taxi_tui.engine.files.reading import describe_os_error
-    from taxi_tui.engine.teaching.class_db import ClassError
-
-    if not path.parent.is_dir():
-        raise ClassError(f"cannot write {printable(path)}: {printable(path.parent)} is no folder")
-    try:
-        write_text_atomic(path, text)
-    except OSError as exc:
-        raise ClassError(f"cannot write {printable(path)}: {describe_os_error(exc)}") from None
-
-
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.output import print_json, print_table
     from taxi_tui.engine.files.saves import saves_dir
     from taxi_tui.engine.teaching.class_db import read_report
+    # Atomic, and a folder that is missing or cannot be written is one line (as for a picture).
+    from taxi_tui.export.files import write_text_picture
 
     report = read_report(saves_dir(args.saves))
     if args.csv is not None:
-        write_csv(Path(args.csv), csv_text(report))
+        write_text_picture(Path(args.csv), csv_text(report))
     if args.json:
         print_json(report)
         return 0

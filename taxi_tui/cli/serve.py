@@ -177,7 +177,6 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.errors import TaxiTuiError
     from taxi_tui.engine.files.quota import Quota
     from taxi_tui.engine.files.saves import saves_dir
-
     from taxi_tui.classroom.codes import new_code
 
     try:

@@ -82,14 +82,15 @@ class QValues(Panel):
         best = {i for i, value in enumerate(values) if value == high}
         decimals = telling_decimals(values)
         width = max(len(n) for n in self.action_names)
+        labels = [f"{i} {name.ljust(width)}{figure(value, decimals)} "
+                  for i, (name, value) in enumerate(zip(self.action_names, values))]
         mark = BEST if len(best) == 1 else TIED
         room = self.content_size.width
-        if mark == TIED and room and 2 + width + len(figure(high, decimals)) + 1 + BAR_WIDTH + 1 + len(TIED) > room:
+        if mark == TIED and room and max(len(labels[i]) for i in best) + BAR_WIDTH + 1 + len(TIED) > room:
             mark = TIED_SHORT
         rows = []
-        for i, (name, value) in enumerate(zip(self.action_names, values)):
+        for i, (label, value) in enumerate(zip(labels, values)):
             masked = i < len(self.mask) and not self.mask[i]
-            label = f"{i} {name.ljust(width)}{figure(value, decimals)} "
             if i == self.changed:
                 rows.append(Content.assemble(
                     (label, self.component_style("q-values--changed")),

@@ -84,13 +84,17 @@ class Question:
     id: int
     page: int
     state: int
-    #: The env's id, and the whole env as the board ran it (its map and rewards: ``EnvConfig.to_json``).
-    env: str
+    #: The env as the board ran it (its map and rewards: ``EnvConfig.to_json``).
     config: dict[str, Any]
     choices: tuple[str, ...]
     rights: tuple[int, ...]
     q: tuple[float, ...]
     revealed: bool
+
+    @property
+    def env(self) -> str:
+        """The env's id."""
+        return str(self.config.get("id", ""))
 
 
 @dataclass(frozen=True)
@@ -265,8 +269,8 @@ class ClassDB:
         config = json.loads(row[3]) if row[3].startswith("{") else {"id": row[3]}
         if not isinstance(config, dict):
             raise ClassError(f"question {question}: its env is not an env's description")
-        return Question(row[0], row[1], row[2], str(config.get("id", "")), config, tuple(json.loads(row[4])),
-                        tuple(json.loads(row[5])), tuple(json.loads(row[6])), bool(row[7]))
+        return Question(row[0], row[1], row[2], config, tuple(json.loads(row[4])), tuple(json.loads(row[5])),
+                        tuple(json.loads(row[6])), bool(row[7]))
 
     # A student's answer: one row, one small number.
     def answer(self, question: int, session: int, choice: int) -> None:
