@@ -72,11 +72,13 @@ def preload(command: str) -> None:
     build_parser(command)
     if command == "lesson":
         from taxi_tui.engine.rl.envs import EnvConfig
-        from taxi_tui.engine.teaching.lesson import optimum_table
+        from taxi_tui.engine.teaching.lesson import load_pages, optimum_table
 
         # Every tab of a class computed the same exact optimum (33 ms) for the pages that show it:
-        # computed here, each child has it from the fork.
+        # computed here, each child has it from the fork. So are the lesson's pages' bounds, parsed
+        # once (a teacher's own pages are checked again by each tab: they may have changed).
         optimum_table(EnvConfig())
+        load_pages()
 
 
 def serve(channel: socket.socket) -> Request:

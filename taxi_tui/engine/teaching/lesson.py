@@ -74,6 +74,7 @@ MAX_TABLE_COLUMNS = 8
 MAX_TABLE_ROWS = 40
 #: How deep a page's blocks may nest (each level is a widget in the one around it).
 MAX_DEPTH = 12
+TOO_MANY_BLOCKS = f"more than {MAX_BLOCKS} blocks (headings, paragraphs, list items, table rows): split it into pages"
 
 
 #: The fields a page's header may have.
@@ -203,7 +204,7 @@ def text_too_big(text: str) -> str | None:
         blocks += after_blank or bool(_BLOCK_START.match(stripped)) or stripped.startswith("|")
         after_blank = False
         if blocks > MAX_BLOCKS:
-            return f"more than {MAX_BLOCKS} blocks (headings, paragraphs, list items, table rows): split it into pages"
+            return TOO_MANY_BLOCKS
     return parsed_too_big(text)
 
 
@@ -213,10 +214,13 @@ _DRAWN_BLOCKS = ("paragraph_open", "heading_open", "list_item_open", "blockquote
                  "code_block", "hr", "html_block")
 
 
+@lru_cache(maxsize=4 * MAX_PAGES)
 def parsed_too_big(text: str) -> str | None:
     """The same bounds counted as the parser reads the page (the lines above are a first look,
     which a fence the parser does not take for one got around: 16,000 headings after it took 39 s
-    and 1.1 GB to draw), and blocks nested at most :data:`MAX_DEPTH` deep."""
+    and 1.1 GB to draw), and blocks nested at most :data:`MAX_DEPTH` deep. Kept by text: the
+    classroom's fork server reads the lesson once, and each tab's app has the answers from it (the
+    parse of the eleven pages is 7 ms of each tab's start)."""
     from markdown_it import MarkdownIt
 
     blocks = 0
@@ -225,7 +229,7 @@ def parsed_too_big(text: str) -> str | None:
             return f"blocks nested more than {MAX_DEPTH} deep (lists in lists, quotes in quotes)"
         blocks += token.type in _DRAWN_BLOCKS
         if blocks > MAX_BLOCKS:
-            return f"more than {MAX_BLOCKS} blocks (headings, paragraphs, list items, table rows): split it into pages"
+            return TOO_MANY_BLOCKS
     return None
 
 
