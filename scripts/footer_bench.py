@@ -4,7 +4,7 @@ back dims it), 24 presses after the map has been shown once.
 
 Each tree given runs in a fresh interpreter (``PYTHONPATH``), in turn, round after round; printed:
 the CPU seconds of the 24 presses, and the layouts and footer rebuilds they cost (the median of the
-rounds for each tree)::
+rounds for each tree; a tree whose footer is one widget rebuilds none)::
 
     git worktree add --detach /tmp/burst-base main
     python scripts/footer_bench.py --rounds 5 /tmp/burst-base .
@@ -27,16 +27,20 @@ CHILD = """
 import asyncio, json, tempfile, time
 from taxi_tui.app import TaxiApp
 from taxi_tui.settings import PlaySettings
-from taxi_tui.widgets.key_footer import KeyFooter
 
 counts = {"layouts": 0, "rebuilds": 0}
-recompose = KeyFooter.recompose
+try:  # a tree from before the footer was one widget (KeyBar), which has nothing to rebuild
+    from taxi_tui.widgets.key_footer import KeyFooter
+except ImportError:
+    pass
+else:
+    recompose = KeyFooter.recompose
 
-async def counted(self):
-    counts["rebuilds"] += 1
-    return await recompose(self)
+    async def counted(self):
+        counts["rebuilds"] += 1
+        return await recompose(self)
 
-KeyFooter.recompose = counted
+    KeyFooter.recompose = counted
 
 async def main():
     app = TaxiApp(PlaySettings(seed=0, start_state=328, saves=tempfile.mkdtemp()))

@@ -111,6 +111,38 @@ def add_saves_option(parser: argparse.ArgumentParser) -> None:
                         help="saves folder (default $TAXI_TUI_SAVES or ./saves)")
 
 
+def refuse_bad_folder(folder: Path, what: str, option: str) -> None:
+    """A folder for ``what`` (``--out`` or ``--saves``) that exists and is no folder (``/dev/null``,
+    a file) is refused before the work, naming what it is: not after it, with the "File exists" a
+    write into it gives. A missing one is made by the first save."""
+    import os
+    import stat
+
+    from taxi_tui.engine.errors import SaveError, printable
+    from taxi_tui.engine.files.reading import file_kind
+
+    try:
+        mode = os.stat(folder).st_mode
+    except OSError:
+        return  # missing: made by the first save (which says what else is wrong)
+    if stat.S_ISDIR(mode):
+        return
+    kind = "a regular file" if stat.S_ISREG(mode) else file_kind(mode)
+    raise SaveError(f"cannot write {what} into {printable(folder)}: it is {kind}, not a folder "
+                    f"({option} names the folder for the {what})")
+
+
+def refuse_missing_folder(path: Path, option: str) -> None:
+    """A file ``path`` (``--out``) whose folder does not exist is refused: a typo in it had made the
+    folders it named."""
+    from taxi_tui.engine.errors import SaveError, printable
+
+    parent = Path(path).expanduser().parent
+    if not parent.is_dir():
+        raise SaveError(f"cannot write {printable(path)}: its folder {printable(parent)} does not exist "
+                        f"({option} names a file in a folder that exists)")
+
+
 def env_config(args: argparse.Namespace) -> EnvConfig:
     """The EnvConfig named by ``--env``, ``--env-arg`` and ``--reward``, checked whole: every
     command that takes them refuses a bad one here, before any table is read or app started.

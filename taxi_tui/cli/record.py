@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import stat
 import sys
 from pathlib import Path
 
 
 from taxi_tui.cli.common import (
-    PICKED_OR_TRAINED, add_env_options, add_saves_option, add_seed_option, bounded_int, env_config, non_negative_int, path_arg,
+    PICKED_OR_TRAINED,
+    add_env_options,
+    add_saves_option,
+    add_seed_option,
+    bounded_int,
+    env_config,
+    non_negative_int,
+    path_arg,
+    refuse_bad_folder,
     unit_float,
 )
 from taxi_tui.engine.rl.agents import AGENTS
@@ -42,27 +49,6 @@ def add_arguments(parser: argparse.ArgumentParser, name: str) -> None:
     parser.epilog = "example: taxi-tui record --agent random --episodes 3 --seed 0"
 
 
-def refuse_bad_folder(folder: Path) -> None:
-    """An ``--out`` that exists and is no folder (``/dev/null``, a file) is refused before any
-    episode is played, naming what it is, not with the "File exists" a write into it would give."""
-    import os
-
-    from taxi_tui.engine.errors import SaveError, printable
-    from taxi_tui.engine.files.reading import file_kind
-
-    try:
-        mode = os.stat(folder).st_mode
-    except OSError:
-        return  # missing: made by the first save (which says what else is wrong)
-    if stat.S_ISREG(mode):
-        what = "it is a regular file, not a folder"
-    elif not stat.S_ISDIR(mode):
-        what = f"it is {file_kind(mode)}, not a regular file or a folder"
-    else:
-        return
-    raise SaveError(f"cannot write replays into {printable(folder)}: {what} (--out names the folder for the replays)")
-
-
 def run(args: argparse.Namespace) -> int:
     from taxi_tui.cli.qtables import find_or_train_qtable
     from taxi_tui.engine.rl.agents import make_agent
@@ -75,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     config = env_config(args)
     saves = saves_dir(args.saves)
     out = Path(args.out) if args.out else saves
-    refuse_bad_folder(out)
+    refuse_bad_folder(out, "replays", "--out" if args.out else "--saves")
     env = make_env(config)
     qtable = None if args.agent == "random" else find_or_train_qtable(args.qtable, config, saves, args.seed)
     # Episode k of the run uses seed S + k, so every file re-simulates from its own seed.

@@ -16,6 +16,8 @@ from taxi_tui.cli.common import (
     finite_float,
     float_in,
     path_arg,
+    refuse_bad_folder,
+    refuse_missing_folder,
     unit_float,
 )
 from taxi_tui.engine.rl.algorithms import ALGORITHMS, DEFAULT_ALGORITHM
@@ -135,14 +137,18 @@ def run(args: argparse.Namespace) -> int:
     from taxi_tui.engine.training import pick_trainer, train_and_save
 
     config = config_from_args(args)
+    saves = saves_dir(args.saves)
     if args.out is not None:
         refuse_bad_target(args.out)
+        refuse_missing_folder(args.out, "--out")
+    else:
+        refuse_bad_folder(saves, "Q-tables", "--saves")
     trainer = pick_trainer(config, args.trainer)
     # A limit on env steps is what ends such a run (its episodes are only a cap): the bar counts them.
     by_steps = config.env_steps is not None
     with progress(f"training ({trainer})", config.env_steps if by_steps else config.episodes, args.quiet) as update:
         trained = train_and_save(
-            config, saves_dir(args.saves), trainer=trainer, eval_episodes=args.eval_episodes, path=args.out,
+            config, saves, trainer=trainer, eval_episodes=args.eval_episodes, path=args.out,
             on_progress=lambda p: update(p.env_steps if by_steps else p.episodes_done,
                                          f"{p.episodes_done:,} episodes" if by_steps else f"{p.env_steps:,} steps"),
         )

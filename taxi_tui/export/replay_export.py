@@ -24,6 +24,9 @@ LAST_FRAME_MS = 2500
 #: (about half a megabyte each; a random agent's 3,461 steps took 1.8 GB), and a replay may hold
 #: 100,000 steps.
 MAX_GIF_FRAMES = 1000
+#: The most steps a cast records: the viewer draws each one (about 70 ms, 11 KB of text held until
+#: the file is written), so 100,000 steps took two hours and a gigabyte; 5,000 take about 6 minutes.
+MAX_CAST_STEPS = 5000
 
 
 def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | None, theme: str, speed: float,
@@ -43,6 +46,10 @@ def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | 
     if suffix == ".cast":
         from taxi_tui.export.cast import record_cast
 
+        if n > MAX_CAST_STEPS:
+            raise ExportError(f"a cast records at most {MAX_CAST_STEPS:,} steps and this replay has {n:,}: "
+                              "export one step as an .svg (--step N)")
+
         write_text_picture(out, record_cast(replay, check, saves, speed, on_progress))
         return f"wrote {printable(out)}: an asciinema recording of the viewer, {n} steps at {speed:g} a second"
     frames = ReplayFrames(replay, palette(theme))
@@ -57,8 +64,9 @@ def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | 
 
     require_pillow()
     if n + 1 > MAX_GIF_FRAMES:
+        cast = "as a .cast (the viewer, step by step) or " if n <= MAX_CAST_STEPS else ""
         raise ExportError(f"a GIF holds at most {MAX_GIF_FRAMES:,} frames and this replay has {n + 1:,}: "
-                          "export it as a .cast (the viewer, step by step) or one step as an .svg (--step N)")
+                          f"export it {cast}one step as an .svg (--step N)")
     scenes = [frames.scene(p) for p in range(n + 1)]
     durations = [round(1000 / speed)] * n + [LAST_FRAME_MS]
     write_picture(out, lambda f: write_gif(f, scenes, durations))

@@ -116,12 +116,18 @@ class TaxiScreen(Screen):
         stack = self.app.screen_stack
         return bool(stack) and stack[0] is not self
 
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        """Escape (``close``) acts only over another screen, and is not shown on the only one: it
+        had quit the app, and a reflexive second escape (the first one cancels the state editor)
+        ended a Learn screen's run in front of a class. q quits."""
+        if action == "close":
+            return self.stacked
+        return True
+
     def leave(self) -> None:
-        """Back to the screen below, or quit when this is the only one."""
+        """Back to the screen below (the only screen stays: q quits)."""
         if self.stacked:
             self.dismiss()
-        else:
-            self.app.exit(0)
 
     def on_key(self, event: events.Key) -> None:
         if self.focused is None and self.AUTO_FOCUS:

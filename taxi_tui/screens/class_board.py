@@ -7,11 +7,12 @@ from __future__ import annotations
 from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
-from textual.widgets import DataTable, Footer, Header, Static
+from textual.widgets import DataTable, Header, Static
 
 from taxi_tui.engine.teaching.class_db import Seat
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_watch import class_file
+from taxi_tui.widgets.key_bar import KeyBar
 
 COLUMNS = ("Name", "Page", "Following", "Quiz", "Best return", "Steps", "Greedy/optimum", "Episodes")
 #: Seconds between two reads of the class (a board to glance at, not a live feed).
@@ -68,7 +69,7 @@ class ClassBoardScreen(TaxiScreen):
         yield Header()
         yield Static(id="class-board-note", markup=False)
         yield DataTable(cursor_type="row", zebra_stripes=True)
-        yield Footer(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: the class"

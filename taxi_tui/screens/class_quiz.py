@@ -15,7 +15,7 @@ from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from taxi_tui.engine.rl.env_facts import EnvFacts
 from taxi_tui.engine.rl.envs import EnvConfig, action_mask, decode_state, make_env
@@ -25,6 +25,7 @@ from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_watch import CLASS_FILE_ERRORS, ClassWatch, class_file, say_class_file_failed
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.taxi_grid import TaxiGrid
+from taxi_tui.widgets.key_bar import KeyBar
 
 ASK = "What would the agent do here? Press its key: the arrows, p, d, or its number."
 #: Keys that name an action, by the action's name in any of the grid families.
@@ -84,7 +85,7 @@ class ClassQuizScreen(TaxiScreen):
                 q = QValues(self.asked.choices, EnvFacts.of(env).reward_scale, id="class-quiz-q")
                 q.missing = "The values show when the teacher reveals the answer."
                 yield q
-        yield Footer(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = f"taxi-tui: the class quiz (question {self.asked.id})"
@@ -206,7 +207,7 @@ class ClassTallyScreen(ClassQuizScreen):
             self.poll()
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        return not (action == "reveal" and self.revealed)
+        return False if action == "reveal" and self.revealed else super().check_action(action, parameters)
 
     def action_close(self) -> None:
         with class_file(self):

@@ -29,7 +29,7 @@ from taxi_tui.engine.teaching.comparison import SideBySide
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import SideSource
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.panel import counted, signed
 from taxi_tui.widgets.taxi_grid import TaxiGrid
 from taxi_tui.widgets.wording import fitting
@@ -63,7 +63,7 @@ class CompareScreen(TaxiScreen):
     BINDINGS = [
         Binding("n", "next_episode", "Next episode", tooltip="Finish this episode at once (both agents) and go on."),
         Binding("f", "finish", "Finish all", tooltip="Play every remaining episode at once: the final table."),
-        Binding("escape", "close", "Close", tooltip="Close the comparison and go back (or quit, when it is the only screen)."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison and go back."),
     ]
 
     def __init__(self, side: SideBySide, *, speed: float = 30.0, clock=None) -> None:
@@ -96,7 +96,7 @@ class CompareScreen(TaxiScreen):
                     yield Static(id=f"stats-{key}", classes="side-stats", markup=False)
         yield Static(id="compare-table")
         yield Static(id="compare-note", markup=False)
-        yield KeyFooter(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: the tutorial's comparison"
@@ -123,7 +123,9 @@ class CompareScreen(TaxiScreen):
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         # While the remaining episodes are played, the episodes are the worker's.
-        return not (self.finishing and action in ("next_episode", "finish"))
+        if self.finishing and action in ("next_episode", "finish"):
+            return False
+        return super().check_action(action, parameters)
 
     def action_next_episode(self) -> None:
         """Both agents finish the current episode at once."""

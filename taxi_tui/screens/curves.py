@@ -25,7 +25,7 @@ from taxi_tui.engine.rl.envs import EnvConfig, describe_env
 from taxi_tui.engine.rl.evaluate import Summary
 from taxi_tui.engine.tables import count_cell
 from taxi_tui.widgets.curves_plot import RunsPlot
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 
 MAX_RUNS = 4
 #: Tables listed from the saves folder, the newest first (a class's folder can hold hundreds).
@@ -122,7 +122,7 @@ class CurvesScreen(Screen):
         Binding("g", "measure", "Greedy/training", tooltip="Plot the greedy return or the training return."),
         Binding("x", "share", "Episodes/share",
                 tooltip="x axis: the episode, or each run's share of its own episodes (runs of different lengths)."),
-        Binding("escape", "close", "Close", tooltip="Close the comparison of curves and go back (or quit, when it is the only screen)."),
+        Binding("escape", "close", "Close", tooltip="Close the comparison of curves and go back."),
     ]
 
     @dataclass
@@ -165,7 +165,7 @@ class CurvesScreen(Screen):
                 yield RunsPlot(id="curves-plot")
                 yield DataTable(id="curves-runs", cursor_type="none", zebra_stripes=True)
                 yield Static(id="curves-note", markup=False)
-        yield KeyFooter(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: runs compared by their curves"
@@ -235,8 +235,10 @@ class CurvesScreen(Screen):
     def action_measure(self) -> None:
         self.query_one(RunsPlot).next_measure()
 
+    def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
+        # As a TaxiScreen's: escape only goes back, and is not shown on the only screen (q quits).
+        return len(self.app.screen_stack) > 1 if action == "close" else True
+
     def action_close(self) -> None:
         if len(self.app.screen_stack) > 1:
             self.dismiss()
-        else:
-            self.app.exit(0)

@@ -26,7 +26,7 @@ from taxi_tui.screens.drive_training import SpotTraining
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import DriveSource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.taxi_grid import minimum_size
 
@@ -154,7 +154,7 @@ class DriveScreen(SpotTraining, TaxiScreen):
         with Board(DriveSource(s), speed=self._speed, clock=self._clock):
             yield Dashboard(s.facts, BoardFrame.of_drive(s) if s.opened else None, id="dashboard")
         yield Static(id="too-small", markup=False)
-        yield KeyFooter(compact=True, show_command_palette=False)
+        yield KeyBar(show_command_palette=False)
 
     def on_mount(self) -> None:
         self.title = "taxi-tui"
@@ -257,9 +257,7 @@ class DriveScreen(SpotTraining, TaxiScreen):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "table_info" and self.session.qtable is None:
             return None
-        if action == "close":
-            return self.stacked
-        return True
+        return super().check_action(action, parameters)
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if action == "table_info":

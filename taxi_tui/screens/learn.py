@@ -33,7 +33,7 @@ from taxi_tui.screens.base import RACE_KEY, TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
 from taxi_tui.widgets.curves_plot import CurvesPlot
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.learn_panels import UpdatePanel
 from taxi_tui.widgets.learn_view import LearnFrame, LearnView
 from taxi_tui.widgets.optimum_finder import OptimumFinder
@@ -96,7 +96,7 @@ class LearnScreen(TaxiScreen):
                 "enough digits for the arithmetic to give the result)."),
         Binding("ctrl+s", "save_table", "Save table", tooltip="Save the table learned so far (with its curves)."),
         RACE_KEY,
-        Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
+        Binding("escape", "close", "Close", tooltip="Close this screen and go back."),
         Binding("a", "next_algorithm", "Algorithm", show=False,
                 tooltip="Start the run over with the next algorithm: Q-learning, SARSA, Expected SARSA, Double Q, "
                         "Dyna-Q, prioritized sweeping."),
@@ -128,7 +128,7 @@ class LearnScreen(TaxiScreen):
         yield CurvesPlot(optimum=self.optimum.mean_return, penalty_name=penalty, id="learn-plot")
         yield SkipRow(self.session, self.family_name, id="skip-row")
         yield OptimumFinder()
-        yield KeyFooter(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: learn"
@@ -166,7 +166,7 @@ class LearnScreen(TaxiScreen):
             return True if not self.source.busy and not self.board.editing else None
         if action == "code_view":
             return True if program_for(self.session.config.algorithm) is not None else None
-        return True
+        return super().check_action(action, parameters)
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if self.board.editing:

@@ -43,7 +43,7 @@ from taxi_tui.messages import ScreenRequested
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_bar import ClassBar
 from taxi_tui.widgets.class_watch import class_file
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.lesson_board import LessonBoard
 from taxi_tui.widgets.lesson_deck import PREBUILD_IN_CLASS, PREBUILD_SPREAD, LessonDeck
 from taxi_tui.widgets.lesson_page import LivePage
@@ -57,10 +57,6 @@ TEXT_STEP = 4
 #: The keys of a lesson served to a class: the students' and the presenter's.
 STUDENT_KEYS = ("follow",)
 TEACHER_KEYS = ("ask_class", "class_board")
-#: Seconds after a turn that a student's footer takes the keys it has never held, and how far apart
-#: the tabs do it: after the turn is drawn, before the next page is built.
-FOOTER_IN_CLASS = 1.0
-FOOTER_SPREAD = 1.0
 
 
 #: The lesson's keys (the board's own come from its Board).
@@ -72,8 +68,7 @@ LESSON_KEYS = [
             tooltip="Scroll the page's text down (the arrows are the board's, PageDown turns the page)."),
     Binding("k", "scroll_text(-1)", "Text up", group=TEXT, key_display="k", tooltip="Scroll the page's text up."),
     Binding("x", "explore", "Explore", tooltip="Open this page's board full screen; closing it comes back here."),
-    Binding("escape", "close", "Close", tooltip="Close the lesson and go back (or quit, when it is the only screen; "
-            "not in a served class, where a reflexive escape would end the tab's session: q quits there)."),
+    Binding("escape", "close", "Close", tooltip="Close the lesson and go back to the screen it was opened from."),
     Binding("f", "follow", "Follow", tooltip="Explore on your own, or follow the teacher's page again."),
     Binding("a", "ask_class", "Ask the class",
             tooltip="Pose the quiz's question about this board's state to every following tab."),
@@ -153,16 +148,14 @@ class LessonScreen(TaxiScreen):
             self._bar = ClassBar(self.seat, settings=self.page_settings, pages=len(self.pages))
             yield self._bar
         self._deck = LessonDeck(self.pages, self.materials, clock=self.clock, id="lesson-body")
-        footer_later = None
         if self.seat is not None and not self.seat.teacher:
             # Each tab of the class a little apart (by its seat: no randomness), after the turn is drawn.
             apart = (self.seat.session % 8) / 8
             self._deck.prebuild_after = PREBUILD_IN_CLASS + PREBUILD_SPREAD * apart
             self._deck.freeze_built = True
             self._deck.ahead_of_agents = True
-            footer_later = FOOTER_IN_CLASS + FOOTER_SPREAD * apart
         yield self._deck
-        yield KeyFooter(compact=True, rebuild_after=footer_later)
+        yield KeyBar()
 
     async def on_mount(self) -> None:
         self.title = "taxi-tui: lesson"
@@ -339,7 +332,8 @@ class LessonScreen(TaxiScreen):
         if action in TEACHER_KEYS:
             return self.presenting
         if action == "close":
-            return self.seat is None or self.stacked
+            # Not shown on the only screen; a class's tab dims it, to say that q quits.
+            return True if self.stacked else None if self.seat is not None else False
         if action == "page":
             return not self.following and 0 <= self.index + int(parameters[0]) < len(self.pages)
         if action == "explore":

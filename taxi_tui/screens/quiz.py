@@ -25,7 +25,7 @@ from taxi_tui.engine.teaching.quiz import Answer, Quiz
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import QuizSource
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.state_panel import StatePanel
 from taxi_tui.widgets.taxi_grid import TaxiGrid
@@ -54,7 +54,7 @@ class QuizScreen(TaxiScreen):
 
     BINDINGS = [
         Binding("n", "next_question", "Next", tooltip="Another state, drawn at random."),
-        Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
+        Binding("escape", "close", "Close", tooltip="Close this screen and go back."),
     ]
 
     def __init__(self, env, table: QTable, *, seed: int = 0) -> None:
@@ -86,7 +86,7 @@ class QuizScreen(TaxiScreen):
                     yield QValues(self.names, EnvFacts.of(self.env).reward_scale, id="q-values")
                     yield Static(id="quiz-verdict", markup=False)
                     yield Static(id="quiz-score", markup=False)
-        yield KeyFooter(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: what would the agent do?"

@@ -15,7 +15,7 @@ from textual import on
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal
-from textual.widgets import Footer, Header, Static
+from textual.widgets import Header, Static
 
 from taxi_tui.engine.rl.algorithms import ALGORITHM_LABELS
 from taxi_tui.engine.rl.envs import EnvConfig, action_names, decode_state
@@ -36,6 +36,7 @@ from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
 from taxi_tui.widgets.race_figures import RaceFigures
 from taxi_tui.widgets.taxi_grid import TaxiGrid
+from taxi_tui.widgets.key_bar import KeyBar
 
 
 class RaceScreen(TaxiScreen):
@@ -57,7 +58,7 @@ class RaceScreen(TaxiScreen):
     """
 
     BINDINGS = [
-        Binding("escape", "close", "Close", tooltip="Close the side-by-side run and go back (or quit, when it is the only screen)."),
+        Binding("escape", "close", "Close", tooltip="Close the side-by-side run and go back."),
     ]
 
     def __init__(self, env: EnvConfig, algorithms: tuple[str, str], seed: int = 0, *, speed: float = 30.0,
@@ -83,7 +84,7 @@ class RaceScreen(TaxiScreen):
                     yield Static(id=f"race-stats-{i}", classes="side-stats", markup=False)
                     yield Static(id=f"race-update-{i}", classes="side-update", markup=False)
         yield RaceFigures(self.env_config, self.algorithms, self.runs, id="race-figures")
-        yield Footer(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: " + " against ".join(ALGORITHM_LABELS[a] for a in self.algorithms)

@@ -27,7 +27,7 @@ from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import ReplaySource
 from taxi_tui.widgets.dashboard import BoardFrame, Dashboard
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.status_bar import StatusBar
 from taxi_tui.widgets.timeline import Timeline
 
@@ -70,7 +70,7 @@ class ReplayViewer(TaxiScreen):
         Binding("home", "seek(0)", "Start", tooltip="Go to the start state."),
         Binding("end", "seek_end", "End", tooltip="Go to the last step."),
         Binding("x", "seek_divergence", "Difference", tooltip="Go to the first step that does not re-simulate."),
-        Binding("escape", "close", "Close", tooltip="Close this screen and go back (or quit, when it is the only one)."),
+        Binding("escape", "close", "Close", tooltip="Close this screen and go back."),
     ]
 
     def __init__(self, replay: Replay, check: ReplayCheck, *, speed: float = 5.0, clock=None) -> None:
@@ -128,7 +128,7 @@ class ReplayViewer(TaxiScreen):
                 yield Timeline(self.length, id="timeline")
         yield Static(id="verdict", markup=False)
         yield Static(id="about", markup=False)
-        yield KeyFooter(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         r = self.replay
@@ -149,7 +149,8 @@ class ReplayViewer(TaxiScreen):
         self.query_one("#about", Static).update(Text(printable(
             f"{r.env.id} {kwargs}  ·  start state {r.start_state}  ·  recorded {created}  ·  taxi-tui {r.taxi_tui_version}"
         )))
-        self.query_one(EpisodeBanner).hint = "End of the replay: home to watch it again, esc to close."
+        self.query_one(EpisodeBanner).hint = ("End of the replay: home to watch it again, esc to close.",
+                                             "End: home to replay, esc to close.")
         dashboard = self.query_one(Dashboard)
         if self.qtable is None:
             dashboard.describe_q("", missing=self.qtable_problem)
@@ -216,7 +217,7 @@ class ReplayViewer(TaxiScreen):
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "seek_divergence" and self.divergence is None:
             return False
-        return True
+        return super().check_action(action, parameters)
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if action == "seek_divergence":

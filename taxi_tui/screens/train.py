@@ -15,7 +15,7 @@ from textual.widgets import Header, TabbedContent, TabPane
 from taxi_tui.engine.files.storage import QTable
 from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.screens.base import TaxiScreen
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.search_panel import SearchPanel
 from taxi_tui.widgets.train_panel import TrainPanel
 
@@ -70,13 +70,16 @@ class TrainScreen(TaxiScreen):
         TrainPanel.-narrow { layout: vertical; overflow-y: auto; }
         TrainPanel.-narrow #train-left { width: 1fr; height: auto; }
         TrainPanel.-narrow #train-right { width: 1fr; height: auto; padding: 0; }
-        /* Short terminals: one line per field. */
-        TrainPanel.-short #form-grid { grid-rows: 1; grid-gutter: 0 1; }
-        TrainPanel.-short #form-grid Input { height: 1; border: none; padding: 0 1; }
-        TrainPanel.-short #form-grid Select { height: 1; }
-        TrainPanel.-short #form-grid Select > SelectCurrent { height: 1; border: none; padding: 0 1; }
-        TrainPanel.-short #form-grid Label { height: 1; }
-        TrainPanel.-short .buttons { margin: 0; }
+        /* Short terminals: one line per field and button (the train tab's and the search's). */
+        .-short #form-grid, .-short #search-grid { grid-rows: 1; grid-gutter: 0 1; }
+        .-short Input { height: 1; border: none; padding: 0 1; }
+        .-short Select { height: 1; }
+        .-short Select > SelectCurrent { height: 1; border: none; padding: 0 1; }
+        .-short Label { height: 1; }
+        .-short .buttons { margin: 0; }
+        .-short .buttons Button { height: 1; border: none; min-width: 12; }
+        .-short ProgressBar { margin: 0; }
+        .-short #search-table { margin-top: 0; }
     }
     """
 
@@ -95,7 +98,7 @@ class TrainScreen(TaxiScreen):
             # The search tab is filled when first shown: most visits only train, and its form
             # and table were a third of what the screen cost to open.
             yield TabPane("Grid search", id=SEARCH_TAB)
-        yield KeyFooter(compact=True)
+        yield KeyBar()
 
     def on_mount(self) -> None:
         self.title = "taxi-tui: train"
@@ -145,7 +148,7 @@ class TrainScreen(TaxiScreen):
             return None
         if action == "drive" and (self.qtable is None or self.training):
             return None
-        return True
+        return super().check_action(action, parameters)
 
     def why_not(self, action: str, parameters: tuple[object, ...]) -> str | None:
         if action == "drive":

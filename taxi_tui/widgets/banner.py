@@ -11,10 +11,11 @@ from taxi_tui.engine.rl.episode import StepRecord
 from taxi_tui.widgets.panel import counted, signed
 
 
-def outcome(family: str, last: StepRecord) -> tuple[str, bool]:
-    """A headline for an ended episode and whether it reached its goal."""
+def outcome(family: str, last: StepRecord, short: bool = False) -> tuple[str, bool]:
+    """A headline for an ended episode and whether it reached its goal (``short``: for a narrow banner,
+    the steps said beside it)."""
     if last.truncated:
-        return f"Time limit: stopped after {last.t} timesteps", False
+        return ("Time limit" if short else f"Time limit: stopped after {last.t} timesteps"), False
     if family == "taxi":
         return "Delivered!", True
     if family == "frozenlake":
@@ -37,17 +38,45 @@ GOALS = {
 }
 
 
-def goal_text(family: str, width: int) -> str:
-    """The longest wording of ``family``'s goal whose lines fit in ``width`` cells (else the shortest)."""
-    wordings = GOALS.get(family, ("",))
+#: What to do once an episode ends, longest first (the drive screen's; a screen may give its own).
+NEXT_EPISODE = ("Press r for the next episode.", "r: next episode")
+
+
+def fitting(wordings: tuple[str, ...], width: int) -> str:
+    """The longest of ``wordings`` whose lines fit in ``width`` cells (else the shortest)."""
     return next((text for text in wordings if max(map(len, text.split("\n"))) <= width), wordings[-1])
+
+
+def goal_text(family: str, width: int) -> str:
+    """The longest wording of ``family``'s goal that fits in ``width`` cells."""
+    return fitting(GOALS.get(family, ("",)), width)
+
+
+def summaries(family: str, last: StepRecord) -> tuple[str, ...]:
+    """How an ended episode went, in one line, longest first: the banner has two lines, and a
+    summary that wrapped pushed the next step's hint out of it."""
+    headline, success = outcome(family, last)
+    mark = "✔ " if success else "✖ "
+    tally = last.tally
+    names = penalty_names(family)
+    penalties = [] if names is None else [counted(tally.penalties, names)]
+    reward = signed(tally.total_reward)
+    counts = " · ".join([counted(tally.timesteps, ("timestep", "timesteps")), *penalties])
+    steps = counted(tally.timesteps, ("step", "steps"))
+    short = mark + outcome(family, last, short=True)[0]
+    return (f"{mark}{headline}  {counts} · reward {reward} ({tally.reward_per_move:.2f} per move)",
+            f"{mark}{headline}  {counts} · reward {reward}",
+            f"{short}  {' · '.join([steps, *penalties, reward])}",
+            f"{short}  {steps} · {reward}")
 
 
 class EpisodeBanner(Widget):
     """Under the grid, always the same size (so the grid never moves): the goal while an episode
     runs, how it ended once ``last`` ends it (terminated or truncated).
 
-    ``hint`` says what to do next (the drive screen: press r).
+    ``hint`` says what to do next, its wordings longest first (the drive screen: press r). Each line
+    is the longest wording that fits, cut with an ellipsis if none does: a line does not wrap, so
+    the hint is never pushed out.
     """
 
     DEFAULT_CSS = """
@@ -57,13 +86,15 @@ class EpisodeBanner(Widget):
         color: $text-muted;
         padding: 0 1;
         text-align: center;
+        text-wrap: nowrap;
+        text-overflow: ellipsis;
         &.-ended { border: heavy $warning; background: $warning 15%; color: $text; }
         &.-success { border: heavy $success; background: $success 15%; color: $text; }
     }
     """
 
     last: reactive[StepRecord | None] = reactive(None, repaint=False)
-    hint: reactive[str] = reactive("Press r for the next episode.")
+    hint: reactive[tuple[str, ...]] = reactive(NEXT_EPISODE)
 
     def __init__(self, family: str, **kwargs) -> None:
         super().__init__(**kwargs)
@@ -78,17 +109,8 @@ class EpisodeBanner(Widget):
 
     def render(self) -> Text:
         last = self.last
+        width = self.content_size.width
         if last is None or not (last.terminated or last.truncated):
-            return Text(goal_text(self.family, self.content_size.width))
-        headline, success = outcome(self.family, last)
-        tally = last.tally
-        mark = "✔ " if success else "✖ "
-        names = penalty_names(self.family)
-        counts = [counted(tally.timesteps, ("timestep", "timesteps"))]
-        if names is not None:
-            counts.append(counted(tally.penalties, names))
+            return Text(goal_text(self.family, width))
         return Text.assemble(
-            (mark + headline, "bold"),
-            f"  {' · '.join(counts)} · reward {signed(tally.total_reward)} ({tally.reward_per_move:.2f} per move)\n",
-            (self.hint, "italic"),
-        )
+            (fitting(summaries(self.family, last), width), "bold"), "\n", (fitting(self.hint, width), "italic"))

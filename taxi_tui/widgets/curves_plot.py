@@ -22,6 +22,9 @@ TITLES = {"returns": "return per episode", "steps": "steps per episode", "penalt
           "greedy": "greedy return (exact)"}
 #: A plot draws at most this many points per series (longer runs: means of consecutive episodes).
 MAX_POINTS = 400
+#: The columns of a plot a title may not take: plotext centres it on the canvas, right of the y
+#: axis's numbers, and draws no title at all where it would not fit.
+TITLE_MARGIN = 10
 
 
 def window_for(episodes: int) -> int:
@@ -101,8 +104,18 @@ class MeasurePlot(PlotextPlot):
     def watch_measure(self) -> None:
         self._draw()
 
+    def on_resize(self) -> None:
+        self._draw()  # the title's wording depends on the width
+
     def on_click(self) -> None:
         self.next_measure()
+
+    def _title(self, plt, *wordings: str) -> None:
+        """The longest of ``wordings`` that fits above the plot, else the last one cut with an
+        ellipsis (a narrow plot, at 80x24, showed no title: plotext leaves out one too long)."""
+        room = max(8, self.size.width - TITLE_MARGIN)
+        text = next((wording for wording in wordings if len(wording) <= room), None)
+        plt.title(text if text is not None else wordings[-1][:room - 1] + "…")
 
     def next_measure(self) -> None:
         raise NotImplementedError
@@ -145,7 +158,7 @@ class CurvesPlot(MeasurePlot):
         title = TITLES[self.measure].format(penalties=self.penalty_name)
         curves = self.curves
         if curves is None or not len(curves.returns):
-            plt.title(f"{title}: no episodes yet")
+            self._title(plt, f"{title}: no episodes yet", title)
         elif self.measure == "greedy":
             self._draw_greedy(plt, curves, title)
         else:
@@ -162,20 +175,24 @@ class CurvesPlot(MeasurePlot):
         plt.plot(*thinned(x, values), color=self._colour("foreground-darken-3"))
         window = window_for(len(values))
         lines = "each episode" if per == 1 else f"means of {per:,}"
+        mean = ""
         if window > 1:
             average = moving_average(values, window)
             plt.plot(*thinned(x[window - 1:], average), color=self._colour("accent"))
-            lines += f", and their mean over {window * per:,}"
+            mean = f"mean over {window * per:,}"
+            lines += f", and their {mean}"
+        optimum = ""
         if self.measure == "returns" and self.optimum is not None:
             plt.horizontal_line(self.optimum, color=self._colour("success"))
+            optimum = f"optimum {self.optimum:.2f}"
         set_round_xticks(plt, float(x[0]), float(x[-1]))
-        set_round_yticks(plt, values, [self.optimum] if self.measure == "returns" and self.optimum is not None else [])
-        plt.title(f"{title} ({lines}" + (f"; optimum {self.optimum:.2f})" if self.measure == "returns"
-                                         and self.optimum is not None else ")"))
+        set_round_yticks(plt, values, [self.optimum] if optimum else [])
+        self._title(plt, f"{title} ({'; '.join(filter(None, (lines, optimum)))})",
+                    f"{title} ({'; '.join(filter(None, (mean, optimum)))})" if mean or optimum else title, title)
 
     def _draw_greedy(self, plt, curves: Curves, title: str) -> None:
         if curves.greedy_episodes is None or not len(curves.greedy_episodes):
-            plt.title(f"{title}: not measured for this run")
+            self._title(plt, f"{title}: not measured for this run", f"{title}: not measured")
             return
         plt.plot(curves.greedy_episodes.tolist(), curves.greedy_returns.tolist(), color=self._colour("accent"),
                  marker="dot")
@@ -183,10 +200,11 @@ class CurvesPlot(MeasurePlot):
         plt.xlim(float(curves.greedy_episodes[0]), float(curves.greedy_episodes[-1]))
         set_round_xticks(plt, float(curves.greedy_episodes[0]), float(curves.greedy_episodes[-1]))
         set_round_yticks(plt, curves.greedy_returns, [] if self.optimum is None else [self.optimum])
+        wordings = (title,)
         if self.optimum is not None:
             plt.horizontal_line(self.optimum, color=self._colour("success"))
-            title += f", optimum {self.optimum:.2f}"
-        plt.title(title)
+            wordings = (f"{title}, optimum {self.optimum:.2f}", title)
+        self._title(plt, *wordings)
 
 
 #: The colours the runs of a comparison take, in order (theme variables).
@@ -218,9 +236,6 @@ class RunsPlot(MeasurePlot):
     def next_measure(self) -> None:
         """Switch between the greedy return and the training return."""
         self.measure = "returns" if self.measure == "greedy" else "greedy"
-
-    def on_resize(self) -> None:
-        self._draw()
 
     def run_colour(self, index: int) -> str:
         return self.colours_of(self.app.theme_variables, index + 1)[index]
@@ -258,8 +273,11 @@ class RunsPlot(MeasurePlot):
         if self.optimum is not None and drawn:
             plt.horizontal_line(self.optimum, color=Color.parse(self.app.theme_variables["foreground-darken-3"]).rgb)
         what = "greedy return (exact)" if self.measure == "greedy" else "training return (moving average)"
-        plt.title(what + (f", optimum {self.optimum:.2f}" if self.optimum is not None else "")
-                  + ("" if drawn else ": no curves in these tables"))
+        optimum = f", optimum {self.optimum:.2f}" if self.optimum is not None else ""
+        if drawn:
+            self._title(plt, what + optimum, what, what.split(" (")[0])
+        else:
+            self._title(plt, what + ": no curves in these tables", "no curves in these tables")
         if drawn:
             plt.xlim(0.0, right)
             set_round_xticks(plt, 0.0, right, "%" if self.share else "")

@@ -13,7 +13,7 @@ ITEMS = {
     "taxi": (("taxi", "taxi-empty", "empty"), ("taxi●", "taxi-loaded", "carrying"),
              ("●", "passenger", "passenger"), ("★", "destination", "destination"), ("┃", "wall", "wall"),
              ("▐", "bump", "bump")),
-    "frozenlake": (("S", "", "start"), ("F", "", "ice"), ("H ○", "", "hole"), ("G", "", "goal"),
+    "frozenlake": (("S", "", "start"), ("F", "", "ice"), ("H ○", "", "hole"), ("G ★", "", "goal"),
                    ("@", "agent", "you"), ("▐", "bump", "edge bump")),
     "cliffwalking": (("S", "", "start"), ("C ▒", "", "cliff (-100, back to start)"), ("G", "", "goal"),
                      ("@", "agent", "you"), ("▼", "bump", "fall")),

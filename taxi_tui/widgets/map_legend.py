@@ -10,7 +10,7 @@ from textual.reactive import reactive
 from textual.widget import Widget
 
 from taxi_tui.engine.rl.env_facts import pickup_words
-from taxi_tui.widgets.map_layer import HEAT_CLASSES, MapView
+from taxi_tui.widgets.map_layer import HEAT_CLASSES, MORE_TIED, MapView
 
 
 def decimals(width: float) -> int:
@@ -63,5 +63,13 @@ class MapLegend(Widget):
         if view.differs is not None:
             keys += [Content.styled("*", self.get_visual_style("map-legend--differs")),
                      Content.styled(" not optimal  ", text)]
-        keys.append(Content.styled(f"arrows: greedy move(s); {pickup_words(view.cut.names)}".rstrip("; "), text))
-        return Content.assemble(head, *bins, "\n", *keys)
+        pickup = pickup_words(view.cut.names)
+        line = Content.assemble(*keys, Content.styled(f"arrows: greedy move(s); {pickup}".rstrip("; "), text))
+        # What a cell's + means, where it takes no line of its own (at 80x24 the legend would push
+        # the goal's last line out of the column).
+        told = Content.assemble(*keys, Content.styled(f"arrows: greedy move(s), {MORE_TIED} more tied; {pickup}"
+                                                      .rstrip("; "), text))
+        width = self.content_size.width
+        if width and len(told.wrap(width)) <= len(line.wrap(width)):
+            line = told
+        return Content.assemble(head, *bins, "\n", line)

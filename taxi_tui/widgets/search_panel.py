@@ -87,6 +87,10 @@ class SearchPanel(Vertical):
         table.add_columns(*(title for title, _, _ in SEARCH_COLUMNS))
         yield table
 
+    def on_resize(self) -> None:
+        # A short terminal: the form at three lines a field left the results below the fold.
+        self.set_class(self.size.height < 30, "-short")
+
     def focus_first(self) -> None:
         """Focus the first list (alpha)."""
         self.query_one("#s-alpha").focus()

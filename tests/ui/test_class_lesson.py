@@ -250,21 +250,3 @@ async def test_escape_keeps_a_class_tab_and_says_that_q_quits(make_app, optimal_
         await pilot.pause()
         assert app.is_running and app.screen is screen
         assert any("q quits" in n.message for n in app._notifications)
-
-
-async def test_a_students_footer_takes_new_keys_after_the_turn_and_the_presenters_at_once(make_app, optimal_qtable,
-                                                                                         seated):
-    from taxi_tui.screens.lesson import FOOTER_IN_CLASS, FOOTER_SPREAD
-    from taxi_tui.widgets.key_footer import KeyFooter
-
-    db, seat = seated
-    app = make_app()
-    async with app.run_test(size=(120, 40)) as pilot:
-        screen = await ana_follows(app, pilot, db, seat, optimal_qtable)
-        later = screen.query_one(KeyFooter).rebuild_after
-        assert FOOTER_IN_CLASS <= later <= FOOTER_IN_CLASS + FOOTER_SPREAD
-        seat("teacher")
-        presenter = LessonScreen(PAGES, materials=screen.materials, clock=FakeClock())
-        await app.push_screen(presenter)
-        await pilot.pause()
-        assert presenter.query_one(KeyFooter).rebuild_after is None

@@ -11,13 +11,13 @@ from taxi_tui.engine.rl.envs import EnvConfig
 from taxi_tui.screens.base import help_bindings
 from taxi_tui.screens.learn import LearnScreen
 from taxi_tui.screens.race import RaceScreen
-from taxi_tui.widgets.key_footer import KeyFooter
+from taxi_tui.widgets.key_bar import KeyBar
 
 CLIFF = EnvConfig("CliffWalking-v1")
 
 
 def footer_actions(screen) -> set[str]:
-    return {key.action for key in screen.query_one(KeyFooter).query("FooterKey")}
+    return {key.action for key in screen.query_one(KeyBar).keys}
 
 
 def race_key_active(screen) -> bool:

@@ -230,3 +230,15 @@ async def test_the_search_tab_is_filled_when_first_shown(make_app):
         await pilot.click(f"#--content-tab-{SEARCH_TAB}")  # a click on the tab, not f3
         await pilot.pause()
         assert screen.query_one(TabbedContent).active == SEARCH_TAB and screen.query(SearchPanel)
+
+
+async def test_at_80x24_the_search_results_are_in_view_below_the_form(make_app):
+    """The form at three lines a field left the status line and the ranked table below the fold."""
+    app = make_app()
+    async with app.run_test(size=(80, 24)) as pilot:
+        screen = await open_train(app, pilot)
+        await pilot.press("f3")
+        await pilot.pause()
+        bottom = screen.query_one("#search-table", DataTable).region.y + 3  # its header and two rows
+        assert screen.query_one("#search-status", Static).region.y > 0
+        assert bottom <= screen.size.height - 1  # above the footer

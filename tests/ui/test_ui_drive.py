@@ -130,3 +130,15 @@ async def test_grid_click_posts_cell_clicked_and_does_not_crash(make_app):
         cells = [(m.row, m.col) for m in posted if isinstance(m, TaxiGrid.CellClicked)]
         assert cells == [(1, 2)]
         assert app.is_running and app.screen.session.episode.tally.timesteps == 0
+
+
+async def test_an_ended_episode_keeps_its_hint_in_a_narrow_banner(make_app):
+    """At 80x24 the summary wrapped and pushed "Press r" out of the banner's two lines."""
+    app = make_app(start_state=328)
+    async with app.run_test(size=(80, 24)) as pilot:
+        await pilot.press(*OPTIMAL_FROM_328)
+        await pilot.pause()
+        banner = app.screen.query_one(EpisodeBanner)
+        lines = banner.render().plain.split("\n")
+        assert lines[0].startswith("✔ Delivered!") and "Press r" in lines[1]
+        assert all(len(line) <= banner.content_size.width for line in lines)

@@ -6,15 +6,17 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+import numpy as np
+
 from helpers import SIZE, FakeClock, wait_for
 from rich.console import Console
 from textual.app import App
 from textual.screen import Screen
-from textual.widgets import DataTable, Footer
+from textual.widgets import DataTable
 
 from taxi_tui.app import TaxiApp
 from taxi_tui.engine.rl.envs import EnvConfig
-from taxi_tui.engine.rl.qlearning import preset
+from taxi_tui.engine.rl.qlearning import Curves, preset
 from taxi_tui.engine.rl.schedules import Schedule
 from taxi_tui.engine.tables import comparison_rows
 from taxi_tui.screens.curves import COLUMNS
@@ -25,7 +27,8 @@ from taxi_tui.screens.lesson import LessonScreen
 from taxi_tui.settings import TeachSettings
 from taxi_tui.widgets.banner import EpisodeBanner
 from taxi_tui.widgets.bindings import declared_bindings
-from taxi_tui.widgets.curves_plot import RunsPlot
+from taxi_tui.widgets.curves_plot import CurvesPlot, RunsPlot
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.learn_panels import LearnStats
 from taxi_tui.widgets.legend import GridLegend
 from taxi_tui.widgets.lesson_board import LessonBoard
@@ -54,9 +57,9 @@ async def test_the_lesson_at_80x24_scrolls_by_key_and_its_tables_labels_stay_who
         await pilot.press("k")
         await pilot.pause()
         assert text.scroll_y == 0
-        # The palette's key reaches the last column: no cell of the keys scrolled under it shows there.
-        palette = screen.query_one(Footer).query_one(".-command-palette")
-        assert palette.region.right == SMALL[0]
+        # The palette's key ends the line, in full: no key drawn under it.
+        bar = screen.query_one(KeyBar)
+        assert bar.render().plain.rstrip().endswith("^p palette") and bar.drawn[-1].action == "command_palette"
         faster = next(b for b in declared_bindings(LessonBoard) if b.action == "faster")
         assert key_displays(app, faster) == ["+", "="]
         await screen.action_page(7)
@@ -141,3 +144,25 @@ async def test_one_penalty_is_one_penalty():
         await pilot.pause()
         shown = "\n".join(row.plain for row in stats.rows())
         assert "1 penalty" in shown and "penalties" not in shown and "3 steps" in shown
+
+
+class NarrowPlotApp(App):
+    CSS = "CurvesPlot { width: 40; height: 12; }"
+
+    def compose(self):
+        yield CurvesPlot(optimum=7.93)
+
+
+async def test_a_narrow_plot_keeps_a_title_that_fits():
+    """plotext draws no title at all where it does not fit: at 80x24 some plots had none."""
+    app = NarrowPlotApp()
+    async with app.run_test(size=(60, 14)) as pilot:
+        plot = app.query_one(CurvesPlot)
+        returns = np.linspace(-200, 8, 1000)
+        plot.curves = Curves(returns, np.full(1000, 13.0), np.zeros(1000), greedy_episodes=np.array([500, 1000]),
+                             greedy_returns=np.array([-3.0, 7.93]))
+        for measure in ("returns", "greedy"):
+            plot.measure = measure
+            await pilot.pause()
+            title = plot.render().plain.splitlines()[0].strip()
+            assert title.startswith("return per episode" if measure == "returns" else "greedy return (exact)")

@@ -137,3 +137,13 @@ def test_a_gif_of_more_frames_than_memory_can_hold_is_refused_before_any_is_draw
     result = run_cli(capsys, "replay", REPLAY, "--export", tmp_path / "long.gif")
     assert result.returncode == 2 and "at most 12 frames and this replay has 13" in result.stderr
     assert ".cast" in result.stderr and not any(tmp_path.iterdir())
+
+
+def test_a_cast_of_more_steps_than_it_can_record_in_minutes_is_refused_before_any(capsys, tmp_path, monkeypatch):
+    # The viewer draws each step (about 70 ms and 11 KB): 100,000 steps took two hours and a gigabyte.
+    from taxi_tui.export import replay_export
+
+    monkeypatch.setattr(replay_export, "MAX_CAST_STEPS", 11)  # the replay here has 12
+    result = run_cli(capsys, "replay", REPLAY, "--export", tmp_path / "long.cast")
+    assert result.returncode == 2 and "at most 11 steps and this replay has 12" in result.stderr
+    assert not any(tmp_path.iterdir())
