@@ -9,6 +9,7 @@ from textual.widget import Widget
 from taxi_tui.engine.rl.envs import penalty_names
 from taxi_tui.engine.rl.episode import StepRecord
 from taxi_tui.widgets.panel import counted, signed
+from taxi_tui.widgets.wording import fitting
 
 
 def outcome(family: str, last: StepRecord, short: bool = False) -> tuple[str, bool]:
@@ -42,14 +43,10 @@ GOALS = {
 NEXT_EPISODE = ("Press r for the next episode.", "r: next episode")
 
 
-def fitting(wordings: tuple[str, ...], width: int) -> str:
-    """The longest of ``wordings`` whose lines fit in ``width`` cells (else the shortest)."""
-    return next((text for text in wordings if max(map(len, text.split("\n"))) <= width), wordings[-1])
-
-
 def goal_text(family: str, width: int) -> str:
-    """The longest wording of ``family``'s goal that fits in ``width`` cells."""
-    return fitting(GOALS.get(family, ("",)), width)
+    """The longest wording of ``family``'s goal whose lines fit in ``width`` cells (else the shortest)."""
+    wordings = GOALS.get(family, ("",))
+    return next((text for text in wordings if max(map(len, text.split("\n"))) <= width), wordings[-1])
 
 
 def summaries(family: str, last: StepRecord) -> tuple[str, ...]:
@@ -113,4 +110,4 @@ class EpisodeBanner(Widget):
         if last is None or not (last.terminated or last.truncated):
             return Text(goal_text(self.family, width))
         return Text.assemble(
-            (fitting(summaries(self.family, last), width), "bold"), "\n", (fitting(self.hint, width), "italic"))
+            (fitting(width, *summaries(self.family, last)), "bold"), "\n", (fitting(width, *self.hint), "italic"))

@@ -16,6 +16,7 @@ from textual.reactive import reactive
 from textual_plotext import PlotextPlot
 
 from taxi_tui.engine.rl.qlearning import Curves
+from taxi_tui.widgets.wording import fitting
 
 MEASURES = ("returns", "steps", "penalties", "greedy")
 TITLES = {"returns": "return per episode", "steps": "steps per episode", "penalties": "{penalties} per episode",
@@ -114,8 +115,8 @@ class MeasurePlot(PlotextPlot):
         """The longest of ``wordings`` that fits above the plot, else the last one cut with an
         ellipsis (a narrow plot, at 80x24, showed no title: plotext leaves out one too long)."""
         room = max(8, self.size.width - TITLE_MARGIN)
-        text = next((wording for wording in wordings if len(wording) <= room), None)
-        plt.title(text if text is not None else wordings[-1][:room - 1] + "…")
+        text = fitting(room, *wordings)
+        plt.title(text if len(text) <= room else text[:room - 1] + "…")
 
     def next_measure(self) -> None:
         raise NotImplementedError

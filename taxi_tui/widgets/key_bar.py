@@ -149,9 +149,12 @@ class KeyBar(Widget):
 
     # Drawing.
     def render(self) -> Content:
+        """The keys that fit; where each was drawn is kept for the mouse (it depends on the width)."""
         width = self.size.width
         items, palette = self._items
         right = self._palette_part(palette) if palette is not None else None
+        if right is not None and right[0].cell_length >= width:
+            right = palette = None  # a bar narrower than the palette's key: the other keys first
         room = width - (right[0].cell_length if right else 0)
         parts, spots, starts, x = [], [], [], 0
         cut = False
@@ -168,7 +171,7 @@ class KeyBar(Widget):
             parts.pop()
             x, kept = starts.pop()
             del spots[kept:]
-        if x > room:
+        if x > room and parts:
             parts[-1], x = parts[-1][:-1], room
         if cut:  # say that keys were left out
             parts.append(Content.styled(MORE, self._style("key-bar--label")))

@@ -92,3 +92,17 @@ async def test_v_swaps_the_grids_legend_for_the_maps_and_back(isolated_saves):
         assert grid_legend.display and not app.screen.query_one(MapLegend).display
         await pilot.press("W")  # the lake editor, on Taxi: says what it is for (it once did nothing)
         assert any("W draws FrozenLake maps" in n.message for n in app._notifications)
+
+
+async def test_a_footer_narrower_than_its_palette_key_draws_what_fits(isolated_saves):
+    from test_learn_screen import learn_app
+
+    app = learn_app(isolated_saves)  # a screen with the palette's key
+    async with app.run_test(size=SIZE) as pilot:
+        bar = app.screen.query_one(KeyBar)
+        await wait_for(pilot, lambda: bar.drawn, "the footer's keys")
+        assert bar.drawn[-1].action == "command_palette"
+        for width in (1, 3, 12):
+            bar.styles.width = width
+            await pilot.pause()
+            assert len(bar.render().plain) <= width
