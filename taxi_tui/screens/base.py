@@ -100,7 +100,7 @@ class TaxiScreen(Screen):
 
     def binding_context(self, action: str) -> str:
         """When a binding applies, for the help screen ("" when always)."""
-        return ""
+        return "over another screen" if action == "close" else ""
 
     def help_text(self) -> str:
         """What the help screen says about this screen, beside its keys ("" for nothing)."""

@@ -178,7 +178,7 @@ class LearnScreen(TaxiScreen):
         return self.source.why_not(action)
 
     def action_close(self) -> None:
-        """Close the screen (its skip stops with it): back to the one below, or quit when it is the only one."""
+        """Close the screen (its skip stops with it): back to the one below (none: it stays)."""
         self.board.playing = False
         self.leave()
 

@@ -364,7 +364,7 @@ class LessonScreen(TaxiScreen):
                                           else None, table=self.materials.table))
 
     def action_close(self) -> None:
-        """Close the lesson: back to the screen it was opened from, or quit when it is the only one."""
+        """Close the lesson: back to the screen it was opened from (none: it stays)."""
         live = self._live()
         if live is not None:
             live.leave()

@@ -149,8 +149,9 @@ class ReplayViewer(TaxiScreen):
         self.query_one("#about", Static).update(Text(printable(
             f"{r.env.id} {kwargs}  ·  start state {r.start_state}  ·  recorded {created}  ·  taxi-tui {r.taxi_tui_version}"
         )))
-        self.query_one(EpisodeBanner).hint = ("End of the replay: home to watch it again, esc to close.",
-                                             "End: home to replay, esc to close.")
+        leave = ("esc to close", "esc to close") if self.stacked else ("q to quit", "q quits")
+        self.query_one(EpisodeBanner).hint = (f"End of the replay: home to watch it again, {leave[0]}.",
+                                             f"End: home to replay, {leave[1]}.")
         dashboard = self.query_one(Dashboard)
         if self.qtable is None:
             dashboard.describe_q("", missing=self.qtable_problem)

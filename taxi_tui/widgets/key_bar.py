@@ -118,6 +118,9 @@ class KeyBar(Widget):
         self._items: tuple[tuple[BarItem, ...], BarKey | None] = ((), None)
         self._spots: list[Spot] = []
         self._hover: BarKey | None = None
+        #: The column the mouse is over (None: not over the bar), to find the key under it again
+        #: when the keys change beneath a mouse that does not move.
+        self._mouse_x: int | None = None
 
     @property
     def keys(self) -> list[BarKey]:
@@ -153,8 +156,9 @@ class KeyBar(Widget):
         width = self.size.width
         items, palette = self._items
         right = self._palette_part(palette) if palette is not None else None
-        if right is not None and right[0].cell_length >= width:
-            right = palette = None  # a bar narrower than the palette's key: the other keys first
+        first = self._item_part(items[0], 0)[0].cell_length if items else 0
+        if right is not None and width - right[0].cell_length < first:
+            right = palette = None  # no room for the first key (help) beside the palette's: help first
         room = width - (right[0].cell_length if right else 0)
         parts, spots, starts, x = [], [], [], 0
         cut = False
@@ -181,6 +185,9 @@ class KeyBar(Widget):
             parts.append(right[0])
             spots.append(Spot(width - right[1], width, palette))
         self._spots = spots
+        under = self._spot_at(self._mouse_x) if self._mouse_x is not None else None
+        if under != self._hover:  # the keys changed under the mouse: light the one there now
+            self.call_later(self._hover_on, under)
         return Content.assemble(*parts)
 
     def _style(self, component: str) -> Style:
@@ -219,21 +226,22 @@ class KeyBar(Widget):
         return Content.assemble(Content.styled("▏", self._style("key-bar--edge")), part, " "), part.cell_length + 1
 
     # The mouse.
-    def _spot_at(self, x: int) -> BarKey | None:
+    def _spot_at(self, x: int | None) -> BarKey | None:
         return next((spot.key for spot in self._spots if spot.start <= x < spot.end), None)
 
-    def on_mouse_move(self, event: events.MouseMove) -> None:
-        key = self._spot_at(event.x)
+    def _hover_on(self, key: BarKey | None) -> None:
         if key != self._hover:
             self._hover = key
             self.tooltip = (key.tooltip or None) if key else None
             self.refresh()
 
+    def on_mouse_move(self, event: events.MouseMove) -> None:
+        self._mouse_x = event.x
+        self._hover_on(self._spot_at(event.x))
+
     def on_leave(self) -> None:
-        if self._hover is not None:
-            self._hover = None
-            self.tooltip = None
-            self.refresh()
+        self._mouse_x = None
+        self._hover_on(None)
 
     def on_mouse_down(self, event: events.MouseDown) -> None:
         key = self._spot_at(event.x)

@@ -57,7 +57,7 @@ async def test_an_app_without_focus_shows_its_keys_from_the_start(isolated_saves
     app.set_reactive(TaxiApp.app_focus, False)  # as a tab that loads without focus
     async with app.run_test(size=SIZE) as pilot:
         await pilot.pause()
-        assert app.screen.query_one(KeyBar).keys
+        assert app.screen.query_one(KeyBar).drawn
 
 
 async def test_a_cut_footer_starts_with_help_and_quit_and_ends_with_a_mark(isolated_saves):
@@ -102,7 +102,44 @@ async def test_a_footer_narrower_than_its_palette_key_draws_what_fits(isolated_s
         bar = app.screen.query_one(KeyBar)
         await wait_for(pilot, lambda: bar.drawn, "the footer's keys")
         assert bar.drawn[-1].action == "command_palette"
-        for width in (1, 3, 12):
+        for width in (1, 3, 12, 16):
             bar.styles.width = width
             await pilot.pause()
-            assert len(bar.render().plain) <= width
+            line = bar.render().plain
+            assert len(line) <= width and (width < 7 or line.startswith("? Help"))  # help before the palette
+
+
+async def test_a_click_on_a_grouped_key_or_the_palettes_presses_that_key():
+    from textual.app import App
+    from textual.binding import Binding
+    from textual.screen import Screen
+
+    group = Binding.Group("Pair", compact=True)
+    pressed = []
+
+    class Keys(Screen):
+        BINDINGS = [Binding("a", "press('a')", "Alone"), Binding("x", "press('x')", "X", group=group),
+                    Binding("y", "press('y')", "Y", group=group)]
+
+        def compose(self):
+            yield KeyBar()
+
+        def action_press(self, key: str) -> None:
+            pressed.append(key)
+
+    app = App()
+    async with app.run_test(size=(60, 6)) as pilot:
+        screen = Keys()
+        await app.push_screen(screen)
+        bar = screen.query_one(KeyBar)
+        await wait_for(pilot, lambda: bar.drawn, "the bar's keys")
+        assert bar.render().plain.startswith("a Alone  xy Pair ")
+        for spot in bar._spots[:3]:
+            await pilot.click(KeyBar, offset=(spot.end - 1, 0))  # the last cell of each key
+            await pilot.pause()
+        assert pressed == ["a", "x", "y"]
+        palette = bar._spots[-1]
+        assert palette.key.action == "command_palette" and palette.end == 60
+        await pilot.click(KeyBar, offset=(palette.start, 0))
+        await pilot.pause()
+        assert app.screen is not screen  # the palette opened

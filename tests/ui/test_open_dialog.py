@@ -16,6 +16,7 @@ from taxi_tui.engine.rl.qlearning import preset
 from taxi_tui.engine.files.storage import TableMeta, save_qtable
 from taxi_tui.screens.open_dialog import OpenDialog, saved_files
 from taxi_tui.screens.replay_viewer import ReplayViewer
+from taxi_tui.widgets.banner import EpisodeBanner
 from textual.widgets import DataTable
 
 ACTIONS_328 = [1, 3, 0, 0, 4, 1, 1, 1, 1, 5]
@@ -77,6 +78,7 @@ async def test_the_dialog_lists_and_opens_a_replay(saves):
         await pilot.press("enter")
         assert isinstance(app.screen, ReplayViewer)
         assert app.screen.replay.path == good and app.screen.length == 10
+        assert "esc to close" in app.screen.query_one(EpisodeBanner).hint[0]  # over the first: esc goes back
         await pilot.press("escape")  # back to the first viewer
         assert app.screen.replay is first
 

@@ -195,9 +195,11 @@ async def test_without_its_q_table_the_panel_says_why(q_replay, isolated_saves):
         assert panel.values is None and "is not beside the replay" in panel.missing
 
 
-async def test_escape_keeps_the_viewer_when_it_is_the_only_screen(q_replay, isolated_saves):
+async def test_escape_keeps_the_viewer_when_it_is_the_only_screen_and_its_end_says_q_quits(q_replay, isolated_saves):
     app = viewer_app(q_replay, resimulate(q_replay), isolated_saves)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("escape")
         await pilot.pause()
         assert app.is_running and isinstance(app.screen, ReplayViewer)
+        hint = app.screen.query_one(EpisodeBanner).hint[0]
+        assert "q to quit" in hint and "esc" not in hint
