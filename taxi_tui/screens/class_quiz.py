@@ -23,9 +23,9 @@ from taxi_tui.engine.rl.grid_map import GridMap
 from taxi_tui.engine.teaching.class_db import ClassError, Question, Seat
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.class_watch import CLASS_FILE_ERRORS, ClassWatch, class_file, say_class_file_failed
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.q_values import QValues
 from taxi_tui.widgets.taxi_grid import TaxiGrid
-from taxi_tui.widgets.key_bar import KeyBar
 
 ASK = "What would the agent do here? Press its key: the arrows, p, d, or its number."
 #: Keys that name an action, by the action's name in any of the grid families.

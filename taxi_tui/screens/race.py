@@ -34,9 +34,9 @@ from taxi_tui.engine.teaching.update_lines import formula
 from taxi_tui.screens.base import TaxiScreen
 from taxi_tui.widgets.board import Board
 from taxi_tui.widgets.board_sources import LearnSource
+from taxi_tui.widgets.key_bar import KeyBar
 from taxi_tui.widgets.race_figures import RaceFigures
 from taxi_tui.widgets.taxi_grid import TaxiGrid
-from taxi_tui.widgets.key_bar import KeyBar
 
 
 class RaceScreen(TaxiScreen):
