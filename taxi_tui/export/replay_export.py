@@ -44,11 +44,10 @@ def export_replay(replay: Replay, check: ReplayCheck, out: Path, *, step: int | 
     if step is not None and not 0 <= step <= n:
         raise ExportError(f"--step {step}: the replay has steps 0 (the start) to {n}")
     if suffix == ".cast":
-        from taxi_tui.export.cast import record_cast
-
-        if n > MAX_CAST_STEPS:
+        if n > MAX_CAST_STEPS:  # refused before the viewer (and Textual) is loaded
             raise ExportError(f"a cast records at most {MAX_CAST_STEPS:,} steps and this replay has {n:,}: "
                               "export one step as an .svg (--step N)")
+        from taxi_tui.export.cast import record_cast
 
         write_text_picture(out, record_cast(replay, check, saves, speed, on_progress))
         return f"wrote {printable(out)}: an asciinema recording of the viewer, {n} steps at {speed:g} a second"

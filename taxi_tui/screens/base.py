@@ -63,7 +63,7 @@ class TaxiScreen(Screen):
     #: follower turned to, sixty tabs of a class at once.
     focused: Reactive[Widget | None] = Reactive(None, repaint=False)
 
-    #: Whether a refresh of the bindings (the footer's rebuild) is due after the next frame.
+    #: Whether a refresh of the bindings (the footer's keys read again) is due after the next frame.
     _footer_due = False
     #: Whether the screen has been the current one before.
     _resumed = False
@@ -87,9 +87,10 @@ class TaxiScreen(Screen):
             event.refresh_styles = False
 
     def refresh_bindings(self) -> None:
-        """Once a frame, however often asked: each refresh rebuilds the footer, and a storm of keys
-        that change what can act (m, l, by the thousand) once queued a rebuild for every key, tens
-        of seconds of them behind the keys, q among them."""
+        """Once a frame, however often asked: each refresh reads every binding's ``check_action`` for
+        the footer, and a storm of keys that change what can act (m, l, by the thousand) once
+        queued a refresh for every key (then a rebuild of the footer's widgets), tens of seconds of
+        them behind the keys, q among them."""
         if not self._footer_due:
             self._footer_due = True
             self.call_after_refresh(self._publish_keys)

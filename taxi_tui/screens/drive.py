@@ -195,7 +195,8 @@ class DriveScreen(SpotTraining, TaxiScreen):
     def _refresh_keys(self) -> None:
         """Refresh the footer only when what ``check_action`` answers may have changed.
 
-        Refreshing rebuilds the footer's widgets: doing it on every step would cost more than the step.
+        A refresh asks every binding's ``check_action`` and draws the footer again: on every step it
+        would cost more than the step.
         """
         s, board = self.session, self.board
         key = (s.driver, s.episode.done, s.episode.can_back, s.index, board.playing, board.editing, board.map_on,

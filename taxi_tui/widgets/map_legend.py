@@ -64,11 +64,13 @@ class MapLegend(Widget):
             keys += [Content.styled("*", self.get_visual_style("map-legend--differs")),
                      Content.styled(" not optimal  ", text)]
         pickup = pickup_words(view.cut.names)
-        line = Content.assemble(*keys, Content.styled(f"arrows: greedy move(s); {pickup}".rstrip("; "), text))
+
+        def keys_line(more: str) -> Content:
+            return Content.assemble(*keys, Content.styled(f"arrows: greedy move(s){more}; {pickup}".rstrip("; "), text))
+
         # What a cell's + means, where it takes no line of its own (at 80x24 the legend would push
         # the goal's last line out of the column).
-        told = Content.assemble(*keys, Content.styled(f"arrows: greedy move(s), {MORE_TIED} more tied; {pickup}"
-                                                      .rstrip("; "), text))
+        line, told = keys_line(""), keys_line(f", {MORE_TIED} more tied")
         width = self.content_size.width
         if width and len(told.wrap(width)) <= len(line.wrap(width)):
             line = told

@@ -26,6 +26,7 @@ from taxi_tui.engine.rl.qlearning import TrainConfig
 from taxi_tui.engine.rl.search import SearchRow, SearchSpace
 from taxi_tui.engine.tables import SEARCH_COLUMNS, search_row_cells
 from taxi_tui.widgets.ordered_input import OrderedInput
+from taxi_tui.widgets.train_panel import SHORT_ROWS
 
 
 class SearchPanel(Vertical):
@@ -89,7 +90,7 @@ class SearchPanel(Vertical):
 
     def on_resize(self) -> None:
         # A short terminal: the form at three lines a field left the results below the fold.
-        self.set_class(self.size.height < 30, "-short")
+        self.set_class(self.size.height < SHORT_ROWS, "-short")
 
     def focus_first(self) -> None:
         """Focus the first list (alpha)."""

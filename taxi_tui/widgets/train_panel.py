@@ -44,6 +44,9 @@ def summary_table(trained: TrainedTable) -> Table:
 
 #: The plots are drawn again at most this often while a run goes on.
 PLOT_EVERY = 0.5
+#: A panel of the Train screen shorter than this (80x24) takes a line per field and button (the
+#: ``-short`` class; the screen's CSS): at three lines a field, what the run shows fell below the fold.
+SHORT_ROWS = 30
 
 
 def per_second(rate: float) -> str:
@@ -100,7 +103,7 @@ class TrainPanel(Horizontal):
     def on_resize(self) -> None:
         # Side by side needs the form's 58 columns and room for the curves; else one column.
         self.set_class(self.size.width < 110, "-narrow")
-        self.set_class(self.size.height < 30, "-short")
+        self.set_class(self.size.height < SHORT_ROWS, "-short")
 
     def focus_first(self) -> None:
         """Focus the form's first field (the preset)."""
