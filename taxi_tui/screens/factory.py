@@ -238,7 +238,8 @@ def _class_name(settings: Settings, env, session, table) -> Screen:
 
 #: Every screen by name: each builder takes (settings, env, session, table).
 SCREENS: dict[str, Callable[..., Screen]] = {
-    "drive": _drive, "learn": _learn, "train": _train, "train-tutorial": _train_tutorial, "replay": _replay, "table": _table, "open": _open,
+    "drive": _drive, "learn": _learn, "train": _train, "train-tutorial": _train_tutorial, "replay": _replay,
+    "table": _table, "open": _open,
     "compare": _compare, "race": _race, "curves": _curves, "quiz": _quiz, "lesson": _lesson, "map": _map,
     "class-question": _class_question, "class-tally": _class_question, "class-board": _class_board,
     "class-name": _class_name,
